@@ -1,0 +1,367 @@
+//! Scaled conjugate gradient (Møller 1993), step for step as NETLAB 3.3.1
+//! `scg.m` (method.md §5). Matching NETLAB exactly matters: the fixtures pin
+//! the first cycles to 1e-9 relative, so the operation order follows scg.m.
+//!
+//! It is a stepper: [`Scg::new`] evaluates the start point, [`Scg::step`]
+//! runs up to a given number of cycles and returns, so a Worker can report
+//! progress and cancel between calls.
+
+/// A function to minimise with its gradient. A non-finite value is treated
+/// as +inf, so SCG rejects the step instead of retrying it forever (a NaN
+/// makes every comparison in scg.m false).
+pub trait Objective {
+    fn value(&mut self, x: &[f64]) -> f64;
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]);
+}
+
+/// NETLAB's `options(2)`, `options(3)` and `options(14)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScgOptions {
+    /// Largest step component below which (with `tol_f`) SCG stops.
+    pub tol_x: f64,
+    /// Objective change below which (with `tol_x`) SCG stops.
+    pub tol_f: f64,
+    /// Cycle limit; NETLAB's 0 means 100.
+    pub max_cycles: usize,
+}
+
+impl Default for ScgOptions {
+    /// `foptions` defaults with `options(14) = 100`.
+    fn default() -> Self {
+        ScgOptions {
+            tol_x: 1e-4,
+            tol_f: 1e-4,
+            max_cycles: 100,
+        }
+    }
+}
+
+/// Why SCG stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScgStop {
+    /// Both tolerances held after a successful step.
+    Converged,
+    /// The search direction vanished (`d·d < eps`).
+    DirectionVanished,
+    /// The gradient is exactly zero.
+    ZeroGradient,
+    /// `max_cycles` cycles ran.
+    MaxCycles,
+}
+
+/// One logged cycle: what NETLAB's `flog`, `pointlog` and `scalelog` hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScgCycle {
+    pub f_now: f64,
+    pub beta: f64,
+    pub x: Vec<f64>,
+}
+
+const SIGMA0: f64 = 1.0e-4;
+const BETA_MIN: f64 = 1.0e-15;
+const BETA_MAX: f64 = 1.0e100;
+
+/// The optimiser state between cycles.
+#[derive(Clone, Debug)]
+pub struct Scg {
+    options: ScgOptions,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    g_new: Vec<f64>,
+    g_old: Vec<f64>,
+    f_old: f64,
+    f_now: f64,
+    mu: f64,
+    kappa: f64,
+    theta: f64,
+    beta: f64,
+    success: bool,
+    nsuccess: usize,
+    /// Cycles run so far (NETLAB's `j - 1`).
+    cycles: usize,
+    stopped: Option<ScgStop>,
+    /// Evaluation counts, NETLAB's `options(10)` and `options(11)`.
+    pub f_evals: usize,
+    pub g_evals: usize,
+    /// Per-cycle log, kept only when asked for (it holds every point).
+    pub log: Option<Vec<ScgCycle>>,
+    scratch: Vec<f64>,
+    scratch_g: Vec<f64>,
+}
+
+fn finite_or_inf(f: f64) -> f64 {
+    if f.is_finite() {
+        f
+    } else if f == f64::NEG_INFINITY {
+        f
+    } else {
+        f64::INFINITY
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Scg {
+    /// Evaluates `f` and its gradient at `x0` (1 f-eval, 1 g-eval).
+    pub fn new(objective: &mut dyn Objective, x0: Vec<f64>, options: ScgOptions) -> Scg {
+        let n = x0.len();
+        let f_old = finite_or_inf(objective.value(&x0));
+        let mut g_new = vec![0.0; n];
+        objective.gradient(&x0, &mut g_new);
+        let d = g_new.iter().map(|g| -g).collect();
+        let max_cycles = if options.max_cycles == 0 {
+            100
+        } else {
+            options.max_cycles
+        };
+        Scg {
+            options: ScgOptions {
+                max_cycles,
+                ..options
+            },
+            x: x0,
+            d,
+            g_old: g_new.clone(),
+            g_new,
+            f_old,
+            f_now: f_old,
+            mu: 0.0,
+            kappa: 0.0,
+            theta: 0.0,
+            beta: 1.0,
+            success: true,
+            nsuccess: 0,
+            cycles: 0,
+            stopped: None,
+            f_evals: 1,
+            g_evals: 1,
+            log: None,
+            scratch: vec![0.0; n],
+            scratch_g: vec![0.0; n],
+        }
+    }
+
+    /// Keep a per-cycle log of `f_now`, `beta` and the point.
+    pub fn with_log(mut self) -> Scg {
+        self.log = Some(Vec::new());
+        self
+    }
+
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The objective at the current point (NETLAB's `fnow`).
+    pub fn f_now(&self) -> f64 {
+        self.f_now
+    }
+
+    /// What `scg.m` returns as `options(8)`: the final objective.
+    pub fn f_final(&self) -> f64 {
+        match self.stopped {
+            Some(ScgStop::MaxCycles) => self.f_old,
+            _ => self.f_now,
+        }
+    }
+
+    pub fn cycles(&self) -> usize {
+        self.cycles
+    }
+
+    pub fn beta(&self) -> f64 {
+        self.beta
+    }
+
+    pub fn stopped(&self) -> Option<ScgStop> {
+        self.stopped
+    }
+
+    /// Runs until `budget` more cycles have run or SCG stops; returns the
+    /// stop reason once it has stopped.
+    pub fn step(&mut self, objective: &mut dyn Objective, budget: usize) -> Option<ScgStop> {
+        let mut remaining = budget;
+        while self.stopped.is_none() && remaining > 0 {
+            if self.cycles >= self.options.max_cycles {
+                self.stopped = Some(ScgStop::MaxCycles);
+                break;
+            }
+            self.cycle(objective);
+            remaining -= 1;
+        }
+        if self.stopped.is_none() && self.cycles >= self.options.max_cycles {
+            self.stopped = Some(ScgStop::MaxCycles);
+        }
+        self.stopped
+    }
+
+    /// Runs to the end.
+    pub fn run(&mut self, objective: &mut dyn Objective) -> ScgStop {
+        loop {
+            if let Some(stop) = self.step(objective, usize::MAX) {
+                return stop;
+            }
+        }
+    }
+
+    fn cycle(&mut self, objective: &mut dyn Objective) {
+        let n = self.x.len();
+        if self.success {
+            self.mu = dot(&self.d, &self.g_new);
+            if self.mu >= 0.0 {
+                for (d, g) in self.d.iter_mut().zip(&self.g_new) {
+                    *d = -g;
+                }
+                self.mu = dot(&self.d, &self.g_new);
+            }
+            self.kappa = dot(&self.d, &self.d);
+            if self.kappa < f64::EPSILON {
+                self.stopped = Some(ScgStop::DirectionVanished);
+                return;
+            }
+            let sigma = SIGMA0 / self.kappa.sqrt();
+            for i in 0..n {
+                self.scratch[i] = self.x[i] + sigma * self.d[i];
+            }
+            objective.gradient(&self.scratch, &mut self.scratch_g);
+            self.g_evals += 1;
+            let mut curvature = 0.0;
+            for i in 0..n {
+                curvature += self.d[i] * (self.scratch_g[i] - self.g_new[i]);
+            }
+            self.theta = curvature / sigma;
+        }
+
+        // Increase the effective curvature and evaluate the step size.
+        let mut delta = self.theta + self.beta * self.kappa;
+        if delta <= 0.0 {
+            delta = self.beta * self.kappa;
+            self.beta -= self.theta / self.kappa;
+        }
+        let alpha = -self.mu / delta;
+
+        for i in 0..n {
+            self.scratch[i] = self.x[i] + alpha * self.d[i];
+        }
+        let f_new = finite_or_inf(objective.value(&self.scratch));
+        self.f_evals += 1;
+
+        // Comparison ratio: >= 0 exactly when the objective went down.
+        let ratio = 2.0 * (f_new - self.f_old) / (alpha * self.mu);
+        if ratio >= 0.0 {
+            self.success = true;
+            self.nsuccess += 1;
+            self.x.copy_from_slice(&self.scratch);
+            self.f_now = f_new;
+        } else {
+            self.success = false;
+            self.f_now = self.f_old;
+        }
+        self.cycles += 1;
+        if let Some(log) = self.log.as_mut() {
+            log.push(ScgCycle {
+                f_now: self.f_now,
+                beta: self.beta,
+                x: self.x.clone(),
+            });
+        }
+
+        if self.success {
+            let max_step = self.d.iter().map(|d| (alpha * d).abs()).fold(0.0, f64::max);
+            if max_step < self.options.tol_x && (f_new - self.f_old).abs() < self.options.tol_f {
+                self.f_now = f_new;
+                self.stopped = Some(ScgStop::Converged);
+                return;
+            }
+            self.f_old = f_new;
+            std::mem::swap(&mut self.g_old, &mut self.g_new);
+            objective.gradient(&self.x, &mut self.g_new);
+            self.g_evals += 1;
+            if dot(&self.g_new, &self.g_new) == 0.0 {
+                self.stopped = Some(ScgStop::ZeroGradient);
+                return;
+            }
+        }
+
+        // Adjust the scale parameter.
+        if ratio < 0.25 {
+            self.beta = (4.0 * self.beta).min(BETA_MAX);
+        }
+        if ratio > 0.75 {
+            self.beta = (self.beta / 2.0).max(BETA_MIN);
+        }
+
+        // Periodic restart every n successes, else the conjugate update.
+        if self.nsuccess == n {
+            for (d, g) in self.d.iter_mut().zip(&self.g_new) {
+                *d = -g;
+            }
+            self.nsuccess = 0;
+        } else if self.success {
+            let mut num = 0.0;
+            for i in 0..n {
+                num += (self.g_old[i] - self.g_new[i]) * self.g_new[i];
+            }
+            let gamma = num / self.mu;
+            for i in 0..n {
+                self.d[i] = gamma * self.d[i] - self.g_new[i];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// NETLAB's `rosen` / `rosegrad`.
+    struct Rosenbrock;
+    impl Objective for Rosenbrock {
+        fn value(&mut self, x: &[f64]) -> f64 {
+            100.0 * (x[1] - x[0] * x[0]).powi(2) + (1.0 - x[0]).powi(2)
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) {
+            g[0] = -400.0 * (x[1] - x[0] * x[0]) * x[0] - 2.0 * (1.0 - x[0]);
+            g[1] = 200.0 * (x[1] - x[0] * x[0]);
+        }
+    }
+
+    #[test]
+    fn rosenbrock_converges_like_netlab_demopt1() {
+        let options = ScgOptions {
+            tol_x: 1e-4,
+            tol_f: 1e-8,
+            max_cycles: 100,
+        };
+        let mut scg = Scg::new(&mut Rosenbrock, vec![-1.0, 1.0], options);
+        assert_eq!(scg.run(&mut Rosenbrock), ScgStop::Converged);
+        assert_eq!(scg.cycles(), 45);
+        assert_eq!((scg.f_evals, scg.g_evals), (46, 70));
+        assert!((scg.x()[0] - 0.9999530645629058).abs() < 1e-12);
+        assert!((scg.x()[1] - 0.9999059459728398).abs() < 1e-12);
+    }
+
+    /// A point where the objective is NaN must be rejected, not retried.
+    struct NanOutside;
+    impl Objective for NanOutside {
+        fn value(&mut self, x: &[f64]) -> f64 {
+            if x[0] > 0.5 {
+                f64::NAN
+            } else {
+                (x[0] - 2.0).powi(2)
+            }
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) {
+            g[0] = 2.0 * (x[0] - 2.0);
+        }
+    }
+
+    #[test]
+    fn nan_objective_is_rejected_and_scale_grows() {
+        let mut scg = Scg::new(&mut NanOutside, vec![0.0], ScgOptions::default());
+        scg.step(&mut NanOutside, 50);
+        assert!(scg.f_now().is_finite());
+        assert!(scg.x()[0] <= 0.5);
+    }
+}

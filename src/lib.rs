@@ -1,0 +1,19 @@
+//! Style Filter: learn a style translation filter from a few motion clips and
+//! apply it to any other motion (Yamaguchi et al., "Style Translation Filter
+//! to Change Attribute of Motion", 2011). See `../shared/docs/method.md`.
+//!
+//! Data flows one way:
+//! BVH bytes -> [`bvh`] -> [`motion::Clip`] -> features (exp-map poses)
+//! -> phase alignment -> [`gp`] regression -> filter -> apply.
+//!
+//! The core reads no clock, file system or thread; long work is a stepper
+//! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
+
+pub mod error;
+pub mod gp;
+pub mod motion;
+pub mod skeleton;
+
+pub use error::{Error, Result};
+pub use motion::Clip;
+pub use skeleton::{Channel, Joint, Skeleton};

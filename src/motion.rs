@@ -1,0 +1,51 @@
+//! A clip: a skeleton plus a dense table of channel values, one row a frame.
+
+use crate::skeleton::Skeleton;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Clip {
+    /// Where the clip came from (a file name), shown in errors and reports.
+    pub name: String,
+    pub skeleton: Skeleton,
+    /// Seconds between frames (`Frame Time:`).
+    pub frame_time_secs: f64,
+    /// `frame_count × skeleton.channel_count()` values, row-major. Rotation
+    /// channels in radians, position channels in file units.
+    pub values: Vec<f64>,
+}
+
+impl Clip {
+    pub fn channel_count(&self) -> usize {
+        self.skeleton.channel_count()
+    }
+
+    pub fn frame_count(&self) -> usize {
+        let width = self.channel_count();
+        if width == 0 {
+            0
+        } else {
+            self.values.len() / width
+        }
+    }
+
+    /// The channel values of frame `index`. Panics when out of range, like
+    /// slice indexing: callers iterate `0..frame_count()`.
+    pub fn frame(&self, index: usize) -> &[f64] {
+        let width = self.channel_count();
+        &self.values[index * width..(index + 1) * width]
+    }
+
+    pub fn frame_mut(&mut self, index: usize) -> &mut [f64] {
+        let width = self.channel_count();
+        &mut self.values[index * width..(index + 1) * width]
+    }
+
+    pub fn fps(&self) -> f64 {
+        1.0 / self.frame_time_secs
+    }
+
+    pub fn duration_secs(&self) -> f64 {
+        self.frame_count() as f64 * self.frame_time_secs
+    }
+}
