@@ -11,7 +11,9 @@
 
 pub mod error;
 pub mod gp;
+pub mod kinematics;
 pub mod motion;
+pub mod rotation;
 pub mod skeleton;
 
 pub use error::{Error, Result};
