@@ -10,6 +10,7 @@
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
 pub mod error;
+pub mod features;
 pub mod gp;
 pub mod kinematics;
 pub mod motion;
