@@ -1,0 +1,55 @@
+//! Shared helpers for integration tests that read `../shared` (data and
+//! fixtures live outside the repository and are never copied in).
+//! Copy this module as is; keep it small and stable.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// `../shared` beside the crate. `None` (with a note) when it is missing;
+/// under CI (env `CI` set) a missing folder is a failure, not a skip.
+pub fn shared_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!(
+            "{} is missing: CI must provide the shared data and fixtures",
+            dir.display()
+        );
+    }
+    eprintln!("note: {} is missing; skipping this test", dir.display());
+    None
+}
+
+/// Every `.bvh` under `shared/data/*/` and `shared/data/*/data/`, sorted.
+/// Empty only when `shared_dir()` is `None`; panics if the folder exists but
+/// holds no BVH files (a broken checkout must not pass silently).
+pub fn all_bvh_files() -> Vec<PathBuf> {
+    let Some(shared) = shared_dir() else {
+        return Vec::new();
+    };
+    let data = shared.join("data");
+    let mut files = Vec::new();
+    let mut dirs = vec![data.clone()];
+    while let Some(dir) = dirs.pop() {
+        let entries = std::fs::read_dir(&dir)
+            .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()));
+        for entry in entries {
+            let path = entry
+                .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
+                .path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+            {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    assert!(!files.is_empty(), "no .bvh files under {}", data.display());
+    files
+}
