@@ -9,6 +9,8 @@ pub enum Error {
     #[error("invalid parameter {name}: {reason}")]
     Param { name: &'static str, reason: String },
     #[error(transparent)]
+    Bvh(#[from] crate::bvh::BvhError),
+    #[error(transparent)]
     Features(#[from] crate::features::FeatureError),
 }
 
@@ -17,6 +19,7 @@ impl Error {
     pub fn code(&self) -> &'static str {
         match self {
             Error::Param { .. } => "param.invalid",
+            Error::Bvh(e) => e.code(),
             Error::Features(e) => e.code(),
         }
     }
