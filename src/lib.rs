@@ -12,6 +12,7 @@
 pub mod error;
 pub mod gp;
 pub mod motion;
+pub mod roles;
 pub mod skeleton;
 
 pub use error::{Error, Result};
