@@ -1,0 +1,204 @@
+//! The paper's experiment on a clip library, and the closure table.
+//!
+//! Six attribute filters (masculine, feminine, elderish, childish,
+//! sad-looking, happy-looking) learned from neutral and styled walks, applied
+//! to the neutral version of other contents, judged against the real styled
+//! version of each content (`evaluate`). The CLI's `closure` command and the
+//! browser's "Reproduce the paper" grid both run this.
+
+use crate::evaluate::{evaluate, EvalOptions, Evaluation};
+use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, Learner, SpeedMode, StyleFilter, TrainingClip};
+use crate::motion::Clip;
+use crate::roles::{guess_from_file_name, NameGuess, Role};
+use crate::Error;
+use serde::{Deserialize, Serialize};
+
+/// Dataset style word and the paper's attribute name, in the paper's order.
+pub const PAPER_ATTRIBUTES: [(&str, &str); 6] = [
+    ("masculinity", "masculine"),
+    ("feminine", "feminine"),
+    ("old", "elderish"),
+    ("childish", "childish"),
+    ("sad", "sad-looking"),
+    ("happy", "happy-looking"),
+];
+
+/// Contents of the Bandai Namco dataset 1 that have the six styles, other
+/// than the training walks.
+pub const TEST_CONTENTS: [&str; 9] = [
+    "run",
+    "dash",
+    "walk-back",
+    "walk-left",
+    "walk-right",
+    "bow",
+    "bye",
+    "byebye",
+    "guide",
+];
+
+/// The neutral style word.
+const NEUTRAL: &str = "normal";
+
+/// Clips with what their names say.
+#[derive(Clone, Debug, Default)]
+pub struct Library {
+    pub clips: Vec<(NameGuess, Clip)>,
+}
+
+impl Library {
+    /// Adds a clip, keyed by its file name; names without the
+    /// `content_style[_take]` structure are skipped (returns false).
+    pub fn add(&mut self, clip: Clip) -> bool {
+        match guess_from_file_name(&clip.name) {
+            Some(guess) => {
+                self.clips.push((guess, clip));
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Clips of one content and style word, in take order.
+    pub fn find(&self, content: &str, style: &str) -> Vec<&Clip> {
+        let mut found: Vec<(&NameGuess, &Clip)> = self
+            .clips
+            .iter()
+            .filter(|(g, _)| g.content == content && g.style == style)
+            .map(|(g, c)| (g, c))
+            .collect();
+        found.sort_by_key(|(g, _)| g.take);
+        found.into_iter().map(|(_, c)| c).collect()
+    }
+
+    /// Neutral and `style` clips of each content in `contents`, as training
+    /// clips for one filter.
+    pub fn training_set(&self, style: &str, contents: &[&str]) -> Vec<TrainingClip> {
+        let attribute = crate::roles::attribute_for_style(style);
+        let mut set = Vec::new();
+        for &content in contents {
+            for clip in self.find(content, NEUTRAL) {
+                set.push(TrainingClip {
+                    clip: clip.clone(),
+                    content: content.to_string(),
+                    role: Role::Neutral,
+                });
+            }
+            for clip in self.find(content, style) {
+                set.push(TrainingClip {
+                    clip: clip.clone(),
+                    content: content.to_string(),
+                    role: Role::Styled {
+                        attribute: attribute.clone(),
+                    },
+                });
+            }
+        }
+        set
+    }
+
+    /// Every content with both a neutral and a `style` clip.
+    pub fn contents_with(&self, style: &str) -> Vec<String> {
+        let mut contents: Vec<String> = self
+            .clips
+            .iter()
+            .filter(|(g, _)| g.style == style)
+            .map(|(g, _)| g.content.clone())
+            .filter(|c| !self.find(c, NEUTRAL).is_empty())
+            .collect();
+        contents.sort();
+        contents.dedup();
+        contents
+    }
+}
+
+/// Which clips each filter of the table learns from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Training {
+    /// The paper: the walks only.
+    Walks,
+    /// Every content with the style except the one being tested.
+    LeaveOneContentOut,
+}
+
+/// One cell of the closure table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    pub attribute: String,
+    pub content: String,
+    pub alpha: f64,
+    pub evaluation: Evaluation,
+}
+
+/// Trains one filter to the end (a convenience for batch use; the Worker
+/// drives [`Learner::step`] itself).
+pub fn train(clips: &[TrainingClip], params: LearnParams) -> Result<StyleFilter, Error> {
+    let mut learner = Learner::new(clips, params)?;
+    learner.run()?;
+    learner.finish()
+}
+
+/// The closure of every (attribute, content, α) cell for one training
+/// scheme. `on_filter` sees each filter as it is trained (for reports).
+pub fn closure_table(
+    library: &Library,
+    params: &LearnParams,
+    training: Training,
+    alphas: &[f64],
+    mut on_filter: impl FnMut(&str, &str, &StyleFilter),
+) -> Result<Vec<Cell>, Error> {
+    let mut cells = Vec::new();
+    let eval = EvalOptions {
+        up_axis: params.up_axis,
+        subsequence: false,
+    };
+    for (style, attribute) in PAPER_ATTRIBUTES {
+        let walks_filter = match training {
+            Training::Walks => Some(train(&library.training_set(style, &["walk"]), params.clone())?),
+            Training::LeaveOneContentOut => None,
+        };
+        if let Some(f) = &walks_filter {
+            on_filter(attribute, "walk", f);
+        }
+        for content in TEST_CONTENTS {
+            let (Some(input), styled) = (library.find(content, NEUTRAL).first().copied(), library.find(content, style))
+            else {
+                continue;
+            };
+            if styled.is_empty() {
+                continue;
+            }
+            let filter = match &walks_filter {
+                Some(f) => f.clone(),
+                None => {
+                    let others: Vec<String> = library
+                        .contents_with(style)
+                        .into_iter()
+                        .filter(|c| c != content)
+                        .collect();
+                    let others: Vec<&str> = others.iter().map(String::as_str).collect();
+                    let f = train(&library.training_set(style, &others), params.clone())?;
+                    on_filter(attribute, content, &f);
+                    f
+                }
+            };
+            let predictor = FilterPredictor::new(&filter)?;
+            let prepared = predictor.prepare(input)?;
+            let styled: Vec<Clip> = styled.into_iter().cloned().collect();
+            for &alpha in alphas {
+                let output = prepared.output(&ApplyOptions {
+                    alpha,
+                    speed: SpeedMode::Keep,
+                })?;
+                cells.push(Cell {
+                    attribute: attribute.to_string(),
+                    content: content.to_string(),
+                    alpha,
+                    evaluation: evaluate(input, &output, &styled, &eval)?,
+                });
+            }
+        }
+    }
+    Ok(cells)
+}

@@ -1,0 +1,167 @@
+//! Applying a filter (method.md §6): deltas are computed once per clip, so
+//! moving the strength α only re-adds them (the UI's live slider).
+
+use super::model::ModelPredictor;
+use super::{FilterError, StyleFilter};
+use crate::features::{FeatureOptions, Features};
+use crate::motion::Clip;
+use crate::rotation::unwrap_track;
+use crate::Error;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// How the output's speed follows the step-size ratio.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum SpeedMode {
+    /// Keep every frame and change the frame time (the paper:
+    /// `fps_out = fps_in · δθ_A`).
+    FrameTime,
+    /// Resample to keep the input's frame rate; the clip gets longer or
+    /// shorter by `1 / δθ_A`.
+    Resample,
+    /// Leave the timing alone.
+    Keep,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ApplyOptions {
+    /// Strength: 0 leaves the input, 1 the full translation, >1 exaggerates.
+    pub alpha: f64,
+    pub speed: SpeedMode,
+}
+
+impl ApplyOptions {
+    fn check(&self) -> Result<(), FilterError> {
+        if !(self.alpha.is_finite() && (-10.0..=10.0).contains(&self.alpha)) {
+            return Err(FilterError::Param {
+                name: "alpha",
+                reason: format!("{} is outside [-10, 10]", self.alpha),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A filter's model, factored once, for use on many clips.
+#[derive(Clone, Debug)]
+pub struct FilterPredictor {
+    filter: StyleFilter,
+    model: ModelPredictor,
+}
+
+impl FilterPredictor {
+    pub fn new(filter: &StyleFilter) -> Result<FilterPredictor, Error> {
+        if filter.format_version > super::FILTER_FORMAT_VERSION {
+            return Err(FilterError::Version {
+                found: filter.format_version,
+                supported: super::FILTER_FORMAT_VERSION,
+            }
+            .into());
+        }
+        Ok(FilterPredictor {
+            filter: filter.clone(),
+            model: filter.model.predictor()?,
+        })
+    }
+
+    pub fn filter(&self) -> &StyleFilter {
+        &self.filter
+    }
+
+    /// Features and per-frame deltas of `clip`, ready for any α.
+    pub fn prepare(&self, clip: &Clip) -> Result<Applied, Error> {
+        let filter = &self.filter;
+        let options = FeatureOptions {
+            up_axis: Vector3::from(filter.up_axis),
+            include_root_tilt: filter.include_root_tilt,
+        };
+        let features = Features::from_clip(clip, &options)?;
+        let dim_map = super::dim_map(&features, clip, &filter.joints, filter.include_root_tilt)?;
+        let filter_dim = filter.dim();
+        let clip_dim = features.layout.dim();
+        let mut deltas = vec![0.0; features.frame_count * filter_dim];
+        let mut q = vec![0.0; filter_dim];
+        for f in 0..features.frame_count {
+            let pose = &features.poses[f * clip_dim..(f + 1) * clip_dim];
+            for (k, &c) in dim_map.iter().enumerate() {
+                q[k] = pose[c];
+            }
+            self.model
+                .delta_into(&q, &mut deltas[f * filter_dim..(f + 1) * filter_dim])?;
+        }
+        Ok(Applied {
+            features,
+            template: clip.clone(),
+            dim_map,
+            deltas,
+            step_ratio: filter.step_ratio,
+        })
+    }
+
+    /// `prepare` then `output`, for one-shot use (the CLI).
+    pub fn apply(&self, clip: &Clip, options: &ApplyOptions) -> Result<Clip, Error> {
+        self.prepare(clip)?.output(options)
+    }
+}
+
+/// A clip with its deltas computed: [`Applied::output`] is cheap.
+#[derive(Clone, Debug)]
+pub struct Applied {
+    features: Features,
+    template: Clip,
+    dim_map: Vec<usize>,
+    /// `frames × filter.dim()`: `f_A(q_in(t))`.
+    deltas: Vec<f64>,
+    step_ratio: f64,
+}
+
+impl Applied {
+    pub fn frame_count(&self) -> usize {
+        self.features.frame_count
+    }
+
+    /// Filtered pose vectors (the clip's layout) for strength `alpha`,
+    /// each joint track made continuous again (method.md §6, §3.4).
+    pub fn poses(&self, alpha: f64) -> Vec<f64> {
+        let clip_dim = self.features.layout.dim();
+        let filter_dim = self.dim_map.len();
+        let frames = self.features.frame_count;
+        let mut poses = self.features.poses.clone();
+        for f in 0..frames {
+            let delta = &self.deltas[f * filter_dim..(f + 1) * filter_dim];
+            let pose = &mut poses[f * clip_dim..(f + 1) * clip_dim];
+            for (&c, d) in self.dim_map.iter().zip(delta) {
+                pose[c] += alpha * d;
+            }
+        }
+        let mut track = vec![Vector3::zeros(); frames];
+        for joint in 0..clip_dim / 3 {
+            for (f, v) in track.iter_mut().enumerate() {
+                let i = f * clip_dim + 3 * joint;
+                *v = Vector3::new(poses[i], poses[i + 1], poses[i + 2]);
+            }
+            unwrap_track(&mut track);
+            for (f, v) in track.iter().enumerate() {
+                let i = f * clip_dim + 3 * joint;
+                poses[i..i + 3].copy_from_slice(v.as_slice());
+            }
+        }
+        poses
+    }
+
+    /// The filtered clip: same skeleton and channel layout as the input,
+    /// heading and root path kept, timing per `options.speed`.
+    pub fn output(&self, options: &ApplyOptions) -> Result<Clip, Error> {
+        options.check()?;
+        let poses = self.poses(options.alpha);
+        let mut clip = self.features.to_clip(&poses, &self.template)?;
+        clip.name = self.template.name.clone();
+        match options.speed {
+            SpeedMode::Keep => {}
+            SpeedMode::FrameTime => clip.frame_time_secs = self.template.frame_time_secs / self.step_ratio,
+            SpeedMode::Resample => clip = crate::retime::resample_by_speed(&clip, self.step_ratio)?,
+        }
+        Ok(clip)
+    }
+}

@@ -1,0 +1,459 @@
+//! Learning a filter (the paper's §III-A, method.md §0-§2, §4.7):
+//!
+//! 1. pose features of every clip, in one joint layout (matched by name);
+//! 2. per content `g`, phase matching of its neutral and styled clips (MGPM
+//!    or DTW) into mean motions `q_B(t)`, `q_A(t)` on one phase sequence;
+//! 3. `Δq = q_A − q_B`, unified over contents;
+//! 4. GP regression `q_B → Δq` trained by SCG;
+//! 5. the step-size ratio `mean_A Δθ / mean_B Δθ` over all contents.
+//!
+//! [`Learner`] is a stepper: `step(budget)` runs at most `budget` optimiser
+//! cycles and returns where it is, so a Worker can report and cancel.
+
+use super::model::{FilterModel, ModelPart};
+use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
+use crate::features::{FeatureOptions, Features};
+use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
+use crate::mgpm::{synthesize, MeanMotions, MgpmFitter, MgpmOptions};
+use crate::motion::Clip;
+use crate::roles::Role;
+use crate::Error;
+use nalgebra::{DMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+
+mod parts;
+mod prepare;
+
+pub use parts::BodyParts;
+use prepare::{prepare_groups, ContentGroup};
+
+/// Named parameter sets. `Paper` is the paper's method exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Preset {
+    /// MGPM phase matching per content; one ARD GP per pose dimension over
+    /// the whole pose (63 NETLAB GPs), zero offset.
+    Paper,
+    /// Built to carry style to unseen contents: DTW-free MGPM matching per
+    /// content, a constant mean offset, and per-body-part GPs with tied
+    /// widths on the residual (see `parts`).
+    Unified,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Unified => "unified",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Preset> {
+        [Preset::Paper, Preset::Unified]
+            .into_iter()
+            .find(|p| p.name() == name)
+    }
+}
+
+/// A clip with the part it plays.
+#[derive(Clone, Debug)]
+pub struct TrainingClip {
+    pub clip: Clip,
+    /// The kind of motion: clips are phase-matched within a content.
+    pub content: String,
+    pub role: Role,
+}
+
+/// Training parameters. Build with [`LearnParams::preset`], adjust, and
+/// the learner checks them once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnParams {
+    pub preset: Preset,
+    pub up_axis: [f64; 3],
+    pub include_root_tilt: bool,
+    pub mgpm: MgpmOptions,
+    /// GP kernel widths: one per input (ARD, NETLAB) or tied (the paper's μ).
+    pub widths: Widths,
+    pub coupling: OutputCoupling,
+    pub gp_cycles: usize,
+    /// Learn the mean pose difference as a constant and regress the rest.
+    pub mean_offset: bool,
+    /// Split the GP into body parts reading only their own joints.
+    pub body_parts: bool,
+    /// Most rows the GP trains on (evenly thinned beyond it).
+    pub max_gp_rows: usize,
+    pub default_alpha: f64,
+}
+
+impl LearnParams {
+    pub fn preset(preset: Preset) -> LearnParams {
+        let base = LearnParams {
+            preset,
+            up_axis: [0.0, 1.0, 0.0],
+            include_root_tilt: true,
+            mgpm: MgpmOptions::default(),
+            widths: Widths::Ard,
+            coupling: OutputCoupling::Independent,
+            gp_cycles: 100,
+            mean_offset: false,
+            body_parts: false,
+            max_gp_rows: 400,
+            default_alpha: 1.0,
+        };
+        match preset {
+            Preset::Paper => base,
+            Preset::Unified => LearnParams {
+                widths: Widths::Tied,
+                mean_offset: true,
+                body_parts: true,
+                ..base
+            },
+        }
+    }
+
+    fn check(&self) -> Result<(), FilterError> {
+        let up = Vector3::from(self.up_axis);
+        if !(up.iter().all(|v| v.is_finite()) && up.norm() > 1e-9) {
+            return Err(FilterError::Param {
+                name: "up_axis",
+                reason: "must be finite and non-zero".into(),
+            });
+        }
+        if self.gp_cycles == 0 || self.gp_cycles > 100_000 {
+            return Err(FilterError::Param {
+                name: "gp_cycles",
+                reason: format!("{} is outside 1..=100000", self.gp_cycles),
+            });
+        }
+        if self.max_gp_rows < 2 {
+            return Err(FilterError::Param {
+                name: "max_gp_rows",
+                reason: "must be at least 2".into(),
+            });
+        }
+        if !(self.default_alpha.is_finite() && (0.0..=10.0).contains(&self.default_alpha)) {
+            return Err(FilterError::Param {
+                name: "default_alpha",
+                reason: format!("{} is outside [0, 10]", self.default_alpha),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Which stage training is in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum LearnStage {
+    PhaseMatching,
+    Regression,
+    Done,
+}
+
+/// What `step` reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearnProgress {
+    pub stage: LearnStage,
+    /// Phase matching: content index; regression: GP run index.
+    pub unit: usize,
+    pub units: usize,
+    /// Optimiser cycle within the unit.
+    pub cycle: usize,
+    pub objective: f64,
+    /// Rough fraction of the total optimiser work done, 0 to 1.
+    pub fraction_done: f64,
+}
+
+/// The training stepper.
+pub struct Learner {
+    params: LearnParams,
+    attribute: String,
+    groups: Vec<ContentGroup>,
+    layout_names: (String, Vec<String>),
+    provenance: Provenance,
+    stage: LearnStage,
+    group: usize,
+    fitter: Option<MgpmFitter>,
+    means: Vec<MeanMotions>,
+    gp: Option<GpStage>,
+    step_sums: [f64; 2],
+    step_counts: [usize; 2],
+}
+
+struct GpStage {
+    parts: Vec<(Vec<usize>, Vec<usize>)>,
+    trainers: Vec<MultiGpTrainer>,
+    done: Vec<crate::gp::MultiGpModel>,
+    offset: Vec<f64>,
+}
+
+impl Learner {
+    /// Checks the parameters and clips and computes every clip's features.
+    pub fn new(clips: &[TrainingClip], params: LearnParams) -> Result<Learner, Error> {
+        params.check()?;
+        let options = FeatureOptions {
+            up_axis: Vector3::from(params.up_axis),
+            include_root_tilt: params.include_root_tilt,
+        };
+        let prepared = prepare_groups(clips, &options)?;
+        let provenance = Provenance {
+            preset: params.preset.name().to_string(),
+            clips: clips
+                .iter()
+                .map(|c| (c.clip.name.clone(), role_label(&c.role)))
+                .collect(),
+            phase_steps_rad: Vec::new(),
+        };
+        Ok(Learner {
+            params,
+            attribute: prepared.attribute,
+            groups: prepared.groups,
+            layout_names: prepared.layout_names,
+            provenance,
+            stage: LearnStage::PhaseMatching,
+            group: 0,
+            fitter: None,
+            means: Vec::new(),
+            gp: None,
+            step_sums: [0.0; 2],
+            step_counts: [0; 2],
+        })
+    }
+
+    pub fn attribute(&self) -> &str {
+        &self.attribute
+    }
+
+    /// The mean motions found so far, one per content.
+    pub fn mean_motions(&self) -> &[MeanMotions] {
+        &self.means
+    }
+
+    /// Runs at most `budget` optimiser cycles (at least one), stopping
+    /// early at the end of a content's phase matching or a GP part so the
+    /// caller sees each stage change.
+    pub fn step(&mut self, budget: usize) -> Result<LearnProgress, Error> {
+        let budget = budget.max(1);
+        match self.stage {
+            LearnStage::PhaseMatching => self.step_phase(budget)?,
+            LearnStage::Regression => self.step_gp(budget)?,
+            LearnStage::Done => {}
+        }
+        Ok(self.progress())
+    }
+
+    fn step_phase(&mut self, budget: usize) -> Result<(), Error> {
+        if self.group >= self.groups.len() {
+            return self.start_regression();
+        }
+        let group = &self.groups[self.group];
+        let fitter = match self.fitter.as_mut() {
+            Some(fitter) => fitter,
+            None => self.fitter.insert(MgpmFitter::new(
+                &group.motions,
+                &group.labels,
+                self.params.mgpm.clone(),
+            )?),
+        };
+        fitter.step(budget);
+        if fitter.is_done() {
+            let model = fitter.model()?;
+            let means = synthesize(&model, 0, 1)?;
+            for (m, name) in group.names.iter().enumerate() {
+                let dtheta = model.dtheta_rad(m);
+                self.provenance.phase_steps_rad.push((name.clone(), dtheta));
+                let g = usize::from(group.labels[m] != 0);
+                self.step_sums[g] += dtheta;
+                self.step_counts[g] += 1;
+            }
+            self.means.push(means);
+            self.fitter = None;
+            self.group += 1;
+        }
+        Ok(())
+    }
+
+    fn start_regression(&mut self) -> Result<(), Error> {
+        let dim = self.means.first().map_or(0, |m| m.q_b.ncols());
+        let rows: usize = self.means.iter().map(|m| m.q_b.nrows()).sum();
+        let stride = rows.div_ceil(self.params.max_gp_rows).max(1);
+        let kept: Vec<(usize, usize)> = self
+            .means
+            .iter()
+            .enumerate()
+            .flat_map(|(g, m)| (0..m.q_b.nrows()).map(move |t| (g, t)))
+            .step_by(stride)
+            .collect();
+        let mut x = DMatrix::zeros(kept.len(), dim);
+        let mut t = DMatrix::zeros(kept.len(), dim);
+        for (r, &(g, row)) in kept.iter().enumerate() {
+            x.set_row(r, &self.means[g].q_b.row(row));
+            t.set_row(r, &self.means[g].dq.row(row));
+        }
+        let mut offset = vec![0.0; dim];
+        if self.params.mean_offset && !kept.is_empty() {
+            for (d, o) in offset.iter_mut().enumerate() {
+                *o = t.column(d).mean();
+            }
+            for (d, o) in offset.iter().enumerate() {
+                t.column_mut(d).add_scalar_mut(-o);
+            }
+        }
+        let parts = if self.params.body_parts {
+            BodyParts::for_layout(&self.layout_names.1, self.params.include_root_tilt).dims()
+        } else {
+            vec![((0..dim).collect(), (0..dim).collect())]
+        };
+        let config = MultiGpConfig {
+            widths: self.params.widths,
+            coupling: self.params.coupling,
+            prior: Prior::None,
+            scg: ScgOptions {
+                max_cycles: self.params.gp_cycles,
+                ..ScgOptions::default()
+            },
+            init: None,
+        };
+        let trainers = parts
+            .iter()
+            .map(|(inputs, outputs): &(Vec<usize>, Vec<usize>)| {
+                let xs = x.select_columns(inputs.iter());
+                let ts = t.select_columns(outputs.iter());
+                MultiGpTrainer::new(xs, ts, config.clone())
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        self.gp = Some(GpStage {
+            parts,
+            trainers,
+            done: Vec::new(),
+            offset,
+        });
+        self.stage = LearnStage::Regression;
+        Ok(())
+    }
+
+    fn step_gp(&mut self, budget: usize) -> Result<(), Error> {
+        let Some(gp) = self.gp.as_mut() else {
+            self.stage = LearnStage::Done;
+            return Ok(());
+        };
+        if let Some(trainer) = gp.trainers.first_mut() {
+            if trainer.step(budget).finished {
+                let (model, _reports) = gp.trainers.remove(0).finish()?;
+                gp.done.push(model);
+            }
+        }
+        if gp.trainers.is_empty() {
+            self.stage = LearnStage::Done;
+        }
+        Ok(())
+    }
+
+    pub fn progress(&self) -> LearnProgress {
+        let groups = self.groups.len().max(1);
+        let mgpm_share = 0.5;
+        match self.stage {
+            LearnStage::PhaseMatching => {
+                let (cycle, objective) = self
+                    .fitter
+                    .as_ref()
+                    .map_or((0, f64::NAN), |f| (fitter_cycles(f), f.progress().objective));
+                let per = (self.params.mgpm.cycles + self.params.mgpm.stage1_cycles).max(1) as f64;
+                let within = (cycle as f64 / per).min(1.0);
+                LearnProgress {
+                    stage: self.stage,
+                    unit: self.group,
+                    units: self.groups.len(),
+                    cycle,
+                    objective,
+                    fraction_done: mgpm_share * (self.group as f64 + within) / groups as f64,
+                }
+            }
+            LearnStage::Regression => {
+                let gp = self.gp.as_ref();
+                let total_parts = gp.map_or(1, |g| g.parts.len()).max(1);
+                let done_parts = gp.map_or(0, |g| g.done.len());
+                let p = gp.and_then(|g| g.trainers.first()).map(|t| t.progress());
+                let (run, runs, cycle, f) = p.map_or((0, 1, 0, f64::NAN), |p| (p.run, p.runs, p.cycle, p.f_now));
+                let within = (run as f64 + (cycle as f64 / self.params.gp_cycles as f64).min(1.0)) / runs.max(1) as f64;
+                LearnProgress {
+                    stage: self.stage,
+                    unit: run,
+                    units: runs,
+                    cycle,
+                    objective: f,
+                    fraction_done: mgpm_share
+                        + (1.0 - mgpm_share) * (done_parts as f64 + within) / total_parts as f64,
+                }
+            }
+            LearnStage::Done => LearnProgress {
+                stage: self.stage,
+                unit: 0,
+                units: 0,
+                cycle: 0,
+                objective: f64::NAN,
+                fraction_done: 1.0,
+            },
+        }
+    }
+
+    /// Runs to the end.
+    pub fn run(&mut self) -> Result<LearnProgress, Error> {
+        while self.stage != LearnStage::Done {
+            self.step(usize::MAX)?;
+        }
+        Ok(self.progress())
+    }
+
+    /// The trained filter; errors unless training is done.
+    pub fn finish(self) -> Result<StyleFilter, Error> {
+        let Some(gp) = self.gp.filter(|_| self.stage == LearnStage::Done) else {
+            return Err(FilterError::Param {
+                name: "learner",
+                reason: "training has not finished".into(),
+            }
+            .into());
+        };
+        let dim = gp.offset.len();
+        let parts = gp
+            .parts
+            .into_iter()
+            .zip(gp.done)
+            .map(|((input_dims, output_dims), gp)| ModelPart {
+                input_dims,
+                output_dims,
+                gp,
+            })
+            .collect();
+        let step_b = self.step_sums[0] / self.step_counts[0].max(1) as f64;
+        let step_a = self.step_sums[1] / self.step_counts[1].max(1) as f64;
+        Ok(StyleFilter {
+            format_version: FILTER_FORMAT_VERSION,
+            attribute: self.attribute,
+            motion_root: self.layout_names.0,
+            joints: self.layout_names.1,
+            include_root_tilt: self.params.include_root_tilt,
+            up_axis: self.params.up_axis,
+            model: FilterModel {
+                dim,
+                offset: gp.offset,
+                parts,
+            },
+            step_ratio: step_a / step_b,
+            default_alpha: self.params.default_alpha,
+            provenance: self.provenance,
+        })
+    }
+}
+
+fn fitter_cycles(fitter: &MgpmFitter) -> usize {
+    fitter.progress().cycle
+}
+
+fn role_label(role: &Role) -> String {
+    match role {
+        Role::Neutral => "neutral".into(),
+        Role::Styled { attribute } => format!("styled:{attribute}"),
+        Role::Test => "test".into(),
+    }
+}
