@@ -115,7 +115,7 @@ fn declared_channel_order_keeps_walking_feet_on_a_flat_floor() {
     };
     let path = shared.join("data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh");
     let clip = load(&path);
-    let declared = floor_spread(&clip, |c, f, p| pose_into(c, f, p));
+    let declared = floor_spread(&clip, pose_into);
     // The same clip with every joint's rotation channels read in reverse
     // order: what a wrong (extrinsic) reading of the convention would give.
     let mut reversed = clip.clone();
@@ -148,7 +148,7 @@ fn declared_channel_order_keeps_walking_feet_on_a_flat_floor() {
         }
     }
     swapped.skeleton = reversed.skeleton;
-    let wrong = floor_spread(&swapped, |c, f, p| pose_into(c, f, p));
+    let wrong = floor_spread(&swapped, pose_into);
     eprintln!("lowest-point height spread: declared order {declared:.2}, reversed {wrong:.2} (file units)");
     assert!(declared < 5.0, "declared order: floor spread {declared}");
     assert!(
