@@ -9,10 +9,14 @@
 //! The core reads no clock, file system or thread; long work is a stepper
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
+pub mod bvh;
 pub mod error;
+pub mod features;
 pub mod gp;
+pub mod kinematics;
 pub mod motion;
 pub mod roles;
+pub mod rotation;
 pub mod skeleton;
 
 pub use error::{Error, Result};
