@@ -54,7 +54,7 @@ pub enum BvhErrorKind {
     #[error("unknown channel name `{name}` (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)")]
     UnknownChannel { name: String },
     #[error("CHANNELS declares {declared} channel(s) but {problem}")]
-    ChannelCount { declared: u64, problem: String },
+    ChannelCount { declared: String, problem: String },
     #[error("joint `{joint}` lists channel {channel} twice")]
     DuplicateChannel {
         joint: String,
@@ -88,7 +88,8 @@ pub enum BvhErrorKind {
     Limit {
         what: LimitKind,
         limit: u64,
-        found: u64,
+        /// As written (or counted), so a 30-digit `Frames:` shows as written.
+        found: String,
     },
     #[error("unsupported text encoding: {detail}")]
     Encoding { detail: String },

@@ -74,7 +74,7 @@ impl Reader<'_> {
         let mut channel_total: usize = joints.iter().map(|j| j.channels.len()).sum();
         while let Some(top) = stack.last_mut() {
             let Some(token) = self.lex.next_token() else {
-                let detail = self.unclosed(top, joints);
+                let detail = format!("the file ends while {}", self.unclosed(top, joints));
                 return Err(self.error(self.lex.here(), BvhErrorKind::UnbalancedBraces { detail }));
             };
             if token.is("OFFSET") {
@@ -85,6 +85,9 @@ impl Reader<'_> {
                 for v in &mut offset {
                     let t = self.lex.next_token();
                     let t = t.ok_or_else(|| self.syntax(None, "three OFFSET numbers"))?;
+                    if is_keyword(t.text) {
+                        return Err(self.syntax(Some(t), "three OFFSET numbers"));
+                    }
                     *v = parse_finite(t.text, "OFFSET").map_err(|k| self.error(t.pos, k))?;
                 }
                 let top = stack.last_mut().expect("stack is non-empty in the loop");
@@ -172,7 +175,7 @@ impl Reader<'_> {
             let kind = BvhErrorKind::Limit {
                 what: LimitKind::Joints,
                 limit: self.limits.max_joints as u64,
-                found: joints.len() as u64 + 1,
+                found: (joints.len() + 1).to_string(),
             };
             return Err(self.error(keyword.pos, kind));
         }
@@ -186,8 +189,15 @@ impl Reader<'_> {
             name_span = Some((start, t.end()));
         }
         let Some((start, end)) = name_span else {
-            let found = self.lex.peek();
-            return Err(self.syntax(found, "a joint name after the keyword"));
+            let end_of_keyword = Pos {
+                byte: keyword.end(),
+                ..keyword.pos
+            };
+            let kind = BvhErrorKind::Syntax {
+                expected: "a joint name on the same line as the keyword",
+                found: "the end of the line".into(),
+            };
+            return Err(self.error(end_of_keyword, kind));
         };
         let name = self.text[start..end].to_string();
         match first_line_of_name.get(&name) {
@@ -236,16 +246,21 @@ impl Reader<'_> {
     ) -> Result<Vec<Channel>, crate::bvh::BvhError> {
         let count_token = self.lex.next_token();
         let count_token = count_token.ok_or_else(|| self.syntax(None, "a channel count"))?;
-        let declared: u64 = count_token.text.parse().map_err(|_| {
-            let kind = BvhErrorKind::NotANumber {
-                token: super::lex::shorten(count_token.text),
-                what: "channel count",
-            };
-            self.error(count_token.pos, kind)
-        })?;
+        let all_digits = count_token.text.bytes().all(|b| b.is_ascii_digit());
+        let declared: u64 = match count_token.text.parse() {
+            Ok(n) => n,
+            Err(_) if all_digits => u64::MAX,
+            Err(_) => {
+                let kind = BvhErrorKind::NotANumber {
+                    token: super::lex::shorten(count_token.text),
+                    what: "channel count",
+                };
+                return Err(self.error(count_token.pos, kind));
+            }
+        };
         if declared > 6 {
             let kind = BvhErrorKind::ChannelCount {
-                declared,
+                declared: super::lex::shorten(count_token.text),
                 problem: "a joint has at most 6 (3 positions, 3 rotations)".into(),
             };
             return Err(self.error(count_token.pos, kind));
@@ -255,7 +270,7 @@ impl Reader<'_> {
             let kind = BvhErrorKind::Limit {
                 what: LimitKind::Channels,
                 limit: self.limits.max_channels as u64,
-                found: new_total as u64,
+                found: new_total.to_string(),
             };
             return Err(self.error(keyword.pos, kind));
         }
@@ -273,11 +288,10 @@ impl Reader<'_> {
                     ),
                     _ => {
                         let kind = BvhErrorKind::ChannelCount {
-                            declared,
+                            declared: declared.to_string(),
                             problem: format!("lists only {listed}"),
                         };
-                        let pos = token.map_or_else(|| self.lex.here(), |t| t.pos);
-                        self.error(pos, kind)
+                        self.error(keyword.pos, kind)
                     }
                 });
             };
@@ -294,7 +308,7 @@ impl Reader<'_> {
         if let Some(t) = self.lex.peek() {
             if t.pos.line == keyword.pos.line && Channel::from_bvh_name(t.text).is_some() {
                 let kind = BvhErrorKind::ChannelCount {
-                    declared,
+                    declared: declared.to_string(),
                     problem: "the line lists more".into(),
                 };
                 return Err(self.error(t.pos, kind));
@@ -309,18 +323,21 @@ impl Reader<'_> {
             None => format!("the End Site of `{}`", joints[open.owner].name),
         };
         format!(
-            "the `{{` on line {} ({what}) is never closed",
+            "the `{{` on line {} ({what}) is still open",
             open.brace.line
         )
     }
 }
 
-/// Words that end a CHANNELS list early (rather than being a misspelt channel).
-fn is_structure_word(word: &str) -> bool {
+/// Words that end a list early (rather than being a misspelt item).
+fn is_keyword(word: &str) -> bool {
     [
         "{", "}", "OFFSET", "CHANNELS", "JOINT", "End", "ROOT", "MOTION",
     ]
     .iter()
     .any(|w| word.eq_ignore_ascii_case(w))
-        || word.parse::<f64>().is_ok()
+}
+
+fn is_structure_word(word: &str) -> bool {
+    is_keyword(word) || word.parse::<f64>().is_ok()
 }

@@ -280,11 +280,16 @@ pub(crate) fn parse_finite(token: &str, what: &'static str) -> Result<f64, BvhEr
 /// 10 MB error message.
 pub(crate) fn shorten(token: &str) -> String {
     const MAX_CHARS: usize = 40;
-    if token.chars().count() <= MAX_CHARS {
-        token.to_string()
+    // Control bytes (binary junk) are shown escaped, as `\u{0}`, not raw.
+    let shown: String = token
+        .chars()
+        .take(MAX_CHARS)
+        .flat_map(|c| c.escape_debug())
+        .collect();
+    if token.chars().nth(MAX_CHARS).is_some() {
+        format!("{shown}...")
     } else {
-        let cut: String = token.chars().take(MAX_CHARS).collect();
-        format!("{cut}...")
+        shown
     }
 }
 

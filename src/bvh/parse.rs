@@ -195,14 +195,21 @@ impl<'a> Reader<'a> {
                 return Err(self.error(frames_token.pos, kind));
             }
         };
-        let limit_error = |what, limit, found| BvhErrorKind::Limit { what, limit, found };
         if declared > self.limits.max_frames {
-            let kind = limit_error(LimitKind::Frames, self.limits.max_frames, declared);
+            let kind = BvhErrorKind::Limit {
+                what: LimitKind::Frames,
+                limit: self.limits.max_frames,
+                found: shorten(frames_token.text),
+            };
             return Err(self.error(frames_token.pos, kind));
         }
         let total = declared.saturating_mul(width as u64);
         if total > self.limits.max_values {
-            let kind = limit_error(LimitKind::Values, self.limits.max_values, total);
+            let kind = BvhErrorKind::Limit {
+                what: LimitKind::Values,
+                limit: self.limits.max_values,
+                found: total.to_string(),
+            };
             return Err(self.error(frames_token.pos, kind));
         }
         let time_token = self.value_after_label("FrameTime:", "`Frame Time:`")?;
