@@ -8,6 +8,9 @@ pub enum Error {
     /// A parameter set failed validation before any work started.
     #[error("invalid parameter {name}: {reason}")]
     Param { name: &'static str, reason: String },
+    /// Questionnaire design, result files, analysis or plots.
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
 }
 
 impl Error {
@@ -15,6 +18,7 @@ impl Error {
     pub fn code(&self) -> &'static str {
         match self {
             Error::Param { .. } => "param.invalid",
+            Error::Study(e) => e.code(),
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod error;
 pub mod gp;
 pub mod motion;
 pub mod skeleton;
+pub mod study;
 
 pub use error::{Error, Result};
 pub use motion::Clip;

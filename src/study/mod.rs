@@ -1,0 +1,34 @@
+//! The questionnaire core (issue 7): the paper's evidence (§IV-C), made
+//! repeatable. A [`design::StudyDesign`] lists stimuli (inputs and filter
+//! outputs with their α) and bipolar rating scales; [`order`] gives each
+//! participant a deterministic trial order; participants produce
+//! [`responses::Response`] rows (tidy CSV or JSON); [`analysis`] merges
+//! result files, excludes failed attention checks and runs the paper's
+//! one-tailed paired t tests ([`stats`]); [`tables`] exports the results as
+//! CSV and [`plot`] draws Fig. 8 / Fig. 9 style SVG scatters.
+//!
+//! Pure Rust: no DOM, storage, clock or network (the page owns those). Every
+//! type the page needs is serde with stable camelCase field names.
+
+pub mod analysis;
+pub mod csv;
+pub mod design;
+pub mod error;
+pub mod order;
+pub mod plot;
+pub mod responses;
+pub mod stats;
+pub mod tables;
+
+pub use analysis::{analyse, Analysis, AnalysisOptions, OutputTest, ResultSet, ScaleTest};
+pub use design::{
+    paper_design, ClipRef, FilterSpec, InputSpec, Ordering, Scale, Stimulus, StimulusKind,
+    StudyDesign,
+};
+pub use error::StudyError;
+pub use order::order_for_participant;
+pub use plot::{paper_figure_svg, scatter_svg, PaperFigure};
+pub use responses::{read_result_file, write_csv, write_json, Response};
+pub use stats::{
+    paired_t_test, welch_t_test, Alternative, PairedTest, TestResult, UndefinedReason,
+};

@@ -1,0 +1,198 @@
+//! Trial order per participant: practice trials first in their listed
+//! order, then the rest shuffled from the participant's recorded seed or
+//! taken from a balanced Latin square row. Deterministic everywhere (wasm
+//! and native give the same order for the same seed), so an order can be
+//! rebuilt from the data alone.
+
+use super::design::{Ordering, StudyDesign};
+
+/// SplitMix64 (Steele, Lea & Flood 2014, as in Vigna's reference code):
+///
+///   state += 0x9E3779B97F4A7C15
+///   z = state; z = (z ^ z>>30) * 0xBF58476D1CE4E5B9
+///   z = (z ^ z>>27) * 0x94D049BB133111EB; return z ^ z>>31
+///
+/// Chosen because it is tiny, has no bad seeds and is easy to reimplement
+/// in JS (BigInt) or any analysis language to check an order.
+#[derive(Clone, Debug)]
+pub struct SplitMix64 {
+    state: u64,
+}
+
+impl SplitMix64 {
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64 { state: seed }
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `0..bound` (bound > 0) by Lemire's multiply-shift with
+    /// rejection, so no index is favoured.
+    pub fn below(&mut self, bound: u64) -> u64 {
+        let threshold = bound.wrapping_neg() % bound;
+        loop {
+            let product = (self.next_u64() as u128) * (bound as u128);
+            if (product as u64) >= threshold {
+                return (product >> 64) as u64;
+            }
+        }
+    }
+}
+
+/// Fisher–Yates shuffle drawing `j` uniform in `0..=i` for i from the end.
+pub fn shuffle<T>(items: &mut [T], rng: &mut SplitMix64) {
+    for i in (1..items.len()).rev() {
+        let j = rng.below(i as u64 + 1) as usize;
+        items.swap(i, j);
+    }
+}
+
+/// Row `row` of a balanced Latin square of order `n` (Williams 1949). For
+/// even n the first row is 0, 1, n-1, 2, n-2, ... and row r adds r mod n:
+/// each item appears once per position over n rows and each item directly
+/// follows every other exactly once. For odd n no such n-row square exists;
+/// rows n..2n are the first n reversed, which balances carry-over over 2n
+/// rows (each ordered pair adjacent exactly twice). `row` wraps.
+pub fn williams_row(n: usize, row: usize) -> Vec<usize> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let period = if n % 2 == 0 { n } else { 2 * n };
+    let row = row % period;
+    let first: Vec<usize> = (0..n)
+        .map(|j| {
+            if j % 2 == 1 {
+                j.div_ceil(2)
+            } else {
+                (n - j / 2) % n
+            }
+        })
+        .collect();
+    let shift = row % n;
+    let mut out: Vec<usize> = first.iter().map(|v| (v + shift) % n).collect();
+    if row >= n {
+        out.reverse();
+    }
+    out
+}
+
+/// Number of rows after which a Williams square of order n repeats.
+pub fn williams_period(n: usize) -> usize {
+    if n % 2 == 0 {
+        n
+    } else {
+        2 * n
+    }
+}
+
+/// Indices into `design.stimuli` in presentation order for one participant.
+/// `seed` matters only for [`Ordering::Random`], `participant_index` only for
+/// [`Ordering::LatinSquare`]; both go into every response row.
+pub fn order_for_participant(
+    design: &StudyDesign,
+    participant_index: u32,
+    seed: u32,
+) -> Vec<usize> {
+    let practice: Vec<usize> = (0..design.stimuli.len())
+        .filter(|&i| design.stimuli[i].practice)
+        .collect();
+    let mut main: Vec<usize> = (0..design.stimuli.len())
+        .filter(|&i| !design.stimuli[i].practice)
+        .collect();
+    match design.ordering {
+        Ordering::Fixed => {}
+        Ordering::Random => shuffle(&mut main, &mut SplitMix64::new(seed as u64)),
+        Ordering::LatinSquare => {
+            let row = williams_row(main.len(), participant_index as usize);
+            main = row.into_iter().map(|k| main[k]).collect();
+        }
+    }
+    practice.into_iter().chain(main).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix64_matches_the_reference_sequence() {
+        // Vigna's splitmix64.c seeded with 1234567: first outputs.
+        let mut rng = SplitMix64::new(1_234_567);
+        let want = [
+            6_457_827_717_110_365_317u64,
+            3_203_168_211_198_807_973,
+            9_817_491_932_198_370_423,
+        ];
+        for w in want {
+            assert_eq!(rng.next_u64(), w);
+        }
+    }
+
+    #[test]
+    fn below_stays_in_range_and_hits_every_value() {
+        let mut rng = SplitMix64::new(7);
+        let mut seen = [0usize; 6];
+        for _ in 0..6000 {
+            seen[rng.below(6) as usize] += 1;
+        }
+        // Binomial(6000, 1/6): sd ~ 29; 5 sd either side of 1000.
+        assert!(seen.iter().all(|&c| (855..=1145).contains(&c)), "{seen:?}");
+    }
+
+    fn carry_over_counts(n: usize) -> Vec<Vec<usize>> {
+        let mut counts = vec![vec![0usize; n]; n];
+        for r in 0..williams_period(n) {
+            let row = williams_row(n, r);
+            for w in row.windows(2) {
+                counts[w[0]][w[1]] += 1;
+            }
+        }
+        counts
+    }
+
+    #[test]
+    fn williams_square_is_latin_and_carry_over_balanced() {
+        for n in 2..=13 {
+            let period = williams_period(n);
+            for r in 0..period {
+                let mut row = williams_row(n, r);
+                row.sort_unstable();
+                assert_eq!(
+                    row,
+                    (0..n).collect::<Vec<_>>(),
+                    "n {n} row {r} is a permutation"
+                );
+            }
+            for pos in 0..n {
+                let mut col: Vec<usize> = (0..n).map(|r| williams_row(n, r)[pos]).collect();
+                col.sort_unstable();
+                assert_eq!(
+                    col,
+                    (0..n).collect::<Vec<_>>(),
+                    "n {n} column {pos} over the first n rows"
+                );
+            }
+            let each = if n % 2 == 0 { 1 } else { 2 };
+            let counts = carry_over_counts(n);
+            for a in 0..n {
+                for b in 0..n {
+                    let want = if a == b { 0 } else { each };
+                    assert_eq!(counts[a][b], want, "n {n}: {a} -> {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn williams_first_row_for_four_is_the_textbook_one() {
+        assert_eq!(williams_row(4, 0), vec![0, 1, 3, 2]);
+        assert_eq!(williams_row(4, 1), vec![1, 2, 0, 3]);
+        assert_eq!(williams_row(4, 4), williams_row(4, 0));
+    }
+}

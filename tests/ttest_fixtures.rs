@@ -1,0 +1,185 @@
+//! Every case of `../shared/fixtures/stats/ttest_fixtures.json` (SciPy 1.17.1
+//! `ttest_rel`, `ttest_ind(equal_var=False)`, `t.cdf`/`t.sf`) reproduced by
+//! `stylefilter::study::stats` to 1e-10, absolute and relative, including
+//! the zero-variance case where SciPy gives NaN and we must say "undefined".
+
+use serde_json::Value;
+use std::path::PathBuf;
+use stylefilter::study::stats::{
+    mean, paired_t_test, sample_variance, student_t_cdf, student_t_sf, welch_t_test, Alternative,
+    TestResult, UndefinedReason,
+};
+
+const TOL: f64 = 1e-10;
+
+fn fixture() -> Option<Value> {
+    let path = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/fixtures/stats/ttest_fixtures.json"
+    ));
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Some(serde_json::from_str(&text).expect("fixture is valid JSON")),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!(
+                "CI is set but the fixture {} is missing: {e}",
+                path.display()
+            )
+        }
+        Err(e) => {
+            eprintln!(
+                "note: skipping, fixture {} not readable: {e}",
+                path.display()
+            );
+            None
+        }
+    }
+}
+
+/// |got - want| <= 1e-10 and, for values away from zero, also relative.
+fn assert_close(what: &str, got: f64, want: f64) {
+    let abs = (got - want).abs();
+    assert!(
+        abs <= TOL,
+        "{what}: got {got:e}, want {want:e} (abs err {abs:e})"
+    );
+    if want.abs() > 1e-300 {
+        let rel = abs / want.abs();
+        assert!(
+            rel <= TOL,
+            "{what}: got {got:e}, want {want:e} (rel err {rel:e})"
+        );
+    }
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
+
+fn check_paired(name: &str, case: &Value, key: &str, alternative: Alternative) {
+    let input = numbers(&case["input"]);
+    let output = numbers(&case["output"]);
+    let want = &case[key];
+    let got = paired_t_test(&input, &output, alternative);
+    assert_eq!(got.n, case["n"].as_u64().unwrap() as usize, "{name} n");
+    match (want["t"].as_f64(), got.result) {
+        (
+            Some(t),
+            TestResult::Defined {
+                t: gt,
+                df,
+                p,
+                alternative: ga,
+            },
+        ) => {
+            assert_eq!(ga, alternative);
+            assert_close(&format!("{name} {key} t"), gt, t);
+            assert_close(&format!("{name} {key} p"), p, want["p"].as_f64().unwrap());
+            assert_close(
+                &format!("{name} {key} df"),
+                df,
+                want["df"].as_f64().unwrap(),
+            );
+        }
+        (None, TestResult::Undefined { reason, df }) => {
+            assert!(want["p"].is_null(), "{name} {key}: p must be null too");
+            assert_eq!(reason, UndefinedReason::ZeroVariance, "{name} {key}");
+            assert_close(
+                &format!("{name} {key} df"),
+                df.expect("paired df exists without variance"),
+                want["df"].as_f64().unwrap(),
+            );
+        }
+        (want_t, got) => panic!("{name} {key}: want t {want_t:?}, got {got:?}"),
+    }
+}
+
+#[test]
+fn paired_welch_and_dz_match_scipy_for_every_case() {
+    let Some(fx) = fixture() else { return };
+    let cases = fx["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 5, "fixture has five cases");
+    let mut undefined_seen = 0;
+    for case in cases {
+        let name = case["name"].as_str().unwrap();
+        let input = numbers(&case["input"]);
+        let output = numbers(&case["output"]);
+        let diffs: Vec<f64> = output.iter().zip(&input).map(|(o, i)| o - i).collect();
+        assert_close(
+            &format!("{name} mean_input"),
+            mean(&input).unwrap(),
+            case["mean_input"].as_f64().unwrap(),
+        );
+        assert_close(
+            &format!("{name} mean_output"),
+            mean(&output).unwrap(),
+            case["mean_output"].as_f64().unwrap(),
+        );
+        assert_close(
+            &format!("{name} mean_diff"),
+            mean(&diffs).unwrap(),
+            case["mean_diff"].as_f64().unwrap(),
+        );
+        assert_close(
+            &format!("{name} sd_diff"),
+            sample_variance(&diffs).unwrap().sqrt(),
+            case["sd_diff"].as_f64().unwrap(),
+        );
+
+        check_paired(name, case, "ttest_rel_less", Alternative::Less);
+        check_paired(name, case, "ttest_rel_greater", Alternative::Greater);
+        check_paired(name, case, "ttest_rel_two-sided", Alternative::TwoSided);
+
+        let dz = paired_t_test(&input, &output, Alternative::TwoSided).cohens_dz;
+        match case["cohens_dz"].as_f64() {
+            Some(want) => assert_close(&format!("{name} dz"), dz.expect("dz defined"), want),
+            None => {
+                assert_eq!(dz, None, "{name}: dz undefined");
+                undefined_seen += 1;
+            }
+        }
+
+        let welch = welch_t_test(&input, &output, Alternative::TwoSided);
+        let want = &case["welch_two_sided"];
+        match (want["t"].as_f64(), welch) {
+            (Some(t), TestResult::Defined { t: gt, df, p, .. }) => {
+                assert_close(&format!("{name} welch t"), gt, t);
+                assert_close(&format!("{name} welch p"), p, want["p"].as_f64().unwrap());
+                assert_close(
+                    &format!("{name} welch df"),
+                    df,
+                    want["df"].as_f64().unwrap(),
+                );
+            }
+            // SciPy's Welch df of 1.0 here is 0/0 turned into a number by its
+            // NaN handling, not a degree of freedom; we report none.
+            (None, TestResult::Undefined { reason, .. }) => {
+                assert_eq!(reason, UndefinedReason::ZeroVariance, "{name} welch")
+            }
+            (want_t, got) => panic!("{name} welch: want t {want_t:?}, got {got:?}"),
+        }
+    }
+    assert_eq!(undefined_seen, 1, "the tie_heavy case is undefined");
+}
+
+#[test]
+fn student_t_cdf_and_sf_match_scipy() {
+    let Some(fx) = fixture() else { return };
+    let rows = fx["student_t"].as_array().expect("student_t");
+    assert!(rows.len() >= 9);
+    for row in rows {
+        let t = row["t"].as_f64().unwrap();
+        let df = row["df"].as_f64().unwrap();
+        let cdf = student_t_cdf(t, df).expect("cdf defined");
+        let sf = student_t_sf(t, df).expect("sf defined");
+        assert_close(
+            &format!("cdf({t}, {df})"),
+            cdf,
+            row["cdf"].as_f64().unwrap(),
+        );
+        assert_close(&format!("sf({t}, {df})"), sf, row["sf"].as_f64().unwrap());
+    }
+}
