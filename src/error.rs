@@ -10,8 +10,9 @@ pub enum Error {
     Param { name: &'static str, reason: String },
     #[error(transparent)]
     Bvh(#[from] crate::bvh::BvhError),
-    #[error(transparent)]
     Features(#[from] crate::features::FeatureError),
+    /// Questionnaire design, result files, analysis or plots.
+    Study(#[from] crate::study::StudyError),
 }
 
 impl Error {
@@ -21,6 +22,7 @@ impl Error {
             Error::Param { .. } => "param.invalid",
             Error::Bvh(e) => e.code(),
             Error::Features(e) => e.code(),
+            Error::Study(e) => e.code(),
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod motion;
 pub mod roles;
 pub mod rotation;
 pub mod skeleton;
+pub mod study;
 
 pub use error::{Error, Result};
 pub use motion::Clip;
