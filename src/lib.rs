@@ -11,6 +11,7 @@
 
 pub mod error;
 pub mod gp;
+pub mod mgpm;
 pub mod motion;
 pub mod skeleton;
 

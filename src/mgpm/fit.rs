@@ -1,0 +1,485 @@
+//! Fitting the MGPM: initialisation, an optional first stage with the phase
+//! steps held, restarts, all driven as a stepper (method.md §1.7).
+//!
+//! Initialisation, per motion m:
+//!   Δθ_m = 2π / (cycle length of m in frames)            (cycle.rs)
+//!   θ0_m = circular cross-correlation against the gauge motion
+//!   ξ: `StyleInit::Shared` gives B = e0 and attribute k = e0 + e_k, so
+//!      every motion shares a component (never start A and B orthogonal);
+//!      `StyleInit::OneHot` gives ξ_m = e_m (the classic multilinear start).
+//!   γ = 1, β = e, w = 1 (the GPDM example's start).
+//! The gauge (a common shift of every θ0) is fixed by holding θ0 of the
+//! first motion of the neutral group at 0. Restarts shift the other
+//! groups' θ0 by ±0.5, ±1.0, ... rad, because the offset between groups is
+//! the weakly identified direction; the lowest objective wins.
+
+use super::cycle::{circular_phase_offset_rad, cycle_length_frames};
+use super::model::{validate_motions, Layout, MgpmData, MgpmModel, MgpmObjective, Priors};
+use super::MgpmError;
+use crate::gp::{Objective, Scg, ScgOptions};
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StyleInit {
+    /// d_s = number of groups; ξ_B = e0, ξ of the k-th other group e0 + e_k.
+    Shared,
+    /// d_s = M, ξ_m = e_m.
+    OneHot,
+}
+
+/// Fit settings. Check them with [`MgpmOptions::check`] (the fitter does).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MgpmOptions {
+    pub style_init: StyleInit,
+    /// Keep every s-th frame so that at most this many rows remain (0: all
+    /// frames). The cost is O(N³) per objective.
+    pub max_frames: usize,
+    /// The stride never leaves fewer samples than this per cycle.
+    pub min_samples_per_cycle: usize,
+    /// SCG cycles with Δθ held at its start (0 skips the stage).
+    pub stage1_cycles: usize,
+    /// SCG cycles of the full fit.
+    pub cycles: usize,
+    /// Extra starts after the first.
+    pub restarts: usize,
+    pub tol_x: f64,
+    pub tol_f: f64,
+    /// Hold θ0 of the gauge motion at 0.
+    pub fix_gauge: bool,
+    pub priors: Priors,
+    /// Cycle lengths in frames, one per motion, instead of estimating them.
+    pub cycle_lengths_frames: Option<Vec<f64>>,
+}
+
+impl Default for MgpmOptions {
+    fn default() -> Self {
+        MgpmOptions {
+            style_init: StyleInit::Shared,
+            max_frames: 200,
+            min_samples_per_cycle: 8,
+            stage1_cycles: 15,
+            cycles: 60,
+            restarts: 0,
+            tol_x: 1e-4,
+            tol_f: 1e-4,
+            fix_gauge: true,
+            priors: Priors::default(),
+            cycle_lengths_frames: None,
+        }
+    }
+}
+
+impl MgpmOptions {
+    pub fn check(&self, motions: usize) -> Result<(), MgpmError> {
+        let bad = |name: &'static str, reason: &str| {
+            Err(MgpmError::Option {
+                name,
+                reason: reason.to_string(),
+            })
+        };
+        if self.cycles == 0 {
+            return bad("cycles", "must be at least 1");
+        }
+        if self.min_samples_per_cycle == 0 {
+            return bad("min_samples_per_cycle", "must be at least 1");
+        }
+        if !(self.tol_x.is_finite()
+            && self.tol_x >= 0.0
+            && self.tol_f.is_finite()
+            && self.tol_f >= 0.0)
+        {
+            return bad("tol_x/tol_f", "must be finite and non-negative");
+        }
+        if !(self.priors.kappa2.is_finite() && self.priors.kappa2 > 0.0) {
+            return bad("priors.kappa2", "must be positive and finite");
+        }
+        if !(self.priors.style_weight.is_finite() && self.priors.style_weight >= 0.0) {
+            return bad("priors.style_weight", "must be finite and non-negative");
+        }
+        if let Some(lengths) = &self.cycle_lengths_frames {
+            if lengths.len() != motions {
+                return bad("cycle_lengths_frames", "needs one length per motion");
+            }
+            if lengths.iter().any(|l| !(l.is_finite() && *l > 1.0)) {
+                return bad(
+                    "cycle_lengths_frames",
+                    "lengths must be finite and above 1 frame",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FitStage {
+    /// Δθ held at its start.
+    FixedStep,
+    /// Every parameter but the gauge free.
+    Full,
+    Done,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitProgress {
+    pub stage: FitStage,
+    /// 0 for the first start.
+    pub restart: usize,
+    /// SCG cycles run in this stage of this start.
+    pub cycle: usize,
+    /// Objective at the current point of this start.
+    pub objective: f64,
+    /// Lowest objective of the finished starts (+inf before the first).
+    pub best_objective: f64,
+}
+
+/// The MGPM fit as a stepper: `step(budget)` runs at most `budget` SCG
+/// cycles and returns, so a Worker can report and cancel in between.
+#[derive(Clone, Debug)]
+pub struct MgpmFitter {
+    objective: MgpmObjective,
+    options: MgpmOptions,
+    cycle_lengths: Vec<f64>,
+    start: Vec<f64>,
+    restart: usize,
+    stage: FitStage,
+    current: Vec<f64>,
+    free: Vec<usize>,
+    scg: Option<Scg>,
+    best: Option<(f64, Vec<f64>)>,
+}
+
+impl MgpmFitter {
+    pub fn new(
+        motions: &[DMatrix<f64>],
+        groups: &[usize],
+        options: MgpmOptions,
+    ) -> Result<MgpmFitter, MgpmError> {
+        validate_motions(motions, groups)?;
+        options.check(motions.len())?;
+        let cycle_lengths = match &options.cycle_lengths_frames {
+            Some(lengths) => lengths.clone(),
+            None => motions
+                .iter()
+                .enumerate()
+                .map(|(m, poses)| {
+                    cycle_length_frames(poses).map_err(|e| match e {
+                        MgpmError::TooFewFrames { frames, needed, .. } => MgpmError::TooFewFrames {
+                            motion: m,
+                            frames,
+                            needed,
+                        },
+                        MgpmError::NoCycle(why) => MgpmError::NoCycle(format!("motion {m}: {why}")),
+                        other => other,
+                    })
+                })
+                .collect::<Result<_, _>>()?,
+        };
+        let total: usize = motions.iter().map(|m| m.nrows()).sum();
+        let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
+        let stride = subsample_stride(
+            total,
+            options.max_frames,
+            shortest_cycle,
+            options.min_samples_per_cycle,
+        );
+        let data = MgpmData::new(motions, groups, stride)?;
+
+        let labels = distinct_labels(groups);
+        let style_dim = match options.style_init {
+            StyleInit::Shared => labels.len(),
+            StyleInit::OneHot => motions.len(),
+        };
+        let objective = MgpmObjective::new(data, style_dim, options.priors);
+        let layout = objective.layout;
+        let gauge = objective.data.gauge_motion();
+
+        let mut start = vec![0.0; layout.len()];
+        for (m, &group) in groups.iter().enumerate() {
+            match options.style_init {
+                StyleInit::Shared => {
+                    start[layout.xi(m, 0)] = 1.0;
+                    let rank = labels.iter().position(|&l| l == group).unwrap_or(0);
+                    if rank > 0 {
+                        start[layout.xi(m, rank)] = 1.0;
+                    }
+                }
+                StyleInit::OneHot => start[layout.xi(m, m)] = 1.0,
+            }
+            start[layout.dtheta(m)] = 2.0 * PI / cycle_lengths[m];
+        }
+        for m in 0..motions.len() {
+            if m != gauge {
+                start[layout.theta0(m)] = circular_phase_offset_rad(
+                    &motions[gauge],
+                    start[layout.dtheta(gauge)],
+                    &motions[m],
+                    start[layout.dtheta(m)],
+                )?;
+            }
+        }
+        start[layout.ln_beta()] = 1.0;
+
+        let mut fitter = MgpmFitter {
+            objective,
+            options,
+            cycle_lengths,
+            current: start.clone(),
+            start,
+            restart: 0,
+            stage: FitStage::Done,
+            free: Vec::new(),
+            scg: None,
+            best: None,
+        };
+        fitter.begin_restart(0);
+        Ok(fitter)
+    }
+
+    pub fn layout(&self) -> Layout {
+        self.objective.layout
+    }
+    pub fn data(&self) -> &MgpmData {
+        &self.objective.data
+    }
+    /// The cycle lengths (frames) used to initialise Δθ.
+    pub fn cycle_lengths_frames(&self) -> &[f64] {
+        &self.cycle_lengths
+    }
+    /// The first start's parameters.
+    pub fn initial_params(&self) -> &[f64] {
+        &self.start
+    }
+    pub fn is_done(&self) -> bool {
+        self.stage == FitStage::Done
+    }
+
+    /// Runs up to `budget` SCG cycles.
+    pub fn step(&mut self, budget: usize) -> FitProgress {
+        let mut remaining = budget;
+        while remaining > 0 && self.stage != FitStage::Done {
+            let limit = match self.stage {
+                FitStage::FixedStep => self.options.stage1_cycles,
+                _ => self.options.cycles,
+            };
+            if self.scg.is_none() {
+                let x0: Vec<f64> = self.free.iter().map(|&i| self.current[i]).collect();
+                let options = ScgOptions {
+                    tol_x: self.options.tol_x,
+                    tol_f: self.options.tol_f,
+                    max_cycles: limit.max(1),
+                };
+                let mut masked = Masked::new(&mut self.objective, &mut self.current, &self.free);
+                self.scg = Some(Scg::new(&mut masked, x0, options));
+            }
+            let Some(scg) = self.scg.as_mut() else { break };
+            let before = scg.cycles();
+            let mut masked = Masked::new(&mut self.objective, &mut self.current, &self.free);
+            let stopped = scg.step(&mut masked, remaining);
+            remaining = remaining.saturating_sub((scg.cycles() - before).max(1));
+            if stopped.is_some() {
+                let x = scg.x().to_vec();
+                for (k, &i) in self.free.iter().enumerate() {
+                    self.current[i] = x[k];
+                }
+                self.scg = None;
+                self.advance();
+            }
+        }
+        self.progress()
+    }
+
+    /// Runs to the end.
+    pub fn run(&mut self) -> FitProgress {
+        while !self.is_done() {
+            self.step(usize::MAX);
+        }
+        self.progress()
+    }
+
+    /// The best parameters found so far (the current start counts), as a
+    /// model. Errors when no start gave a finite objective.
+    pub fn model(&mut self) -> Result<MgpmModel, MgpmError> {
+        let mut candidate = self.best.clone();
+        if self.stage != FitStage::Done {
+            let mut current = self.current.clone();
+            if let Some(scg) = &self.scg {
+                for (k, &i) in self.free.iter().enumerate() {
+                    current[i] = scg.x()[k];
+                }
+            }
+            let value = self.objective.value(&current);
+            if candidate.as_ref().is_none_or(|(best, _)| value < *best) {
+                candidate = Some((value, current));
+            }
+        }
+        match candidate {
+            Some((objective, params)) if objective.is_finite() => Ok(MgpmModel {
+                data: self.objective.data.clone(),
+                layout: self.objective.layout,
+                priors: self.objective.priors,
+                params,
+                objective,
+            }),
+            _ => Err(MgpmError::NotPositiveDefinite),
+        }
+    }
+
+    fn progress(&self) -> FitProgress {
+        let objective = match &self.scg {
+            Some(scg) => scg.f_now(),
+            None => self.best.as_ref().map_or(f64::INFINITY, |b| b.0),
+        };
+        FitProgress {
+            stage: self.stage,
+            restart: self.restart,
+            cycle: self.scg.as_ref().map_or(0, |s| s.cycles()),
+            objective,
+            best_objective: self.best.as_ref().map_or(f64::INFINITY, |b| b.0),
+        }
+    }
+
+    fn begin_restart(&mut self, restart: usize) {
+        self.restart = restart;
+        self.current = self.start.clone();
+        if restart > 0 {
+            let layout = self.objective.layout;
+            let data = &self.objective.data;
+            let gauge = data.gauge_motion();
+            let gauge_group = data.groups[gauge];
+            let single_group = data.groups.iter().all(|&g| g == gauge_group);
+            // ±0.5, ±1.0, ±1.5, ... rad.
+            let magnitude = 0.5 * restart.div_ceil(2) as f64;
+            let shift = if restart % 2 == 1 {
+                magnitude
+            } else {
+                -magnitude
+            };
+            for m in 0..layout.motions {
+                if m != gauge && (single_group || data.groups[m] != gauge_group) {
+                    self.current[layout.theta0(m)] += shift;
+                }
+            }
+        }
+        self.stage = if self.options.stage1_cycles > 0 {
+            FitStage::FixedStep
+        } else {
+            FitStage::Full
+        };
+        self.set_free();
+    }
+
+    fn set_free(&mut self) {
+        let layout = self.objective.layout;
+        let gauge = self.objective.data.gauge_motion();
+        self.free = (0..layout.len())
+            .filter(|&i| {
+                let gauge_held = self.options.fix_gauge && i == layout.theta0(gauge);
+                let step_held = self.stage == FitStage::FixedStep
+                    && (layout.dtheta(0)..layout.dtheta(0) + layout.motions).contains(&i);
+                !gauge_held && !step_held
+            })
+            .collect();
+    }
+
+    fn advance(&mut self) {
+        match self.stage {
+            FitStage::FixedStep => {
+                self.stage = FitStage::Full;
+                self.set_free();
+            }
+            FitStage::Full => {
+                let value = self.objective.value(&self.current);
+                if self.best.as_ref().is_none_or(|(best, _)| value < *best) {
+                    self.best = Some((value, self.current.clone()));
+                }
+                if self.restart < self.options.restarts {
+                    self.begin_restart(self.restart + 1);
+                } else {
+                    self.stage = FitStage::Done;
+                }
+            }
+            FitStage::Done => {}
+        }
+    }
+}
+
+/// Fits to the end and returns the model.
+pub fn fit(
+    motions: &[DMatrix<f64>],
+    groups: &[usize],
+    options: MgpmOptions,
+) -> Result<MgpmModel, MgpmError> {
+    let mut fitter = MgpmFitter::new(motions, groups, options)?;
+    fitter.run();
+    fitter.model()
+}
+
+/// s = ceil(N / max_frames), but never so large that a cycle keeps fewer
+/// than `min_samples` rows (phase aliasing would mislead the fit).
+fn subsample_stride(
+    total_frames: usize,
+    max_frames: usize,
+    shortest_cycle: f64,
+    min_samples: usize,
+) -> usize {
+    if max_frames == 0 || total_frames <= max_frames {
+        return 1;
+    }
+    let wanted = total_frames.div_ceil(max_frames);
+    let alias_limit = (shortest_cycle / min_samples as f64).floor().max(1.0) as usize;
+    wanted.min(alias_limit).max(1)
+}
+
+/// The distinct group labels, ascending (the first is the neutral group).
+pub(crate) fn distinct_labels(groups: &[usize]) -> Vec<usize> {
+    let mut labels = groups.to_vec();
+    labels.sort_unstable();
+    labels.dedup();
+    labels
+}
+
+/// SCG sees only the free coordinates; the rest stay at `full`'s values.
+struct Masked<'a> {
+    objective: &'a mut MgpmObjective,
+    full: &'a mut Vec<f64>,
+    free: &'a [usize],
+    grad_full: Vec<f64>,
+}
+
+impl<'a> Masked<'a> {
+    fn new(
+        objective: &'a mut MgpmObjective,
+        full: &'a mut Vec<f64>,
+        free: &'a [usize],
+    ) -> Masked<'a> {
+        let n = full.len();
+        Masked {
+            objective,
+            full,
+            free,
+            grad_full: vec![0.0; n],
+        }
+    }
+    fn scatter(&mut self, x: &[f64]) {
+        for (k, &i) in self.free.iter().enumerate() {
+            self.full[i] = x[k];
+        }
+    }
+}
+
+impl Objective for Masked<'_> {
+    fn value(&mut self, x: &[f64]) -> f64 {
+        self.scatter(x);
+        self.objective.value(self.full)
+    }
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
+        self.scatter(x);
+        self.objective.gradient(self.full, &mut self.grad_full);
+        for (k, &i) in self.free.iter().enumerate() {
+            grad[k] = self.grad_full[i];
+        }
+    }
+}

@@ -1,0 +1,758 @@
+//! The one-style-factor MGPM with circle dynamics: data, parameter layout,
+//! the negative log posterior and its analytic gradient (method.md §1.2-1.6).
+//!
+//! Kernel between training frames n, n' (motions m(n), phases φ_n):
+//!
+//!   k_nn' = (ξ_m(n)ᵀ ξ_m(n')) · exp(−γ (1 − cos(φ_n − φ_n'))) + β⁻¹ [n = n']
+//!   φ_n   = θ0_m(n) + t(n) Δθ_m(n)          (circle dynamics, t from 0)
+//!
+//! Objective, with A = K⁻¹, Ŷ = Y W (centred data, column d scaled by w_d):
+//!
+//!   L = (D/2) ln|K| + ½ tr(Ŷᵀ A Ŷ) − N Σ ln w_d + (N D / 2) ln 2π
+//!       + ln γ + ln β + (λ/2) Σ_m ‖ξ_m‖² + Σ_d w_d² / (2κ²)
+//!
+//! Gradient through G = ∂L/∂K = (D/2) A − ½ (AŶ)(AŶ)ᵀ: one inverse plus
+//! O(N²) contractions per parameter block, never a matrix product per
+//! parameter (the style block goes through the M × M sums P_jk below).
+
+use super::MgpmError;
+use nalgebra::{Cholesky, DMatrix, Dyn};
+use serde::{Deserialize, Serialize};
+
+/// GPDM's `thetaConstrain` range for γ and β; it keeps K positive definite.
+pub const LN_HYPER_MIN: f64 = -13.815510557964274; // ln 1e-6
+pub const LN_HYPER_MAX: f64 = 13.815510557964274; // ln 1e6
+
+/// Parameter layout, exactly as `mgpm_fixture.json`: ξ (M × d_s, row-major
+/// by motion), θ0 (M), Δθ (M), ln γ, ln β, ln w (D).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Layout {
+    pub motions: usize,
+    pub style_dim: usize,
+    pub dims: usize,
+}
+
+impl Layout {
+    pub fn len(&self) -> usize {
+        self.motions * (self.style_dim + 2) + 2 + self.dims
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    pub fn xi(&self, motion: usize, k: usize) -> usize {
+        motion * self.style_dim + k
+    }
+    pub fn theta0(&self, motion: usize) -> usize {
+        self.motions * self.style_dim + motion
+    }
+    pub fn dtheta(&self, motion: usize) -> usize {
+        self.motions * (self.style_dim + 1) + motion
+    }
+    pub fn ln_gamma(&self) -> usize {
+        self.motions * (self.style_dim + 2)
+    }
+    pub fn ln_beta(&self) -> usize {
+        self.ln_gamma() + 1
+    }
+    pub fn ln_w(&self, d: usize) -> usize {
+        self.ln_gamma() + 2 + d
+    }
+}
+
+/// Prior weights (method.md §1.5, §8 item 3). The 1/θ prior on γ and β is
+/// always on, as in the GPDM code.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Priors {
+    /// λ in (λ/2) Σ ‖ξ‖²: pins the scale the likelihood leaves free.
+    pub style_weight: f64,
+    /// κ² of the half-normal prior on w (GPDM's `W_VARIANCE`).
+    pub kappa2: f64,
+}
+
+impl Default for Priors {
+    fn default() -> Self {
+        Priors {
+            style_weight: 1.0,
+            kappa2: 1e6,
+        }
+    }
+}
+
+/// Training frames: centred poses and where each row came from. Rows keep
+/// their original frame index, so subsampling leaves Δθ per original frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MgpmData {
+    /// N × D, centred by `mean`.
+    #[serde(with = "matrix_rows")]
+    pub y: DMatrix<f64>,
+    /// Mean pose over every frame of every motion (before subsampling).
+    pub mean: Vec<f64>,
+    pub motion_of_row: Vec<usize>,
+    pub frame_of_row: Vec<usize>,
+    /// T_m of each motion before subsampling.
+    pub frames_per_motion: Vec<usize>,
+    /// Group label per motion; the lowest label is the neutral group B.
+    pub groups: Vec<usize>,
+    pub stride: usize,
+}
+
+impl MgpmData {
+    /// Checks shapes and values, centres over all frames, keeps every
+    /// `stride`-th frame of each motion (frames 0, s, 2s, ...).
+    pub fn new(
+        motions: &[DMatrix<f64>],
+        groups: &[usize],
+        stride: usize,
+    ) -> Result<MgpmData, MgpmError> {
+        validate_motions(motions, groups)?;
+        if stride == 0 {
+            return Err(MgpmError::Option {
+                name: "stride",
+                reason: "must be at least 1".into(),
+            });
+        }
+        let dims = motions[0].ncols();
+        let total: usize = motions.iter().map(|m| m.nrows()).sum();
+        let mut mean = vec![0.0; dims];
+        for motion in motions {
+            for (d, mean_d) in mean.iter_mut().enumerate() {
+                *mean_d += motion.column(d).sum();
+            }
+        }
+        for mean_d in &mut mean {
+            *mean_d /= total as f64;
+        }
+        let mut motion_of_row = Vec::new();
+        let mut frame_of_row = Vec::new();
+        for (m, motion) in motions.iter().enumerate() {
+            for t in (0..motion.nrows()).step_by(stride) {
+                motion_of_row.push(m);
+                frame_of_row.push(t);
+            }
+        }
+        let y = DMatrix::from_fn(motion_of_row.len(), dims, |n, d| {
+            motions[motion_of_row[n]][(frame_of_row[n], d)] - mean[d]
+        });
+        Ok(MgpmData {
+            y,
+            mean,
+            motion_of_row,
+            frame_of_row,
+            frames_per_motion: motions.iter().map(|m| m.nrows()).collect(),
+            groups: groups.to_vec(),
+            stride,
+        })
+    }
+
+    pub fn rows(&self) -> usize {
+        self.y.nrows()
+    }
+    pub fn dims(&self) -> usize {
+        self.y.ncols()
+    }
+    pub fn motions(&self) -> usize {
+        self.frames_per_motion.len()
+    }
+    /// The motion whose θ0 is held at 0: the first one of the lowest group.
+    pub fn gauge_motion(&self) -> usize {
+        let lowest = self.groups.iter().copied().min().unwrap_or(0);
+        self.groups.iter().position(|&g| g == lowest).unwrap_or(0)
+    }
+}
+
+/// Shared input checks: at least one motion, equal widths, a label each,
+/// at least two frames each, finite values.
+pub(crate) fn validate_motions(
+    motions: &[DMatrix<f64>],
+    groups: &[usize],
+) -> Result<(), MgpmError> {
+    if motions.is_empty() {
+        return Err(MgpmError::Shape("no motion given".into()));
+    }
+    if groups.len() != motions.len() {
+        return Err(MgpmError::Shape(format!(
+            "{} group labels for {} motions",
+            groups.len(),
+            motions.len()
+        )));
+    }
+    let dims = motions[0].ncols();
+    if dims == 0 {
+        return Err(MgpmError::Shape("motions have no column".into()));
+    }
+    for (m, motion) in motions.iter().enumerate() {
+        if motion.ncols() != dims {
+            return Err(MgpmError::Shape(format!(
+                "motion {m} has {} columns, motion 0 has {dims}",
+                motion.ncols()
+            )));
+        }
+        if motion.nrows() < 2 {
+            return Err(MgpmError::TooFewFrames {
+                motion: m,
+                frames: motion.nrows(),
+                needed: 2,
+            });
+        }
+        for frame in 0..motion.nrows() {
+            for column in 0..dims {
+                if !motion[(frame, column)].is_finite() {
+                    return Err(MgpmError::NotFinite {
+                        motion: m,
+                        frame,
+                        column,
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A fitted model: the data, the layout and the parameters found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MgpmModel {
+    pub data: MgpmData,
+    pub layout: Layout,
+    pub priors: Priors,
+    pub params: Vec<f64>,
+    /// L at `params`.
+    pub objective: f64,
+}
+
+impl MgpmModel {
+    pub fn xi(&self, motion: usize) -> &[f64] {
+        let start = self.layout.xi(motion, 0);
+        &self.params[start..start + self.layout.style_dim]
+    }
+    pub fn theta0_rad(&self, motion: usize) -> f64 {
+        self.params[self.layout.theta0(motion)]
+    }
+    pub fn dtheta_rad(&self, motion: usize) -> f64 {
+        self.params[self.layout.dtheta(motion)]
+    }
+    pub fn gamma(&self) -> f64 {
+        clamped_exp(self.params[self.layout.ln_gamma()])
+    }
+    pub fn beta(&self) -> f64 {
+        clamped_exp(self.params[self.layout.ln_beta()])
+    }
+    pub fn w(&self) -> Vec<f64> {
+        (0..self.layout.dims)
+            .map(|d| self.params[self.layout.ln_w(d)].exp())
+            .collect()
+    }
+}
+
+pub(crate) fn clamped_exp(ln_value: f64) -> f64 {
+    ln_value.clamp(LN_HYPER_MIN, LN_HYPER_MAX).exp()
+}
+
+/// What one factorisation of K leaves for the gradient at the same point.
+#[derive(Clone, Debug)]
+struct Factored {
+    params: Vec<f64>,
+    value: f64,
+    chol: Option<Cholesky<f64, Dyn>>,
+    /// R_nn' = exp(−γ(1 − cos(φ_n − φ_n'))), N × N.
+    r: DMatrix<f64>,
+    /// ξ_mᵀ ξ_m', M × M.
+    style_gram: DMatrix<f64>,
+    cos_phi: Vec<f64>,
+    sin_phi: Vec<f64>,
+}
+
+/// The objective over the full parameter vector. It remembers the last
+/// factorisation, so SCG's gradient at an accepted point reuses the
+/// Cholesky from its value.
+#[derive(Clone, Debug)]
+pub struct MgpmObjective {
+    pub data: MgpmData,
+    pub layout: Layout,
+    pub priors: Priors,
+    last: Option<Factored>,
+}
+
+impl MgpmObjective {
+    pub fn new(data: MgpmData, style_dim: usize, priors: Priors) -> MgpmObjective {
+        let layout = Layout {
+            motions: data.motions(),
+            style_dim,
+            dims: data.dims(),
+        };
+        MgpmObjective {
+            data,
+            layout,
+            priors,
+            last: None,
+        }
+    }
+
+    /// L at `params`; +inf where K is not positive definite or L is not
+    /// finite.
+    pub fn value(&mut self, params: &[f64]) -> f64 {
+        cached(
+            &mut self.last,
+            &self.data,
+            &self.layout,
+            &self.priors,
+            params,
+        )
+        .value
+    }
+
+    /// ∂L/∂params (zeros where L is +inf). Returns L.
+    pub fn gradient(&mut self, params: &[f64], grad: &mut [f64]) -> f64 {
+        let f = cached(
+            &mut self.last,
+            &self.data,
+            &self.layout,
+            &self.priors,
+            params,
+        );
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        if let (Some(chol), true) = (f.chol.as_ref(), f.value.is_finite()) {
+            if !gradient_from(
+                &self.data,
+                &self.layout,
+                &self.priors,
+                params,
+                f,
+                chol,
+                grad,
+            ) {
+                grad.iter_mut().for_each(|g| *g = 0.0);
+            }
+        }
+        f.value
+    }
+}
+
+fn cached<'a>(
+    last: &'a mut Option<Factored>,
+    data: &MgpmData,
+    layout: &Layout,
+    priors: &Priors,
+    params: &[f64],
+) -> &'a Factored {
+    if !matches!(last, Some(f) if f.params == params) {
+        *last = None;
+    }
+    last.get_or_insert_with(|| factor_at(data, layout, priors, params))
+}
+
+/// nalgebra's Cholesky until `gp::cholesky` lands; the one place to swap.
+/// Rejects non-finite input, which nalgebra would factor into NaNs.
+fn factor_spd(k: DMatrix<f64>) -> Option<Cholesky<f64, Dyn>> {
+    if k.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let chol = Cholesky::new(k)?;
+    chol.l_dirty()
+        .diagonal()
+        .iter()
+        .all(|d| d.is_finite() && *d > 0.0)
+        .then_some(chol)
+}
+
+fn phases(data: &MgpmData, layout: &Layout, params: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = data.rows();
+    let mut cos_phi = Vec::with_capacity(n);
+    let mut sin_phi = Vec::with_capacity(n);
+    for row in 0..n {
+        let m = data.motion_of_row[row];
+        let phi =
+            params[layout.theta0(m)] + data.frame_of_row[row] as f64 * params[layout.dtheta(m)];
+        cos_phi.push(phi.cos());
+        sin_phi.push(phi.sin());
+    }
+    (cos_phi, sin_phi)
+}
+
+fn style_gram(layout: &Layout, params: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_fn(layout.motions, layout.motions, |a, b| {
+        (0..layout.style_dim)
+            .map(|k| params[layout.xi(a, k)] * params[layout.xi(b, k)])
+            .sum()
+    })
+}
+
+fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) -> Factored {
+    let n = data.rows();
+    let dims = data.dims() as f64;
+    let ln_gamma = params[layout.ln_gamma()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
+    let ln_beta = params[layout.ln_beta()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
+    let gamma = ln_gamma.exp();
+    let beta = ln_beta.exp();
+    let (cos_phi, sin_phi) = phases(data, layout, params);
+    let gram = style_gram(layout, params);
+
+    // cos(φ_n − φ_n') from per-frame cos and sin: N² products, N trig calls.
+    let mut r = DMatrix::zeros(n, n);
+    let mut k = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let mj = data.motion_of_row[j];
+        for i in j..n {
+            let cos_diff = cos_phi[i] * cos_phi[j] + sin_phi[i] * sin_phi[j];
+            let r_ij = (-gamma * (1.0 - cos_diff)).exp();
+            let k_ij = gram[(data.motion_of_row[i], mj)] * r_ij;
+            r[(i, j)] = r_ij;
+            r[(j, i)] = r_ij;
+            k[(i, j)] = k_ij;
+            k[(j, i)] = k_ij;
+        }
+        k[(j, j)] += 1.0 / beta;
+    }
+
+    let prior = ln_gamma
+        + ln_beta
+        + 0.5
+            * priors.style_weight
+            * (0..layout.motions * layout.style_dim)
+                .map(|i| params[i] * params[i])
+                .sum::<f64>()
+        + (0..layout.dims)
+            .map(|d| params[layout.ln_w(d)].exp().powi(2))
+            .sum::<f64>()
+            / (2.0 * priors.kappa2);
+
+    let chol = factor_spd(k);
+    let value = match chol.as_ref() {
+        None => f64::INFINITY,
+        Some(chol) => {
+            let l = chol.l_dirty();
+            let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
+            let mut yhat = scaled_data(data, layout, params);
+            // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖²; solve_lower_triangular reads only the
+            // lower triangle, so the dirty factor is fine.
+            let quad = if l.solve_lower_triangular_mut(&mut yhat) {
+                yhat.norm_squared()
+            } else {
+                f64::INFINITY
+            };
+            let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
+            let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w
+                + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln();
+            data_term + prior
+        }
+    };
+    Factored {
+        params: params.to_vec(),
+        value: if value.is_finite() {
+            value
+        } else {
+            f64::INFINITY
+        },
+        chol,
+        r,
+        style_gram: gram,
+        cos_phi,
+        sin_phi,
+    }
+}
+
+fn scaled_data(data: &MgpmData, layout: &Layout, params: &[f64]) -> DMatrix<f64> {
+    let mut yhat = data.y.clone();
+    for d in 0..layout.dims {
+        let w = params[layout.ln_w(d)].exp();
+        yhat.column_mut(d).iter_mut().for_each(|v| *v *= w);
+    }
+    yhat
+}
+
+/// Fills `grad` (method.md §1.6). Returns false if a number went bad.
+fn gradient_from(
+    data: &MgpmData,
+    layout: &Layout,
+    priors: &Priors,
+    params: &[f64],
+    f: &Factored,
+    chol: &Cholesky<f64, Dyn>,
+    grad: &mut [f64],
+) -> bool {
+    let n = data.rows();
+    let m_count = layout.motions;
+    let dims = data.dims() as f64;
+    let raw_ln_gamma = params[layout.ln_gamma()];
+    let raw_ln_beta = params[layout.ln_beta()];
+    let gamma = clamped_exp(raw_ln_gamma);
+    let beta = clamped_exp(raw_ln_beta);
+
+    let a = chol.inverse();
+    let yhat = scaled_data(data, layout, params);
+    let b = &a * &yhat;
+    // G = (D/2) A − ½ B Bᵀ.
+    let mut g = a * (0.5 * dims);
+    g.gemm(-0.5, &b, &b.transpose(), 1.0);
+
+    let mut d_ln_gamma = 0.0;
+    let mut p = DMatrix::<f64>::zeros(m_count, m_count);
+    let mut d_phi = vec![0.0; n];
+    for j in 0..n {
+        let mj = data.motion_of_row[j];
+        p[(mj, mj)] += g[(j, j)] * f.r[(j, j)];
+        for i in (j + 1)..n {
+            let mi = data.motion_of_row[i];
+            let g_ij = g[(i, j)];
+            let r_ij = f.r[(i, j)];
+            let kf = f.style_gram[(mi, mj)] * r_ij;
+            let cos_diff = f.cos_phi[i] * f.cos_phi[j] + f.sin_phi[i] * f.sin_phi[j];
+            let sin_diff = f.sin_phi[i] * f.cos_phi[j] - f.cos_phi[i] * f.sin_phi[j];
+            // Each off-diagonal pair appears twice in the full sums.
+            d_ln_gamma += 2.0 * g_ij * kf * (-gamma * (1.0 - cos_diff));
+            let gr = g_ij * r_ij;
+            p[(mi, mj)] += gr;
+            p[(mj, mi)] += gr;
+            let dphi = 2.0 * g_ij * kf * (-gamma * sin_diff);
+            d_phi[i] += dphi;
+            d_phi[j] -= dphi;
+        }
+    }
+
+    for mj in 0..m_count {
+        for k in 0..layout.style_dim {
+            let mut s = 0.0;
+            for mk in 0..m_count {
+                s += p[(mj, mk)] * params[layout.xi(mk, k)];
+            }
+            grad[layout.xi(mj, k)] = 2.0 * s + priors.style_weight * params[layout.xi(mj, k)];
+        }
+    }
+    for ((&m, &t), &dphi) in data
+        .motion_of_row
+        .iter()
+        .zip(&data.frame_of_row)
+        .zip(&d_phi)
+    {
+        grad[layout.theta0(m)] += dphi;
+        grad[layout.dtheta(m)] += t as f64 * dphi;
+    }
+    // Outside the clamp the objective is flat in that coordinate.
+    grad[layout.ln_gamma()] = if (LN_HYPER_MIN..=LN_HYPER_MAX).contains(&raw_ln_gamma) {
+        d_ln_gamma + 1.0
+    } else {
+        0.0
+    };
+    grad[layout.ln_beta()] = if (LN_HYPER_MIN..=LN_HYPER_MAX).contains(&raw_ln_beta) {
+        -g.trace() / beta + 1.0
+    } else {
+        0.0
+    };
+    for d in 0..layout.dims {
+        let w = params[layout.ln_w(d)].exp();
+        grad[layout.ln_w(d)] = yhat.column(d).dot(&b.column(d)) - n as f64 + w * w / priors.kappa2;
+    }
+    grad.iter().all(|v| v.is_finite())
+}
+
+/// Serialises a matrix as a list of rows, so results stay plain JSON
+/// without nalgebra's serde feature.
+pub(crate) mod matrix_rows {
+    use nalgebra::DMatrix;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error> {
+        let rows: Vec<Vec<f64>> = m
+            .row_iter()
+            .map(|row| row.iter().copied().collect())
+            .collect();
+        rows.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DMatrix<f64>, D::Error> {
+        let rows: Vec<Vec<f64>> = Vec::deserialize(d)?;
+        let cols = rows.first().map_or(0, |r| r.len());
+        if rows.iter().any(|r| r.len() != cols) {
+            return Err(D::Error::custom("matrix rows differ in length"));
+        }
+        Ok(DMatrix::from_fn(rows.len(), cols, |i, j| rows[i][j]))
+    }
+}
+
+impl crate::gp::Objective for MgpmObjective {
+    fn value(&mut self, x: &[f64]) -> f64 {
+        MgpmObjective::value(self, x)
+    }
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
+        MgpmObjective::gradient(self, x, grad);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    /// Three noisy periodic motions in two groups, D = 4.
+    fn toy_data(stride: usize) -> MgpmData {
+        let mut rng = Lcg(11);
+        let specs = [(17usize, 0, 0.0), (15, 0, 0.6), (19, 1, -0.5)];
+        let motions: Vec<DMatrix<f64>> = specs
+            .iter()
+            .map(|&(frames, group, phase0)| {
+                DMatrix::from_fn(frames, 4, |t, d| {
+                    let phi = phase0 + 2.0 * PI * t as f64 / frames as f64;
+                    (phi + d as f64).sin() + 0.3 * group as f64 * (d as f64) + 0.05 * rng.next()
+                })
+            })
+            .collect();
+        let groups: Vec<usize> = specs.iter().map(|s| s.1).collect();
+        MgpmData::new(&motions, &groups, stride).unwrap()
+    }
+
+    fn generic_params(layout: &Layout, seed: u64) -> Vec<f64> {
+        let mut rng = Lcg(seed);
+        let mut p = vec![0.0; layout.len()];
+        for m in 0..layout.motions {
+            for k in 0..layout.style_dim {
+                p[layout.xi(m, k)] = if k == 0 { 1.0 } else { 0.0 } + 0.3 * rng.next();
+            }
+            p[layout.theta0(m)] = 0.5 * rng.next();
+            p[layout.dtheta(m)] = 0.35 + 0.05 * rng.next();
+        }
+        p[layout.ln_gamma()] = 0.2 * rng.next();
+        p[layout.ln_beta()] = 2.0 + 0.2 * rng.next();
+        for d in 0..layout.dims {
+            p[layout.ln_w(d)] = 0.3 * rng.next();
+        }
+        p
+    }
+
+    /// Central differences with h = 1e-6 (NETLAB `gradchek` style).
+    fn central_differences(objective: &mut MgpmObjective, params: &[f64]) -> Vec<f64> {
+        let h = 1e-6;
+        (0..params.len())
+            .map(|i| {
+                let mut plus = params.to_vec();
+                let mut minus = params.to_vec();
+                plus[i] += h;
+                minus[i] -= h;
+                (objective.value(&plus) - objective.value(&minus)) / (2.0 * h)
+            })
+            .collect()
+    }
+
+    /// Tolerance 1e-5 · max(1, |g|): central differences at h = 1e-6 carry
+    /// about |L|·ε/h ≈ 1e-8 of rounding plus O(h²) truncation.
+    fn assert_gradient_matches(objective: &mut MgpmObjective, params: &[f64]) {
+        let mut grad = vec![0.0; params.len()];
+        let value = objective.gradient(params, &mut grad);
+        assert!(value.is_finite());
+        let fd = central_differences(objective, params);
+        for (i, (a, b)) in grad.iter().zip(&fd).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-5 * a.abs().max(1.0),
+                "param {i}: analytic {a}, central {b}"
+            );
+        }
+    }
+
+    #[test]
+    fn gradient_matches_central_differences_shared_style() {
+        let mut objective = MgpmObjective::new(toy_data(1), 2, Priors::default());
+        for seed in [1, 2, 3] {
+            let params = generic_params(&objective.layout, seed);
+            assert_gradient_matches(&mut objective, &params);
+        }
+    }
+
+    #[test]
+    fn gradient_matches_central_differences_subsampled_one_hot() {
+        let mut objective = MgpmObjective::new(toy_data(3), 3, Priors::default());
+        let params = generic_params(&objective.layout, 9);
+        assert_gradient_matches(&mut objective, &params);
+    }
+
+    #[test]
+    fn clamped_hyperparameters_have_flat_objective_and_zero_gradient() {
+        let mut objective = MgpmObjective::new(toy_data(1), 2, Priors::default());
+        let layout = objective.layout;
+        let mut params = generic_params(&layout, 4);
+        params[layout.ln_gamma()] = 20.0;
+        params[layout.ln_beta()] = -20.0;
+        let mut grad = vec![0.0; layout.len()];
+        let value = objective.gradient(&params, &mut grad);
+        assert_eq!(grad[layout.ln_gamma()], 0.0);
+        assert_eq!(grad[layout.ln_beta()], 0.0);
+        params[layout.ln_gamma()] = 25.0;
+        assert_eq!(objective.value(&params), value);
+        assert_gradient_matches(&mut objective, &params);
+    }
+
+    #[test]
+    fn non_finite_parameters_give_infinite_objective_and_zero_gradient() {
+        let mut objective = MgpmObjective::new(toy_data(1), 2, Priors::default());
+        let layout = objective.layout;
+        let mut params = generic_params(&layout, 5);
+        params[layout.theta0(1)] = f64::NAN;
+        let mut grad = vec![1.0; layout.len()];
+        assert_eq!(objective.gradient(&params, &mut grad), f64::INFINITY);
+        assert!(grad.iter().all(|g| *g == 0.0));
+    }
+
+    #[test]
+    fn objective_is_invariant_under_a_common_phase_shift() {
+        let mut objective = MgpmObjective::new(toy_data(1), 2, Priors::default());
+        let layout = objective.layout;
+        let params = generic_params(&layout, 6);
+        let mut shifted = params.clone();
+        for m in 0..layout.motions {
+            shifted[layout.theta0(m)] += 0.8;
+        }
+        let (a, b) = (objective.value(&params), objective.value(&shifted));
+        assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{a} vs {b}");
+    }
+
+    #[test]
+    fn data_rejects_mismatched_shapes_and_non_finite_values() {
+        let a = DMatrix::from_element(5, 3, 0.1);
+        let b = DMatrix::from_element(5, 2, 0.1);
+        let err = MgpmData::new(&[a.clone(), b], &[0, 1], 1).unwrap_err();
+        assert_eq!(err.code(), "mgpm.shape");
+        assert_eq!(
+            MgpmData::new(std::slice::from_ref(&a), &[0, 1], 1)
+                .unwrap_err()
+                .code(),
+            "mgpm.shape"
+        );
+        let mut c = a.clone();
+        c[(2, 1)] = f64::NAN;
+        let err = MgpmData::new(&[a.clone(), c], &[0, 1], 1).unwrap_err();
+        assert_eq!(
+            err,
+            MgpmError::NotFinite {
+                motion: 1,
+                frame: 2,
+                column: 1
+            }
+        );
+        let short = DMatrix::from_element(1, 3, 0.1);
+        assert_eq!(
+            MgpmData::new(&[short], &[0], 1).unwrap_err().code(),
+            "mgpm.too_few_frames"
+        );
+    }
+
+    #[test]
+    fn subsampling_keeps_original_frame_indices() {
+        let data = toy_data(4);
+        assert_eq!(data.frames_per_motion, vec![17, 15, 19]);
+        let first: Vec<usize> = (0..data.rows())
+            .filter(|&n| data.motion_of_row[n] == 0)
+            .map(|n| data.frame_of_row[n])
+            .collect();
+        assert_eq!(first, vec![0, 4, 8, 12, 16]);
+    }
+}
