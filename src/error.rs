@@ -13,6 +13,7 @@ pub enum Error {
     Features(#[from] crate::features::FeatureError),
     /// Questionnaire design, result files, analysis or plots.
     Study(#[from] crate::study::StudyError),
+    Mgpm(#[from] crate::mgpm::MgpmError),
 }
 
 impl Error {
@@ -23,6 +24,7 @@ impl Error {
             Error::Bvh(e) => e.code(),
             Error::Features(e) => e.code(),
             Error::Study(e) => e.code(),
+            Error::Mgpm(e) => e.code(),
         }
     }
 }

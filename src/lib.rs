@@ -14,6 +14,7 @@ pub mod error;
 pub mod features;
 pub mod gp;
 pub mod kinematics;
+pub mod mgpm;
 pub mod motion;
 pub mod roles;
 pub mod rotation;
