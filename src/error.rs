@@ -10,9 +10,12 @@ pub enum Error {
     Param { name: &'static str, reason: String },
     #[error(transparent)]
     Bvh(#[from] crate::bvh::BvhError),
+    #[error(transparent)]
     Features(#[from] crate::features::FeatureError),
     /// Questionnaire design, result files, analysis or plots.
+    #[error(transparent)]
     Study(#[from] crate::study::StudyError),
+    #[error(transparent)]
     Mgpm(#[from] crate::mgpm::MgpmError),
 }
 
