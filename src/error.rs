@@ -12,6 +12,11 @@ pub enum Error {
     Bvh(#[from] crate::bvh::BvhError),
     #[error(transparent)]
     Features(#[from] crate::features::FeatureError),
+    /// Questionnaire design, result files, analysis or plots.
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
+    #[error(transparent)]
+    Mgpm(#[from] crate::mgpm::MgpmError),
 }
 
 impl Error {
@@ -21,6 +26,8 @@ impl Error {
             Error::Param { .. } => "param.invalid",
             Error::Bvh(e) => e.code(),
             Error::Features(e) => e.code(),
+            Error::Study(e) => e.code(),
+            Error::Mgpm(e) => e.code(),
         }
     }
 }

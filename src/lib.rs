@@ -14,10 +14,12 @@ pub mod error;
 pub mod features;
 pub mod gp;
 pub mod kinematics;
+pub mod mgpm;
 pub mod motion;
 pub mod roles;
 pub mod rotation;
 pub mod skeleton;
+pub mod study;
 
 pub use error::{Error, Result};
 pub use motion::Clip;
