@@ -19,7 +19,7 @@
 //! clip to the best-matching stretch of the longer one instead of forcing
 //! both ends to meet.
 
-use crate::align::{dtw, DtwEnds};
+use crate::dtw::{dtw, DtwEnds};
 use crate::features::{FeatureOptions, Features};
 use crate::filter::{dim_map, FilterError};
 use crate::kinematics::clip_joint_positions;
@@ -174,16 +174,19 @@ fn aligned_distance<T>(
     let cost = |i: usize, j: usize| {
         frame_distance(&x[i * width..(i + 1) * width], &s[j * width..(j + 1) * width])
     };
-    let ends = if !subsequence {
-        DtwEnds::Fixed
+    // Subsequence DTW matches all of its first sequence to a stretch of
+    // the second, so the shorter clip goes first.
+    let pairs = if !subsequence {
+        dtw(nx, ns, DtwEnds::Fixed, cost).map(|p| p.pairs)
     } else if nx <= ns {
-        DtwEnds::FreeInSecond
+        dtw(nx, ns, DtwEnds::Subsequence, cost).map(|p| p.pairs)
     } else {
-        DtwEnds::FreeInFirst
+        dtw(ns, nx, DtwEnds::Subsequence, |j, i| cost(i, j))
+            .map(|p| p.pairs.into_iter().map(|(j, i)| (i, j)).collect())
     };
-    let path = dtw(nx, ns, ends, cost);
-    let total: f64 = path.iter().map(|&(i, j)| cost(i, j)).sum();
-    total / path.len().max(1) as f64
+    let pairs = pairs.unwrap_or_default();
+    let total: f64 = pairs.iter().map(|&(i, j)| cost(i, j)).sum();
+    total / pairs.len().max(1) as f64
 }
 
 /// Closure of `filtered` relative to `input`, against the styled takes.

@@ -16,7 +16,7 @@ pub mod learn;
 mod model;
 
 pub use apply::{ApplyOptions, Applied, FilterPredictor, SpeedMode};
-pub use learn::{LearnParams, Learner, LearnProgress, Preset, TrainingClip};
+pub use learn::{LearnParams, LearnProgress, LearnStage, Learner, Preset, TrainingClip};
 pub use model::{FilterModel, ModelPart};
 
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,250 @@
+//! `train`, `apply`, `evaluate`, `table` and `closure`: the learning
+//! pipeline from the command line. File reading and timing live here; the
+//! work is the core's.
+
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use stylefilter::evaluate::{evaluate, EvalOptions};
+use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
+use stylefilter::filter::{
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
+    TrainingClip,
+};
+use stylefilter::roles::{guess_from_file_name, Role};
+use stylefilter::{bvh, Clip};
+
+/// Reads and parses one BVH file; warnings go to stderr.
+pub fn read_clip(path: &Path) -> Result<Clip> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let name = path
+        .file_name()
+        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let parsed = bvh::parse_bytes(&name, &bytes)?;
+    for w in &parsed.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(parsed.clip)
+}
+
+pub fn read_filter(path: &Path) -> Result<StyleFilter> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_slice(&bytes).with_context(|| format!("{}: not a style filter file", path.display()))
+}
+
+pub fn parse_preset(name: &str) -> Result<Preset> {
+    Preset::from_name(name).with_context(|| format!("unknown preset {name:?} (paper, unified)"))
+}
+
+pub fn parse_speed(name: &str) -> Result<SpeedMode> {
+    Ok(match name {
+        "frametime" => SpeedMode::FrameTime,
+        "resample" => SpeedMode::Resample,
+        "keep" => SpeedMode::Keep,
+        other => bail!("unknown speed mode {other:?} (frametime, resample, keep)"),
+    })
+}
+
+fn content_of(clip: &Clip) -> String {
+    guess_from_file_name(&clip.name).map_or_else(|| "default".to_string(), |g| g.content)
+}
+
+/// `stylefilter train`.
+pub fn train(
+    neutral: &[PathBuf],
+    styled: &[PathBuf],
+    attribute: Option<String>,
+    preset: Preset,
+    output: &Path,
+) -> Result<()> {
+    let started = Instant::now();
+    let mut clips = Vec::new();
+    for path in neutral {
+        let clip = read_clip(path)?;
+        clips.push(TrainingClip {
+            content: content_of(&clip),
+            role: Role::Neutral,
+            clip,
+        });
+    }
+    for path in styled {
+        let clip = read_clip(path)?;
+        let attribute = attribute.clone().unwrap_or_else(|| {
+            match guess_from_file_name(&clip.name).map(|g| g.role) {
+                Some(Role::Styled { attribute }) => attribute,
+                _ => "styled".to_string(),
+            }
+        });
+        clips.push(TrainingClip {
+            content: content_of(&clip),
+            role: Role::Styled { attribute },
+            clip,
+        });
+    }
+    let read_secs = started.elapsed().as_secs_f64();
+    let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
+    let mut stage_started = Instant::now();
+    let mut stage = LearnStage::PhaseMatching;
+    let mut stage_secs = Vec::new();
+    loop {
+        let p = learner.step(20)?;
+        eprint!(
+            "\r{:?} {}/{} cycle {:>4} objective {:>14.6} {:>5.1}%   ",
+            p.stage,
+            p.unit + 1,
+            p.units.max(1),
+            p.cycle,
+            p.objective,
+            100.0 * p.fraction_done
+        );
+        if p.stage != stage {
+            stage_secs.push((stage, stage_started.elapsed().as_secs_f64()));
+            stage_started = Instant::now();
+            stage = p.stage;
+        }
+        if p.stage == LearnStage::Done {
+            break;
+        }
+    }
+    eprintln!();
+    let filter = learner.finish()?;
+    let json = serde_json::to_vec(&filter)?;
+    std::fs::write(output, &json).with_context(|| format!("writing {}", output.display()))?;
+    eprintln!("attribute {}, preset {}", filter.attribute, filter.provenance.preset);
+    for (clip, step) in &filter.provenance.phase_steps_rad {
+        eprintln!("  phase step {step:.4} rad/frame (cycle {:.1} frames)  {clip}", std::f64::consts::TAU / step);
+    }
+    eprintln!("step-size ratio {:.4}", filter.step_ratio);
+    eprintln!("read {read_secs:.3} s");
+    for (stage, secs) in stage_secs {
+        eprintln!("{stage:?} {secs:.3} s");
+    }
+    eprintln!("wrote {} ({} bytes)", output.display(), json.len());
+    Ok(())
+}
+
+/// `stylefilter apply`.
+pub fn apply(filter: &Path, input: &Path, output: &Path, alpha: Option<f64>, speed: SpeedMode) -> Result<()> {
+    let filter = read_filter(filter)?;
+    let clip = read_clip(input)?;
+    let options = ApplyOptions {
+        alpha: alpha.unwrap_or(filter.default_alpha),
+        speed,
+    };
+    let out = FilterPredictor::new(&filter)?.apply(&clip, &options)?;
+    std::fs::write(output, bvh::write(&out)).with_context(|| format!("writing {}", output.display()))?;
+    Ok(())
+}
+
+/// `stylefilter evaluate`.
+pub fn evaluate_files(input: &Path, filtered: &Path, styled: &[PathBuf], subsequence: bool, json: bool) -> Result<()> {
+    let p = read_clip(input)?;
+    let f = read_clip(filtered)?;
+    let s = styled.iter().map(|s| read_clip(s)).collect::<Result<Vec<_>>>()?;
+    let e = evaluate(&p, &f, &s, &EvalOptions { subsequence, ..EvalOptions::default() })?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&e)?);
+    } else {
+        for (name, gap) in [
+            ("rotation (deg)", e.rotation_deg),
+            ("position", e.position),
+            ("posture (deg)", e.posture_deg),
+            ("dynamics (deg)", e.dynamics_deg),
+        ] {
+            println!(
+                "{name:<16} input->styled {:>9.4}  filtered->styled {:>9.4}  closure {:>+7.3}",
+                gap.input_to_styled, gap.filtered_to_styled, gap.closure
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Every BVH file in `dir` (not recursive), as a library.
+pub fn read_library(dir: &Path) -> Result<Library> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")))
+        .collect();
+    paths.sort();
+    let mut library = Library::default();
+    for path in paths {
+        library.add(read_clip(&path)?);
+    }
+    Ok(library)
+}
+
+/// `stylefilter table`: the paper's Table I, the phase step of each
+/// attribute's mean motion, from the walks.
+pub fn table(data: &Path, preset: Preset) -> Result<()> {
+    let library = read_library(data)?;
+    let mut neutral = Vec::new();
+    println!("{:<16} {:>14} {:>12}", "attribute", "step [rad]", "ratio");
+    let mut rows = Vec::new();
+    for (style, attribute) in PAPER_ATTRIBUTES {
+        let clips = library.training_set(style, &["walk"]);
+        if clips.is_empty() {
+            continue;
+        }
+        let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
+        learner.run()?;
+        let means = learner.mean_motions();
+        let m = means.first().context("no mean motion")?;
+        neutral.push(m.dtheta_b_rad);
+        rows.push((attribute, m.dtheta_a_rad, m.step_ratio));
+    }
+    let mean_neutral = neutral.iter().sum::<f64>() / neutral.len().max(1) as f64;
+    println!("{:<16} {:>14.3} {:>12}", "neutral", mean_neutral, "1");
+    for (attribute, step, ratio) in rows {
+        println!("{attribute:<16} {step:>14.3} {ratio:>12.3}");
+    }
+    Ok(())
+}
+
+/// `stylefilter closure`: the closure table of the issue, all cells.
+pub fn closure(data: &Path, preset: Preset, training: Training, alphas: &[f64], json: bool) -> Result<()> {
+    let library = read_library(data)?;
+    let started = Instant::now();
+    let cells = closure_table(&library, &LearnParams::preset(preset), training, alphas, |a, c, _| {
+        eprintln!("trained {a} (without {c})");
+    })?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&cells)?);
+        return Ok(());
+    }
+    println!(
+        "{:<14} {:<11} {:>5} {:>9} {:>9} {:>9} {:>9}",
+        "attribute", "content", "alpha", "rotation", "position", "posture", "dynamics"
+    );
+    for c in &cells {
+        let e = &c.evaluation;
+        println!(
+            "{:<14} {:<11} {:>5.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3}",
+            c.attribute,
+            c.content,
+            c.alpha,
+            e.rotation_deg.closure,
+            e.position.closure,
+            e.posture_deg.closure,
+            e.dynamics_deg.closure
+        );
+    }
+    for &alpha in alphas {
+        let sel: Vec<_> = cells.iter().filter(|c| c.alpha == alpha).collect();
+        let n = sel.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&stylefilter::evaluate::Evaluation) -> f64| sel.iter().map(|c| f(&c.evaluation)).sum::<f64>() / n;
+        println!(
+            "{:<14} {:<11} {:>5.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3}",
+            "MEAN",
+            format!("{} cells", sel.len()),
+            alpha,
+            mean(&|e| e.rotation_deg.closure),
+            mean(&|e| e.position.closure),
+            mean(&|e| e.posture_deg.closure),
+            mean(&|e| e.dynamics_deg.closure)
+        );
+    }
+    eprintln!("{:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
