@@ -8,6 +8,8 @@ pub enum Error {
     /// A parameter set failed validation before any work started.
     #[error("invalid parameter {name}: {reason}")]
     Param { name: &'static str, reason: String },
+    #[error(transparent)]
+    Gp(#[from] crate::gp::GpError),
 }
 
 impl Error {
@@ -15,6 +17,7 @@ impl Error {
     pub fn code(&self) -> &'static str {
         match self {
             Error::Param { .. } => "param.invalid",
+            Error::Gp(e) => e.code(),
         }
     }
 }

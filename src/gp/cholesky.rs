@@ -1,0 +1,334 @@
+//! Cholesky factorisation that never panics, with a jitter ladder.
+//!
+//! GP covariances are positive definite in exact arithmetic but can be
+//! numerically semidefinite (nearly repeated inputs, tiny noise). We first
+//! try `A` itself, then `A + ε I` with `ε = 1e-10 · mean(diag A)`, growing by
+//! ×10 up to `1e-2 · mean(diag A)`. The jitter used is reported so callers
+//! can show it, and `ln_det` / solves refer to the jittered matrix that was
+//! actually factored.
+//!
+//! The factor is computed column by column (right-looking `A = L Lᵀ`), which
+//! walks nalgebra's column-major storage contiguously.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use super::error::GpError;
+
+/// First nonzero rung, relative to the mean diagonal.
+const JITTER_FIRST_REL: f64 = 1e-10;
+/// Last rung, relative to the mean diagonal.
+const JITTER_LAST_REL: f64 = 1e-2;
+
+/// The lower-triangular factor `L` with `A (+ jitter I) = L Lᵀ`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cholesky {
+    l: DMatrix<f64>,
+}
+
+/// How much diagonal jitter the factorisation needed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JitterReport {
+    /// Absolute amount added to every diagonal entry (0 when none).
+    pub jitter_added: f64,
+    /// Factorisations tried, the successful one included (1 = no jitter).
+    pub attempts: u32,
+}
+
+/// Factors a symmetric matrix (only its lower triangle is read), adding
+/// diagonal jitter from the ladder when the plain factorisation fails.
+pub fn cholesky_with_jitter(a: &DMatrix<f64>) -> Result<(Cholesky, JitterReport), GpError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(GpError::Shape {
+            what: "cholesky: square matrix (columns)",
+            expected: n,
+            found: a.ncols(),
+        });
+    }
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(GpError::NonFinite {
+            what: "cholesky input matrix",
+        });
+    }
+    let mut l = a.clone();
+    let mut attempts = 1;
+    if factor_lower_in_place(&mut l) {
+        return Ok((
+            Cholesky { l },
+            JitterReport {
+                jitter_added: 0.0,
+                attempts,
+            },
+        ));
+    }
+    let mean_diag = if n == 0 {
+        0.0
+    } else {
+        a.diagonal().sum() / n as f64
+    };
+    let mut max_jitter = 0.0;
+    if mean_diag > 0.0 && mean_diag.is_finite() {
+        let mut rel = JITTER_FIRST_REL;
+        // Rungs are compared with a small slack so that 1e-10·10^8 counts.
+        while rel <= JITTER_LAST_REL * (1.0 + 1e-9) {
+            let jitter = rel * mean_diag;
+            l.copy_from(a);
+            for i in 0..n {
+                l[(i, i)] += jitter;
+            }
+            attempts += 1;
+            max_jitter = jitter;
+            if factor_lower_in_place(&mut l) {
+                return Ok((
+                    Cholesky { l },
+                    JitterReport {
+                        jitter_added: jitter,
+                        attempts,
+                    },
+                ));
+            }
+            rel *= 10.0;
+        }
+    }
+    Err(GpError::NotPositiveDefinite { n, max_jitter })
+}
+
+/// Overwrites the lower triangle of `m` with `L` and zeroes the upper one.
+/// Returns false when a pivot is not positive and finite.
+fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
+    let n = m.nrows();
+    for j in 0..n {
+        let pivot = m[(j, j)];
+        if !(pivot > 0.0 && pivot.is_finite()) {
+            return false;
+        }
+        let d = pivot.sqrt();
+        m[(j, j)] = d;
+        {
+            let col = &mut m.column_mut(j);
+            for i in j + 1..n {
+                col[i] /= d;
+            }
+        }
+        // Trailing update A[i,k] -= L[i,j] L[k,j] for j < k <= i.
+        let (left, mut right) = m.columns_range_pair_mut(j, j + 1..);
+        for k in j + 1..n {
+            let l_kj = left[k];
+            if l_kj == 0.0 {
+                continue;
+            }
+            let mut col = right.column_mut(k - j - 1);
+            for i in k..n {
+                col[i] -= left[i] * l_kj;
+            }
+        }
+    }
+    for j in 1..n {
+        for i in 0..j {
+            m[(i, j)] = 0.0;
+        }
+    }
+    true
+}
+
+impl Cholesky {
+    /// The lower factor.
+    pub fn l(&self) -> &DMatrix<f64> {
+        &self.l
+    }
+
+    pub fn dim(&self) -> usize {
+        self.l.nrows()
+    }
+
+    /// `ln |A| = 2 Σ ln L_ii`.
+    pub fn ln_det(&self) -> f64 {
+        2.0 * (0..self.dim()).map(|i| self.l[(i, i)].ln()).sum::<f64>()
+    }
+
+    /// Replaces each column `b` of `bs` by `A⁻¹ b`.
+    ///
+    /// # Panics
+    /// If `bs` has a row count other than `self.dim()` (a programming
+    /// error inside the crate, never data-driven).
+    pub fn solve_in_place(&self, bs: &mut DMatrix<f64>) {
+        assert_eq!(bs.nrows(), self.dim(), "cholesky solve: row count");
+        for c in 0..bs.ncols() {
+            let mut col = bs.column_mut(c);
+            self.solve_slice(col.as_mut_slice());
+        }
+    }
+
+    /// `A⁻¹ b`.
+    pub fn solve_vec(&self, b: &DVector<f64>) -> DVector<f64> {
+        let mut x = b.clone();
+        self.solve_slice(x.as_mut_slice());
+        x
+    }
+
+    /// Solves in place on a plain slice: forward `L y = b`, back `Lᵀ x = y`.
+    pub fn solve_slice(&self, x: &mut [f64]) {
+        let n = self.dim();
+        assert_eq!(x.len(), n, "cholesky solve: length");
+        for j in 0..n {
+            let col = self.l.column(j);
+            let y = x[j] / col[j];
+            x[j] = y;
+            for i in j + 1..n {
+                x[i] -= col[i] * y;
+            }
+        }
+        for j in (0..n).rev() {
+            let col = self.l.column(j);
+            let mut s = x[j];
+            for i in j + 1..n {
+                s -= col[i] * x[i];
+            }
+            x[j] = s / col[j];
+        }
+    }
+
+    /// `A⁻¹` (symmetric), as `L⁻ᵀ L⁻¹`.
+    pub fn inverse(&self) -> DMatrix<f64> {
+        let n = self.dim();
+        // Column j of L⁻¹ solves L x = e_j; it is zero above row j.
+        let mut l_inv = DMatrix::<f64>::zeros(n, n);
+        for j in 0..n {
+            let mut col = l_inv.column_mut(j);
+            col[j] = 1.0;
+            for k in j..n {
+                let lk = self.l.column(k);
+                let y = col[k] / lk[k];
+                col[k] = y;
+                for i in k + 1..n {
+                    col[i] -= lk[i] * y;
+                }
+            }
+        }
+        // Q_ij = Σ_k L⁻¹_ki L⁻¹_kj over rows k >= max(i, j).
+        let mut q = DMatrix::<f64>::zeros(n, n);
+        for j in 0..n {
+            let cj = l_inv.column(j);
+            for i in j..n {
+                let ci = l_inv.column(i);
+                let mut s = 0.0;
+                for k in i..n {
+                    s += ci[k] * cj[k];
+                }
+                q[(i, j)] = s;
+                q[(j, i)] = s;
+            }
+        }
+        q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic SPD matrix: B Bᵀ + n I with B from a fixed LCG.
+    fn spd(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut state = seed;
+        let b = DMatrix::from_fn(n, n, |_, _| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        });
+        &b * b.transpose() + DMatrix::identity(n, n) * (n as f64)
+    }
+
+    #[test]
+    fn factor_reproduces_matrix_without_jitter() {
+        let a = spd(12, 7);
+        let (c, report) = cholesky_with_jitter(&a).unwrap();
+        assert_eq!(report.jitter_added, 0.0);
+        assert_eq!(report.attempts, 1);
+        let back = c.l() * c.l().transpose();
+        assert!((back - &a).amax() < 1e-12 * a.amax());
+        for j in 1..12 {
+            for i in 0..j {
+                assert_eq!(c.l()[(i, j)], 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn ln_det_solve_and_inverse_agree_with_nalgebra() {
+        let a = spd(20, 3);
+        let (c, _) = cholesky_with_jitter(&a).unwrap();
+        let reference = a.clone().cholesky().unwrap();
+        let ln_det_ref = reference.determinant().ln();
+        assert!((c.ln_det() - ln_det_ref).abs() < 1e-12 * ln_det_ref.abs());
+        let b = DVector::from_fn(20, |i, _| (i as f64).sin());
+        let x = c.solve_vec(&b);
+        assert!((&a * &x - &b).amax() < 1e-12);
+        let q = c.inverse();
+        let eye = &a * &q;
+        assert!((eye - DMatrix::<f64>::identity(20, 20)).amax() < 1e-12);
+        assert_eq!(q.transpose(), q);
+        let mut bs = DMatrix::from_fn(20, 3, |i, j| (i * 3 + j) as f64);
+        let bs0 = bs.clone();
+        c.solve_in_place(&mut bs);
+        assert!((&a * bs - bs0).amax() < 1e-10);
+    }
+
+    #[test]
+    fn semidefinite_matrix_gets_reported_jitter() {
+        // Rank one: ones(5,5), mean diagonal 1.
+        let a = DMatrix::from_element(5, 5, 1.0);
+        let (c, report) = cholesky_with_jitter(&a).unwrap();
+        assert!(report.jitter_added > 0.0);
+        assert!(report.attempts >= 2);
+        let jittered = &a + DMatrix::identity(5, 5) * report.jitter_added;
+        let back = c.l() * c.l().transpose();
+        assert!((back - jittered).amax() < 1e-12);
+    }
+
+    #[test]
+    fn indefinite_matrix_is_an_error_after_full_ladder() {
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
+        let err = cholesky_with_jitter(&a).unwrap_err();
+        match err {
+            GpError::NotPositiveDefinite { n, max_jitter } => {
+                assert_eq!(n, 2);
+                // mean diag is 0: no relative rung exists.
+                assert_eq!(max_jitter, 0.0);
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+        let b = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -0.5]);
+        match cholesky_with_jitter(&b).unwrap_err() {
+            GpError::NotPositiveDefinite { max_jitter, .. } => {
+                assert!((max_jitter - 1e-2 * 0.25).abs() < 1e-15);
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn non_finite_and_non_square_inputs_are_errors() {
+        let mut a = spd(3, 1);
+        a[(1, 0)] = f64::NAN;
+        assert_eq!(
+            cholesky_with_jitter(&a).unwrap_err().code(),
+            "gp.non_finite"
+        );
+        a[(1, 0)] = f64::INFINITY;
+        assert_eq!(
+            cholesky_with_jitter(&a).unwrap_err().code(),
+            "gp.non_finite"
+        );
+        let r = DMatrix::<f64>::zeros(2, 3);
+        assert_eq!(cholesky_with_jitter(&r).unwrap_err().code(), "gp.shape");
+    }
+
+    #[test]
+    fn empty_matrix_factors_trivially() {
+        let (c, _) = cholesky_with_jitter(&DMatrix::<f64>::zeros(0, 0)).unwrap();
+        assert_eq!(c.ln_det(), 0.0);
+        assert_eq!(c.inverse().nrows(), 0);
+    }
+}
