@@ -167,8 +167,9 @@ impl Cholesky {
         x
     }
 
-    /// Solves in place on a plain slice: forward `L y = b`, back `Lᵀ x = y`.
-    pub fn solve_slice(&self, x: &mut [f64]) {
+    /// Forward substitution only: replaces `b` by `L⁻¹ b`, so that
+    /// `bᵀ A⁻¹ b = ‖L⁻¹ b‖²` (a predictive variance) costs one triangle.
+    pub fn solve_lower_slice(&self, x: &mut [f64]) {
         let n = self.dim();
         assert_eq!(x.len(), n, "cholesky solve: length");
         for j in 0..n {
@@ -179,6 +180,12 @@ impl Cholesky {
                 x[i] -= col[i] * y;
             }
         }
+    }
+
+    /// Solves in place on a plain slice: forward `L y = b`, back `Lᵀ x = y`.
+    pub fn solve_slice(&self, x: &mut [f64]) {
+        let n = self.dim();
+        self.solve_lower_slice(x);
         for j in (0..n).rev() {
             let col = self.l.column(j);
             let mut s = x[j];

@@ -21,6 +21,10 @@ pub enum GpError {
         expected: usize,
         found: usize,
     },
+    /// SCG ended at a point where the objective is not finite (its start
+    /// point already failed), so there is no model to return.
+    #[error("GP training failed for output {output}: {reason}")]
+    TrainingFailed { output: usize, reason: String },
     /// A setting outside its domain (e.g. a prior variance <= 0).
     #[error("invalid GP setting {name}: {reason}")]
     Invalid { name: &'static str, reason: String },
@@ -33,6 +37,7 @@ impl GpError {
             GpError::NotPositiveDefinite { .. } => "gp.not_positive_definite",
             GpError::NonFinite { .. } => "gp.non_finite",
             GpError::Shape { .. } => "gp.shape",
+            GpError::TrainingFailed { .. } => "gp.training_failed",
             GpError::Invalid { .. } => "gp.invalid",
         }
     }
@@ -60,6 +65,13 @@ mod tests {
                     found: 2,
                 },
                 "gp.shape",
+            ),
+            (
+                GpError::TrainingFailed {
+                    output: 3,
+                    reason: "start point".into(),
+                },
+                "gp.training_failed",
             ),
             (
                 GpError::Invalid {

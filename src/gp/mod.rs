@@ -1,10 +1,28 @@
 //! Gaussian-process regression as NETLAB 3.3.1 does it, and its optimiser.
 //! Matrices in, matrices out: nothing here knows about motion.
+//!
+//! - [`sqexp`]: the `'sqexp'` covariance and checked hyperparameters.
+//! - [`prior`]: NETLAB's Gaussian hyperparameter priors.
+//! - [`regression`]: error, gradient, the SCG objective, [`GpModel`].
+//! - [`predict`]: predictive mean and variance.
+//! - [`multi`]: many outputs, independent or with shared hyperparameters,
+//!   trained by a stepper.
+//! - [`cholesky`], [`scg`]: the numerical building blocks.
 
 pub mod cholesky;
 pub mod error;
+pub mod multi;
+pub mod predict;
+pub mod prior;
+pub mod regression;
 pub mod scg;
+pub mod sqexp;
 
 pub use cholesky::{cholesky_with_jitter, Cholesky, JitterReport};
 pub use error::GpError;
+pub use multi::{MultiGpConfig, MultiGpModel, MultiGpTrainer, MultiProgress, OutputCoupling};
+pub use predict::GpPredictor;
+pub use prior::{Prior, PriorGroup};
+pub use regression::{ErrorParts, EvalStats, GpModel, GpObjective, TrainReport};
 pub use scg::{Objective, Scg, ScgOptions, ScgStop};
+pub use sqexp::{GpParams, TrainingInputs, Widths, MIN_NOISE};
