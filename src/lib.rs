@@ -9,9 +9,12 @@
 //! The core reads no clock, file system or thread; long work is a stepper
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
+pub mod bench;
 pub mod bvh;
 pub mod error;
 pub mod gp;
+pub mod inspect;
+pub mod metadata;
 pub mod motion;
 pub mod skeleton;
 

@@ -16,6 +16,10 @@ struct Cli {
 enum Command {
     /// Print the crate version and the core's build target.
     Version,
+    /// Describe BVH files: joints, channel layout, frames, fps, unit and up-axis guesses, warnings.
+    Inspect(crate::inspect::InspectArgs),
+    /// Run the core's benchmarks (parse throughput on the largest BVH file, ...).
+    Bench(crate::bench::BenchArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -25,6 +29,12 @@ pub fn main() -> ExitCode {
             println!("stylefilter {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Inspect(args) => match crate::inspect::run(&args) {
+            // Each bad file was already reported as `file:line:col: message`.
+            Ok(false) => return ExitCode::from(2),
+            other => other.map(|_| ()),
+        },
+        Command::Bench(args) => crate::bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,202 @@
+//! A small bench runner whose clock is injected, so the CLI (`Instant`),
+//! `benches/*.rs` and the browser bench page (`performance.now()`) time the
+//! same workloads. The core reads no clock itself.
+//!
+//! Method: one untimed warm-up call (which also surfaces a failing
+//! workload), then batches of 1, 2, 4, ... calls until the timed total
+//! reaches `min_secs` or `max_iterations`; the result is total time over
+//! total calls. Setup (reading files, building inputs) happens before a
+//! workload is made, so it is never timed. Names carry the input size.
+
+use crate::bvh;
+use crate::motion::Clip;
+use serde::Serialize;
+use std::hint::black_box;
+
+/// One thing to time: `body` is called repeatedly.
+pub struct Workload<'a> {
+    pub name: String,
+    /// Input bytes handled per call, for MB/s (10^6 bytes per second).
+    pub bytes_per_iter: Option<u64>,
+    pub body: Box<dyn FnMut() -> Result<(), String> + 'a>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BenchResult {
+    pub name: String,
+    pub iterations: u64,
+    pub secs_per_iter: f64,
+    /// MB/s (10^6 bytes), when the workload declares its bytes.
+    pub throughput_mb_per_s: Option<f64>,
+    /// Set when the workload failed; then nothing was timed.
+    pub error: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchConfig {
+    pub min_secs: f64,
+    pub max_iterations: u64,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            min_secs: 1.0,
+            max_iterations: 1_000_000,
+        }
+    }
+}
+
+/// Runs every workload with [`BenchConfig::default`].
+pub fn run(workloads: &mut [Workload<'_>], now_secs: &mut dyn FnMut() -> f64) -> Vec<BenchResult> {
+    let config = BenchConfig::default();
+    workloads
+        .iter_mut()
+        .map(|w| run_one(w, &config, now_secs))
+        .collect()
+}
+
+/// Times one workload. The browser calls this once per message so the
+/// Worker stays responsive between workloads.
+pub fn run_one(
+    workload: &mut Workload<'_>,
+    config: &BenchConfig,
+    now_secs: &mut dyn FnMut() -> f64,
+) -> BenchResult {
+    let mut result = BenchResult {
+        name: workload.name.clone(),
+        iterations: 0,
+        secs_per_iter: f64::NAN,
+        throughput_mb_per_s: None,
+        error: None,
+    };
+    if let Err(e) = (workload.body)() {
+        result.error = Some(e);
+        return result;
+    }
+    let mut total_secs = 0.0;
+    let mut batch: u64 = 1;
+    // At least one timed batch, even with `min_secs: 0`.
+    while result.iterations == 0
+        || (total_secs < config.min_secs && result.iterations < config.max_iterations)
+    {
+        let batch_now = batch.min(
+            config
+                .max_iterations
+                .saturating_sub(result.iterations)
+                .max(1),
+        );
+        let start = now_secs();
+        for _ in 0..batch_now {
+            if let Err(e) = (workload.body)() {
+                result.error = Some(e);
+                return result;
+            }
+        }
+        total_secs += now_secs() - start;
+        result.iterations += batch_now;
+        batch = batch.saturating_mul(2);
+    }
+    result.secs_per_iter = total_secs / result.iterations.max(1) as f64;
+    result.throughput_mb_per_s = workload
+        .bytes_per_iter
+        .filter(|_| result.secs_per_iter > 0.0)
+        .map(|b| b as f64 / 1e6 / result.secs_per_iter);
+    result
+}
+
+/// Parsing `bytes` (a whole BVH file). Named `bvh_parse_<size>MB`.
+pub fn bvh_parse_workload<'a>(file_name: &'a str, bytes: &'a [u8]) -> Workload<'a> {
+    Workload {
+        name: format!("bvh_parse_{:.2}MB", bytes.len() as f64 / 1e6),
+        bytes_per_iter: Some(bytes.len() as u64),
+        body: Box::new(move || {
+            bvh::parse_bytes(file_name, black_box(bytes))
+                .map(|parsed| drop(black_box(parsed)))
+                .map_err(|e| e.to_string())
+        }),
+    }
+}
+
+/// Writing `clip` back to text; throughput counts the bytes written.
+/// Named `bvh_write_<frames>x<channels>`.
+pub fn bvh_write_workload(clip: Clip) -> Workload<'static> {
+    let written = bvh::write(&clip).len() as u64;
+    Workload {
+        name: format!("bvh_write_{}x{}", clip.frame_count(), clip.channel_count()),
+        bytes_per_iter: Some(written),
+        body: Box::new(move || {
+            black_box(bvh::write(black_box(&clip)));
+            Ok(())
+        }),
+    }
+}
+
+/// The BVH workloads on one file (the largest the caller has): parse and write.
+pub fn bvh_workloads<'a>(
+    file_name: &'a str,
+    bytes: &'a [u8],
+) -> Result<Vec<Workload<'a>>, bvh::BvhError> {
+    let clip = bvh::parse_bytes(file_name, bytes)?.clip;
+    Ok(vec![
+        bvh_parse_workload(file_name, bytes),
+        bvh_write_workload(clip),
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_one_doubles_batches_until_min_secs_on_a_fake_clock() {
+        // Each call advances the fake clock by 0.1 s: 1 + 2 + 4 + 8 = 15 calls
+        // take 1.5 s, the first total at or past 1 s.
+        let clock = std::cell::Cell::new(0.0);
+        let mut workload = Workload {
+            name: "tick".into(),
+            bytes_per_iter: Some(1_000_000),
+            body: Box::new(|| {
+                clock.set(clock.get() + 0.1);
+                Ok(())
+            }),
+        };
+        let mut now = || clock.get();
+        let r = run_one(&mut workload, &BenchConfig::default(), &mut now);
+        assert_eq!(r.iterations, 15);
+        assert!((r.secs_per_iter - 0.1).abs() < 1e-12);
+        assert!((r.throughput_mb_per_s.unwrap() - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_failing_workload_reports_its_error_untimed() {
+        let mut workload = Workload {
+            name: "bad".into(),
+            bytes_per_iter: None,
+            body: Box::new(|| Err("broken".into())),
+        };
+        let r = run_one(&mut workload, &BenchConfig::default(), &mut || 0.0);
+        assert_eq!((r.iterations, r.error.as_deref()), (0, Some("broken")));
+    }
+
+    #[test]
+    fn bvh_workloads_name_their_sizes_and_run() {
+        let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n5\n";
+        let mut workloads = bvh_workloads("a.bvh", text.as_bytes()).unwrap();
+        assert_eq!(workloads[0].name, "bvh_parse_0.00MB");
+        assert_eq!(workloads[1].name, "bvh_write_1x1");
+        let config = BenchConfig {
+            min_secs: 0.0,
+            max_iterations: 3,
+        };
+        let t = std::cell::Cell::new(0.0);
+        let mut now = || {
+            t.set(t.get() + 1.0);
+            t.get()
+        };
+        for w in &mut workloads {
+            let r = run_one(w, &config, &mut now);
+            assert_eq!((r.iterations, r.error), (1, None));
+        }
+    }
+}

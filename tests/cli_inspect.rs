@@ -1,0 +1,57 @@
+//! `stylefilter inspect`: every file is reported, a bad one as
+//! `file:line:col: message` on stderr with exit status 2.
+
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_stylefilter");
+const SEED: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/fuzz/seeds/two_roots_mixed_orders.bvh"
+);
+const BAD: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/malformed/nan_in_frame.bvh"
+);
+
+#[test]
+fn inspect_reports_good_files_and_exits_2_on_a_bad_one() {
+    let out = Command::new(BIN)
+        .args(["inspect", BAD, SEED])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("nan_in_frame.bvh:19:8: `nan` is not a finite number"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("frames    2 at 120.000 fps"), "{stdout}");
+    assert!(stdout.contains("mixamorig:Spine.1  rot XYZ"), "{stdout}");
+}
+
+#[test]
+fn inspect_json_lists_each_file_with_overrides_applied() {
+    let out = Command::new(BIN)
+        .args(["inspect", "--json", "--unit", "m", "--up", "Z", SEED, BAD])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json[0]["unit"]["value"], "Metres");
+    assert_eq!(json[0]["unit"]["guessed"], false);
+    assert_eq!(json[0]["up_axis"]["value"], "Z");
+    assert_eq!(json[0]["channel_count"], 12);
+    assert_eq!(json[1]["error"]["code"], "bvh.non_finite");
+    assert_eq!(json[1]["error"]["line"], 19);
+}
+
+#[test]
+fn inspect_rejects_an_unknown_unit_flag() {
+    let out = Command::new(BIN)
+        .args(["inspect", "--unit", "parsec", SEED])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown unit"));
+}
