@@ -15,6 +15,7 @@ pub mod features;
 pub mod gp;
 pub mod kinematics;
 pub mod motion;
+pub mod retime;
 pub mod rotation;
 pub mod skeleton;
 

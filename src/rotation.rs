@@ -270,15 +270,30 @@ fn proper_euler(i: usize, j: usize, q: &UnitQuaternion<f64>, out: &mut [f64]) {
     out[2] = twist_angle(&rest, i);
 }
 
+/// Runs the ascent from the completed-sequence closed form (two distinct
+/// axes only) and from all zeros, keeping the better; the zero start makes
+/// the residual never exceed `q`'s own angle.
 fn coordinate_ascent(axes: &[usize], q: &UnitQuaternion<f64>, out: &mut [f64]) {
     out.iter_mut().for_each(|a| *a = 0.0);
+    ascend(axes, q, out);
     if let [a, b] = *axes {
         if a != b {
             let mut full = [0.0; 3];
             tait_bryan(a, b, 3 - a - b, q, &mut full);
-            out.copy_from_slice(&full[..2]);
+            let mut seeded = [full[0], full[1]];
+            ascend(axes, q, &mut seeded);
+            let fit =
+                |angles: &[f64]| rotation_angle(&(euler_to_quaternion(axes, angles).inverse() * q));
+            if fit(&seeded) <= fit(out) {
+                out.copy_from_slice(&seeded);
+            }
         }
     }
+}
+
+/// Coordinate ascent on `|<q, R(angles)>|`; each step sets one angle to its
+/// exact optimum with the others fixed, so the fit never gets worse.
+fn ascend(axes: &[usize], q: &UnitQuaternion<f64>, out: &mut [f64]) {
     const MAX_SWEEPS: usize = 200;
     for _ in 0..MAX_SWEEPS {
         let mut largest_change = 0.0f64;
