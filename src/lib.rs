@@ -19,6 +19,7 @@ pub mod kinematics;
 pub mod metadata;
 pub mod mgpm;
 pub mod motion;
+pub mod retime;
 pub mod roles;
 pub mod rotation;
 pub mod skeleton;
