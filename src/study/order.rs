@@ -180,10 +180,10 @@ mod tests {
             }
             let each = if n % 2 == 0 { 1 } else { 2 };
             let counts = carry_over_counts(n);
-            for a in 0..n {
-                for b in 0..n {
+            for (a, row) in counts.iter().enumerate() {
+                for (b, &count) in row.iter().enumerate() {
                     let want = if a == b { 0 } else { each };
-                    assert_eq!(counts[a][b], want, "n {n}: {a} -> {b}");
+                    assert_eq!(count, want, "n {n}: {a} -> {b}");
                 }
             }
         }

@@ -268,7 +268,7 @@ fn t_result(t: f64, df: f64, alternative: Alternative) -> TestResult {
 /// x = df / (df + t²) (Abramowitz & Stegun 26.7.1 with 26.5.27). 1 - x is
 /// formed as t² / (df + t²) so neither tail loses digits to cancellation.
 fn upper_tail_abs(t: f64, df: f64) -> Option<f64> {
-    if !(df > 0.0) || t.is_nan() {
+    if df.is_nan() || df <= 0.0 || t.is_nan() {
         return None;
     }
     if t.is_infinite() {
@@ -310,7 +310,8 @@ pub fn student_t_two_sided(t: f64, df: f64) -> Option<f64> {
 /// evaluated by the modified Lentz method, converges fast for
 /// x < (a+1)/(a+b+2); otherwise I_x(a,b) = 1 - I_y(b,a).
 pub fn regularized_incomplete_beta(a: f64, b: f64, x: f64, y: f64) -> Option<f64> {
-    if !(a > 0.0 && b > 0.0) || !(0.0..=1.0).contains(&x) || !(0.0..=1.0).contains(&y) {
+    let valid = a > 0.0 && b > 0.0 && (0.0..=1.0).contains(&x) && (0.0..=1.0).contains(&y);
+    if !valid {
         return None;
     }
     if x == 0.0 {
@@ -365,14 +366,14 @@ fn ln_beta(a: f64, b: f64) -> f64 {
 /// 1e-15 for x > 0).
 const LANCZOS_G: f64 = 7.0;
 const LANCZOS: [f64; 9] = [
-    0.999_999_999_999_809_93,
+    0.999_999_999_999_809_9,
     676.520_368_121_885_1,
     -1_259.139_216_722_402_8,
-    771.323_428_777_653_13,
-    -176.615_029_162_140_59,
+    771.323_428_777_653_1,
+    -176.615_029_162_140_6,
     12.507_343_278_686_905,
     -0.138_571_095_265_720_12,
-    9.984_369_578_019_571_6e-6,
+    9.984_369_578_019_572e-6,
     1.505_632_735_149_311_6e-7,
 ];
 
@@ -480,8 +481,8 @@ mod tests {
 
     #[test]
     fn t_cdf_with_one_df_is_the_cauchy_cdf() {
-        for t in [-30.0, -3.0, -0.7, 0.0, 0.2, 1.0, 5.0, 1e3] {
-            let want = 0.5 + (t as f64).atan() / std::f64::consts::PI;
+        for t in [-30.0f64, -3.0, -0.7, 0.0, 0.2, 1.0, 5.0, 1e3] {
+            let want = 0.5 + t.atan() / std::f64::consts::PI;
             let got = student_t_cdf(t, 1.0).unwrap();
             assert!((got - want).abs() <= 1e-14, "t = {t}: {got} vs {want}");
         }
@@ -490,8 +491,8 @@ mod tests {
     #[test]
     fn t_cdf_with_two_df_matches_closed_form() {
         // F(t) = 1/2 + t / (2 sqrt(2 + t²)) for df = 2.
-        for t in [-8.0, -1.5, 0.3, 2.0, 40.0] {
-            let want = 0.5 + t / (2.0 * (2.0 + t * t as f64).sqrt());
+        for t in [-8.0f64, -1.5, 0.3, 2.0, 40.0] {
+            let want = 0.5 + t / (2.0 * (2.0 + t * t).sqrt());
             let got = student_t_cdf(t, 2.0).unwrap();
             assert!((got - want).abs() <= 1e-14, "t = {t}: {got} vs {want}");
         }
