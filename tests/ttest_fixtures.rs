@@ -12,6 +12,9 @@ use stylefilter::study::stats::{
 
 const TOL: f64 = 1e-10;
 
+/// Largest absolute and relative error seen, printed for the record.
+static WORST: std::sync::Mutex<(f64, f64)> = std::sync::Mutex::new((0.0, 0.0));
+
 fn fixture() -> Option<Value> {
     let path = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -38,6 +41,12 @@ fn fixture() -> Option<Value> {
 /// |got - want| <= 1e-10 and, for values away from zero, also relative.
 fn assert_close(what: &str, got: f64, want: f64) {
     let abs = (got - want).abs();
+    if let Ok(mut worst) = WORST.lock() {
+        worst.0 = worst.0.max(abs);
+        if want.abs() > 1e-300 {
+            worst.1 = worst.1.max(abs / want.abs());
+        }
+    }
     assert!(
         abs <= TOL,
         "{what}: got {got:e}, want {want:e} (abs err {abs:e})"
@@ -163,6 +172,13 @@ fn paired_welch_and_dz_match_scipy_for_every_case() {
         }
     }
     assert_eq!(undefined_seen, 1, "the tie_heavy case is undefined");
+    report();
+}
+
+fn report() {
+    if let Ok(worst) = WORST.lock() {
+        eprintln!("worst error so far: abs {:e}, rel {:e}", worst.0, worst.1);
+    }
 }
 
 #[test]
@@ -182,4 +198,5 @@ fn student_t_cdf_and_sf_match_scipy() {
         );
         assert_close(&format!("sf({t}, {df})"), sf, row["sf"].as_f64().unwrap());
     }
+    report();
 }

@@ -28,6 +28,9 @@ pub enum StudyError {
     /// A response row is well-formed but inconsistent with the study.
     #[error("{file}: {reason}")]
     Response { file: String, reason: String },
+    /// A participant action that the session's state does not allow.
+    #[error("session: {reason}")]
+    Session { reason: String },
     /// The analysis was asked for something the data cannot give.
     #[error("analysis: {reason}")]
     Analysis { reason: String },
@@ -44,6 +47,7 @@ impl StudyError {
             StudyError::Csv { .. } => "study.csv",
             StudyError::Json { .. } => "study.json",
             StudyError::Response { .. } => "study.response",
+            StudyError::Session { .. } => "study.session",
             StudyError::Analysis { .. } => "study.analysis",
             StudyError::Plot { .. } => "study.plot",
         }

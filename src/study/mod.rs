@@ -1,7 +1,8 @@
 //! The questionnaire core (issue 7): the paper's evidence (§IV-C), made
 //! repeatable. A [`design::StudyDesign`] lists stimuli (inputs and filter
 //! outputs with their α) and bipolar rating scales; [`order`] gives each
-//! participant a deterministic trial order; participants produce
+//! participant a deterministic trial order; a [`session::ParticipantSession`]
+//! walks one participant through consent, trials and end, producing
 //! [`responses::Response`] rows (tidy CSV or JSON); [`analysis`] merges
 //! result files, excludes failed attention checks and runs the paper's
 //! one-tailed paired t tests ([`stats`]); [`tables`] exports the results as
@@ -17,6 +18,7 @@ pub mod error;
 pub mod order;
 pub mod plot;
 pub mod responses;
+pub mod session;
 pub mod stats;
 pub mod tables;
 
@@ -29,6 +31,7 @@ pub use error::StudyError;
 pub use order::order_for_participant;
 pub use plot::{paper_figure_svg, scatter_svg, PaperFigure};
 pub use responses::{read_result_file, write_csv, write_json, Response};
+pub use session::{url_params_from_query, ParticipantSession, Phase, Rating, TrialView};
 pub use stats::{
     paired_t_test, welch_t_test, Alternative, PairedTest, TestResult, UndefinedReason,
 };

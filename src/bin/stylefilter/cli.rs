@@ -16,6 +16,11 @@ struct Cli {
 enum Command {
     /// Print the crate version and the core's build target.
     Version,
+    /// Questionnaire: write the paper's design, analyse result files.
+    Study {
+        #[command(subcommand)]
+        command: crate::study_cmd::StudyCommand,
+    },
 }
 
 pub fn main() -> ExitCode {
@@ -25,6 +30,7 @@ pub fn main() -> ExitCode {
             println!("stylefilter {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Study { command } => crate::study_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
