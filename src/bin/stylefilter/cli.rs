@@ -20,6 +20,11 @@ enum Command {
     Inspect(crate::inspect::InspectArgs),
     /// Run the core's benchmarks (parse throughput on the largest BVH file, ...).
     Bench(crate::bench::BenchArgs),
+    /// Questionnaire: write the paper's design, analyse result files.
+    Study {
+        #[command(subcommand)]
+        command: crate::study_cmd::StudyCommand,
+    },
 }
 
 pub fn main() -> ExitCode {
@@ -35,6 +40,7 @@ pub fn main() -> ExitCode {
             other => other.map(|_| ()),
         },
         Command::Bench(args) => crate::bench::run(&args),
+        Command::Study { command } => crate::study_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@ mod bench;
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod inspect;
+mod study_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {
