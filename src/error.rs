@@ -17,6 +17,7 @@ pub enum Error {
     Study(#[from] crate::study::StudyError),
     #[error(transparent)]
     Mgpm(#[from] crate::mgpm::MgpmError),
+    #[error(transparent)]
     Gp(#[from] crate::gp::GpError),
 }
 

@@ -7,6 +7,7 @@ mod bench;
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod inspect;
+#[cfg(not(target_arch = "wasm32"))]
 mod study_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]
