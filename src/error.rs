@@ -17,6 +17,8 @@ pub enum Error {
     Study(#[from] crate::study::StudyError),
     #[error(transparent)]
     Mgpm(#[from] crate::mgpm::MgpmError),
+    #[error(transparent)]
+    Gp(#[from] crate::gp::GpError),
 }
 
 impl Error {
@@ -28,6 +30,7 @@ impl Error {
             Error::Features(e) => e.code(),
             Error::Study(e) => e.code(),
             Error::Mgpm(e) => e.code(),
+            Error::Gp(e) => e.code(),
         }
     }
 }
