@@ -19,6 +19,8 @@ pub enum Error {
     Mgpm(#[from] crate::mgpm::MgpmError),
     #[error(transparent)]
     Gp(#[from] crate::gp::GpError),
+    #[error(transparent)]
+    Filter(#[from] crate::filter::FilterError),
 }
 
 impl Error {
@@ -31,6 +33,7 @@ impl Error {
             Error::Study(e) => e.code(),
             Error::Mgpm(e) => e.code(),
             Error::Gp(e) => e.code(),
+            Error::Filter(e) => e.code(),
         }
     }
 }

@@ -90,7 +90,12 @@ struct Track {
     points: usize,
 }
 
-fn track(clip: &Clip, reference: &Clip, joint_names: &[String], options: &FeatureOptions) -> Result<Track, Error> {
+fn track(
+    clip: &Clip,
+    reference: &Clip,
+    joint_names: &[String],
+    options: &FeatureOptions,
+) -> Result<Track, Error> {
     let features = Features::from_clip(clip, options)?;
     let map = dim_map(&features, clip, joint_names, options.include_root_tilt)?;
     let dim = features.layout.dim();
@@ -172,7 +177,10 @@ fn aligned_distance<T>(
 ) -> f64 {
     let (nx, ns) = (x.len() / width.max(1), s.len() / width.max(1));
     let cost = |i: usize, j: usize| {
-        frame_distance(&x[i * width..(i + 1) * width], &s[j * width..(j + 1) * width])
+        frame_distance(
+            &x[i * width..(i + 1) * width],
+            &s[j * width..(j + 1) * width],
+        )
     };
     // Subsequence DTW matches all of its first sequence to a stretch of
     // the second, so the shorter clip goes first.
@@ -232,8 +240,10 @@ pub fn evaluate(
     let mut sums = [[0.0; 2]; 4];
     for s in &takes {
         for (k, x) in [&p, &f].into_iter().enumerate() {
-            sums[0][k] += aligned_distance(&x.rotations, &s.rotations, x.joints, sub, mean_angle_deg);
-            sums[1][k] += aligned_distance(&x.positions, &s.positions, x.points, sub, mean_distance);
+            sums[0][k] +=
+                aligned_distance(&x.rotations, &s.rotations, x.joints, sub, mean_angle_deg);
+            sums[1][k] +=
+                aligned_distance(&x.positions, &s.positions, x.points, sub, mean_distance);
             sums[2][k] += mean_angle_deg(&x.mean_posture, &s.mean_posture);
             sums[3][k] += aligned_distance(&x.centred, &s.centred, x.joints, sub, mean_angle_deg);
         }

@@ -7,7 +7,9 @@
 //! browser's "Reproduce the paper" grid both run this.
 
 use crate::evaluate::{evaluate, EvalOptions, Evaluation};
-use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, Learner, SpeedMode, StyleFilter, TrainingClip};
+use crate::filter::{
+    ApplyOptions, FilterPredictor, LearnParams, Learner, SpeedMode, StyleFilter, TrainingClip,
+};
 use crate::motion::Clip;
 use crate::roles::{guess_from_file_name, NameGuess, Role};
 use crate::Error;
@@ -155,15 +157,20 @@ pub fn closure_table(
     };
     for (style, attribute) in PAPER_ATTRIBUTES {
         let walks_filter = match training {
-            Training::Walks => Some(train(&library.training_set(style, &["walk"]), params.clone())?),
+            Training::Walks => Some(train(
+                &library.training_set(style, &["walk"]),
+                params.clone(),
+            )?),
             Training::LeaveOneContentOut => None,
         };
         if let Some(f) = &walks_filter {
             on_filter(attribute, "walk", f);
         }
         for content in TEST_CONTENTS {
-            let (Some(input), styled) = (library.find(content, NEUTRAL).first().copied(), library.find(content, style))
-            else {
+            let (Some(input), styled) = (
+                library.find(content, NEUTRAL).first().copied(),
+                library.find(content, style),
+            ) else {
                 continue;
             };
             if styled.is_empty() {

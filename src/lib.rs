@@ -11,8 +11,12 @@
 
 pub mod bench;
 pub mod bvh;
+pub mod dtw;
 pub mod error;
+pub mod evaluate;
+pub mod experiment;
 pub mod features;
+pub mod filter;
 pub mod gp;
 pub mod inspect;
 pub mod kinematics;

@@ -2,6 +2,7 @@
 //! moving the strength α only re-adds them (the UI's live slider).
 
 use super::model::ModelPredictor;
+use super::reference::{from_relative, to_relative};
 use super::{FilterError, StyleFilter};
 use crate::features::{FeatureOptions, Features};
 use crate::motion::Clip;
@@ -80,21 +81,29 @@ impl FilterPredictor {
         let dim_map = super::dim_map(&features, clip, &filter.joints, filter.include_root_tilt)?;
         let filter_dim = filter.dim();
         let clip_dim = features.layout.dim();
-        let mut deltas = vec![0.0; features.frame_count * filter_dim];
-        let mut q = vec![0.0; filter_dim];
-        for f in 0..features.frame_count {
+        let frames = features.frame_count;
+        let mut inputs = vec![0.0; frames * filter_dim];
+        for f in 0..frames {
             let pose = &features.poses[f * clip_dim..(f + 1) * clip_dim];
             for (k, &c) in dim_map.iter().enumerate() {
-                q[k] = pose[c];
+                inputs[f * filter_dim + k] = pose[c];
             }
-            self.model
-                .delta_into(&q, &mut deltas[f * filter_dim..(f + 1) * filter_dim])?;
+        }
+        to_relative(&mut inputs, &filter.reference_rotations);
+        let mut deltas = vec![0.0; frames * filter_dim];
+        for (q, delta) in inputs
+            .chunks_exact(filter_dim)
+            .zip(deltas.chunks_exact_mut(filter_dim))
+        {
+            self.model.delta_into(q, delta)?;
         }
         Ok(Applied {
             features,
             template: clip.clone(),
             dim_map,
+            inputs,
             deltas,
+            reference_rotations: filter.reference_rotations.clone(),
             step_ratio: filter.step_ratio,
         })
     }
@@ -111,8 +120,12 @@ pub struct Applied {
     features: Features,
     template: Clip,
     dim_map: Vec<usize>,
+    /// `frames × filter.dim()`: the model's inputs `q_in(t)` (relative to
+    /// the reference rotations when the filter has them).
+    inputs: Vec<f64>,
     /// `frames × filter.dim()`: `f_A(q_in(t))`.
     deltas: Vec<f64>,
+    reference_rotations: Vec<[f64; 4]>,
     step_ratio: f64,
 }
 
@@ -127,12 +140,19 @@ impl Applied {
         let clip_dim = self.features.layout.dim();
         let filter_dim = self.dim_map.len();
         let frames = self.features.frame_count;
+        let mut filtered: Vec<f64> = self
+            .inputs
+            .iter()
+            .zip(&self.deltas)
+            .map(|(q, d)| q + alpha * d)
+            .collect();
+        from_relative(&mut filtered, &self.reference_rotations);
         let mut poses = self.features.poses.clone();
         for f in 0..frames {
-            let delta = &self.deltas[f * filter_dim..(f + 1) * filter_dim];
+            let out = &filtered[f * filter_dim..(f + 1) * filter_dim];
             let pose = &mut poses[f * clip_dim..(f + 1) * clip_dim];
-            for (&c, d) in self.dim_map.iter().zip(delta) {
-                pose[c] += alpha * d;
+            for (&c, v) in self.dim_map.iter().zip(out) {
+                pose[c] = *v;
             }
         }
         let mut track = vec![Vector3::zeros(); frames];
@@ -159,7 +179,9 @@ impl Applied {
         clip.name = self.template.name.clone();
         match options.speed {
             SpeedMode::Keep => {}
-            SpeedMode::FrameTime => clip.frame_time_secs = self.template.frame_time_secs / self.step_ratio,
+            SpeedMode::FrameTime => {
+                clip.frame_time_secs = self.template.frame_time_secs / self.step_ratio
+            }
             SpeedMode::Resample => clip = crate::retime::resample_by_speed(&clip, self.step_ratio)?,
         }
         Ok(clip)

@@ -11,8 +11,9 @@
 //! cycles and returns where it is, so a Worker can report and cancel.
 
 use super::model::{FilterModel, ModelPart};
+use super::reference::{mean_rotations, to_relative};
 use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
-use crate::features::{FeatureOptions, Features};
+use crate::features::FeatureOptions;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
 use crate::mgpm::{synthesize, MeanMotions, MgpmFitter, MgpmOptions};
 use crate::motion::Clip;
@@ -55,6 +56,18 @@ impl Preset {
     }
 }
 
+/// The pose-dependent regression of the delta.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Regression {
+    /// One GP block over the whole pose (the paper).
+    WholePose,
+    /// One GP block per body part, each reading its own joints.
+    BodyParts,
+    /// No GP: the constant offset alone (needs `mean_offset`).
+    None,
+}
+
 /// A clip with the part it plays.
 #[derive(Clone, Debug)]
 pub struct TrainingClip {
@@ -78,8 +91,11 @@ pub struct LearnParams {
     pub gp_cycles: usize,
     /// Learn the mean pose difference as a constant and regress the rest.
     pub mean_offset: bool,
-    /// Split the GP into body parts reading only their own joints.
-    pub body_parts: bool,
+    /// How the pose-dependent part of the delta is regressed.
+    pub regression: Regression,
+    /// Express poses relative to the neutral clips' mean rotations
+    /// (`reference`) instead of the paper's absolute exp-maps.
+    pub relative_to_reference: bool,
     /// Most rows the GP trains on (evenly thinned beyond it).
     pub max_gp_rows: usize,
     pub default_alpha: f64,
@@ -96,7 +112,8 @@ impl LearnParams {
             coupling: OutputCoupling::Independent,
             gp_cycles: 100,
             mean_offset: false,
-            body_parts: false,
+            regression: Regression::WholePose,
+            relative_to_reference: false,
             max_gp_rows: 400,
             default_alpha: 1.0,
         };
@@ -105,7 +122,8 @@ impl LearnParams {
             Preset::Unified => LearnParams {
                 widths: Widths::Tied,
                 mean_offset: true,
-                body_parts: true,
+                regression: Regression::BodyParts,
+                relative_to_reference: true,
                 ..base
             },
         }
@@ -123,6 +141,12 @@ impl LearnParams {
             return Err(FilterError::Param {
                 name: "gp_cycles",
                 reason: format!("{} is outside 1..=100000", self.gp_cycles),
+            });
+        }
+        if self.regression == Regression::None && !self.mean_offset {
+            return Err(FilterError::Param {
+                name: "regression",
+                reason: "without a GP the filter needs mean_offset".into(),
             });
         }
         if self.max_gp_rows < 2 {
@@ -171,6 +195,7 @@ pub struct Learner {
     groups: Vec<ContentGroup>,
     layout_names: (String, Vec<String>),
     provenance: Provenance,
+    reference_rotations: Vec<[f64; 4]>,
     stage: LearnStage,
     group: usize,
     fitter: Option<MgpmFitter>,
@@ -195,7 +220,29 @@ impl Learner {
             up_axis: Vector3::from(params.up_axis),
             include_root_tilt: params.include_root_tilt,
         };
-        let prepared = prepare_groups(clips, &options)?;
+        let mut prepared = prepare_groups(clips, &options)?;
+        let reference_rotations = if params.relative_to_reference {
+            let neutral = prepared.groups.iter().flat_map(|g| {
+                g.motions
+                    .iter()
+                    .zip(&g.labels)
+                    .filter(|(_, &l)| l == 0)
+                    .map(|(m, _)| m)
+            });
+            let slots = prepared.groups[0].motions[0].ncols() / 3;
+            let refs = mean_rotations(neutral, slots);
+            for g in &mut prepared.groups {
+                for m in &mut g.motions {
+                    // Row-major rows for the conversion, then back.
+                    let mut rows: Vec<f64> = m.transpose().as_slice().to_vec();
+                    to_relative(&mut rows, &refs);
+                    *m = DMatrix::from_row_slice(m.nrows(), m.ncols(), &rows);
+                }
+            }
+            refs
+        } else {
+            Vec::new()
+        };
         let provenance = Provenance {
             preset: params.preset.name().to_string(),
             clips: clips
@@ -210,6 +257,7 @@ impl Learner {
             groups: prepared.groups,
             layout_names: prepared.layout_names,
             provenance,
+            reference_rotations,
             stage: LearnStage::PhaseMatching,
             group: 0,
             fitter: None,
@@ -299,10 +347,12 @@ impl Learner {
                 t.column_mut(d).add_scalar_mut(-o);
             }
         }
-        let parts = if self.params.body_parts {
-            BodyParts::for_layout(&self.layout_names.1, self.params.include_root_tilt).dims()
-        } else {
-            vec![((0..dim).collect(), (0..dim).collect())]
+        let parts = match self.params.regression {
+            Regression::BodyParts => {
+                BodyParts::for_layout(&self.layout_names.1, self.params.include_root_tilt).dims()
+            }
+            Regression::WholePose => vec![((0..dim).collect(), (0..dim).collect())],
+            Regression::None => Vec::new(),
         };
         let config = MultiGpConfig {
             widths: self.params.widths,
@@ -354,10 +404,9 @@ impl Learner {
         let mgpm_share = 0.5;
         match self.stage {
             LearnStage::PhaseMatching => {
-                let (cycle, objective) = self
-                    .fitter
-                    .as_ref()
-                    .map_or((0, f64::NAN), |f| (fitter_cycles(f), f.progress().objective));
+                let (cycle, objective) = self.fitter.as_ref().map_or((0, f64::NAN), |f| {
+                    (fitter_cycles(f), f.progress().objective)
+                });
                 let per = (self.params.mgpm.cycles + self.params.mgpm.stage1_cycles).max(1) as f64;
                 let within = (cycle as f64 / per).min(1.0);
                 LearnProgress {
@@ -374,8 +423,10 @@ impl Learner {
                 let total_parts = gp.map_or(1, |g| g.parts.len()).max(1);
                 let done_parts = gp.map_or(0, |g| g.done.len());
                 let p = gp.and_then(|g| g.trainers.first()).map(|t| t.progress());
-                let (run, runs, cycle, f) = p.map_or((0, 1, 0, f64::NAN), |p| (p.run, p.runs, p.cycle, p.f_now));
-                let within = (run as f64 + (cycle as f64 / self.params.gp_cycles as f64).min(1.0)) / runs.max(1) as f64;
+                let (run, runs, cycle, f) =
+                    p.map_or((0, 1, 0, f64::NAN), |p| (p.run, p.runs, p.cycle, p.f_now));
+                let within = (run as f64 + (cycle as f64 / self.params.gp_cycles as f64).min(1.0))
+                    / runs.max(1) as f64;
                 LearnProgress {
                     stage: self.stage,
                     unit: run,
@@ -434,6 +485,7 @@ impl Learner {
             joints: self.layout_names.1,
             include_root_tilt: self.params.include_root_tilt,
             up_axis: self.params.up_axis,
+            reference_rotations: self.reference_rotations,
             model: FilterModel {
                 dim,
                 offset: gp.offset,

@@ -14,9 +14,12 @@
 pub mod apply;
 pub mod learn;
 mod model;
+pub mod reference;
 
-pub use apply::{ApplyOptions, Applied, FilterPredictor, SpeedMode};
-pub use learn::{LearnParams, LearnProgress, LearnStage, Learner, Preset, TrainingClip};
+pub use apply::{Applied, ApplyOptions, FilterPredictor, SpeedMode};
+pub use learn::{
+    LearnParams, LearnProgress, LearnStage, Learner, Preset, Regression, TrainingClip,
+};
 pub use model::{FilterModel, ModelPart};
 
 use serde::{Deserialize, Serialize};
@@ -39,6 +42,11 @@ pub struct StyleFilter {
     pub include_root_tilt: bool,
     /// World up axis the features were computed with.
     pub up_axis: [f64; 3],
+    /// Per pose slot (3 dims), the reference rotation `[w, x, y, z]` the
+    /// model's poses are relative to (see `reference`); empty for the
+    /// paper's absolute exp-map poses.
+    #[serde(default)]
+    pub reference_rotations: Vec<[f64; 4]>,
     pub model: FilterModel,
     /// `mean_A Δθ / mean_B Δθ`: below 1 the styled motion is slower.
     pub step_ratio: f64,

@@ -5,7 +5,8 @@
 //! reads only its own joints, which carries better to unseen contents) and
 //! learn a constant offset (the mean pose difference) with GPs on the rest.
 
-use crate::gp::{GpError, MultiGpModel, MultiGpPredictor};
+use crate::gp::multi::MultiGpPredictor;
+use crate::gp::{GpError, MultiGpModel};
 use serde::{Deserialize, Serialize};
 
 /// One GP block: reads `input_dims` of the pose, writes `output_dims` of
@@ -32,7 +33,13 @@ impl FilterModel {
         let parts = self
             .parts
             .iter()
-            .map(|p| Ok((p.input_dims.clone(), p.output_dims.clone(), p.gp.predictor()?)))
+            .map(|p| {
+                Ok((
+                    p.input_dims.clone(),
+                    p.output_dims.clone(),
+                    p.gp.predictor()?,
+                ))
+            })
             .collect::<Result<Vec<_>, GpError>>()?;
         Ok(ModelPredictor {
             dim: self.dim,

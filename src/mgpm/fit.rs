@@ -327,7 +327,7 @@ impl MgpmFitter {
         }
     }
 
-    fn progress(&self) -> FitProgress {
+    pub fn progress(&self) -> FitProgress {
         let objective = match &self.scg {
             Some(scg) => scg.f_now(),
             None => self.best.as_ref().map_or(f64::INFINITY, |b| b.0),

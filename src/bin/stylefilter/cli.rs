@@ -1,5 +1,8 @@
+use crate::learning;
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use stylefilter::experiment::Training;
 
 #[derive(Parser)]
 #[command(
@@ -20,6 +23,70 @@ enum Command {
     Inspect(crate::inspect::InspectArgs),
     /// Run the core's benchmarks (parse throughput on the largest BVH file, ...).
     Bench(crate::bench::BenchArgs),
+    /// Learn a style filter from neutral and styled BVH clips.
+    Train {
+        /// Neutral clips (the paper's group B).
+        #[arg(long, num_args = 1.., required = true)]
+        neutral: Vec<PathBuf>,
+        /// Styled clips (group A); their attribute comes from --attribute or the file names.
+        #[arg(long, num_args = 1.., required = true)]
+        styled: Vec<PathBuf>,
+        #[arg(long)]
+        attribute: Option<String>,
+        /// paper (the paper's method exactly) or unified.
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Apply a filter to a BVH clip: q_out = q_in + alpha f(q_in).
+    Apply {
+        filter: PathBuf,
+        input: PathBuf,
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Strength (default: the filter's).
+        #[arg(long)]
+        alpha: Option<f64>,
+        /// frametime (the paper), resample (keep the fps) or keep.
+        #[arg(long, default_value = "frametime")]
+        speed: String,
+    },
+    /// Style gap closure of a filtered clip against real styled takes.
+    Evaluate {
+        #[arg(long)]
+        input: PathBuf,
+        #[arg(long)]
+        filtered: PathBuf,
+        #[arg(long, num_args = 1.., required = true)]
+        styled: Vec<PathBuf>,
+        /// Align the shorter clip to a stretch of the longer (cyclic clips).
+        #[arg(long)]
+        subsequence: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's Table I: phase step of each attribute's mean walk.
+    Table {
+        #[arg(long, default_value = "../shared/data/bandai-namco-1/data")]
+        data: PathBuf,
+        #[arg(long, default_value = "paper")]
+        preset: String,
+    },
+    /// Closure table: six filters applied to every other content of the dataset.
+    Closure {
+        #[arg(long, default_value = "../shared/data/bandai-namco-1/data")]
+        data: PathBuf,
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        /// walks (the paper) or loco (leave one content out).
+        #[arg(long, default_value = "walks")]
+        training: String,
+        #[arg(long, value_delimiter = ',', default_value = "1,1.5")]
+        alpha: Vec<f64>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Questionnaire: write the paper's design, analyse result files.
     Study {
         #[command(subcommand)]
@@ -41,6 +108,46 @@ pub fn main() -> ExitCode {
         },
         Command::Bench(args) => crate::bench::run(&args),
         Command::Study { command } => crate::study_cmd::run(command),
+        Command::Train {
+            neutral,
+            styled,
+            attribute,
+            preset,
+            output,
+        } => learning::parse_preset(&preset)
+            .and_then(|p| learning::train(&neutral, &styled, attribute, p, &output)),
+        Command::Apply {
+            filter,
+            input,
+            output,
+            alpha,
+            speed,
+        } => learning::parse_speed(&speed)
+            .and_then(|s| learning::apply(&filter, &input, &output, alpha, s)),
+        Command::Evaluate {
+            input,
+            filtered,
+            styled,
+            subsequence,
+            json,
+        } => learning::evaluate_files(&input, &filtered, &styled, subsequence, json),
+        Command::Table { data, preset } => {
+            learning::parse_preset(&preset).and_then(|p| learning::table(&data, p))
+        }
+        Command::Closure {
+            data,
+            preset,
+            training,
+            alpha,
+            json,
+        } => learning::parse_preset(&preset).and_then(|p| {
+            let training = match training.as_str() {
+                "walks" => Training::Walks,
+                "loco" => Training::LeaveOneContentOut,
+                other => anyhow::bail!("unknown training {other:?} (walks, loco)"),
+            };
+            learning::closure(&data, p, training, &alpha, json)
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

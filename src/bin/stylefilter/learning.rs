@@ -8,8 +8,8 @@ use std::time::Instant;
 use stylefilter::evaluate::{evaluate, EvalOptions};
 use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
 use stylefilter::filter::{
-    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
-    TrainingClip,
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
+    StyleFilter, TrainingClip,
 };
 use stylefilter::roles::{guess_from_file_name, Role};
 use stylefilter::{bvh, Clip};
@@ -17,9 +17,10 @@ use stylefilter::{bvh, Clip};
 /// Reads and parses one BVH file; warnings go to stderr.
 pub fn read_clip(path: &Path) -> Result<Clip> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    let name = path
-        .file_name()
-        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let parsed = bvh::parse_bytes(&name, &bytes)?;
     for w in &parsed.warnings {
         eprintln!("warning: {w}");
@@ -29,7 +30,8 @@ pub fn read_clip(path: &Path) -> Result<Clip> {
 
 pub fn read_filter(path: &Path) -> Result<StyleFilter> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_slice(&bytes).with_context(|| format!("{}: not a style filter file", path.display()))
+    serde_json::from_slice(&bytes)
+        .with_context(|| format!("{}: not a style filter file", path.display()))
 }
 
 pub fn parse_preset(name: &str) -> Result<Preset> {
@@ -110,9 +112,15 @@ pub fn train(
     let filter = learner.finish()?;
     let json = serde_json::to_vec(&filter)?;
     std::fs::write(output, &json).with_context(|| format!("writing {}", output.display()))?;
-    eprintln!("attribute {}, preset {}", filter.attribute, filter.provenance.preset);
+    eprintln!(
+        "attribute {}, preset {}",
+        filter.attribute, filter.provenance.preset
+    );
     for (clip, step) in &filter.provenance.phase_steps_rad {
-        eprintln!("  phase step {step:.4} rad/frame (cycle {:.1} frames)  {clip}", std::f64::consts::TAU / step);
+        eprintln!(
+            "  phase step {step:.4} rad/frame (cycle {:.1} frames)  {clip}",
+            std::f64::consts::TAU / step
+        );
     }
     eprintln!("step-size ratio {:.4}", filter.step_ratio);
     eprintln!("read {read_secs:.3} s");
@@ -124,7 +132,13 @@ pub fn train(
 }
 
 /// `stylefilter apply`.
-pub fn apply(filter: &Path, input: &Path, output: &Path, alpha: Option<f64>, speed: SpeedMode) -> Result<()> {
+pub fn apply(
+    filter: &Path,
+    input: &Path,
+    output: &Path,
+    alpha: Option<f64>,
+    speed: SpeedMode,
+) -> Result<()> {
     let filter = read_filter(filter)?;
     let clip = read_clip(input)?;
     let options = ApplyOptions {
@@ -132,16 +146,34 @@ pub fn apply(filter: &Path, input: &Path, output: &Path, alpha: Option<f64>, spe
         speed,
     };
     let out = FilterPredictor::new(&filter)?.apply(&clip, &options)?;
-    std::fs::write(output, bvh::write(&out)).with_context(|| format!("writing {}", output.display()))?;
+    std::fs::write(output, bvh::write(&out))
+        .with_context(|| format!("writing {}", output.display()))?;
     Ok(())
 }
 
 /// `stylefilter evaluate`.
-pub fn evaluate_files(input: &Path, filtered: &Path, styled: &[PathBuf], subsequence: bool, json: bool) -> Result<()> {
+pub fn evaluate_files(
+    input: &Path,
+    filtered: &Path,
+    styled: &[PathBuf],
+    subsequence: bool,
+    json: bool,
+) -> Result<()> {
     let p = read_clip(input)?;
     let f = read_clip(filtered)?;
-    let s = styled.iter().map(|s| read_clip(s)).collect::<Result<Vec<_>>>()?;
-    let e = evaluate(&p, &f, &s, &EvalOptions { subsequence, ..EvalOptions::default() })?;
+    let s = styled
+        .iter()
+        .map(|s| read_clip(s))
+        .collect::<Result<Vec<_>>>()?;
+    let e = evaluate(
+        &p,
+        &f,
+        &s,
+        &EvalOptions {
+            subsequence,
+            ..EvalOptions::default()
+        },
+    )?;
     if json {
         println!("{}", serde_json::to_string_pretty(&e)?);
     } else {
@@ -203,10 +235,31 @@ pub fn table(data: &Path, preset: Preset) -> Result<()> {
 }
 
 /// `stylefilter closure`: the closure table of the issue, all cells.
-pub fn closure(data: &Path, preset: Preset, training: Training, alphas: &[f64], json: bool) -> Result<()> {
+pub fn closure(
+    data: &Path,
+    preset: Preset,
+    training: Training,
+    alphas: &[f64],
+    json: bool,
+) -> Result<()> {
     let library = read_library(data)?;
     let started = Instant::now();
-    let cells = closure_table(&library, &LearnParams::preset(preset), training, alphas, |a, c, _| {
+    let mut params = LearnParams::preset(preset);
+    // Experiment knobs, for ablations in the closure table.
+    if let Ok(v) = std::env::var("STYLEFILTER_REGRESSION") {
+        params.regression = match v.as_str() {
+            "none" => stylefilter::filter::Regression::None,
+            "whole" => stylefilter::filter::Regression::WholePose,
+            _ => stylefilter::filter::Regression::BodyParts,
+        };
+    }
+    if let Ok(v) = std::env::var("STYLEFILTER_RELATIVE") {
+        params.relative_to_reference = v == "1";
+    }
+    if let Ok(v) = std::env::var("STYLEFILTER_OFFSET") {
+        params.mean_offset = v == "1";
+    }
+    let cells = closure_table(&library, &params, training, alphas, |a, c, _| {
         eprintln!("trained {a} (without {c})");
     })?;
     if json {
@@ -233,7 +286,9 @@ pub fn closure(data: &Path, preset: Preset, training: Training, alphas: &[f64], 
     for &alpha in alphas {
         let sel: Vec<_> = cells.iter().filter(|c| c.alpha == alpha).collect();
         let n = sel.len().max(1) as f64;
-        let mean = |f: &dyn Fn(&stylefilter::evaluate::Evaluation) -> f64| sel.iter().map(|c| f(&c.evaluation)).sum::<f64>() / n;
+        let mean = |f: &dyn Fn(&stylefilter::evaluate::Evaluation) -> f64| {
+            sel.iter().map(|c| f(&c.evaluation)).sum::<f64>() / n
+        };
         println!(
             "{:<14} {:<11} {:>5.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3}",
             "MEAN",

@@ -8,6 +8,8 @@ mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod inspect;
 #[cfg(not(target_arch = "wasm32"))]
+mod learning;
+#[cfg(not(target_arch = "wasm32"))]
 mod study_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]

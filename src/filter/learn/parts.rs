@@ -54,9 +54,11 @@ fn side(name: &str) -> Option<bool> {
 }
 
 fn is_leg(lower: &str) -> bool {
-    ["leg", "hip", "knee", "ankle", "foot", "toe", "thigh", "shin", "calf"]
-        .iter()
-        .any(|w| lower.contains(w))
+    [
+        "leg", "hip", "knee", "ankle", "foot", "toe", "thigh", "shin", "calf",
+    ]
+    .iter()
+    .any(|w| lower.contains(w))
 }
 
 fn is_arm(lower: &str) -> bool {
