@@ -246,6 +246,9 @@ fn is_ascii_blank(b: u8) -> bool {
 /// `+3`, `5.`); `nan`, `inf` and exporter spellings such as `-1.#IND` or
 /// `1.#QNAN` are reported as non-finite rather than as garbage.
 pub(crate) fn parse_finite(token: &str, what: &'static str) -> Result<f64, BvhErrorKind> {
+    if let Some(v) = parse_plain_decimal(token.as_bytes()) {
+        return Ok(v);
+    }
     match token.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(BvhErrorKind::NonFinite {
@@ -274,6 +277,74 @@ pub(crate) fn parse_finite(token: &str, what: &'static str) -> Result<f64, BvhEr
             }
         }
     }
+}
+
+/// Clinger's fast path for the short decimals that make up nearly all BVH
+/// data (`-12.5`, `0.000322201`, `5.1072e-06`): with at most 15 significant
+/// digits and a net power of ten within 10^±22, mantissa and power are exact
+/// `f64`s and one correctly rounded multiply or divide gives exactly what
+/// `str::parse` would, about twice as fast. Anything else returns `None`.
+fn parse_plain_decimal(bytes: &[u8]) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let (negative, digits) = match bytes.first()? {
+        b'-' => (true, &bytes[1..]),
+        b'+' => (false, &bytes[1..]),
+        _ => (false, bytes),
+    };
+    let mut mantissa: u64 = 0;
+    let mut significant = 0usize;
+    let mut decimals = 0usize;
+    let mut seen_digit = false;
+    let mut seen_point = false;
+    let mut exponent_at = None;
+    for (i, &b) in digits.iter().enumerate() {
+        match b {
+            b'0'..=b'9' => {
+                seen_digit = true;
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                if mantissa != 0 {
+                    significant += 1;
+                }
+                if seen_point {
+                    decimals += 1;
+                }
+                if significant > 15 || decimals > 22 {
+                    return None;
+                }
+            }
+            b'.' if !seen_point => seen_point = true,
+            b'e' | b'E' => {
+                exponent_at = Some(i);
+                break;
+            }
+            _ => return None,
+        }
+    }
+    if !seen_digit {
+        return None;
+    }
+    let mut power = -(decimals as i64);
+    if let Some(i) = exponent_at {
+        let (sign, rest) = match digits.get(i + 1)? {
+            b'-' => (-1, &digits[i + 2..]),
+            b'+' => (1, &digits[i + 2..]),
+            _ => (1, &digits[i + 1..]),
+        };
+        if rest.is_empty() || rest.len() > 3 || !rest.iter().all(u8::is_ascii_digit) {
+            return None;
+        }
+        let e: i64 = rest.iter().fold(0, |e, &b| e * 10 + i64::from(b - b'0'));
+        power += sign * e;
+    }
+    let magnitude = match power {
+        0..=22 => mantissa as f64 * POW10[power as usize],
+        -22..=-1 => mantissa as f64 / POW10[(-power) as usize],
+        _ => return None,
+    };
+    Some(if negative { -magnitude } else { magnitude })
 }
 
 /// Tokens quoted in messages are cut so a 10 MB garbage word cannot make a
@@ -338,6 +409,71 @@ mod tests {
         .map(|l| (l.number, l.rest))
         .collect();
         assert_eq!(got, [(1, "x"), (2, "y"), (3, "z"), (4, "")]);
+    }
+
+    #[test]
+    fn plain_decimal_fast_path_matches_str_parse_bit_for_bit() {
+        // A deterministic spread of mantissas and decimal counts (LCG seed 1).
+        let mut state: u64 = 1;
+        for _ in 0..20_000 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let digits = 1 + (state >> 60) as usize % 15;
+            let mantissa = (state >> 8) % 10u64.pow(digits as u32);
+            let decimals = (state >> 4) as usize % (digits + 3);
+            let mut text = format!("{mantissa:0width$}", width = decimals + 1);
+            text.insert(text.len() - decimals, '.');
+            if state & 1 == 1 {
+                text.insert(0, '-');
+            }
+            if state & 2 == 2 {
+                // Net power stays within 10^±22: decimals <= 17, exponent in -5..=5.
+                let exponent = ((state >> 20) % 11) as i64 - 5;
+                text.push_str(&format!("e{exponent:+03}"));
+            }
+            let expected: f64 = text.parse().unwrap();
+            let got = parse_plain_decimal(text.as_bytes()).unwrap();
+            assert_eq!(got.to_bits(), expected.to_bits(), "{text}");
+        }
+        for text in [
+            "0",
+            "-0",
+            "5.",
+            ".5",
+            "+3",
+            "0.000322201",
+            "-452.225",
+            "5.1072e-06",
+            "1E-16",
+            "-1.5e+3",
+            "7e22",
+            "123.456e-19",
+        ] {
+            let expected: f64 = text.parse().unwrap();
+            assert_eq!(
+                parse_plain_decimal(text.as_bytes()).map(f64::to_bits),
+                Some(expected.to_bits())
+            );
+        }
+        for text in [
+            "",
+            "-",
+            ".",
+            "1.2.3",
+            "1e",
+            "1e+",
+            "1e5.0",
+            "1e-23",
+            "1e1000",
+            "1234567890123456",
+            "--1",
+            "1-",
+            "e5",
+            "inf",
+        ] {
+            assert_eq!(parse_plain_decimal(text.as_bytes()), None, "{text}");
+        }
     }
 
     #[test]
