@@ -1,5 +1,5 @@
-//! `stylefilter inspect`: every file is reported, a bad one as
-//! `file:line:col: message` on stderr with exit status 2.
+//! `stylefilter inspect` (every file is reported, a bad one as
+//! `file:line:col: message` on stderr with exit status 2) and `bench`.
 
 use std::process::Command;
 
@@ -54,4 +54,26 @@ fn inspect_rejects_an_unknown_unit_flag() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown unit"));
+}
+
+#[test]
+fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
+    let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
+    let out = Command::new(BIN)
+        .args(["bench", "--json", "--min-secs", "0", "--data", seeds])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(json["input"]
+        .as_str()
+        .unwrap()
+        .ends_with("two_roots_mixed_orders.bvh"));
+    assert_eq!(json["results"][0]["name"], "bvh_parse_0.00MB");
+    assert!(json["results"][0]["throughput_mb_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(json["results"][1]["name"], "bvh_write_2x12");
 }
