@@ -170,3 +170,55 @@ fn heading_frame_velocity_of_a_straight_walk_points_one_way() {
     eprintln!("mean heading-frame root velocity {mean:?} (file units/s)");
     assert!(horizontal > 50.0, "a walk moves: {horizontal}");
 }
+
+/// Largest joint displacement between consecutive frames, file units.
+fn max_step(positions: &[nalgebra::Point3<f64>], joints: usize) -> f64 {
+    positions
+        .chunks(joints)
+        .zip(positions.chunks(joints).skip(1))
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(p, q)| (p - q).norm()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn retiming_real_files_follows_the_frame_rule_and_stays_between_input_frames() {
+    use stylefilter::kinematics::clip_joint_positions;
+    use stylefilter::retime::resample_to_fps;
+    let files = common::all_bvh_files();
+    let mut checked = 0;
+    for path in &files {
+        let clip = load(path);
+        let name = clip.name.clone();
+        let high_rate = clip.fps() > 60.0;
+        if !high_rate && !name.ends_with("walk_normal_001.bvh") {
+            continue;
+        }
+        // 120 fps dialects down to the paper's 30 fps; a 30 fps walk up to 60.
+        let target = if high_rate { 30.0 } else { 60.0 };
+        let out = resample_to_fps(&clip, target).unwrap();
+        let step = clip.fps() / target;
+        let expected = ((clip.frame_count() - 1) as f64 / step + 1e-9).floor() as usize + 1;
+        assert_eq!(out.frame_count(), expected, "{name}");
+        let joints = clip.skeleton.joints.len();
+        let input = clip_joint_positions(&clip);
+        let output = clip_joint_positions(&out);
+        let tolerance = max_step(&input, joints) + 1e-9;
+        for k in 0..out.frame_count() {
+            let i = ((k as f64 * step).round() as usize).min(clip.frame_count() - 1);
+            for j in 0..joints {
+                let d = (output[k * joints + j] - input[i * joints + j]).norm();
+                assert!(
+                    d <= tolerance,
+                    "{name} out frame {k} joint {j}: {d} > {tolerance}"
+                );
+            }
+        }
+        checked += 1;
+    }
+    if !files.is_empty() {
+        assert!(
+            checked >= 3,
+            "expected the 120 fps dialect files, checked {checked}"
+        );
+    }
+}
