@@ -185,3 +185,35 @@ fn reduced_channel_joint_reports_residual_for_inexpressible_pose() {
     let (_, residual) = f.to_clip_with_residual(&poses, &c).unwrap();
     assert!(residual > 0.1 && residual < 0.31, "residual {residual}");
 }
+
+#[test]
+fn unwrap_poses_removes_jumps_at_pi_per_slot() {
+    // Two slots, three frames; slot 1 flips from +3.1 to the equivalent
+    // -(2 pi - 3.2) about z, which unwrapping turns back into 3.2.
+    let mut poses = vec![
+        0.1,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        3.1, //
+        0.2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        3.2 - TAU, //
+        0.3,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        3.3 - TAU,
+    ];
+    unwrap_poses(&mut poses, 6);
+    assert!(
+        (poses[11] - 3.2).abs() < 1e-12 && (poses[17] - 3.3).abs() < 1e-12,
+        "{poses:?}"
+    );
+    assert!((poses[12] - 0.3).abs() < 1e-15);
+}
