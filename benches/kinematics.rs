@@ -1,15 +1,14 @@
 //! Forward-kinematics throughput: frames per second of `pose_into` on a
 //! 22-joint, 132-channel skeleton shaped like the Bandai Namco files
-//! (seeded values, 1000 frames), plus `Features::from_clip` on the same
-//! clip for scale. Setup is excluded from the timings.
+//! (seeded values, 1000 frames) and on a real walk when `../shared` is
+//! there, plus `Features::from_clip` on the same clips. The workloads are
+//! `stylefilter::bench::motion_workloads`, the ones `stylefilter bench` and
+//! the browser run; setup is excluded from the timings.
 //!
 //! Run: `cargo bench --bench kinematics_22_joints`.
 
-use std::hint::black_box;
 use std::time::Instant;
-use stylefilter::features::{FeatureOptions, Features};
-use stylefilter::kinematics::{pose_into, Pose};
-use stylefilter::{Channel, Clip, Joint, Skeleton};
+use stylefilter::{bench, bvh, Channel, Clip, Joint, Skeleton};
 
 const FRAMES: usize = 1000;
 const JOINTS: usize = 22;
@@ -66,38 +65,32 @@ fn clip() -> Clip {
 }
 
 fn main() {
-    let clip = clip();
-    let mut pose = Pose::with_capacity_for(&clip.skeleton);
-    // Warm-up, then the best of five passes.
-    for f in 0..FRAMES {
-        pose_into(&clip, f, &mut pose);
+    let mut clips = vec![clip()];
+    let walk = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"
+    );
+    match std::fs::read(walk) {
+        Ok(bytes) => clips.push(
+            bvh::parse_bytes("walk_normal_001.bvh", &bytes)
+                .expect("parses")
+                .clip,
+        ),
+        Err(e) => eprintln!("note: {walk}: {e}; synthetic clip only"),
     }
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
+    for clip in &clips {
+        let frames = clip.frame_count() as f64;
+        let mut workloads = bench::motion_workloads(clip);
         let start = Instant::now();
-        for _ in 0..10 {
-            for f in 0..FRAMES {
-                pose_into(black_box(&clip), f, &mut pose);
-                black_box(&pose);
-            }
+        for r in bench::run(&mut workloads, &mut || start.elapsed().as_secs_f64()) {
+            assert!(r.error.is_none(), "{}: {:?}", r.name, r.error);
+            println!(
+                "{} ({}): {:.3} ms/iter, {:.0} frames/s",
+                r.name,
+                clip.name,
+                r.secs_per_iter * 1e3,
+                frames / r.secs_per_iter
+            );
         }
-        best = best.min(start.elapsed().as_secs_f64());
     }
-    let fk_fps = 10.0 * FRAMES as f64 / best;
-    println!(
-        "kinematics_pose_into_22_joints: {fk_fps:.0} frames/s ({:.2} us/frame)",
-        1e6 / fk_fps
-    );
-
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
-        let start = Instant::now();
-        black_box(Features::from_clip(black_box(&clip), &FeatureOptions::default()).unwrap());
-        best = best.min(start.elapsed().as_secs_f64());
-    }
-    println!(
-        "features_from_clip_22_joints_1000_frames: {:.2} ms ({:.0} frames/s)",
-        best * 1e3,
-        FRAMES as f64 / best
-    );
 }

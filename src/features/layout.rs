@@ -20,6 +20,10 @@ pub struct PoseLayout {
 
 impl PoseLayout {
     /// Picks the motion root as the module doc describes and lists the rest.
+    /// A clip without frames has no evidence of rotation, so the descent
+    /// runs down to the first joint with several children (or none): give
+    /// layouts for training sets from clips with frames, and compare them
+    /// with `==` before mixing clips.
     pub fn for_clip(clip: &Clip, include_root_tilt: bool) -> Result<PoseLayout, FeatureError> {
         let skeleton = &clip.skeleton;
         let Some(mut root) = skeleton.roots().next() else {

@@ -217,3 +217,35 @@ fn unwrap_poses_removes_jumps_at_pi_per_slot() {
     );
     assert!((poses[12] - 0.3).abs() < 1e-15);
 }
+
+#[test]
+fn a_modified_joint_slot_changes_only_that_joint_after_to_clip() {
+    use crate::kinematics::pose_at;
+    let c = clip(4, 0.0);
+    let f = Features::from_clip(&c, &FeatureOptions::default()).unwrap();
+    let mut poses = f.poses.clone();
+    let spine = f.layout.joint_offset(0);
+    for frame in 0..4 {
+        poses[frame * f.layout.dim() + spine] += 0.25;
+    }
+    let out = f.to_clip(&poses, &c).unwrap();
+    for frame in 0..4 {
+        let (before, after) = (pose_at(&c, frame), pose_at(&out, frame));
+        for j in [0, 1, 3] {
+            let moved = before.world_from_joint[j].inverse() * after.world_from_joint[j];
+            assert!(
+                moved.translation.vector.norm() < 1e-9 && moved.rotation.angle() < 1e-9,
+                "joint {j}"
+            );
+        }
+        let spine_local =
+            |p: &crate::kinematics::Pose| p.world_from_joint[1].inverse() * p.world_from_joint[2];
+        let expected = exp_to_quaternion(&Vector3::new(
+            f.poses[frame * f.layout.dim() + spine] + 0.25,
+            f.poses[frame * f.layout.dim() + spine + 1],
+            f.poses[frame * f.layout.dim() + spine + 2],
+        ));
+        assert!(spine_local(&after).rotation.angle_to(&expected) < 1e-12);
+        assert!(spine_local(&before).rotation.angle_to(&expected) > 0.1);
+    }
+}
