@@ -144,6 +144,55 @@ pub fn bvh_workloads<'a>(
     ])
 }
 
+/// Forward kinematics over every frame of `clip` with one reused pose
+/// buffer (`kinematics::pose_into`). Frames per second is
+/// `frames / secs_per_iter`. Named `kinematics_pose_into_<frames>x<joints>`.
+pub fn kinematics_workload(clip: Clip) -> Workload<'static> {
+    let mut pose = crate::kinematics::Pose::with_capacity_for(&clip.skeleton);
+    Workload {
+        name: format!(
+            "kinematics_pose_into_{}x{}",
+            clip.frame_count(),
+            clip.skeleton.joints.len()
+        ),
+        bytes_per_iter: None,
+        body: Box::new(move || {
+            for f in 0..clip.frame_count() {
+                crate::kinematics::pose_into(black_box(&clip), f, &mut pose);
+                black_box(&pose);
+            }
+            Ok(())
+        }),
+    }
+}
+
+/// Pose features of the whole clip (`Features::from_clip`, +Y up).
+/// Named `features_from_clip_<frames>x<joints>`.
+pub fn features_workload(clip: Clip) -> Workload<'static> {
+    use crate::features::{FeatureOptions, Features};
+    Workload {
+        name: format!(
+            "features_from_clip_{}x{}",
+            clip.frame_count(),
+            clip.skeleton.joints.len()
+        ),
+        bytes_per_iter: None,
+        body: Box::new(move || {
+            Features::from_clip(black_box(&clip), &FeatureOptions::default())
+                .map(|f| drop(black_box(f)))
+                .map_err(|e| e.to_string())
+        }),
+    }
+}
+
+/// The motion workloads on one clip: forward kinematics and pose features.
+pub fn motion_workloads(clip: &Clip) -> Vec<Workload<'static>> {
+    vec![
+        kinematics_workload(clip.clone()),
+        features_workload(clip.clone()),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -196,6 +245,23 @@ mod tests {
         };
         for w in &mut workloads {
             let r = run_one(w, &config, &mut now);
+            assert_eq!((r.iterations, r.error), (1, None));
+        }
+    }
+
+    #[test]
+    fn motion_workloads_name_their_sizes_and_run() {
+        let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n5\n6\n";
+        let clip = bvh::parse("a.bvh", text).unwrap().clip;
+        let mut workloads = motion_workloads(&clip);
+        assert_eq!(workloads[0].name, "kinematics_pose_into_2x1");
+        assert_eq!(workloads[1].name, "features_from_clip_2x1");
+        let config = BenchConfig {
+            min_secs: 0.0,
+            max_iterations: 1,
+        };
+        for w in &mut workloads {
+            let r = run_one(w, &config, &mut || 0.0);
             assert_eq!((r.iterations, r.error), (1, None));
         }
     }

@@ -25,6 +25,8 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         std::fs::read(&largest).with_context(|| format!("reading {}", largest.display()))?;
     let name = largest.display().to_string();
     let mut workloads = bench::bvh_workloads(&name, &bytes)?;
+    let clip = stylefilter::bvh::parse_bytes(&name, &bytes)?.clip;
+    workloads.extend(bench::motion_workloads(&clip));
     let config = BenchConfig {
         min_secs: args.min_secs,
         ..BenchConfig::default()
