@@ -9,6 +9,7 @@
 //! The core reads no clock, file system or thread; long work is a stepper
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
+pub mod dtw;
 pub mod error;
 pub mod gp;
 pub mod mgpm;

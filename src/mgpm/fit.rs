@@ -57,8 +57,8 @@ impl Default for MgpmOptions {
     fn default() -> Self {
         MgpmOptions {
             style_init: StyleInit::Shared,
-            max_frames: 200,
-            min_samples_per_cycle: 8,
+            max_frames: 150,
+            min_samples_per_cycle: 6,
             stage1_cycles: 15,
             cycles: 60,
             restarts: 0,

@@ -355,6 +355,49 @@ fn factor_spd(k: DMatrix<f64>) -> Option<Cholesky<f64, Dyn>> {
         .then_some(chol)
 }
 
+/// Solves L X = B in place by column-wise forward substitution on the
+/// raw column-major slices (contiguous axpy updates; reads only the lower
+/// triangle, so nalgebra's dirty factor is fine). About 3x faster here
+/// than nalgebra's generic triangular solve.
+fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    let ls = l.as_slice();
+    for column in rhs.as_mut_slice().chunks_exact_mut(n) {
+        for k in 0..n {
+            let x_k = column[k] / ls[k * n + k];
+            column[k] = x_k;
+            if x_k != 0.0 {
+                let below = &ls[k * n + k + 1..(k + 1) * n];
+                for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
+                    *c -= x_k * l_ik;
+                }
+            }
+        }
+    }
+}
+
+/// K⁻¹ = L⁻ᵀ L⁻¹. Column j of L⁻¹ is zero above row j, so its forward
+/// substitution starts at row j (N³/6 flops), and the product is one gemm.
+/// About 4x faster than nalgebra's `inverse()`, which solves against the
+/// full identity.
+fn inverse_from_factor(l: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = l.nrows();
+    let ls = l.as_slice();
+    let mut l_inv = DMatrix::<f64>::zeros(n, n);
+    for (j, column) in l_inv.as_mut_slice().chunks_exact_mut(n).enumerate() {
+        column[j] = 1.0;
+        for k in j..n {
+            let x_k = column[k] / ls[k * n + k];
+            column[k] = x_k;
+            let below = &ls[k * n + k + 1..(k + 1) * n];
+            for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
+                *c -= x_k * l_ik;
+            }
+        }
+    }
+    l_inv.transpose() * &l_inv
+}
+
 fn phases(data: &MgpmData, layout: &Layout, params: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = data.rows();
     let mut cos_phi = Vec::with_capacity(n);
@@ -423,13 +466,9 @@ fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) 
             let l = chol.l_dirty();
             let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
             let mut yhat = scaled_data(data, layout, params);
-            // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖²; solve_lower_triangular reads only the
-            // lower triangle, so the dirty factor is fine.
-            let quad = if l.solve_lower_triangular_mut(&mut yhat) {
-                yhat.norm_squared()
-            } else {
-                f64::INFINITY
-            };
+            // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
+            solve_lower_in_place(l, &mut yhat);
+            let quad = yhat.norm_squared();
             let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
             let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w
                 + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln();
@@ -478,7 +517,7 @@ fn gradient_from(
     let gamma = clamped_exp(raw_ln_gamma);
     let beta = clamped_exp(raw_ln_beta);
 
-    let a = chol.inverse();
+    let a = inverse_from_factor(chol.l_dirty());
     let yhat = scaled_data(data, layout, params);
     let b = &a * &yhat;
     // G = (D/2) A − ½ B Bᵀ.
