@@ -483,3 +483,168 @@ impl Objective for Masked<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mgpm::synthesize;
+
+    /// Walk-like clips: shared shape, attribute group with an offset, a
+    /// smaller swing and a longer cycle.
+    fn clip(frames: usize, period: f64, phase0: f64, attribute: bool) -> DMatrix<f64> {
+        DMatrix::from_fn(frames, 5, |t, d| {
+            let phi = phase0 + 2.0 * PI * t as f64 / period;
+            let (offset, gain) = if attribute { (0.2, 0.7) } else { (0.0, 1.0) };
+            offset * d as f64
+                + gain * (phi + 0.7 * d as f64).sin()
+                + 0.15 * (2.0 * phi + d as f64).cos()
+        })
+    }
+
+    fn walks() -> (Vec<DMatrix<f64>>, Vec<usize>, Vec<f64>) {
+        let periods = vec![30.0, 31.0, 36.0, 35.0];
+        let motions = vec![
+            clip(90, periods[0], 0.0, false),
+            clip(31, periods[1], 1.0, false),
+            clip(80, periods[2], 2.0, true),
+            clip(100, periods[3], -1.0, true),
+        ];
+        (motions, vec![0, 0, 1, 1], periods)
+    }
+
+    fn quick() -> MgpmOptions {
+        MgpmOptions {
+            stage1_cycles: 10,
+            cycles: 40,
+            ..MgpmOptions::default()
+        }
+    }
+
+    #[test]
+    fn fitted_phase_steps_match_cycle_lengths_within_five_percent() {
+        let (motions, groups, periods) = walks();
+        let model = fit(&motions, &groups, quick()).unwrap();
+        for (m, period) in periods.iter().enumerate() {
+            let fitted = 2.0 * PI / model.dtheta_rad(m);
+            assert!(
+                (fitted - period).abs() / period < 0.05,
+                "motion {m}: {fitted} vs {period}"
+            );
+        }
+        let means = synthesize(&model, 0, 1).unwrap();
+        let expected_ratio = (1.0 / 36.0 + 1.0 / 35.0) / (1.0 / 30.0 + 1.0 / 31.0);
+        assert!(
+            (means.step_ratio - expected_ratio).abs() < 0.03,
+            "ratio {}",
+            means.step_ratio
+        );
+    }
+
+    #[test]
+    fn synthesised_difference_recovers_the_style_offset_within_0_1() {
+        let (motions, groups, _) = walks();
+        let model = fit(&motions, &groups, quick()).unwrap();
+        let means = synthesize(&model, 0, 1).unwrap();
+        // The attribute adds 0.2·d to every pose and shrinks the swing, so
+        // the cycle-mean of Δq in column d is 0.2·d.
+        for d in 0..5 {
+            let mean_dq = means.dq.column(d).mean();
+            assert!(
+                (mean_dq - 0.2 * d as f64).abs() < 0.1,
+                "column {d}: {mean_dq}"
+            );
+        }
+    }
+
+    #[test]
+    fn gauge_motion_keeps_theta0_zero_and_stage_one_holds_the_steps() {
+        let (motions, groups, _) = walks();
+        let mut fitter = MgpmFitter::new(&motions, &groups, quick()).unwrap();
+        let layout = fitter.layout();
+        let start = fitter.initial_params().to_vec();
+        assert_eq!(start[layout.theta0(0)], 0.0);
+        let progress = fitter.step(10);
+        assert_eq!(
+            progress.stage,
+            FitStage::Full,
+            "stage 1 spent its 10 cycles"
+        );
+        let after_stage1 = fitter.model().unwrap();
+        for m in 0..layout.motions {
+            assert_eq!(after_stage1.dtheta_rad(m), start[layout.dtheta(m)]);
+        }
+        fitter.run();
+        let model = fitter.model().unwrap();
+        assert_eq!(model.theta0_rad(0), 0.0);
+        assert!(model.objective < after_stage1.objective);
+    }
+
+    #[test]
+    fn step_respects_its_budget_and_restarts_keep_the_lowest_objective() {
+        let (motions, groups, _) = walks();
+        let options = MgpmOptions {
+            restarts: 2,
+            ..quick()
+        };
+        let mut fitter = MgpmFitter::new(&motions, &groups, options).unwrap();
+        let progress = fitter.step(3);
+        assert_eq!(
+            (progress.stage, progress.cycle, progress.restart),
+            (FitStage::FixedStep, 3, 0)
+        );
+        let mut finished = Vec::new();
+        let mut last_restart = 0;
+        while !fitter.is_done() {
+            let p = fitter.step(7);
+            if p.restart != last_restart {
+                finished.push(p.best_objective);
+                last_restart = p.restart;
+            }
+        }
+        let progress = fitter.step(5);
+        assert_eq!(progress.stage, FitStage::Done);
+        assert_eq!(progress.restart, 2);
+        let model = fitter.model().unwrap();
+        assert_eq!(model.objective, progress.best_objective);
+        assert!(finished.iter().all(|&f| model.objective <= f));
+    }
+
+    #[test]
+    fn fitter_rejects_bad_options_and_inputs() {
+        let (motions, groups, _) = walks();
+        let bad = MgpmOptions {
+            cycles: 0,
+            ..MgpmOptions::default()
+        };
+        assert_eq!(
+            MgpmFitter::new(&motions, &groups, bad).unwrap_err().code(),
+            "mgpm.option"
+        );
+        let lengths = MgpmOptions {
+            cycle_lengths_frames: Some(vec![30.0]),
+            ..MgpmOptions::default()
+        };
+        assert_eq!(
+            MgpmFitter::new(&motions, &groups, lengths)
+                .unwrap_err()
+                .code(),
+            "mgpm.option"
+        );
+        let flat = vec![
+            DMatrix::from_element(40, 3, 1.0),
+            DMatrix::from_element(40, 3, 2.0),
+        ];
+        let err = MgpmFitter::new(&flat, &[0, 1], MgpmOptions::default()).unwrap_err();
+        assert_eq!(err.code(), "mgpm.no_cycle");
+        assert!(err.to_string().contains("motion 0"), "{err}");
+    }
+
+    #[test]
+    fn subsampling_stride_respects_the_frame_cap_and_the_alias_limit() {
+        assert_eq!(subsample_stride(600, 150, 32.0, 6), 4);
+        assert_eq!(subsample_stride(600, 0, 32.0, 6), 1);
+        assert_eq!(subsample_stride(100, 150, 32.0, 6), 1);
+        // 2000 frames would want stride 14; a 30-frame cycle allows 5.
+        assert_eq!(subsample_stride(2000, 150, 30.0, 6), 5);
+    }
+}
