@@ -10,16 +10,21 @@
 //! - [`fit`]: the [`MgpmFitter`] stepper (initialisation, stages, restarts).
 //! - [`synth`]: mean motions on one shared phase sequence, pose differences,
 //!   the step-size ratio, and the paper's two-stage multi-attribute use.
+//! - [`multi`]: several attributes against one neutral set, with the phase
+//!   matcher chosen: one joint MGPM, the paper's two-stage MGPM, or DTW
+//!   ([`crate::dtw`]), as one stepper.
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
 pub mod cycle;
 pub mod fit;
 pub mod model;
+pub mod multi;
 pub mod synth;
 
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames};
 pub use fit::{fit, FitProgress, FitStage, MgpmFitter, MgpmOptions, StyleInit};
 pub use model::{Layout, MgpmData, MgpmModel, MgpmObjective, Priors};
+pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
 pub use synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };
