@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod bvh;
+pub mod dtw;
 pub mod error;
 pub mod features;
 pub mod gp;
