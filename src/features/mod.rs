@@ -292,6 +292,30 @@ fn twist_angle_about(q: &UnitQuaternion<f64>, n: &Vector3<f64>) -> f64 {
     wrap_angle(2.0 * q.imag().dot(n).atan2(q.w))
 }
 
+/// Makes every three-dimension slot of a `frames x dim` pose array a
+/// continuous exp-map track (method.md 3.4); the filter applies this to its
+/// output poses, as `from_clip` does to its own. `dim` must be a multiple of
+/// 3 (a [`PoseLayout::dim`]); a trailing partial row is left alone.
+pub fn unwrap_poses(poses: &mut [f64], dim: usize) {
+    if dim == 0 {
+        return;
+    }
+    let frames = poses.len() / dim;
+    for slot in (0..dim / 3).map(|s| 3 * s) {
+        let mut previous: Option<Vector3<f64>> = None;
+        for f in 0..frames {
+            let at = f * dim + slot;
+            let u = Vector3::new(poses[at], poses[at + 1], poses[at + 2]);
+            let v = match previous {
+                Some(p) => crate::rotation::unwrap_near(&p, &u),
+                None => u,
+            };
+            poses[at..at + 3].copy_from_slice(v.as_slice());
+            previous = Some(v);
+        }
+    }
+}
+
 /// Adds multiples of 2 pi so consecutive angles differ by at most pi.
 fn unwrap_angles(angles_rad: &mut [f64]) {
     for i in 1..angles_rad.len() {
