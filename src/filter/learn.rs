@@ -15,7 +15,8 @@ use super::reference::{mean_rotations, to_relative};
 use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::features::FeatureOptions;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use crate::mgpm::{synthesize, MeanMotions, MgpmFitter, MgpmOptions};
+use crate::dtw::dtw_mean_motions;
+use crate::mgpm::{cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions};
 use crate::motion::Clip;
 use crate::roles::Role;
 use crate::Error;
@@ -56,6 +57,17 @@ impl Preset {
     }
 }
 
+/// How neutral and styled clips of one content are put in phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum PhaseMatcher {
+    /// The paper: a multifactor GP with circle dynamics per content.
+    Mgpm,
+    /// Dynamic time warping against one cycle of the first neutral clip:
+    /// fast, and also defined for contents that are not cyclic (a bow).
+    Dtw,
+}
+
 /// The pose-dependent regression of the delta.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
@@ -84,6 +96,7 @@ pub struct LearnParams {
     pub preset: Preset,
     pub up_axis: [f64; 3],
     pub include_root_tilt: bool,
+    pub phase_matcher: PhaseMatcher,
     pub mgpm: MgpmOptions,
     /// GP kernel widths: one per input (ARD, NETLAB) or tied (the paper's μ).
     pub widths: Widths,
@@ -107,6 +120,7 @@ impl LearnParams {
             preset,
             up_axis: [0.0, 1.0, 0.0],
             include_root_tilt: true,
+            phase_matcher: PhaseMatcher::Mgpm,
             mgpm: MgpmOptions::default(),
             widths: Widths::Ard,
             coupling: OutputCoupling::Independent,
@@ -124,6 +138,10 @@ impl LearnParams {
                 mean_offset: true,
                 regression: Regression::BodyParts,
                 relative_to_reference: true,
+                phase_matcher: PhaseMatcher::Dtw,
+                // Several contents give hundreds of aligned frames; the GP
+                // cost is cubic in them and neighbouring frames add little.
+                max_gp_rows: 150,
                 ..base
             },
         }
@@ -250,6 +268,7 @@ impl Learner {
                 .map(|c| (c.clip.name.clone(), role_label(&c.role)))
                 .collect(),
             phase_steps_rad: Vec::new(),
+            notes: Vec::new(),
         };
         Ok(Learner {
             params,
@@ -295,6 +314,11 @@ impl Learner {
             return self.start_regression();
         }
         let group = &self.groups[self.group];
+        if self.params.phase_matcher == PhaseMatcher::Dtw {
+            let means = dtw_means(group)?;
+            self.finish_group(means, None);
+            return Ok(());
+        }
         let fitter = match self.fitter.as_mut() {
             Some(fitter) => fitter,
             None => self.fitter.insert(MgpmFitter::new(
@@ -305,20 +329,44 @@ impl Learner {
         };
         fitter.step(budget);
         if fitter.is_done() {
-            let model = fitter.model()?;
-            let means = synthesize(&model, 0, 1)?;
-            for (m, name) in group.names.iter().enumerate() {
-                let dtheta = model.dtheta_rad(m);
-                self.provenance.phase_steps_rad.push((name.clone(), dtheta));
-                let g = usize::from(group.labels[m] != 0);
-                self.step_sums[g] += dtheta;
-                self.step_counts[g] += 1;
-            }
-            self.means.push(means);
+            let fitted = fitter.model().and_then(|model| {
+                let means = synthesize(&model, 0, 1)?;
+                let steps: Vec<f64> = (0..group.names.len()).map(|m| model.dtheta_rad(m)).collect();
+                Ok((means, steps))
+            });
+            // The MGPM can lock onto a reflected or wrong frequency on clips
+            // that are barely cyclic; DTW still gives a usable pairing.
+            let (means, steps) = match fitted {
+                Ok((means, steps)) if steps.iter().all(|s| *s > 0.0) => (means, Some(steps)),
+                Ok(_) | Err(_) => {
+                    let note = format!("{}: MGPM fit unusable, DTW used", group.content);
+                    self.provenance.notes.push(note);
+                    (dtw_means(group)?, None)
+                }
+            };
             self.fitter = None;
-            self.group += 1;
+            self.finish_group(means, steps);
         }
         Ok(())
+    }
+
+    /// Records one content's mean motions and its clips' phase steps
+    /// (the MGPM's per clip, or `2π / cycle length` from the DTW matcher).
+    fn finish_group(&mut self, means: MeanMotions, steps: Option<Vec<f64>>) {
+        let group = &self.groups[self.group];
+        for (m, name) in group.names.iter().enumerate() {
+            let g = usize::from(group.labels[m] != 0);
+            let dtheta = match &steps {
+                Some(steps) => steps[m],
+                None if g == 0 => means.dtheta_b_rad,
+                None => means.dtheta_a_rad,
+            };
+            self.provenance.phase_steps_rad.push((name.clone(), dtheta));
+            self.step_sums[g] += dtheta;
+            self.step_counts[g] += 1;
+        }
+        self.means.push(means);
+        self.group += 1;
     }
 
     fn start_regression(&mut self) -> Result<(), Error> {
@@ -500,6 +548,17 @@ impl Learner {
 
 fn fitter_cycles(fitter: &MgpmFitter) -> usize {
     fitter.progress().cycle
+}
+
+/// DTW phase matching of one content. A clip with no detectable cycle (a
+/// bow, a wave) counts as one cycle of its own length.
+fn dtw_means(group: &ContentGroup) -> Result<MeanMotions, Error> {
+    let lengths: Vec<f64> = group
+        .motions
+        .iter()
+        .map(|m| cycle_length_frames(m).unwrap_or(m.nrows() as f64))
+        .collect();
+    Ok(dtw_mean_motions(&group.motions, &group.labels, 0, 1, Some(&lengths))?)
 }
 
 fn role_label(role: &Role) -> String {

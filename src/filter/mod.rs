@@ -63,6 +63,10 @@ pub struct Provenance {
     pub clips: Vec<(String, String)>,
     /// Per-clip phase steps (radians per frame) from the phase matcher.
     pub phase_steps_rad: Vec<(String, f64)>,
+    /// What training had to work around (a content matched by DTW after
+    /// its MGPM fit failed, ...).
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl StyleFilter {
