@@ -3,7 +3,8 @@
 //!
 //! - [`sqexp`]: the `'sqexp'` covariance and checked hyperparameters.
 //! - [`prior`]: NETLAB's Gaussian hyperparameter priors.
-//! - [`regression`]: error, gradient, the SCG objective, [`GpModel`].
+//! - [`regression`]: error, gradient, [`GpModel`].
+//! - [`objective`]: the SCG objective with its cache and failure record.
 //! - [`predict`]: predictive mean and variance.
 //! - [`multi`]: many outputs, independent or with shared hyperparameters,
 //!   trained by a stepper.
@@ -12,6 +13,7 @@
 pub mod cholesky;
 pub mod error;
 pub mod multi;
+pub mod objective;
 pub mod predict;
 pub mod prior;
 pub mod regression;
@@ -21,8 +23,9 @@ pub mod sqexp;
 pub use cholesky::{cholesky_with_jitter, Cholesky, JitterReport};
 pub use error::GpError;
 pub use multi::{MultiGpConfig, MultiGpModel, MultiGpTrainer, MultiProgress, OutputCoupling};
+pub use objective::{EvalStats, GpObjective, TrainReport};
 pub use predict::GpPredictor;
 pub use prior::{Prior, PriorGroup};
-pub use regression::{ErrorParts, EvalStats, GpModel, GpObjective, TrainReport};
+pub use regression::{ErrorParts, GpModel};
 pub use scg::{Objective, Scg, ScgOptions, ScgStop};
 pub use sqexp::{GpParams, TrainingInputs, Widths, MIN_NOISE};

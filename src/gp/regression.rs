@@ -26,10 +26,11 @@ use serde::{Deserialize, Serialize};
 
 use super::cholesky::{cholesky_with_jitter, Cholesky, JitterReport};
 use super::error::GpError;
+use super::objective::{GpObjective, TrainReport};
 use super::predict::GpPredictor;
 use super::prior::Prior;
-use super::scg::{Objective, Scg, ScgOptions, ScgStop};
-use super::sqexp::{GpParams, Natural, TrainingInputs, Widths};
+use super::scg::{Scg, ScgOptions};
+use super::sqexp::{GpParams, Natural, TrainingInputs};
 
 /// The data term at one point, kept so the gradient needs no refactoring.
 #[derive(Clone, Debug)]
@@ -118,137 +119,6 @@ impl DataFit {
             out[2 + l] = -0.5 * self.nat.scales[l] * a;
         }
         out[last] = 0.5 * (self.nat.fpar * sum_diag + 2.0 * sum_off_cf);
-    }
-}
-
-/// What the evaluations of one objective went through.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct EvalStats {
-    /// Covariance factorisations done (cache hits not counted).
-    pub factorisations: usize,
-    /// Points where the objective was reported as +inf.
-    pub failures: usize,
-    /// Factorisations that needed jitter, and the largest jitter used.
-    pub jittered: usize,
-    pub max_jitter: f64,
-    pub last_failure: Option<GpError>,
-}
-
-impl EvalStats {
-    pub(crate) fn absorb(&mut self, other: &EvalStats) {
-        self.factorisations += other.factorisations;
-        self.failures += other.failures;
-        self.jittered += other.jittered;
-        self.max_jitter = self.max_jitter.max(other.max_jitter);
-        if other.last_failure.is_some() {
-            self.last_failure.clone_from(&other.last_failure);
-        }
-    }
-}
-
-/// `E(w)` and `∂E/∂w` for SCG. The last point is cached: SCG asks for the
-/// value and then the gradient at the same accepted point.
-///
-/// Numerical failure (overflow, an indefinite `C` after the jitter ladder)
-/// makes the value +inf, so SCG rejects the step; the gradient there is
-/// reported as zero, which SCG only uses for its curvature probe.
-pub struct GpObjective<'a> {
-    inputs: &'a TrainingInputs,
-    targets: &'a DMatrix<f64>,
-    widths: Widths,
-    prior: &'a Prior,
-    cache: Option<(Vec<f64>, Result<DataFit, GpError>)>,
-    pub stats: EvalStats,
-}
-
-impl<'a> GpObjective<'a> {
-    /// `targets`: `n × m`; `m > 1` shares one parameter vector across outputs.
-    pub(crate) fn new(
-        inputs: &'a TrainingInputs,
-        targets: &'a DMatrix<f64>,
-        widths: Widths,
-        prior: &'a Prior,
-    ) -> GpObjective<'a> {
-        GpObjective {
-            inputs,
-            targets,
-            widths,
-            prior,
-            cache: None,
-            stats: EvalStats::default(),
-        }
-    }
-
-    fn fit_at(&mut self, x: &[f64]) -> Result<&DataFit, &GpError> {
-        let entry = match self.cache.take() {
-            Some(entry) if entry.0.as_slice() == x => entry,
-            _ => {
-                let fit = GpParams::from_packed(x, self.inputs.nin(), self.widths)
-                    .and_then(|params| fit_data(self.inputs, self.targets, &params));
-                match &fit {
-                    Ok(f) => {
-                        self.stats.factorisations += 1;
-                        if f.jitter.jitter_added > 0.0 {
-                            self.stats.jittered += 1;
-                            self.stats.max_jitter =
-                                self.stats.max_jitter.max(f.jitter.jitter_added);
-                        }
-                    }
-                    Err(e) => {
-                        self.stats.failures += 1;
-                        self.stats.last_failure = Some(e.clone());
-                    }
-                }
-                (x.to_vec(), fit)
-            }
-        };
-        self.cache.insert(entry).1.as_ref()
-    }
-}
-
-impl Objective for GpObjective<'_> {
-    fn value(&mut self, x: &[f64]) -> f64 {
-        let prior = self.prior;
-        match self.fit_at(x) {
-            Ok(fit) => fit.e_data + prior.error(x),
-            Err(_) => f64::INFINITY,
-        }
-    }
-
-    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
-        let (prior, inputs) = (self.prior, self.inputs);
-        match self.fit_at(x) {
-            Ok(fit) => {
-                fit.data_gradient(inputs, grad);
-                prior.add_gradient(x, grad);
-            }
-            Err(_) => grad.iter_mut().for_each(|g| *g = 0.0),
-        }
-    }
-}
-
-/// How one SCG run ended.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrainReport {
-    pub stop: ScgStop,
-    pub cycles: usize,
-    pub f_evals: usize,
-    pub g_evals: usize,
-    /// NETLAB's `options(8)`.
-    pub f_final: f64,
-    pub stats: EvalStats,
-}
-
-impl TrainReport {
-    pub(crate) fn from_scg(scg: &Scg, stats: EvalStats) -> TrainReport {
-        TrainReport {
-            stop: scg.stopped().unwrap_or(ScgStop::MaxCycles),
-            cycles: scg.cycles(),
-            f_evals: scg.f_evals,
-            g_evals: scg.g_evals,
-            f_final: scg.f_final(),
-            stats,
-        }
     }
 }
 
@@ -476,5 +346,255 @@ impl StoredMatrix {
             });
         }
         Ok(DMatrix::from_row_slice(self.rows, self.cols, &self.data))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gp::prior::PriorGroup;
+    use crate::gp::scg::Objective;
+    use crate::gp::sqexp::Widths;
+
+    /// Seeded uniform numbers in [-1, 1).
+    fn lcg(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        }
+    }
+
+    fn data(n: usize, nin: usize, seed: u64) -> (DMatrix<f64>, DVector<f64>) {
+        let mut r = lcg(seed);
+        let x = DMatrix::from_fn(n, nin, |_, _| r());
+        let t = DVector::from_fn(n, |i, _| {
+            (2.0 * x[(i, 0)]).sin() + 0.3 * x[(i, nin - 1)] + 0.05 * r()
+        });
+        (x, t)
+    }
+
+    fn model(widths: Widths, prior: Prior, seed: u64) -> GpModel {
+        let (x, t) = data(12, 3, seed);
+        let mut r = lcg(seed + 100);
+        let w: Vec<f64> = (0..widths.packed_len(3)).map(|_| 0.8 * r()).collect();
+        let params = GpParams::from_packed(&w, 3, widths).unwrap();
+        GpModel::new(x, t, params, prior).unwrap()
+    }
+
+    /// Central differences with h = 1e-6; tolerance 1e-7 relative (floor 1).
+    fn assert_gradient_matches_central_differences(m: &GpModel) {
+        let g = m.gradient().unwrap();
+        let w = m.params().packed().to_vec();
+        let h = 1e-6;
+        for i in 0..w.len() {
+            let at = |delta: f64| {
+                let mut wi = w.clone();
+                wi[i] += delta;
+                let mut mi = m.clone();
+                mi.set_params(GpParams::from_packed(&wi, 3, m.params().widths()).unwrap())
+                    .unwrap();
+                mi.error().unwrap()
+            };
+            let fd = (at(h) - at(-h)) / (2.0 * h);
+            assert!(
+                (g[i] - fd).abs() <= 1e-7 * fd.abs().max(1.0),
+                "param {i}: analytic {} vs central {fd}",
+                g[i]
+            );
+        }
+    }
+
+    #[test]
+    fn ard_gradient_matches_central_differences() {
+        assert_gradient_matches_central_differences(&model(Widths::Ard, Prior::None, 1));
+    }
+
+    #[test]
+    fn tied_gradient_matches_central_differences() {
+        assert_gradient_matches_central_differences(&model(Widths::Tied, Prior::None, 2));
+    }
+
+    #[test]
+    fn scalar_prior_gradient_matches_central_differences() {
+        let prior = Prior::Gaussian {
+            mean: 0.2,
+            var: 0.1,
+        };
+        assert_gradient_matches_central_differences(&model(Widths::Ard, prior, 3));
+    }
+
+    #[test]
+    fn grouped_prior_gradient_matches_central_differences() {
+        let prior = Prior::Grouped(vec![
+            PriorGroup {
+                mean: 0.0,
+                var: 1.0,
+                members: vec![0, 1, 5],
+            },
+            PriorGroup {
+                mean: -1.0,
+                var: 0.5,
+                members: vec![2, 3, 4],
+            },
+        ]);
+        assert_gradient_matches_central_differences(&model(Widths::Ard, prior.clone(), 4));
+        let tied_prior = Prior::Grouped(vec![PriorGroup {
+            mean: 0.5,
+            var: 2.0,
+            members: vec![2, 3],
+        }]);
+        assert_gradient_matches_central_differences(&model(Widths::Tied, tied_prior, 5));
+    }
+
+    #[test]
+    fn tied_gradient_is_the_sum_of_ard_inweight_gradients() {
+        let (x, t) = data(10, 4, 9);
+        let tied = GpParams::from_packed(&[-0.5, -2.0, 0.3, 0.1], 4, Widths::Tied).unwrap();
+        let ard =
+            GpParams::from_packed(&[-0.5, -2.0, 0.3, 0.3, 0.3, 0.3, 0.1], 4, Widths::Ard).unwrap();
+        let gt = GpModel::new(x.clone(), t.clone(), tied, Prior::None)
+            .unwrap()
+            .gradient()
+            .unwrap();
+        let ga = GpModel::new(x, t, ard, Prior::None)
+            .unwrap()
+            .gradient()
+            .unwrap();
+        let sum: f64 = ga[2..6].iter().sum();
+        assert!((gt[2] - sum).abs() < 1e-12 * sum.abs().max(1.0));
+        for (a, b) in [(0, 0), (1, 1), (3, 6)] {
+            assert!((gt[a] - ga[b]).abs() < 1e-12 * ga[b].abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn objective_factors_once_for_value_then_gradient_at_a_point() {
+        let m = model(Widths::Ard, Prior::None, 6);
+        let mut obj = m.objective();
+        let w = m.params().packed().to_vec();
+        let v = obj.value(&w);
+        let mut g = vec![0.0; w.len()];
+        obj.gradient(&w, &mut g);
+        assert_eq!(obj.stats.factorisations, 1);
+        assert_eq!(v, m.error().unwrap());
+        assert_eq!(g, m.gradient().unwrap());
+        let mut w2 = w.clone();
+        w2[0] += 0.1;
+        obj.gradient(&w2, &mut g);
+        assert_eq!(obj.stats.factorisations, 2);
+    }
+
+    #[test]
+    fn objective_is_inf_with_zero_gradient_where_exp_overflows() {
+        let m = model(Widths::Ard, Prior::None, 7);
+        let mut obj = m.objective();
+        let mut w = m.params().packed().to_vec();
+        w[1] = 800.0;
+        assert_eq!(obj.value(&w), f64::INFINITY);
+        let mut g = vec![1.0; w.len()];
+        obj.gradient(&w, &mut g);
+        assert!(g.iter().all(|v| *v == 0.0));
+        assert_eq!(obj.stats.failures, 1, "the failed point is cached too");
+        w[1] = f64::NAN;
+        assert_eq!(obj.value(&w), f64::INFINITY);
+        assert_eq!(
+            obj.stats.last_failure.as_ref().unwrap().code(),
+            "gp.non_finite"
+        );
+    }
+
+    #[test]
+    fn prediction_interpolates_nearly_noiseless_training_data() {
+        let (x, t) = data(15, 2, 8);
+        let params = GpParams::from_packed(&[-2.0, -14.0, 1.0, 1.0, 0.0], 2, Widths::Ard).unwrap();
+        let m = GpModel::new(x.clone(), t.clone(), params, Prior::None).unwrap();
+        let (mean, var) = m.predict(&x).unwrap();
+        for i in 0..15 {
+            assert!((mean[i] - t[i]).abs() < 1e-4, "row {i}");
+            assert!(var[i] > -1e-9 && var[i] < 1e-4, "row {i}: var {}", var[i]);
+        }
+        // Far away the mean tends to exp(bias)·1ᵀC⁻¹t and the variance to
+        // the prior's exp(fpar) + exp(bias) − exp(2 bias)·1ᵀC⁻¹1.
+        let far = DMatrix::from_row_slice(1, 2, &[50.0, -50.0]);
+        let (mean_far, var_far) = m.predict(&far).unwrap();
+        let p = m.predictor().unwrap();
+        assert!(mean_far[0].abs() < 10.0 && var_far[0] > 0.5);
+        assert_eq!(p.outputs(), 1);
+    }
+
+    #[test]
+    fn predictor_rejects_wrong_dimension_and_non_finite_inputs() {
+        let m = model(Widths::Ard, Prior::None, 10);
+        let p = m.predictor().unwrap();
+        let mut out = [0.0];
+        assert_eq!(
+            p.mean_into(&[0.0; 2], &mut out).unwrap_err().code(),
+            "gp.shape"
+        );
+        assert_eq!(
+            p.mean_into(&[0.0, f64::NAN, 0.0], &mut out)
+                .unwrap_err()
+                .code(),
+            "gp.non_finite"
+        );
+        assert_eq!(
+            p.mean_into(&[0.0; 3], &mut [0.0; 2]).unwrap_err().code(),
+            "gp.shape"
+        );
+    }
+
+    #[test]
+    fn model_rejects_mismatched_or_non_finite_training_data() {
+        let (x, t) = data(5, 2, 11);
+        let p = GpParams::zeros(2, Widths::Ard);
+        let short = DVector::from_vec(vec![0.0; 4]);
+        let e = GpModel::new(x.clone(), short, p.clone(), Prior::None).unwrap_err();
+        assert_eq!(e.code(), "gp.shape");
+        let mut bad = t.clone();
+        bad[2] = f64::INFINITY;
+        let e = GpModel::new(x.clone(), bad, p.clone(), Prior::None).unwrap_err();
+        assert_eq!(e.code(), "gp.non_finite");
+        let e = GpModel::new(
+            x.clone(),
+            t.clone(),
+            GpParams::zeros(3, Widths::Ard),
+            Prior::None,
+        )
+        .unwrap_err();
+        assert_eq!(e.code(), "gp.shape");
+        let bad_prior = Prior::Gaussian {
+            mean: 0.0,
+            var: -1.0,
+        };
+        let e = GpModel::new(x, t, p, bad_prior).unwrap_err();
+        assert_eq!(e.code(), "gp.invalid");
+    }
+
+    #[test]
+    fn training_lowers_the_error_and_model_round_trips_through_json() {
+        let mut m = model(Widths::Tied, Prior::None, 12);
+        let before = m.error().unwrap();
+        let report = m.train(ScgOptions::default()).unwrap();
+        assert!(report.f_final < before);
+        assert!((m.error().unwrap() - report.f_final).abs() < 1e-12 * report.f_final.abs());
+        let json = serde_json::to_string(&m).unwrap();
+        let back: GpModel = serde_json::from_str(&json).unwrap();
+        // serde_json without its `float_roundtrip` feature may be 1 ulp off.
+        let ulps = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .all(|(x, y)| (x - y).abs() <= 4e-16 * x.abs().max(1.0))
+        };
+        assert!(ulps(back.params().packed(), m.params().packed()));
+        assert!(ulps(back.x_train().as_slice(), m.x_train().as_slice()));
+        let x = DMatrix::from_row_slice(2, 3, &[0.1, 0.2, 0.3, -0.5, 0.0, 0.9]);
+        let (mb, vb) = back.predict(&x).unwrap();
+        let (mm, vm) = m.predict(&x).unwrap();
+        assert!((mb - mm).amax() < 1e-12 && (vb - vm).amax() < 1e-12);
+        let broken = json.replace("\"rows\":12", "\"rows\":11");
+        assert!(serde_json::from_str::<GpModel>(&broken).is_err());
     }
 }
