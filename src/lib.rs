@@ -9,10 +9,21 @@
 //! The core reads no clock, file system or thread; long work is a stepper
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
+pub mod bench;
+pub mod bvh;
 pub mod error;
+pub mod features;
 pub mod gp;
+pub mod inspect;
+pub mod kinematics;
+pub mod metadata;
+pub mod mgpm;
 pub mod motion;
+pub mod retime;
+pub mod roles;
+pub mod rotation;
 pub mod skeleton;
+pub mod study;
 
 pub use error::{Error, Result};
 pub use motion::Clip;
