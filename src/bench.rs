@@ -9,6 +9,7 @@
 //! workload is made, so it is never timed. Names carry the input size.
 
 use crate::bvh;
+use crate::gp;
 use crate::motion::Clip;
 use serde::Serialize;
 use std::hint::black_box;
@@ -144,6 +145,87 @@ pub fn bvh_workloads<'a>(
     ])
 }
 
+/// Training the filter's GP stage: `outputs` GPs over `points` training
+/// poses of `dims` dimensions, `cycles` SCG cycles each (tolerances 0, so
+/// every run does all of them). Named `gp_train_<outputs>x<points>x<dims>_<widths>_<cycles>cyc`.
+///
+/// The seeded inputs trace one smooth closed loop, like one synthesised
+/// gait cycle; the targets are smooth functions of phase plus 1% noise.
+pub fn gp_train_workload(
+    outputs: usize,
+    points: usize,
+    dims: usize,
+    cycles: usize,
+    widths: gp::Widths,
+) -> Workload<'static> {
+    let (x, t) = gait_like_training_set(points, dims, outputs, 0x5eed);
+    let config = gp::MultiGpConfig {
+        widths,
+        scg: gp::ScgOptions {
+            tol_x: 0.0,
+            tol_f: 0.0,
+            max_cycles: cycles,
+        },
+        ..gp::MultiGpConfig::default()
+    };
+    let label = match widths {
+        gp::Widths::Ard => "ard",
+        gp::Widths::Tied => "tied",
+    };
+    Workload {
+        name: format!("gp_train_{outputs}x{points}x{dims}_{label}_{cycles}cyc"),
+        bytes_per_iter: None,
+        body: Box::new(move || {
+            let mut trainer = gp::MultiGpTrainer::new(x.clone(), t.clone(), config.clone())
+                .map_err(|e| e.to_string())?;
+            trainer.step(usize::MAX);
+            let (model, _) = trainer.finish().map_err(|e| e.to_string())?;
+            black_box(model);
+            Ok(())
+        }),
+    }
+}
+
+/// The filter-sized GP workloads: 63 outputs, 35 points, 63 dims, 100 cycles.
+pub fn gp_workloads() -> Vec<Workload<'static>> {
+    vec![
+        gp_train_workload(63, 35, 63, 100, gp::Widths::Ard),
+        gp_train_workload(63, 35, 63, 100, gp::Widths::Tied),
+    ]
+}
+
+fn gait_like_training_set(
+    points: usize,
+    dims: usize,
+    outputs: usize,
+    seed: u64,
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let mut state = seed;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let tau = std::f64::consts::TAU;
+    let phases: Vec<(f64, f64)> = (0..dims.max(outputs))
+        .map(|_| (tau * uniform(), tau * uniform()))
+        .collect();
+    let phase = |i: usize| tau * i as f64 / points as f64;
+    let x = nalgebra::DMatrix::from_fn(points, dims, |i, l| {
+        let (a, b) = phases[l];
+        0.5 * (phase(i) + a).sin() + 0.2 * (2.0 * phase(i) + b).sin()
+    });
+    let noise: Vec<f64> = (0..points * outputs).map(|_| uniform() - 0.5).collect();
+    let t = nalgebra::DMatrix::from_fn(points, outputs, |i, d| {
+        let (a, b) = phases[d];
+        0.1 * (phase(i) + b).sin()
+            + 0.05 * (2.0 * phase(i) + a).cos()
+            + 0.002 * noise[i * outputs + d]
+    });
+    (x, t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -198,5 +280,17 @@ mod tests {
             let r = run_one(w, &config, &mut now);
             assert_eq!((r.iterations, r.error), (1, None));
         }
+    }
+
+    #[test]
+    fn gp_workload_names_its_size_and_trains() {
+        let mut w = gp_train_workload(2, 8, 3, 5, gp::Widths::Tied);
+        assert_eq!(w.name, "gp_train_2x8x3_tied_5cyc");
+        let config = BenchConfig {
+            min_secs: 0.0,
+            max_iterations: 1,
+        };
+        let r = run_one(&mut w, &config, &mut || 0.0);
+        assert_eq!((r.iterations, r.error), (1, None));
     }
 }

@@ -96,40 +96,66 @@ pub fn cholesky_with_jitter(a: &DMatrix<f64>) -> Result<(Cholesky, JitterReport)
 
 /// Overwrites the lower triangle of `m` with `L` and zeroes the upper one.
 /// Returns false when a pivot is not positive and finite.
+///
+/// Works on the column-major slice: column `j` is `a[j n .. (j + 1) n]`,
+/// so the trailing update is an axpy per column.
 fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
     let n = m.nrows();
+    if n == 0 {
+        return true;
+    }
+    let a = m.as_mut_slice();
     for j in 0..n {
-        let pivot = m[(j, j)];
+        let (left, right) = a.split_at_mut((j + 1) * n);
+        let col_j = &mut left[j * n..];
+        let pivot = col_j[j];
         if !(pivot > 0.0 && pivot.is_finite()) {
             return false;
         }
         let d = pivot.sqrt();
-        m[(j, j)] = d;
-        {
-            let col = &mut m.column_mut(j);
-            for i in j + 1..n {
-                col[i] /= d;
-            }
+        col_j[j] = d;
+        for v in &mut col_j[j + 1..] {
+            *v /= d;
         }
         // Trailing update A[i,k] -= L[i,j] L[k,j] for j < k <= i.
-        let (left, mut right) = m.columns_range_pair_mut(j, j + 1..);
-        for k in j + 1..n {
-            let l_kj = left[k];
+        for (c, col_k) in right.chunks_exact_mut(n).enumerate() {
+            let k = j + 1 + c;
+            let l_kj = col_j[k];
             if l_kj == 0.0 {
                 continue;
             }
-            let mut col = right.column_mut(k - j - 1);
-            for i in k..n {
-                col[i] -= left[i] * l_kj;
+            for (x, l) in col_k[k..].iter_mut().zip(&col_j[k..]) {
+                *x -= l * l_kj;
             }
         }
     }
     for j in 1..n {
-        for i in 0..j {
-            m[(i, j)] = 0.0;
+        for v in &mut a[j * n..j * n + j] {
+            *v = 0.0;
         }
     }
     true
+}
+
+/// `Σ a_i b_i` with four partial sums, which the compiler can vectorise.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let mut acc = [0.0; 4];
+    let mut chunks_a = a.chunks_exact(4);
+    let mut chunks_b = b.chunks_exact(4);
+    for (ca, cb) in (&mut chunks_a).zip(&mut chunks_b) {
+        for r in 0..4 {
+            acc[r] += ca[r] * cb[r];
+        }
+    }
+    let tail: f64 = chunks_a
+        .remainder()
+        .iter()
+        .zip(chunks_b.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 impl Cholesky {
@@ -199,30 +225,30 @@ impl Cholesky {
     /// `A⁻¹` (symmetric), as `L⁻ᵀ L⁻¹`.
     pub fn inverse(&self) -> DMatrix<f64> {
         let n = self.dim();
+        if n == 0 {
+            return DMatrix::zeros(0, 0);
+        }
+        let l = self.l.as_slice();
         // Column j of L⁻¹ solves L x = e_j; it is zero above row j.
-        let mut l_inv = DMatrix::<f64>::zeros(n, n);
-        for j in 0..n {
-            let mut col = l_inv.column_mut(j);
+        let mut l_inv = vec![0.0; n * n];
+        for (j, col) in l_inv.chunks_exact_mut(n).enumerate() {
             col[j] = 1.0;
             for k in j..n {
-                let lk = self.l.column(k);
+                let lk = &l[k * n..(k + 1) * n];
                 let y = col[k] / lk[k];
                 col[k] = y;
-                for i in k + 1..n {
-                    col[i] -= lk[i] * y;
+                for (x, lv) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+                    *x -= lv * y;
                 }
             }
         }
         // Q_ij = Σ_k L⁻¹_ki L⁻¹_kj over rows k >= max(i, j).
         let mut q = DMatrix::<f64>::zeros(n, n);
         for j in 0..n {
-            let cj = l_inv.column(j);
+            let cj = &l_inv[j * n..(j + 1) * n];
             for i in j..n {
-                let ci = l_inv.column(i);
-                let mut s = 0.0;
-                for k in i..n {
-                    s += ci[k] * cj[k];
-                }
+                let ci = &l_inv[i * n..(i + 1) * n];
+                let s = dot(&ci[i..], &cj[i..]);
                 q[(i, j)] = s;
                 q[(j, i)] = s;
             }

@@ -24,7 +24,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::cholesky::{cholesky_with_jitter, Cholesky, JitterReport};
+use super::cholesky::{cholesky_with_jitter, dot, Cholesky, JitterReport};
 use super::error::GpError;
 use super::objective::{GpObjective, TrainReport};
 use super::predict::GpPredictor;
@@ -76,21 +76,26 @@ pub(crate) fn fit_data(
 impl DataFit {
     /// Writes `∂E_data/∂w` in packing order into `out`.
     pub(crate) fn data_gradient(&self, inputs: &TrainingInputs, out: &mut [f64]) {
-        let q = self.chol.inverse();
+        let q_matrix = self.chol.inverse();
+        let q = q_matrix.as_slice();
         let n = inputs.n();
         let m = self.alpha.ncols();
         let mf = m as f64;
-        let alpha = &self.alpha;
+        // Rows of A = C⁻¹ T, contiguous, so (A Aᵀ)_ij is one dot product.
+        let alpha_rows: Vec<f64> = self.alpha.transpose().as_slice().to_vec();
         let outer = |i: usize, j: usize| -> f64 {
             if m == 1 {
-                alpha[(i, 0)] * alpha[(j, 0)]
+                alpha_rows[i] * alpha_rows[j]
             } else {
-                (0..m).map(|d| alpha[(i, d)] * alpha[(j, d)]).sum()
+                dot(
+                    &alpha_rows[i * m..(i + 1) * m],
+                    &alpha_rows[j * m..(j + 1) * m],
+                )
             }
         };
         let mut sum_diag = 0.0;
         for i in 0..n {
-            sum_diag += mf * q[(i, i)] - outer(i, i);
+            sum_diag += mf * q[i * n + i] - outer(i, i);
         }
         let tied = self.nat.scales.len() == 1;
         let mut acc = vec![0.0; self.nat.scales.len()];
@@ -98,7 +103,7 @@ impl DataFit {
         let mut p = 0;
         for j in 0..n {
             for i in j + 1..n {
-                let r = mf * q[(i, j)] - outer(i, j);
+                let r = mf * q[j * n + i] - outer(i, j);
                 let w = r * self.cf_pairs[p];
                 sum_off += r;
                 sum_off_cf += w;

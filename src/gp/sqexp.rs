@@ -18,6 +18,7 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use super::cholesky::dot;
 use super::error::GpError;
 
 /// NETLAB's fixed `min_noise = sqrt(eps)`, always on the diagonal.
@@ -280,12 +281,7 @@ fn weighted_sq_dist(inputs: &TrainingInputs, p: usize, scales: &[f64]) -> f64 {
     if scales.len() == 1 {
         scales[0] * inputs.pair_sq_dist(p)
     } else {
-        inputs
-            .pair_sq_diffs(p)
-            .iter()
-            .zip(scales)
-            .map(|(d, s)| d * s)
-            .sum()
+        dot(inputs.pair_sq_diffs(p), scales)
     }
 }
 
