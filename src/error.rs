@@ -9,7 +9,16 @@ pub enum Error {
     #[error("invalid parameter {name}: {reason}")]
     Param { name: &'static str, reason: String },
     #[error(transparent)]
+    Bvh(#[from] crate::bvh::BvhError),
+    #[error(transparent)]
+    Features(#[from] crate::features::FeatureError),
+    /// Questionnaire design, result files, analysis or plots.
+    #[error(transparent)]
+    Study(#[from] crate::study::StudyError),
+    #[error(transparent)]
     Mgpm(#[from] crate::mgpm::MgpmError),
+    #[error(transparent)]
+    Gp(#[from] crate::gp::GpError),
 }
 
 impl Error {
@@ -17,7 +26,11 @@ impl Error {
     pub fn code(&self) -> &'static str {
         match self {
             Error::Param { .. } => "param.invalid",
+            Error::Bvh(e) => e.code(),
+            Error::Features(e) => e.code(),
+            Error::Study(e) => e.code(),
             Error::Mgpm(e) => e.code(),
+            Error::Gp(e) => e.code(),
         }
     }
 }

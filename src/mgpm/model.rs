@@ -16,7 +16,8 @@
 //! parameter (the style block goes through the M × M sums P_jk below).
 
 use super::MgpmError;
-use nalgebra::{Cholesky, DMatrix, Dyn};
+use crate::gp::{cholesky_with_jitter, Cholesky};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 /// GPDM's `thetaConstrain` range for γ and β; it keeps K positive definite.
@@ -253,7 +254,7 @@ pub(crate) fn clamped_exp(ln_value: f64) -> f64 {
 struct Factored {
     params: Vec<f64>,
     value: f64,
-    chol: Option<Cholesky<f64, Dyn>>,
+    chol: Option<Cholesky>,
     /// R_nn' = exp(−γ(1 − cos(φ_n − φ_n'))), N × N.
     r: DMatrix<f64>,
     /// ξ_mᵀ ξ_m', M × M.
@@ -341,24 +342,21 @@ fn cached<'a>(
     last.get_or_insert_with(|| factor_at(data, layout, priors, params))
 }
 
-/// nalgebra's Cholesky until `gp::cholesky` lands; the one place to swap.
-/// Rejects non-finite input, which nalgebra would factor into NaNs.
-fn factor_spd(k: DMatrix<f64>) -> Option<Cholesky<f64, Dyn>> {
-    if k.iter().any(|v| !v.is_finite()) {
-        return None;
+/// The factor of K, or None where K is not positive definite as it
+/// stands. A jittered factor counts as a failure: jitter would change L
+/// at that point only, so the objective would no longer match its
+/// gradient; +inf makes SCG reject the step instead (method.md §1.7).
+pub(crate) fn factor_spd(k: &DMatrix<f64>) -> Option<Cholesky> {
+    match cholesky_with_jitter(k) {
+        Ok((chol, report)) if report.jitter_added == 0.0 => Some(chol),
+        _ => None,
     }
-    let chol = Cholesky::new(k)?;
-    chol.l_dirty()
-        .diagonal()
-        .iter()
-        .all(|d| d.is_finite() && *d > 0.0)
-        .then_some(chol)
 }
 
 /// Solves L X = B in place by column-wise forward substitution on the
-/// raw column-major slices (contiguous axpy updates; reads only the lower
-/// triangle, so nalgebra's dirty factor is fine). About 3x faster here
-/// than nalgebra's generic triangular solve.
+/// raw column-major slices (contiguous axpy updates, no bounds checks in the
+/// inner loop; reads only the lower triangle). About 3x faster here than
+/// nalgebra's generic triangular solve.
 fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     let n = l.nrows();
     let ls = l.as_slice();
@@ -459,11 +457,11 @@ fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) 
             .sum::<f64>()
             / (2.0 * priors.kappa2);
 
-    let chol = factor_spd(k);
+    let chol = factor_spd(&k);
     let value = match chol.as_ref() {
         None => f64::INFINITY,
         Some(chol) => {
-            let l = chol.l_dirty();
+            let l = chol.l();
             let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
             let mut yhat = scaled_data(data, layout, params);
             // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
@@ -506,7 +504,7 @@ fn gradient_from(
     priors: &Priors,
     params: &[f64],
     f: &Factored,
-    chol: &Cholesky<f64, Dyn>,
+    chol: &Cholesky,
     grad: &mut [f64],
 ) -> bool {
     let n = data.rows();
@@ -517,7 +515,7 @@ fn gradient_from(
     let gamma = clamped_exp(raw_ln_gamma);
     let beta = clamped_exp(raw_ln_beta);
 
-    let a = inverse_from_factor(chol.l_dirty());
+    let a = inverse_from_factor(chol.l());
     let yhat = scaled_data(data, layout, params);
     let b = &a * &yhat;
     // G = (D/2) A − ½ B Bᵀ.

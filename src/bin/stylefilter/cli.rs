@@ -16,6 +16,15 @@ struct Cli {
 enum Command {
     /// Print the crate version and the core's build target.
     Version,
+    /// Describe BVH files: joints, channel layout, frames, fps, unit and up-axis guesses, warnings.
+    Inspect(crate::inspect::InspectArgs),
+    /// Run the core's benchmarks (parse throughput on the largest BVH file, ...).
+    Bench(crate::bench::BenchArgs),
+    /// Questionnaire: write the paper's design, analyse result files.
+    Study {
+        #[command(subcommand)]
+        command: crate::study_cmd::StudyCommand,
+    },
 }
 
 pub fn main() -> ExitCode {
@@ -25,6 +34,13 @@ pub fn main() -> ExitCode {
             println!("stylefilter {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Inspect(args) => match crate::inspect::run(&args) {
+            // Each bad file was already reported as `file:line:col: message`.
+            Ok(false) => return ExitCode::from(2),
+            other => other.map(|_| ()),
+        },
+        Command::Bench(args) => crate::bench::run(&args),
+        Command::Study { command } => crate::study_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
