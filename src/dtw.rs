@@ -135,7 +135,7 @@ pub fn dtw_mean_motions(
     attribute: usize,
     cycle_lengths_frames: Option<&[f64]>,
 ) -> Result<MeanMotions, MgpmError> {
-    crate::mgpm::model::validate_motions(motions, groups)?;
+    crate::mgpm::data::validate_motions(motions, groups)?;
     let lengths: Vec<f64> = match cycle_lengths_frames {
         Some(lengths) if lengths.len() == motions.len() => lengths.to_vec(),
         Some(lengths) => {

@@ -6,7 +6,9 @@
 //! frame (T_m × D); a group label says which attribute it shows (0 is the
 //! neutral group B). Nothing here knows about BVH.
 //!
+//! - [`data`]: checked, centred, subsampled training rows.
 //! - [`model`]: parameter layout, objective and analytic gradient.
+//! - [`options`]: the checked fit settings.
 //! - [`fit`]: the [`MgpmFitter`] stepper (initialisation, stages, restarts).
 //! - [`synth`]: mean motions on one shared phase sequence, pose differences,
 //!   the step-size ratio, and the paper's two-stage multi-attribute use.
@@ -16,15 +18,19 @@
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
 pub mod cycle;
+pub mod data;
 pub mod fit;
 pub mod model;
 pub mod multi;
+pub mod options;
 pub mod synth;
 
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames};
-pub use fit::{fit, FitProgress, FitStage, MgpmFitter, MgpmOptions, StyleInit};
-pub use model::{Layout, MgpmData, MgpmModel, MgpmObjective, Priors};
+pub use data::MgpmData;
+pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
+pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
 pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
+pub use options::{MgpmOptions, StyleInit};
 pub use synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };

@@ -15,7 +15,7 @@
 //! O(N²) contractions per parameter block, never a matrix product per
 //! parameter (the style block goes through the M × M sums P_jk below).
 
-use super::MgpmError;
+use super::data::MgpmData;
 use crate::gp::{cholesky_with_jitter, Cholesky};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -77,137 +77,6 @@ impl Default for Priors {
             kappa2: 1e6,
         }
     }
-}
-
-/// Training frames: centred poses and where each row came from. Rows keep
-/// their original frame index, so subsampling leaves Δθ per original frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MgpmData {
-    /// N × D, centred by `mean`.
-    #[serde(with = "matrix_rows")]
-    pub y: DMatrix<f64>,
-    /// Mean pose over every frame of every motion (before subsampling).
-    pub mean: Vec<f64>,
-    pub motion_of_row: Vec<usize>,
-    pub frame_of_row: Vec<usize>,
-    /// T_m of each motion before subsampling.
-    pub frames_per_motion: Vec<usize>,
-    /// Group label per motion; the lowest label is the neutral group B.
-    pub groups: Vec<usize>,
-    pub stride: usize,
-}
-
-impl MgpmData {
-    /// Checks shapes and values, centres over all frames, keeps every
-    /// `stride`-th frame of each motion (frames 0, s, 2s, ...).
-    pub fn new(
-        motions: &[DMatrix<f64>],
-        groups: &[usize],
-        stride: usize,
-    ) -> Result<MgpmData, MgpmError> {
-        validate_motions(motions, groups)?;
-        if stride == 0 {
-            return Err(MgpmError::Option {
-                name: "stride",
-                reason: "must be at least 1".into(),
-            });
-        }
-        let dims = motions[0].ncols();
-        let total: usize = motions.iter().map(|m| m.nrows()).sum();
-        let mut mean = vec![0.0; dims];
-        for motion in motions {
-            for (d, mean_d) in mean.iter_mut().enumerate() {
-                *mean_d += motion.column(d).sum();
-            }
-        }
-        for mean_d in &mut mean {
-            *mean_d /= total as f64;
-        }
-        let mut motion_of_row = Vec::new();
-        let mut frame_of_row = Vec::new();
-        for (m, motion) in motions.iter().enumerate() {
-            for t in (0..motion.nrows()).step_by(stride) {
-                motion_of_row.push(m);
-                frame_of_row.push(t);
-            }
-        }
-        let y = DMatrix::from_fn(motion_of_row.len(), dims, |n, d| {
-            motions[motion_of_row[n]][(frame_of_row[n], d)] - mean[d]
-        });
-        Ok(MgpmData {
-            y,
-            mean,
-            motion_of_row,
-            frame_of_row,
-            frames_per_motion: motions.iter().map(|m| m.nrows()).collect(),
-            groups: groups.to_vec(),
-            stride,
-        })
-    }
-
-    pub fn rows(&self) -> usize {
-        self.y.nrows()
-    }
-    pub fn dims(&self) -> usize {
-        self.y.ncols()
-    }
-    pub fn motions(&self) -> usize {
-        self.frames_per_motion.len()
-    }
-    /// The motion whose θ0 is held at 0: the first one of the lowest group.
-    pub fn gauge_motion(&self) -> usize {
-        let lowest = self.groups.iter().copied().min().unwrap_or(0);
-        self.groups.iter().position(|&g| g == lowest).unwrap_or(0)
-    }
-}
-
-/// Shared input checks: at least one motion, equal widths, a label each,
-/// at least two frames each, finite values.
-pub(crate) fn validate_motions(
-    motions: &[DMatrix<f64>],
-    groups: &[usize],
-) -> Result<(), MgpmError> {
-    if motions.is_empty() {
-        return Err(MgpmError::Shape("no motion given".into()));
-    }
-    if groups.len() != motions.len() {
-        return Err(MgpmError::Shape(format!(
-            "{} group labels for {} motions",
-            groups.len(),
-            motions.len()
-        )));
-    }
-    let dims = motions[0].ncols();
-    if dims == 0 {
-        return Err(MgpmError::Shape("motions have no column".into()));
-    }
-    for (m, motion) in motions.iter().enumerate() {
-        if motion.ncols() != dims {
-            return Err(MgpmError::Shape(format!(
-                "motion {m} has {} columns, motion 0 has {dims}",
-                motion.ncols()
-            )));
-        }
-        if motion.nrows() < 2 {
-            return Err(MgpmError::TooFewFrames {
-                motion: m,
-                frames: motion.nrows(),
-                needed: 2,
-            });
-        }
-        for frame in 0..motion.nrows() {
-            for column in 0..dims {
-                if !motion[(frame, column)].is_finite() {
-                    return Err(MgpmError::NotFinite {
-                        motion: m,
-                        frame,
-                        column,
-                    });
-                }
-            }
-        }
-    }
-    Ok(())
 }
 
 /// A fitted model: the data, the layout and the parameters found.
@@ -582,31 +451,6 @@ fn gradient_from(
     grad.iter().all(|v| v.is_finite())
 }
 
-/// Serialises a matrix as a list of rows, so results stay plain JSON
-/// without nalgebra's serde feature.
-pub(crate) mod matrix_rows {
-    use nalgebra::DMatrix;
-    use serde::de::Error as _;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error> {
-        let rows: Vec<Vec<f64>> = m
-            .row_iter()
-            .map(|row| row.iter().copied().collect())
-            .collect();
-        rows.serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DMatrix<f64>, D::Error> {
-        let rows: Vec<Vec<f64>> = Vec::deserialize(d)?;
-        let cols = rows.first().map_or(0, |r| r.len());
-        if rows.iter().any(|r| r.len() != cols) {
-            return Err(D::Error::custom("matrix rows differ in length"));
-        }
-        Ok(DMatrix::from_fn(rows.len(), cols, |i, j| rows[i][j]))
-    }
-}
-
 impl crate::gp::Objective for MgpmObjective {
     fn value(&mut self, x: &[f64]) -> f64 {
         MgpmObjective::value(self, x)
@@ -750,46 +594,5 @@ mod tests {
         }
         let (a, b) = (objective.value(&params), objective.value(&shifted));
         assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{a} vs {b}");
-    }
-
-    #[test]
-    fn data_rejects_mismatched_shapes_and_non_finite_values() {
-        let a = DMatrix::from_element(5, 3, 0.1);
-        let b = DMatrix::from_element(5, 2, 0.1);
-        let err = MgpmData::new(&[a.clone(), b], &[0, 1], 1).unwrap_err();
-        assert_eq!(err.code(), "mgpm.shape");
-        assert_eq!(
-            MgpmData::new(std::slice::from_ref(&a), &[0, 1], 1)
-                .unwrap_err()
-                .code(),
-            "mgpm.shape"
-        );
-        let mut c = a.clone();
-        c[(2, 1)] = f64::NAN;
-        let err = MgpmData::new(&[a.clone(), c], &[0, 1], 1).unwrap_err();
-        assert_eq!(
-            err,
-            MgpmError::NotFinite {
-                motion: 1,
-                frame: 2,
-                column: 1
-            }
-        );
-        let short = DMatrix::from_element(1, 3, 0.1);
-        assert_eq!(
-            MgpmData::new(&[short], &[0], 1).unwrap_err().code(),
-            "mgpm.too_few_frames"
-        );
-    }
-
-    #[test]
-    fn subsampling_keeps_original_frame_indices() {
-        let data = toy_data(4);
-        assert_eq!(data.frames_per_motion, vec![17, 15, 19]);
-        let first: Vec<usize> = (0..data.rows())
-            .filter(|&n| data.motion_of_row[n] == 0)
-            .map(|n| data.frame_of_row[n])
-            .collect();
-        assert_eq!(first, vec![0, 4, 8, 12, 16]);
     }
 }

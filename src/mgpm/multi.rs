@@ -11,8 +11,9 @@
 //!   of the original motions of each group, from stage 1.
 //! - `Dtw`: [`dtw_mean_motions`] per pair; no GP, no stepping needed.
 
-use super::fit::{distinct_labels, FitProgress, MgpmFitter, MgpmOptions};
-use super::model::validate_motions;
+use super::data::validate_motions;
+use super::fit::{distinct_labels, FitProgress, MgpmFitter};
+use super::options::MgpmOptions;
 use super::synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };

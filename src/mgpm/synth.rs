@@ -12,7 +12,8 @@
 //! W cancels in the posterior mean, and the mean is linear in ξ*, so the
 //! mean-style motion is the average of the per-motion reconstructions.
 
-use super::model::{clamped_exp, factor_spd, matrix_rows, MgpmModel};
+use super::data::matrix_rows;
+use super::model::{clamped_exp, factor_spd, MgpmModel};
 use super::MgpmError;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,97 @@
+//! Checked settings of the MGPM fit (method.md §1.7, §8 items 3-6).
+
+use super::model::Priors;
+use super::MgpmError;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StyleInit {
+    /// d_s = number of groups; ξ_B = e0, ξ of the k-th other group e0 + e_k.
+    Shared,
+    /// d_s = M, ξ_m = e_m.
+    OneHot,
+}
+
+/// Fit settings. Check them with [`MgpmOptions::check`] (the fitter does).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MgpmOptions {
+    pub style_init: StyleInit,
+    /// Keep every s-th frame so that at most this many rows remain (0: all
+    /// frames). The cost is O(N³) per objective.
+    pub max_frames: usize,
+    /// The stride never leaves fewer samples than this per cycle.
+    pub min_samples_per_cycle: usize,
+    /// SCG cycles with Δθ held at its start (0 skips the stage).
+    pub stage1_cycles: usize,
+    /// SCG cycles of the full fit.
+    pub cycles: usize,
+    /// Extra starts after the first.
+    pub restarts: usize,
+    pub tol_x: f64,
+    pub tol_f: f64,
+    /// Hold θ0 of the gauge motion at 0.
+    pub fix_gauge: bool,
+    pub priors: Priors,
+    /// Cycle lengths in frames, one per motion, instead of estimating them.
+    pub cycle_lengths_frames: Option<Vec<f64>>,
+}
+
+impl Default for MgpmOptions {
+    fn default() -> Self {
+        MgpmOptions {
+            style_init: StyleInit::Shared,
+            max_frames: 150,
+            min_samples_per_cycle: 6,
+            stage1_cycles: 15,
+            cycles: 60,
+            restarts: 0,
+            tol_x: 1e-4,
+            tol_f: 1e-4,
+            fix_gauge: true,
+            priors: Priors::default(),
+            cycle_lengths_frames: None,
+        }
+    }
+}
+
+impl MgpmOptions {
+    pub fn check(&self, motions: usize) -> Result<(), MgpmError> {
+        let bad = |name: &'static str, reason: &str| {
+            Err(MgpmError::Option {
+                name,
+                reason: reason.to_string(),
+            })
+        };
+        if self.cycles == 0 {
+            return bad("cycles", "must be at least 1");
+        }
+        if self.min_samples_per_cycle == 0 {
+            return bad("min_samples_per_cycle", "must be at least 1");
+        }
+        if !(self.tol_x.is_finite()
+            && self.tol_x >= 0.0
+            && self.tol_f.is_finite()
+            && self.tol_f >= 0.0)
+        {
+            return bad("tol_x/tol_f", "must be finite and non-negative");
+        }
+        if !(self.priors.kappa2.is_finite() && self.priors.kappa2 > 0.0) {
+            return bad("priors.kappa2", "must be positive and finite");
+        }
+        if !(self.priors.style_weight.is_finite() && self.priors.style_weight >= 0.0) {
+            return bad("priors.style_weight", "must be finite and non-negative");
+        }
+        if let Some(lengths) = &self.cycle_lengths_frames {
+            if lengths.len() != motions {
+                return bad("cycle_lengths_frames", "needs one length per motion");
+            }
+            if lengths.iter().any(|l| !(l.is_finite() && *l > 1.0)) {
+                return bad(
+                    "cycle_lengths_frames",
+                    "lengths must be finite and above 1 frame",
+                );
+            }
+        }
+        Ok(())
+    }
+}
