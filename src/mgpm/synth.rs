@@ -12,9 +12,10 @@
 //! W cancels in the posterior mean, and the mean is linear in ξ*, so the
 //! mean-style motion is the average of the per-motion reconstructions.
 
-use super::model::{clamped_exp, matrix_rows, MgpmModel};
+use super::data::matrix_rows;
+use super::model::{clamped_exp, factor_spd, MgpmModel};
 use super::MgpmError;
-use nalgebra::{Cholesky, DMatrix};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -135,8 +136,9 @@ pub fn predict_poses(
     for i in 0..n {
         k[(i, i)] += 1.0 / beta;
     }
-    let chol = Cholesky::new(k).ok_or(MgpmError::NotPositiveDefinite)?;
-    let alpha = chol.solve(&data.y);
+    let chol = factor_spd(&k).ok_or(MgpmError::NotPositiveDefinite)?;
+    let mut alpha = data.y.clone();
+    chol.solve_in_place(&mut alpha);
     let style_star: Vec<f64> = (0..layout.motions)
         .map(|m| style(xi_star, model.xi(m)))
         .collect();
