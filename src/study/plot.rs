@@ -32,6 +32,8 @@ impl PaperFigure {
 
 const SIZE_PX: f64 = 640.0;
 const MARGIN_PX: f64 = 80.0;
+/// A legend column to the right of the square plot, so it never covers points.
+const LEGEND_PX: f64 = 160.0;
 /// Colour-blind-safe (Okabe–Ito) colours, one per distinct attribute in
 /// order of first appearance; they repeat past eight attributes.
 const PALETTE: [&str; 8] = [
@@ -106,8 +108,10 @@ pub fn scatter_svg(
     // `write!` into a String cannot fail; the results are ignored on purpose.
     let _ = write!(
         svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {SIZE_PX} {SIZE_PX}" width="{SIZE_PX}" height="{SIZE_PX}" role="img" font-family="sans-serif" font-size="12"><title>{}</title>"#,
-        xml_escape(title)
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {SIZE_PX}" width="{w}" height="{SIZE_PX}" role="img" font-family="sans-serif" font-size="12"><title>{t}</title><rect width="{w}" height="{SIZE_PX}" fill="white"/><text x="{}" y="32" text-anchor="middle" font-size="15">{t}</text>"#,
+        SIZE_PX / 2.0,
+        w = SIZE_PX + LEGEND_PX,
+        t = xml_escape(title)
     );
     svg.push_str("<defs>");
     for (k, c) in PALETTE.iter().enumerate() {
@@ -174,13 +178,20 @@ pub fn scatter_svg(
             }
         }
     }
-    // Legend: one swatch per attribute, top left inside the margin.
+    let legend_x = SIZE_PX - MARGIN_PX / 2.0;
+    let _ = write!(
+        svg,
+        r#"<circle cx="{legend_x}" cy="{MARGIN_PX}" r="5" fill="black"/><text x="{}" y="{}">input</text>"#,
+        legend_x + 10.0,
+        MARGIN_PX + 4.0
+    );
     for (i, a) in attributes.iter().enumerate() {
-        let y = 16.0 + 16.0 * i as f64;
+        let y = MARGIN_PX + 20.0 * (i + 1) as f64;
         let _ = write!(
             svg,
-            r#"<circle cx="12" cy="{y}" r="4" fill="{}"/><text x="22" y="{}">{}</text>"#,
+            r#"<circle cx="{legend_x}" cy="{y}" r="4" fill="{}"/><text x="{}" y="{}">{}</text>"#,
             colour(a),
+            legend_x + 10.0,
             y + 4.0,
             xml_escape(a)
         );
