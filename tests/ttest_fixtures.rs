@@ -200,3 +200,123 @@ fn student_t_cdf_and_sf_match_scipy() {
     }
     report();
 }
+
+/// The same fixture numbers through the whole analysis: each case becomes a
+/// one-input, one-output study whose filter attribute picks the scale and
+/// tail, so the attribute-to-direction mapping is pinned too.
+#[test]
+fn analysis_reproduces_fixture_tests_through_attribute_directions() {
+    use std::collections::BTreeMap;
+    use stylefilter::study::{
+        analyse, paper_design, AnalysisOptions, ClipRef, FilterSpec, InputSpec, Response, ResultSet,
+    };
+    let Some(fx) = fixture() else { return };
+    // (case, attribute, scale it must pick, fixture key of the expected tail)
+    let plan = [
+        (
+            "elderish_filter_age_shift",
+            "elderish",
+            "age",
+            "ttest_rel_less",
+        ),
+        (
+            "masculine_filter_gender_shift",
+            "masculine",
+            "gender",
+            "ttest_rel_less",
+        ),
+        ("no_effect", "sad", "emotion", "ttest_rel_less"),
+        ("small_sample", "childish", "age", "ttest_rel_greater"),
+        ("tie_heavy", "happy", "emotion", "ttest_rel_greater"),
+    ];
+    for (name, attribute, scale_id, key) in plan {
+        let case = fx["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap();
+        let (input, output) = (numbers(&case["input"]), numbers(&case["output"]));
+        let inputs = [InputSpec {
+            id: "walk".into(),
+            label: "walk".into(),
+            clip: ClipRef {
+                name: "walk.bvh".into(),
+                url: None,
+                embedded_bvh: None,
+            },
+        }];
+        let filters = [FilterSpec {
+            id: "f".into(),
+            attribute: attribute.into(),
+            alpha: 1.5,
+            link: None,
+        }];
+        let design = paper_design(&inputs, &filters).unwrap();
+        let mut rows = Vec::new();
+        for (p, (i, o)) in input.iter().zip(&output).enumerate() {
+            for (stimulus, v) in [("walk", *i), ("walk+f", *o)] {
+                for scale in &design.scales {
+                    let score = if scale.id == scale_id { v } else { 0.0 };
+                    rows.push(Response {
+                        participant_id: format!("p{p}"),
+                        participant_index: p as u32,
+                        study_id: design.id.clone(),
+                        trial_index: 0,
+                        stimulus_id: stimulus.into(),
+                        practice: false,
+                        scale: scale.id.clone(),
+                        score,
+                        level_index: ((score + 1.0) * 2.0) as u32,
+                        response_time_ms: 1.0,
+                        seed: 0,
+                        attention_check: false,
+                        url_params: BTreeMap::new(),
+                    });
+                }
+            }
+        }
+        let sets = [ResultSet {
+            file: format!("{name}.csv"),
+            responses: rows,
+        }];
+        let analysis = analyse(&design, &sets, &AnalysisOptions::default()).unwrap();
+        let target = analysis.outputs[0]
+            .target
+            .as_ref()
+            .expect("attribute names a scale");
+        assert_eq!(target.scale_id, scale_id, "{name}");
+        let want = &case[key];
+        match (want["t"].as_f64(), target.test.result) {
+            (Some(t), TestResult::Defined { t: gt, p, df, .. }) => {
+                assert_close(&format!("{name} analysis t"), gt, t);
+                assert_close(
+                    &format!("{name} analysis p"),
+                    p,
+                    want["p"].as_f64().unwrap(),
+                );
+                assert_close(
+                    &format!("{name} analysis df"),
+                    df,
+                    want["df"].as_f64().unwrap(),
+                );
+                let dz = case["cohens_dz"].as_f64().unwrap();
+                assert_close(
+                    &format!("{name} analysis dz"),
+                    target.test.cohens_dz.unwrap(),
+                    dz,
+                );
+                assert_eq!(
+                    target.significant,
+                    want["p"].as_f64().unwrap() < 0.05,
+                    "{name}"
+                );
+            }
+            (None, TestResult::Undefined { reason, .. }) => {
+                assert_eq!(reason, UndefinedReason::ZeroVariance);
+                assert!(!target.significant);
+            }
+            (w, g) => panic!("{name}: want t {w:?}, got {g:?}"),
+        }
+    }
+}
