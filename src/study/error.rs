@@ -28,6 +28,9 @@ pub enum StudyError {
     /// A response row is well-formed but inconsistent with the study.
     #[error("{file}: {reason}")]
     Response { file: String, reason: String },
+    /// A shared study link cannot be read.
+    #[error("study link: {reason}")]
+    Link { reason: String },
     /// A participant action that the session's state does not allow.
     #[error("session: {reason}")]
     Session { reason: String },
@@ -47,6 +50,7 @@ impl StudyError {
             StudyError::Csv { .. } => "study.csv",
             StudyError::Json { .. } => "study.json",
             StudyError::Response { .. } => "study.response",
+            StudyError::Link { .. } => "study.link",
             StudyError::Session { .. } => "study.session",
             StudyError::Analysis { .. } => "study.analysis",
             StudyError::Plot { .. } => "study.plot",

@@ -6,7 +6,8 @@
 //! [`responses::Response`] rows (tidy CSV or JSON); [`analysis`] merges
 //! result files, excludes failed attention checks and runs the paper's
 //! one-tailed paired t tests ([`stats`]); [`tables`] exports the results as
-//! CSV and [`plot`] draws Fig. 8 / Fig. 9 style SVG scatters.
+//! CSV and [`plot`] draws Fig. 8 / Fig. 9 style SVG scatters. [`share`]
+//! carries a design in a link fragment.
 //!
 //! Pure Rust: no DOM, storage, clock or network (the page owns those). Every
 //! type the page needs is serde with stable camelCase field names.
@@ -19,6 +20,7 @@ pub mod order;
 pub mod plot;
 pub mod responses;
 pub mod session;
+pub mod share;
 pub mod stats;
 pub mod tables;
 
@@ -32,6 +34,7 @@ pub use order::order_for_participant;
 pub use plot::{paper_figure_svg, scatter_svg, PaperFigure};
 pub use responses::{read_result_file, write_csv, write_json, Response};
 pub use session::{url_params_from_query, ParticipantSession, Phase, Rating, TrialView};
+pub use share::{design_from_fragment, design_to_fragment};
 pub use stats::{
     paired_t_test, welch_t_test, Alternative, PairedTest, TestResult, UndefinedReason,
 };
