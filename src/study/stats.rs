@@ -320,7 +320,11 @@ pub fn regularized_incomplete_beta(a: f64, b: f64, x: f64, y: f64) -> Option<f64
     if y == 0.0 {
         return Some(1.0);
     }
-    let ln_front = a * x.ln() + b * y.ln() - ln_beta(a, b);
+    // ln x from y when x is near 1 (large df): x itself has already lost
+    // the digits that ln(1 - y) keeps, and a large `a` multiplies the loss.
+    let ln_x = if x > 0.5 { (-y).ln_1p() } else { x.ln() };
+    let ln_y = if y > 0.5 { (-x).ln_1p() } else { y.ln() };
+    let ln_front = a * ln_x + b * ln_y - ln_beta(a, b);
     if x < (a + 1.0) / (a + b + 2.0) {
         Some(ln_front.exp() * beta_continued_fraction(a, b, x)? / a)
     } else {
@@ -357,9 +361,45 @@ fn beta_continued_fraction(a: f64, b: f64, x: f64) -> Option<f64> {
     None
 }
 
-/// ln B(a, b) = ln Γ(a) + ln Γ(b) - ln Γ(a + b).
+/// ln B(a, b) = ln Γ(a) + ln Γ(b) - ln Γ(a + b). For a large df the two big
+/// log-gammas cancel (ln Γ(5e4) ~ 5e5, so 1e-16 relative error in each is
+/// 1e-10 in p); there, with a >= b, a >= 10, Stirling's series gives the
+/// difference directly:
+///
+///   ln Γ(a) - ln Γ(a+b) = -b ln a - (a+b-1/2) ln(1 + b/a) + b + δ(a) - δ(a+b),
+///
+/// δ(x) = ln Γ(x) - (x-1/2) ln x + x - ln(2π)/2 (DLMF 5.11.1), whose terms
+/// are all of order one.
 fn ln_beta(a: f64, b: f64) -> f64 {
-    ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b)
+    let (big, small) = if a >= b { (a, b) } else { (b, a) };
+    if big < STIRLING_MIN {
+        return ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b);
+    }
+    let ratio = -small * big.ln() - (big + small - 0.5) * (small / big).ln_1p()
+        + small
+        + stirling_delta(big)
+        - stirling_delta(big + small);
+    ln_gamma(small) + ratio
+}
+
+/// Below this the Stirling remainder series below is not accurate to 1e-16.
+const STIRLING_MIN: f64 = 10.0;
+
+/// δ(x) = Σ B_2k / (2k (2k-1) x^(2k-1)), k = 1..7 (DLMF 5.11.1); for x >= 10
+/// the first omitted term is below 3e-17.
+fn stirling_delta(x: f64) -> f64 {
+    const COEFFS: [f64; 7] = [
+        1.0 / 12.0,
+        -1.0 / 360.0,
+        1.0 / 1260.0,
+        -1.0 / 1680.0,
+        1.0 / 1188.0,
+        -691.0 / 360_360.0,
+        1.0 / 156.0,
+    ];
+    let inv2 = 1.0 / (x * x);
+    let poly = COEFFS.iter().rev().fold(0.0, |acc, c| acc * inv2 + c);
+    poly / x
 }
 
 /// Lanczos coefficients for g = 7, n = 9 (Godfrey; relative error of Γ below
@@ -495,6 +535,50 @@ mod tests {
             let want = 0.5 + t / (2.0 * (2.0 + t * t).sqrt());
             let got = student_t_cdf(t, 2.0).unwrap();
             assert!((got - want).abs() <= 1e-14, "t = {t}: {got} vs {want}");
+        }
+    }
+
+    /// References from mpmath 1.3.0 at 50 digits (`betainc(df/2, 1/2, 0,
+    /// df/(df+t^2), regularized=True)/2`), covering large and fractional df
+    /// and far tails the SciPy fixture does not reach.
+    #[test]
+    fn t_cdf_matches_50_digit_references_to_1e12_relative_below_df_1e4() {
+        let cases = [
+            (0.5, 1000.0, 0.691_407_459_583_062_59),
+            (-2.0, 1000.0, 0.022_885_173_246_625_82),
+            (-3.0, 100_000.0, 0.001_350_230_442_032_359_6),
+            (-5.0, 1_000_000.0, 2.866_998_935_445_370_8e-7),
+            (-40.0, 5.0, 9.205_981_085_886_477_2e-8),
+            (-1000.0, 2.5, 2.274_746_394_830_745_2e-8),
+            (-8.0, 34.943_086_464_793_886, 1.039_814_806_542_985_7e-9),
+            (-0.01, 0.7, 0.497_053_756_298_186_78),
+            (-12.0, 150.5, 5.306_484_652_675_182_1e-24),
+            (-6.0, 3.0, 0.004_636_357_446_142_333_7),
+        ];
+        for (t, df, want) in cases {
+            let got = student_t_cdf(t, df).unwrap();
+            let rel = ((got - want) / want).abs();
+            eprintln!("t = {t}, df = {df}: rel {rel:e}");
+            // Past df ~ 1e4 the continued fraction needs thousands of terms
+            // and their rounding adds up; no questionnaire gets there.
+            let tol = if df > 1e4 { 1e-10 } else { 1e-12 };
+            assert!(
+                rel <= tol,
+                "t = {t}, df = {df}: {got:e} vs {want:e} (rel {rel:e})"
+            );
+        }
+    }
+
+    #[test]
+    fn ln_beta_stirling_path_agrees_with_log_gammas_where_both_are_exact() {
+        // At moderate a the plain sum has no cancellation to speak of.
+        for (a, b) in [(10.0, 0.5), (12.5, 0.5), (17.3, 2.0), (40.0, 33.0)] {
+            let plain = ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b);
+            let got = ln_beta(a, b);
+            assert!(
+                (got - plain).abs() <= 1e-13 * plain.abs().max(1.0),
+                "B({a}, {b}): {got} vs {plain}"
+            );
         }
     }
 
