@@ -542,6 +542,8 @@ mod tests {
     /// df/(df+t^2), regularized=True)/2`), covering large and fractional df
     /// and far tails the SciPy fixture does not reach.
     #[test]
+    // The references are quoted at mpmath's 17 printed digits, as computed.
+    #[allow(clippy::excessive_precision)]
     fn t_cdf_matches_50_digit_references_to_1e12_relative_below_df_1e4() {
         let cases = [
             (0.5, 1000.0, 0.691_407_459_583_062_59),
