@@ -40,12 +40,16 @@ fn design() -> StudyDesign {
         })
         .collect();
     let mut d = paper_design(&inputs, &filters).unwrap();
-    // Attention check on the walk input: "choose Feminine" (level 4).
-    d.stimuli[0].attention_check = Some(AttentionCheck {
+    // An attention-check trial showing the walk again: "choose Feminine".
+    let mut check = d.stimuli[0].clone();
+    check.id = "check".into();
+    check.label = "check".into();
+    check.attention_check = Some(AttentionCheck {
         instruction: "For this clip choose Feminine".into(),
         scale_id: "gender".into(),
         expected_level: 4,
     });
+    d.stimuli.push(check);
     d.validate().unwrap();
     d
 }
@@ -75,7 +79,7 @@ fn ratings(d: &StudyDesign) -> Vec<Response> {
                 if s.id == "walk+happy" {
                     level = level_of[&("walk".to_string(), scale.id.clone())];
                 }
-                if s.id == "walk" && scale.id == "gender" {
+                if s.id == "check" && scale.id == "gender" {
                     // Participant 5 fails the attention check.
                     level = if p == 5 { 0 } else { 4 };
                 }
@@ -161,6 +165,10 @@ fn analysis_matches_independent_paired_t_and_excludes_failed_checks() {
     assert!(p05.excluded && p05.checks_failed == 1);
     assert_eq!(a.outputs.len(), 4);
     assert_eq!(a.tested_outputs, 4);
+    assert!(
+        a.stimuli.iter().all(|s| s.stimulus_id != "check"),
+        "checks are not analysed"
+    );
     assert!(a.warnings.is_empty(), "{:?}", a.warnings);
 
     for o in &a.outputs {

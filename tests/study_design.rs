@@ -183,13 +183,26 @@ fn design_round_trips_through_json_and_rejects_dangling_references() {
     let e = bad.validate().unwrap_err();
     assert_eq!(e.code(), "study.design");
 
-    let mut bad = d.clone();
-    bad.stimuli[0].attention_check = Some(AttentionCheck {
+    let check = |level| AttentionCheck {
         instruction: "choose Happy-looking".into(),
         scale_id: "emotion".into(),
-        expected_level: 5,
-    });
-    assert!(matches!(bad.validate(), Err(StudyError::Design { .. })));
+        expected_level: level,
+    };
+    let mut bad = d.clone();
+    bad.stimuli[41].attention_check = Some(check(5));
+    assert!(
+        matches!(bad.validate(), Err(StudyError::Design { reason }) if reason.contains("level out of range"))
+    );
+    let mut ok = d.clone();
+    ok.stimuli[41].attention_check = Some(check(4));
+    ok.validate().unwrap();
+
+    // An input that outputs are compared with cannot be an attention check.
+    let mut bad = d.clone();
+    bad.stimuli[0].attention_check = Some(check(4));
+    assert!(
+        matches!(bad.validate(), Err(StudyError::Design { reason }) if reason.contains("not an analysed input"))
+    );
 
     let mut bad = d.clone();
     bad.scales[1].scores = vec![-1.0, 0.0, 0.0, 0.5, 1.0];

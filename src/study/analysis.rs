@@ -8,9 +8,10 @@
 //! Pairing is by participant: a participant enters a test when they rated
 //! both the input and the output on that scale. Participants who failed more
 //! attention checks than allowed are excluded from every number; practice
-//! trials never count.
+//! trials never count, and attention-check trials only decide exclusions
+//! (their ratings were instructed, not perceived).
 
-use super::design::{Scale, StimulusKind, StudyDesign, Towards};
+use super::design::{Scale, Stimulus, StimulusKind, StudyDesign, Towards};
 use super::responses::Response;
 use super::stats::{mean, paired_t_test, sample_variance, Alternative, PairedTest};
 use super::StudyError;
@@ -162,7 +163,7 @@ pub fn analyse(
     let stimuli = design
         .stimuli
         .iter()
-        .filter(|s| !s.practice)
+        .filter(|s| is_analysed(s))
         .map(|s| {
             let (input_id, attribute) = match &s.kind {
                 StimulusKind::Input { .. } => (None, None),
@@ -200,7 +201,7 @@ pub fn analyse(
         .collect();
 
     let mut outputs = Vec::new();
-    for s in design.stimuli.iter().filter(|s| !s.practice) {
+    for s in design.stimuli.iter().filter(|s| is_analysed(s)) {
         let StimulusKind::Filtered {
             input_id,
             filter_id,
@@ -273,6 +274,10 @@ pub fn analyse(
         tested_outputs,
         warnings,
     })
+}
+
+fn is_analysed(stimulus: &Stimulus) -> bool {
+    !stimulus.practice && stimulus.attention_check.is_none()
 }
 
 /// Every (participant, stimulus, scale) once. The same rating in two files

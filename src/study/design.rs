@@ -262,14 +262,18 @@ impl StudyDesign {
                 if !alpha.is_finite() {
                     return fail(format!("stimulus {}: alpha must be finite", st.id));
                 }
+                // The output is compared with its input, so the input must be
+                // a real, analysed trial: not practice, not an attention check.
                 match self.stimulus(input_id) {
                     Some(Stimulus {
                         kind: StimulusKind::Input { .. },
+                        practice: false,
+                        attention_check: None,
                         ..
                     }) => {}
                     _ => {
                         return fail(format!(
-                            "stimulus {}: input {input_id} is not an input stimulus",
+                            "stimulus {}: input {input_id} is not an analysed input stimulus",
                             st.id
                         ))
                     }

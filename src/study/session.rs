@@ -318,11 +318,14 @@ mod tests {
             link: None,
         }];
         let mut d = paper_design(&inputs, &filters).unwrap();
-        d.stimuli[1].attention_check = Some(AttentionCheck {
+        let mut check = d.stimuli[1].clone();
+        check.id = "check".into();
+        check.attention_check = Some(AttentionCheck {
             instruction: "choose Sad-looking".into(),
             scale_id: "emotion".into(),
             expected_level: 0,
         });
+        d.stimuli.push(check);
         d
     }
 
@@ -351,17 +354,19 @@ mod tests {
         s.accept_consent().unwrap();
         s.start_trials().unwrap();
         let mut stored = Vec::new();
-        for k in 0..4 {
+        for k in 0..5 {
             let view = s.current_trial().unwrap();
-            assert_eq!((view.position, view.total), (k, 4));
-            assert_eq!(view.progress, k as f64 / 4.0);
-            let rows = s.answer(&all_scales(k as u32), 3.0, 1500.0).unwrap();
+            assert_eq!((view.position, view.total), (k, 5));
+            assert_eq!(view.progress, k as f64 / 5.0);
+            let is_check = view.stimulus.id == "check";
+            assert_eq!(view.attention_instruction.is_some(), is_check);
+            let rows = s.answer(&all_scales(k as u32 % 5), 3.0, 1500.0).unwrap();
             assert_eq!(rows.len(), 3);
             for r in &rows {
                 assert_eq!(r.trial_index, k as u32);
                 assert_eq!((r.seed, r.participant_index), (77, 3));
                 assert_eq!(r.url_params["SESSION_ID"], "x y");
-                assert_eq!(r.attention_check, r.stimulus_id == "kick");
+                assert_eq!(r.attention_check, is_check);
             }
             stored.extend(rows);
         }
