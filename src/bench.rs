@@ -162,6 +162,11 @@ pub fn kinematics_workload(clip: Clip) -> Workload<'static> {
                 crate::kinematics::pose_into(black_box(&clip), f, &mut pose);
                 black_box(&pose);
             }
+            Ok(())
+        }),
+    }
+}
+
 /// Training the filter's GP stage: `outputs` GPs over `points` training
 /// poses of `dims` dimensions, `cycles` SCG cycles each (tolerances 0, so
 /// every run does all of them). Named `gp_train_<outputs>x<points>x<dims>_<widths>_<cycles>cyc`.
@@ -188,7 +193,11 @@ pub fn gp_train_workload(
     let label = match widths {
         gp::Widths::Ard => "ard",
         gp::Widths::Tied => "tied",
+    };
+    Workload {
         name: format!("gp_train_{outputs}x{points}x{dims}_{label}_{cycles}cyc"),
+        bytes_per_iter: None,
+        body: Box::new(move || {
             let mut trainer = gp::MultiGpTrainer::new(x.clone(), t.clone(), config.clone())
                 .map_err(|e| e.to_string())?;
             trainer.step(usize::MAX);
@@ -224,11 +233,15 @@ pub fn motion_workloads(clip: &Clip) -> Vec<Workload<'static>> {
         kinematics_workload(clip.clone()),
         features_workload(clip.clone()),
     ]
+}
 
 /// The filter-sized GP workloads: 63 outputs, 35 points, 63 dims, 100 cycles.
 pub fn gp_workloads() -> Vec<Workload<'static>> {
+    vec![
         gp_train_workload(63, 35, 63, 100, gp::Widths::Ard),
         gp_train_workload(63, 35, 63, 100, gp::Widths::Tied),
+    ]
+}
 
 fn gait_like_training_set(
     points: usize,
@@ -258,7 +271,9 @@ fn gait_like_training_set(
         0.1 * (phase(i) + b).sin()
             + 0.05 * (2.0 * phase(i) + a).cos()
             + 0.002 * noise[i * outputs + d]
+    });
     (x, t)
+}
 
 #[cfg(test)]
 mod tests {
@@ -323,9 +338,6 @@ mod tests {
         let mut workloads = motion_workloads(&clip);
         assert_eq!(workloads[0].name, "kinematics_pose_into_2x1");
         assert_eq!(workloads[1].name, "features_from_clip_2x1");
-    fn gp_workload_names_its_size_and_trains() {
-        let mut w = gp_train_workload(2, 8, 3, 5, gp::Widths::Tied);
-        assert_eq!(w.name, "gp_train_2x8x3_tied_5cyc");
         let config = BenchConfig {
             min_secs: 0.0,
             max_iterations: 1,
@@ -334,6 +346,16 @@ mod tests {
             let r = run_one(w, &config, &mut || 0.0);
             assert_eq!((r.iterations, r.error), (1, None));
         }
+    }
+
+    #[test]
+    fn gp_workload_names_its_size_and_trains() {
+        let mut w = gp_train_workload(2, 8, 3, 5, gp::Widths::Tied);
+        assert_eq!(w.name, "gp_train_2x8x3_tied_5cyc");
+        let config = BenchConfig {
+            min_secs: 0.0,
+            max_iterations: 1,
+        };
         let r = run_one(&mut w, &config, &mut || 0.0);
         assert_eq!((r.iterations, r.error), (1, None));
     }
