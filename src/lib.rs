@@ -9,12 +9,16 @@
 //! The core reads no clock, file system or thread; long work is a stepper
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
+pub mod demo;
 pub mod error;
 pub mod gp;
 pub mod kinematics;
 pub mod motion;
+pub mod render;
 pub mod rotation;
 pub mod skeleton;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
 pub use error::{Error, Result};
 pub use motion::Clip;

@@ -22,11 +22,7 @@ impl Clip {
 
     pub fn frame_count(&self) -> usize {
         let width = self.channel_count();
-        if width == 0 {
-            0
-        } else {
-            self.values.len() / width
-        }
+        self.values.len().checked_div(width).unwrap_or(0)
     }
 
     /// The channel values of frame `index`. Panics when out of range, like

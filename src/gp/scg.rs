@@ -90,12 +90,11 @@ pub struct Scg {
 }
 
 fn finite_or_inf(f: f64) -> f64 {
-    if f.is_finite() {
-        f
-    } else if f == f64::NEG_INFINITY {
-        f
-    } else {
+    // +inf stays +inf; only NaN needs mapping (every comparison with it is false).
+    if f.is_nan() {
         f64::INFINITY
+    } else {
+        f
     }
 }
 

@@ -1,0 +1,78 @@
+//! The browser door: the only code that names wasm-bindgen, web-sys and
+//! js-sys. It converts between JS values and core types and does nothing the
+//! core could do. The same module serves the page and the Worker: both load
+//! one `pkg/stylefilter.js`.
+
+mod panic;
+mod player;
+
+pub use player::{create_player, Player};
+
+use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
+use js_sys::{Float32Array, Object, Reflect};
+use wasm_bindgen::prelude::*;
+
+/// Runs once per wasm instance, on the page and in each Worker.
+#[wasm_bindgen(start)]
+fn start() {
+    panic::install_hook();
+}
+
+/// A JS `Error` whose `code` property is the core's stable dotted code.
+pub(crate) fn js_error(code: &str, message: &str) -> JsValue {
+    let error = js_sys::Error::new(message);
+    // Setting a property on a fresh Error cannot fail; ignore the Result.
+    let _ = Reflect::set(&error, &"code".into(), &code.into());
+    error.into()
+}
+
+fn set(target: &Object, key: &str, value: &JsValue) {
+    let _ = Reflect::set(target, &key.into(), value);
+}
+
+/// The crate version, for the page footer and the Worker's `ready`.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// The demo clips on offer, e.g. `demo_walk_neutral`.
+#[wasm_bindgen(js_name = demoNames)]
+pub fn demo_names() -> Vec<String> {
+    DEMO_CATALOG
+        .into_iter()
+        .map(|(c, s)| demo_name(c, s))
+        .collect()
+}
+
+/// Generates a demo clip: `{name, skeletonJson, frameTimeSecs,
+/// channelCount, frameCount, frames}` with `frames` a fresh Float32Array
+/// (radians for rotations) that the Worker can transfer.
+#[wasm_bindgen(js_name = demoClip)]
+pub fn demo_clip(name: &str, cycles: u32) -> Result<Object, JsValue> {
+    let (content, style) = find_demo(name)
+        .ok_or_else(|| js_error("param.invalid", &format!("no demo clip named {name:?}")))?;
+    let clip = make_demo_clip(content, style, cycles.clamp(1, 64) as usize);
+    let skeleton_json =
+        serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
+    let values: Vec<f32> = clip.values.iter().map(|&v| v as f32).collect();
+    let out = Object::new();
+    set(&out, "name", &clip.name.as_str().into());
+    set(&out, "skeletonJson", &skeleton_json.into());
+    set(&out, "frameTimeSecs", &clip.frame_time_secs.into());
+    set(&out, "channelCount", &(clip.channel_count() as u32).into());
+    set(&out, "frameCount", &(clip.frame_count() as u32).into());
+    set(
+        &out,
+        "frames",
+        &Float32Array::from(values.as_slice()).into(),
+    );
+    Ok(out)
+}
+
+/// Panics on purpose, so tests can check that a Rust panic on either thread
+/// reaches the page as a visible banner rather than a dead page.
+#[wasm_bindgen(js_name = debugPanic)]
+pub fn debug_panic(context: &str) {
+    panic!("deliberate panic requested by the {context} (debugPanic)");
+}
