@@ -149,7 +149,7 @@ fn gait(content: DemoContent, style: DemoStyle) -> Gait {
             knee_base_rad: base.knee_base_rad + 0.2,
             knee_swing_rad: base.knee_swing_rad * 0.6,
             arm_swing_rad: base.arm_swing_rad * 0.4,
-            stoop_rad: base.stoop_rad + 0.5,
+            stoop_rad: base.stoop_rad + 0.35,
             head_down_rad: 0.0,
             ..base
         },

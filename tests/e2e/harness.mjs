@@ -1,0 +1,174 @@
+// Shared e2e helpers: a fresh Debian chromium per backend, the repo served
+// on a free port, error collection, and the canvas pixel check.
+import { chromium } from 'playwright-core';
+import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { join } from 'node:path';
+import { inflateSync } from 'node:zlib';
+import { REPO_ROOT, startServer } from '../../scripts/serve.mjs';
+
+export { startServer };
+
+export const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
+
+// No network here but package registries; keep chromium from trying.
+const COMMON_FLAGS = [
+  '--no-sandbox',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--no-first-run',
+  '--disable-quic',
+  '--disable-dev-shm-usage',
+];
+
+// Measured on this machine: headless WebGPU draws only with all four, and
+// never with --disable-gpu (with a subset the canvas stays blank, silently).
+const WEBGPU_FLAGS = [
+  '--enable-unsafe-webgpu',
+  '--enable-features=Vulkan',
+  '--use-vulkan=swiftshader',
+  '--use-angle=swiftshader',
+];
+
+export const BACKENDS = ['webgl2', 'webgpu'];
+
+/** A persistent context on a fresh profile; close() also deletes it. */
+export async function launch(backend) {
+  const profiles = join(REPO_ROOT, 'tests', 'e2e', '.profiles');
+  mkdirSync(profiles, { recursive: true });
+  const dir = mkdtempSync(join(profiles, `${backend}-`));
+  const context = await chromium.launchPersistentContext(dir, {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: [...COMMON_FLAGS, ...(backend === 'webgpu' ? WEBGPU_FLAGS : [])],
+    viewport: { width: 1000, height: 700 },
+  });
+  return {
+    context,
+    async close() {
+      await context.close();
+      rmSync(dir, { recursive: true, force: true });
+    },
+  };
+}
+
+/** Opens `url` collecting console errors and uncaught exceptions. */
+export async function openPage(context, url) {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(`console.error: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => errors.push(`uncaught: ${e.message}`));
+  page.on('crash', () => errors.push('page crashed'));
+  await page.goto(url);
+  return { page, errors };
+}
+
+/** Waits until the page has presented `frames` frames or shows an error. */
+export async function waitForFrames(page, frames = 5, timeout = 60_000) {
+  await page.waitForFunction(
+    (n) => Number(document.body.dataset.framesDrawn ?? 0) >= n || document.body.dataset.error,
+    frames,
+    { timeout },
+  );
+  return page.evaluate(() => ({ ...document.body.dataset, banner: document.getElementById('banner').textContent }));
+}
+
+// --- PNG decoding (8-bit RGB/RGBA, non-interlaced: what Chromium writes). ---
+export function decodePng(buffer) {
+  const signature = '89504e470d0a1a0a';
+  if (buffer.subarray(0, 8).toString('hex') !== signature) throw new Error('not a PNG');
+  let offset = 8;
+  let width = 0, height = 0, colorType = 0;
+  const idat = [];
+  while (offset < buffer.length) {
+    const length = buffer.readUInt32BE(offset);
+    const type = buffer.toString('latin1', offset + 4, offset + 8);
+    const data = buffer.subarray(offset + 8, offset + 8 + length);
+    if (type === 'IHDR') {
+      width = data.readUInt32BE(0);
+      height = data.readUInt32BE(4);
+      const bitDepth = data[8];
+      colorType = data[9];
+      if (bitDepth !== 8 || (colorType !== 2 && colorType !== 6) || data[12] !== 0) {
+        throw new Error(`unsupported PNG: depth ${bitDepth}, colour type ${colorType}, interlace ${data[12]}`);
+      }
+    } else if (type === 'IDAT') {
+      idat.push(data);
+    } else if (type === 'IEND') {
+      break;
+    }
+    offset += 12 + length;
+  }
+  const channels = colorType === 6 ? 4 : 3;
+  const stride = width * channels;
+  const raw = inflateSync(Buffer.concat(idat));
+  const out = Buffer.alloc(width * height * 4);
+  const prev = Buffer.alloc(stride);
+  const line = Buffer.alloc(stride);
+  for (let y = 0; y < height; y++) {
+    const filter = raw[y * (stride + 1)];
+    const src = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let i = 0; i < stride; i++) {
+      const a = i >= channels ? line[i - channels] : 0;
+      const b = prev[i];
+      const c = i >= channels ? prev[i - channels] : 0;
+      let v = src[i];
+      if (filter === 1) v += a;
+      else if (filter === 2) v += b;
+      else if (filter === 3) v += (a + b) >> 1;
+      else if (filter === 4) {
+        const p = a + b - c;
+        const pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c);
+        v += pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+      } else if (filter !== 0) throw new Error(`bad PNG filter ${filter}`);
+      line[i] = v & 0xff;
+    }
+    for (let x = 0; x < width; x++) {
+      for (let k = 0; k < 3; k++) out[(y * width + x) * 4 + k] = line[x * channels + k];
+      out[(y * width + x) * 4 + 3] = channels === 4 ? line[x * channels + 3] : 255;
+    }
+    line.copy(prev);
+  }
+  return { width, height, rgba: out };
+}
+
+// The palette of src/render/geometry.rs (PALETTE), as sRGB bytes.
+export const BACKGROUND = [18, 20, 24];
+export const SKELETON_COLORS = [
+  [242, 140, 41], // bone
+  [89, 199, 242], // joint
+];
+const MATCH_TOLERANCE = 40; // per channel: absorbs colour management, not hue changes
+const BACKGROUND_TOLERANCE = 12;
+/** Fewer skeleton-coloured pixels than this means no skeleton is shown. */
+export const MIN_SKELETON_PIXELS = 400;
+
+function near(rgba, i, color, tolerance) {
+  return Math.abs(rgba[i] - color[0]) <= tolerance
+    && Math.abs(rgba[i + 1] - color[1]) <= tolerance
+    && Math.abs(rgba[i + 2] - color[2]) <= tolerance;
+}
+
+/** Counts non-background and skeleton-coloured pixels of a decoded image. */
+export function countPixels({ width, height, rgba }) {
+  let nonBackground = 0, skeleton = 0;
+  for (let i = 0; i < width * height * 4; i += 4) {
+    if (!near(rgba, i, BACKGROUND, BACKGROUND_TOLERANCE)) nonBackground++;
+    if (SKELETON_COLORS.some((c) => near(rgba, i, c, MATCH_TOLERANCE))) skeleton++;
+  }
+  return { width, height, nonBackground, skeleton };
+}
+
+/**
+ * The pixel check: screenshots the canvas (robust where WebGPU or a
+ * non-preserved drawing buffer reads back empty) and reports whether a
+ * skeleton is visible. It returns a verdict rather than asserting, so the
+ * negative control can show that it does fail on an empty canvas.
+ */
+export async function checkSkeletonPixels(page, selector = '#view') {
+  const png = await page.locator(selector).screenshot();
+  const counts = countPixels(decodePng(png));
+  return { ...counts, hasSkeleton: counts.skeleton >= MIN_SKELETON_PIXELS };
+}
