@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs what the build and the tests need; safe to rerun (each step checks
+# first). Debian/Ubuntu with rustup and apt; run as root or with sudo.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
+
+apt_missing=()
+command -v chromium >/dev/null 2>&1 || apt_missing+=(chromium)
+command -v chromedriver >/dev/null 2>&1 || apt_missing+=(chromium-driver)
+command -v node >/dev/null 2>&1 || apt_missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || apt_missing+=(npm)
+if [ "${#apt_missing[@]}" -gt 0 ]; then
+  echo "setup: apt-get install ${apt_missing[*]}"
+  as_root apt-get update -qq
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${apt_missing[@]}"
+fi
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  rustup target add wasm32-unknown-unknown
+fi
+for component in rustfmt clippy; do
+  if ! rustup component list --installed | grep -q "^$component"; then
+    rustup component add "$component"
+  fi
+done
+
+# The CLI must match the wasm-bindgen crate exactly; Cargo.lock is the truth.
+want_bindgen=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+have_bindgen=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{print $2}')
+if [ "$have_bindgen" != "$want_bindgen" ]; then
+  echo "setup: wasm-bindgen-cli $want_bindgen (found '${have_bindgen:-none}')"
+  cargo install --locked wasm-bindgen-cli --version "$want_bindgen"
+fi
+
+# npm ci only when node_modules is missing or older than the lock file.
+if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
+  npm ci --no-audit --no-fund
+fi
+echo "setup: ok (wasm-bindgen $want_bindgen, $(chromium --version 2>/dev/null | head -1), node $(node --version))"

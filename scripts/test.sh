@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Every test, in order, stopping at the first failure. Run from a fresh clone:
+# it installs what it needs (scripts/setup.sh) and builds what it tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
+
+step() { printf '\n== %s\n' "$*"; }
+
+step setup
+bash scripts/setup.sh
+
+step "cargo fmt --check"
+cargo fmt --check
+
+step "clippy (native, all targets)"
+cargo clippy --all-targets -- -D warnings
+
+# The wasm run builds the library (core + web) and the browser tests with the
+# disallowed-methods list that keeps fs, threads and Instant out of the core.
+step "clippy (wasm32, disallowed methods)"
+CLIPPY_CONF_DIR=scripts/clippy_wasm cargo clippy --target wasm32-unknown-unknown \
+  --lib --test web_page --test web_worker -- -D warnings
+
+step "cargo test (native)"
+cargo test
+
+step "wasm-bindgen-test (headless Chromium: page and dedicated worker)"
+cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
+
+step "build the release wasm for the browser suite"
+bash scripts/build-web.sh
+
+step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+status=0
+node --test --test-concurrency=1 tests/e2e/ 2>&1 | tee "$log" || status=$?
+passed=$(awk '/^# pass / { print $3 }' "$log")
+failed=$(awk '/^# fail / { print $3 }' "$log")
+echo "e2e: ${passed:-0} passed, ${failed:-?} failed"
+exit "$status"

@@ -1,0 +1,35 @@
+//! wasm-bindgen tests inside a dedicated Worker: the Worker's half of the
+//! app (demo generation) runs there with no DOM.
+#![cfg(target_arch = "wasm32")]
+
+use stylefilter::web::{demo_clip, demo_names, version};
+use wasm_bindgen::JsCast;
+use wasm_bindgen_test::*;
+
+wasm_bindgen_test_configure!(run_in_dedicated_worker);
+
+#[wasm_bindgen_test]
+fn runs_in_a_dedicated_worker_scope() {
+    assert!(js_sys::global()
+        .dyn_into::<web_sys::DedicatedWorkerGlobalScope>()
+        .is_ok());
+}
+
+#[wasm_bindgen_test]
+fn every_demo_clip_generates_in_a_worker() {
+    assert_eq!(version(), env!("CARGO_PKG_VERSION"));
+    for name in demo_names() {
+        let clip = demo_clip(&name, 1).unwrap();
+        let frames: js_sys::Float32Array = js_sys::Reflect::get(&clip, &"frames".into())
+            .unwrap()
+            .dyn_into()
+            .unwrap();
+        assert!(frames.length() > 0, "{name}");
+        // A transfer needs the array to own its buffer, not view wasm memory.
+        assert_eq!(
+            frames.byte_length(),
+            frames.buffer().byte_length(),
+            "{name}"
+        );
+    }
+}
