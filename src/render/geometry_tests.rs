@@ -244,3 +244,49 @@ fn frame_vertices_draw_grid_then_bones_then_joints() {
         .all(|x| x.color_srgb == PALETTE.bone));
     assert!(v[grid + 12..].iter().all(|x| x.color_srgb == PALETTE.joint));
 }
+
+#[test]
+fn every_demo_frame_draws_its_bones_inside_the_view() {
+    use crate::demo::{demo_clip, DEMO_CATALOG};
+    use crate::kinematics::pose_at;
+    let viewport = Viewport {
+        width_px: 960.0,
+        height_px: 540.0,
+    };
+    for (content, style) in DEMO_CATALOG {
+        let clip = demo_clip(content, style, 2);
+        let parents: Vec<_> = clip.skeleton.joints.iter().map(|j| j.parent).collect();
+        let poses: Vec<PosedSkeleton> = (0..clip.frame_count())
+            .map(|f| {
+                let pose = pose_at(&clip, f);
+                PosedSkeleton {
+                    parents: parents.clone(),
+                    joints_world: pose.joint_positions().collect(),
+                    end_sites_world: pose.end_site_positions,
+                }
+            })
+            .collect();
+        let mut bounds = Aabb::default();
+        for p in &poses {
+            p.joints_world
+                .iter()
+                .chain(p.end_sites_world.iter().flatten())
+                .for_each(|q| bounds.include(q));
+        }
+        let camera = frame_camera(&bounds, viewport.aspect());
+        for (f, pose) in poses.iter().enumerate() {
+            let v = frame_vertices(pose, &bounds, &camera, &viewport, &LINE_STYLE);
+            let skeleton: Vec<_> = v.iter().filter(|x| x.color_srgb != PALETTE.grid).collect();
+            // 20 bones + 5 end sites (head, hands, toes), each a quad; 21 joint squares.
+            assert_eq!(skeleton.len(), (20 + 5 + 21) * 6, "{} frame {f}", clip.name);
+            // Caps and squares may poke out by a few pixels: allow 2%.
+            assert!(
+                skeleton
+                    .iter()
+                    .all(|x| x.position_ndc[0].abs() <= 1.02 && x.position_ndc[1].abs() <= 1.02),
+                "{} frame {f} leaves the view",
+                clip.name
+            );
+        }
+    }
+}
