@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
 
-step() { printf '\n== %s\n' "$*"; }
+# Each step header shows the seconds the whole run has taken so far.
+step() { printf '\n== [%4ds] %s\n' "$SECONDS" "$*"; }
 
 step setup
 bash scripts/setup.sh
@@ -38,5 +39,5 @@ status=0
 node --test --test-concurrency=1 tests/e2e/ 2>&1 | tee "$log" || status=$?
 passed=$(awk '/^# pass / { print $3 }' "$log")
 failed=$(awk '/^# fail / { print $3 }' "$log")
-echo "e2e: ${passed:-0} passed, ${failed:-?} failed"
+echo "e2e: ${passed:-0} passed, ${failed:-?} failed (total ${SECONDS}s)"
 exit "$status"
