@@ -5,6 +5,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CHROMEDRIVER="${CHROMEDRIVER:-/usr/bin/chromedriver}"
 
+# CI runs in a fresh clone on a machine of this kind, which keeps files
+# between runs: a build cache outside the clone makes repeat runs warm. A new
+# machine still builds everything from scratch here (the cold time).
+if [ "${CI:-}" = true ] && [ -z "${CARGO_TARGET_DIR:-}" ]; then
+  export CARGO_TARGET_DIR="$HOME/.cache/stylefilter/target"
+fi
+
 # Each step header shows the seconds the whole run has taken so far.
 step() { printf '\n== [%4ds] %s\n' "$SECONDS" "$*"; }
 
