@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod bvh;
+pub mod demo;
 pub mod dtw;
 pub mod error;
 pub mod evaluate;
@@ -23,11 +24,14 @@ pub mod kinematics;
 pub mod metadata;
 pub mod mgpm;
 pub mod motion;
+pub mod render;
 pub mod retime;
 pub mod roles;
 pub mod rotation;
 pub mod skeleton;
 pub mod study;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
 pub use error::{Error, Result};
 pub use motion::Clip;
