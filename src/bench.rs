@@ -9,7 +9,12 @@
 //! workload is made, so it is never timed. Names carry the input size.
 
 use crate::bvh;
+use crate::filter::{
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
+    TrainingClip,
+};
 use crate::motion::Clip;
+use crate::Error;
 use serde::Serialize;
 use std::hint::black_box;
 
@@ -144,6 +149,108 @@ pub fn bvh_workloads<'a>(
     ])
 }
 
+/// A clip of exactly `frames` frames, `clip`'s frames repeated in order:
+/// the apply workloads' fixed size from any source clip.
+pub fn repeat_to_frames(clip: &Clip, frames: usize) -> Clip {
+    let channels = clip.channel_count();
+    let source = clip.frame_count().max(1);
+    let mut out = clip.clone();
+    out.values = (0..frames)
+        .flat_map(|f| {
+            clip.values[(f % source) * channels..][..channels]
+                .iter()
+                .copied()
+        })
+        .collect();
+    out
+}
+
+/// Frames the apply workloads filter per call.
+pub const APPLY_FRAMES: usize = 1000;
+
+/// The style filter's workloads (method.md §1-§2, §6): training on
+/// `training` (typically the four walks normal 001/002 and old 001/002)
+/// timed per stage, then applying the trained filter to `apply_to`
+/// repeated to [`APPLY_FRAMES`] frames, split as the UI uses it: `prepare`
+/// (features and GP deltas, once per clip) and `output` (a new α).
+///
+/// - `filter_learn_phase_<n>clips`: `Learner::new` plus phase matching;
+/// - `filter_learn_full_<n>clips`: the whole training (the regression
+///   stage's cost is full minus phase);
+/// - `filter_prepare_<frames>f`, `filter_output_<frames>f`.
+///
+/// The filter for the apply workloads is trained here, untimed.
+pub fn filter_workloads(
+    training: Vec<TrainingClip>,
+    preset: Preset,
+    apply_to: &Clip,
+) -> Result<Vec<Workload<'static>>, Error> {
+    let mut learner = Learner::new(&training, LearnParams::preset(preset))?;
+    learner.run()?;
+    let filter = learner.finish()?;
+    let predictor = FilterPredictor::new(&filter)?;
+    let input = repeat_to_frames(apply_to, APPLY_FRAMES);
+    let applied = predictor.prepare(&input)?;
+    let clips = training.len();
+    let phase_clips = training.clone();
+    let full_clips = training;
+    let options = ApplyOptions {
+        alpha: 0.7,
+        speed: SpeedMode::Keep,
+    };
+    Ok(vec![
+        Workload {
+            name: format!("filter_learn_phase_{clips}clips"),
+            bytes_per_iter: None,
+            body: Box::new(move || {
+                let mut learner =
+                    Learner::new(black_box(&phase_clips), LearnParams::preset(preset))
+                        .map_err(|e| e.to_string())?;
+                while learner.progress().stage == LearnStage::PhaseMatching {
+                    learner.step(usize::MAX).map_err(|e| e.to_string())?;
+                }
+                black_box(learner.mean_motions());
+                Ok(())
+            }),
+        },
+        Workload {
+            name: format!("filter_learn_full_{clips}clips"),
+            bytes_per_iter: None,
+            body: Box::new(move || {
+                let mut learner = Learner::new(black_box(&full_clips), LearnParams::preset(preset))
+                    .map_err(|e| e.to_string())?;
+                learner.run().map_err(|e| e.to_string())?;
+                black_box(learner.finish().map_err(|e| e.to_string())?);
+                Ok(())
+            }),
+        },
+        Workload {
+            name: format!("filter_prepare_{APPLY_FRAMES}f"),
+            bytes_per_iter: None,
+            body: Box::new(move || {
+                black_box(
+                    predictor
+                        .prepare(black_box(&input))
+                        .map_err(|e| e.to_string())?,
+                );
+                Ok(())
+            }),
+        },
+        Workload {
+            name: format!("filter_output_{APPLY_FRAMES}f"),
+            bytes_per_iter: None,
+            body: Box::new(move || {
+                black_box(
+                    applied
+                        .output(black_box(&options))
+                        .map_err(|e| e.to_string())?,
+                );
+                Ok(())
+            }),
+        },
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,6 +284,15 @@ mod tests {
         };
         let r = run_one(&mut workload, &BenchConfig::default(), &mut || 0.0);
         assert_eq!((r.iterations, r.error.as_deref()), (0, Some("broken")));
+    }
+
+    #[test]
+    fn repeat_to_frames_cycles_the_source_frames() {
+        let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n1\n2\n3\n";
+        let clip = bvh::parse_bytes("a.bvh", text.as_bytes()).unwrap().clip;
+        let long = repeat_to_frames(&clip, 7);
+        assert_eq!(long.values, vec![1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 1.0]);
+        assert_eq!(long.frame_time_secs, clip.frame_time_secs);
     }
 
     #[test]

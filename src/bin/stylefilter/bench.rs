@@ -4,6 +4,8 @@ use anyhow::Context as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use stylefilter::bench::{self, BenchConfig, BenchResult};
+use stylefilter::filter::{Preset, TrainingClip};
+use stylefilter::roles::Role;
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -25,6 +27,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         std::fs::read(&largest).with_context(|| format!("reading {}", largest.display()))?;
     let name = largest.display().to_string();
     let mut workloads = bench::bvh_workloads(&name, &bytes)?;
+    match filter_workloads(&args.data)? {
+        Some(filter) => workloads.extend(filter),
+        None => eprintln!(
+            "note: walk clips {FILTER_WALKS:?} not found under {}; filter workloads skipped",
+            args.data.display()
+        ),
+    }
     let config = BenchConfig {
         min_secs: args.min_secs,
         ..BenchConfig::default()
@@ -63,6 +72,62 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         "a workload failed"
     );
     Ok(())
+}
+
+/// The four training walks of the filter workloads: neutral, neutral,
+/// styled, styled (the paper's elderish filter).
+pub const FILTER_WALKS: [&str; 4] = [
+    "dataset-1_walk_normal_001.bvh",
+    "dataset-1_walk_normal_002.bvh",
+    "dataset-1_walk_old_001.bvh",
+    "dataset-1_walk_old_002.bvh",
+];
+
+/// The filter workloads (paper preset) on [`FILTER_WALKS`] found under
+/// `dir`, applied to the first of them; None when a walk is missing.
+fn filter_workloads(dir: &Path) -> anyhow::Result<Option<Vec<bench::Workload<'static>>>> {
+    let mut clips = Vec::new();
+    for (i, name) in FILTER_WALKS.iter().enumerate() {
+        let Some(path) = find_file(dir, name)? else {
+            return Ok(None);
+        };
+        let clip = crate::learning::read_clip(&path)?;
+        let role = if i < 2 {
+            Role::Neutral
+        } else {
+            Role::Styled {
+                attribute: "elderish".into(),
+            }
+        };
+        clips.push(TrainingClip {
+            clip,
+            content: "walk".into(),
+            role,
+        });
+    }
+    let apply_to = clips[0].clip.clone();
+    eprintln!("training the filter for the apply workloads...");
+    Ok(Some(bench::filter_workloads(
+        clips,
+        Preset::Paper,
+        &apply_to,
+    )?))
+}
+
+/// The first file named `name` under `dir` (recursively).
+fn find_file(dir: &Path, name: &str) -> anyhow::Result<Option<PathBuf>> {
+    let mut dirs = vec![dir.to_path_buf()];
+    while let Some(d) = dirs.pop() {
+        for entry in std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))? {
+            let path = entry?.path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.file_name().is_some_and(|n| n == name) {
+                return Ok(Some(path));
+            }
+        }
+    }
+    Ok(None)
 }
 
 /// The largest `.bvh` under `dir`; ties go to the lexically first path.
