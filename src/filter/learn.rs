@@ -13,9 +13,9 @@
 use super::model::{FilterModel, ModelPart};
 use super::reference::{mean_rotations, to_relative};
 use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
+use crate::dtw::dtw_mean_motions;
 use crate::features::FeatureOptions;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use crate::dtw::dtw_mean_motions;
 use crate::mgpm::{cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions};
 use crate::motion::Clip;
 use crate::roles::Role;
@@ -331,7 +331,9 @@ impl Learner {
         if fitter.is_done() {
             let fitted = fitter.model().and_then(|model| {
                 let means = synthesize(&model, 0, 1)?;
-                let steps: Vec<f64> = (0..group.names.len()).map(|m| model.dtheta_rad(m)).collect();
+                let steps: Vec<f64> = (0..group.names.len())
+                    .map(|m| model.dtheta_rad(m))
+                    .collect();
                 Ok((means, steps))
             });
             // The MGPM can lock onto a reflected or wrong frequency on clips
@@ -558,7 +560,13 @@ fn dtw_means(group: &ContentGroup) -> Result<MeanMotions, Error> {
         .iter()
         .map(|m| cycle_length_frames(m).unwrap_or(m.nrows() as f64))
         .collect();
-    Ok(dtw_mean_motions(&group.motions, &group.labels, 0, 1, Some(&lengths))?)
+    Ok(dtw_mean_motions(
+        &group.motions,
+        &group.labels,
+        0,
+        1,
+        Some(&lengths),
+    )?)
 }
 
 fn role_label(role: &Role) -> String {
