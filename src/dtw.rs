@@ -16,10 +16,10 @@
 //! starting anywhere fits), fits a straight line through the matched frame
 //! indices and samples the clip along it, then averages the aligned cycles
 //! per group. Cycle lengths come
-//! from [`cycle_length_frames`]; Δθ_m = 2π / cycle length.
+//! from [`crate::mgpm::cycle_length_frames`]; Δθ_m = 2π / cycle length.
 
 use crate::mgpm::cycle::pose_at;
-use crate::mgpm::{cycle_length_frames, shared_phase_sequence, MeanMotions, MgpmError};
+use crate::mgpm::{shared_phase_sequence, MeanMotions, MgpmError};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -145,21 +145,7 @@ pub fn dtw_mean_motions(
                 motions.len()
             )))
         }
-        None => motions
-            .iter()
-            .enumerate()
-            .map(|(m, poses)| {
-                cycle_length_frames(poses).map_err(|e| match e {
-                    MgpmError::TooFewFrames { frames, needed, .. } => MgpmError::TooFewFrames {
-                        motion: m,
-                        frames,
-                        needed,
-                    },
-                    MgpmError::NoCycle(why) => MgpmError::NoCycle(format!("motion {m}: {why}")),
-                    other => other,
-                })
-            })
-            .collect::<Result<_, _>>()?,
+        None => crate::mgpm::cycle_lengths_frames(motions)?,
     };
     let members = |g: usize| -> Result<Vec<usize>, MgpmError> {
         let list: Vec<usize> = (0..motions.len()).filter(|&m| groups[m] == g).collect();

@@ -237,6 +237,25 @@ fn phase_signature(poses: &DMatrix<f64>, dtheta_rad: f64) -> Result<DMatrix<f64>
     Ok(signature)
 }
 
+/// [`cycle_length_frames`] of every motion, errors naming the motion.
+pub fn cycle_lengths_frames(motions: &[DMatrix<f64>]) -> Result<Vec<f64>, MgpmError> {
+    motions
+        .iter()
+        .enumerate()
+        .map(|(m, poses)| {
+            cycle_length_frames(poses).map_err(|e| match e {
+                MgpmError::TooFewFrames { frames, needed, .. } => MgpmError::TooFewFrames {
+                    motion: m,
+                    frames,
+                    needed,
+                },
+                MgpmError::NoCycle(why) => MgpmError::NoCycle(format!("motion {m}: {why}")),
+                other => other,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,7 @@
 //! groups' θ0 by ±0.5, ±1.0, ... rad, because the offset between groups is
 //! the weakly identified direction; the lowest objective wins.
 
-use super::cycle::{circular_phase_offset_rad, cycle_length_frames};
+use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames};
 use super::data::validate_motions;
 use super::data::MgpmData;
 use super::model::{Layout, MgpmModel, MgpmObjective};
@@ -72,21 +72,7 @@ impl MgpmFitter {
         options.check(motions.len())?;
         let cycle_lengths = match &options.cycle_lengths_frames {
             Some(lengths) => lengths.clone(),
-            None => motions
-                .iter()
-                .enumerate()
-                .map(|(m, poses)| {
-                    cycle_length_frames(poses).map_err(|e| match e {
-                        MgpmError::TooFewFrames { frames, needed, .. } => MgpmError::TooFewFrames {
-                            motion: m,
-                            frames,
-                            needed,
-                        },
-                        MgpmError::NoCycle(why) => MgpmError::NoCycle(format!("motion {m}: {why}")),
-                        other => other,
-                    })
-                })
-                .collect::<Result<_, _>>()?,
+            None => cycle_lengths_frames(motions)?,
         };
         let total: usize = motions.iter().map(|m| m.nrows()).sum();
         let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);

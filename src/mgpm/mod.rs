@@ -25,7 +25,7 @@ pub mod multi;
 pub mod options;
 pub mod synth;
 
-pub use cycle::{circular_phase_offset_rad, cycle_length_frames};
+pub use cycle::{circular_phase_offset_rad, cycle_length_frames, cycle_lengths_frames};
 pub use data::MgpmData;
 pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
 pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
