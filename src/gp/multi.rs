@@ -399,19 +399,10 @@ impl MultiGpPredictor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gp::regression::tests::lcg;
     use crate::gp::regression::GpModel;
     use crate::gp::scg::Objective;
     use nalgebra::DVector;
-
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-        }
-    }
 
     /// `n × nin` inputs and `n × outputs` smooth targets with a little noise.
     fn data(n: usize, nin: usize, outputs: usize, seed: u64) -> (DMatrix<f64>, DMatrix<f64>) {

@@ -355,14 +355,14 @@ impl StoredMatrix {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::gp::prior::PriorGroup;
     use crate::gp::scg::Objective;
     use crate::gp::sqexp::Widths;
 
-    /// Seeded uniform numbers in [-1, 1).
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
+    /// Seeded uniform numbers in [-1, 1), shared by the gp test modules.
+    pub(crate) fn lcg(seed: u64) -> impl FnMut() -> f64 {
         let mut state = seed;
         move || {
             state = state
