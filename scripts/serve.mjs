@@ -20,18 +20,35 @@ const MIME = {
 
 export const REPO_ROOT = resolve(fileURLToPath(new URL('..', import.meta.url)));
 
+// The Bandai Namco dataset beside the repository (never copied into it),
+// served read-only under /dataset/ so the app's dataset button and the tests
+// can fetch real clips from 127.0.0.1 as they would from the public copy.
+export const DATASET_DIR = resolve(REPO_ROOT, '..', 'shared', 'data', 'bandai-namco-1', 'data');
+export const DATASET_PREFIX = '/dataset/';
+
+/** Maps a URL path to a file under `root` (or the dataset), or null if outside. */
+function resolvePath(root, path) {
+  const [base, rest] = path.startsWith(DATASET_PREFIX)
+    ? [DATASET_DIR, path.slice(DATASET_PREFIX.length)]
+    : [root, path.endsWith('/') ? `${path}index.html` : path];
+  const file = normalize(join(base, rest));
+  return file === base || file.startsWith(base + sep) ? file : null;
+}
+
 /** Starts serving `root`; port 0 picks a free one. Resolves to {server, url}. */
 export function startServer({ root = REPO_ROOT, port = 0, host = '127.0.0.1' } = {}) {
   const server = createServer(async (req, res) => {
     try {
       const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-      const file = normalize(join(root, path.endsWith('/') ? `${path}index.html` : path));
-      if (file !== root && !file.startsWith(root + sep)) {
+      const file = resolvePath(root, path);
+      if (file === null) {
         res.writeHead(403).end('forbidden');
         return;
       }
       const data = await readFile(file);
       res.writeHead(200, {
+        // The public dataset host allows any origin; so does this stand-in.
+        'access-control-allow-origin': '*',
         'content-type': MIME[extname(file)] ?? 'application/octet-stream',
         'cache-control': 'no-store',
       });
