@@ -1,17 +1,32 @@
-// The one place JS spells Worker message kinds. Every message is
-// {v, id, type, ...}; `id` pairs a reply with its request (null when
-// unsolicited, e.g. a panic report).
+// The one place JS spells Worker message kinds (src/protocol.rs is the
+// other; a native test checks the two list the same kinds). Every message
+// is {v, id, type, ...}; `id` pairs a reply with its request (progress
+// carries the id of the train request; null when unsolicited, e.g. a panic
+// report). Bulk data travels beside the header as one transferred buffer:
+// `bytes` (ArrayBuffer: clip or filter file) or `frames` (Float32Array).
 
-export const PROTOCOL_VERSION = 1;
+export const PROTOCOL_VERSION = 2;
 
 export const MSG = Object.freeze({
   // main -> worker
   hello: 'hello',
   demoClip: 'demoClip',
+  loadClip: 'loadClip',
+  dropClip: 'dropClip',
+  train: 'train',
+  cancel: 'cancel',
+  loadFilter: 'loadFilter',
+  apply: 'apply',
+  exportBvh: 'exportBvh',
   debugPanic: 'debugPanic',
   // worker -> main
   ready: 'ready',
-  demoClipDone: 'demoClipDone',
+  clipLoaded: 'clipLoaded',
+  progress: 'progress',
+  trained: 'trained',
+  cancelled: 'cancelled',
+  applied: 'applied',
+  exported: 'exported',
   error: 'error',
 });
 

@@ -1,0 +1,197 @@
+use super::*;
+
+fn header(kind: &str, fields: &str) -> String {
+    format!(r#"{{"v":{PROTOCOL_VERSION},"id":7,"type":"{kind}"{fields}}}"#)
+}
+
+/// The `MSG` object of `www/protocol.js` as (key, value) pairs.
+fn js_kinds() -> Vec<(String, String)> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/protocol.js");
+    let text = std::fs::read_to_string(path).expect("www/protocol.js is in the repository");
+    let start = text.find("MSG = Object.freeze({").expect("MSG object") + 21;
+    let end = start + text[start..].find("})").expect("end of MSG object");
+    text[start..end]
+        .lines()
+        .map(|l| l.split("//").next().unwrap().trim())
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let (key, value) = l
+                .trim_end_matches(',')
+                .split_once(':')
+                .expect("key: 'value'");
+            (
+                key.trim().to_string(),
+                value.trim().trim_matches('\'').to_string(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn protocol_js_lists_exactly_the_kinds_of_protocol_rs() {
+    let js = js_kinds();
+    for (key, value) in &js {
+        assert_eq!(key, value, "MSG.{key} must be spelled as its own name");
+    }
+    let js_names: Vec<&str> = js.iter().map(|(_, v)| v.as_str()).collect();
+    let rust_names: Vec<&str> = Kind::ALL.iter().map(|k| k.name()).collect();
+    assert_eq!(js_names, rust_names, "same kinds, same order");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/protocol.js");
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(
+        text.contains(&format!("PROTOCOL_VERSION = {PROTOCOL_VERSION};")),
+        "www/protocol.js has the same version"
+    );
+}
+
+#[test]
+fn kind_names_round_trip_and_are_unique() {
+    for &k in Kind::ALL {
+        assert_eq!(Kind::from_name(k.name()), Some(k));
+    }
+    let mut names: Vec<&str> = Kind::ALL.iter().map(|k| k.name()).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), Kind::ALL.len());
+    assert_eq!(Kind::from_name("Hello"), None, "names are case-sensitive");
+}
+
+#[test]
+fn a_train_request_decodes_with_roles_and_params() {
+    let json = header(
+        "train",
+        r#","jobId":"j1","params":{"preset":"unified","gpCycles":5},
+        "clips":[{"clipId":"a","role":"neutral"},
+                 {"clipId":"b","role":"styled","attribute":"elderish","content":"walk"}]"#,
+    );
+    let incoming = parse_request(&json).unwrap();
+    assert_eq!(incoming.id, Some(7));
+    let Request::Train {
+        job_id,
+        clips,
+        params,
+    } = incoming.request
+    else {
+        panic!("not a train request");
+    };
+    assert_eq!(job_id, "j1");
+    assert_eq!(params.preset, Preset::Unified);
+    assert_eq!(params.gp_cycles, Some(5));
+    assert_eq!(clips[0].role, Role::Neutral);
+    assert_eq!(
+        clips[1].role,
+        Role::Styled {
+            attribute: "elderish".into()
+        }
+    );
+    assert_eq!(clips[1].content.as_deref(), Some("walk"));
+}
+
+#[test]
+fn apply_takes_speed_and_optional_alpha() {
+    let r = parse_request(&header(
+        "apply",
+        r#","filterId":"f","clipId":"c","speed":"frameTime""#,
+    ))
+    .unwrap();
+    assert_eq!(
+        r.request,
+        Request::Apply {
+            filter_id: "f".into(),
+            clip_id: "c".into(),
+            alpha: None,
+            speed: SpeedMode::FrameTime
+        }
+    );
+}
+
+fn code_of(json: &str) -> String {
+    parse_request(json).unwrap_err().payload.code
+}
+
+#[test]
+fn bad_envelopes_are_error_values_with_stable_codes() {
+    assert_eq!(code_of("{"), "protocol.json");
+    assert_eq!(code_of("[1,2]"), "protocol.envelope");
+    assert_eq!(
+        code_of(r#"{"v":2,"id":-1,"type":"hello"}"#),
+        "protocol.envelope"
+    );
+    assert_eq!(
+        code_of(r#"{"v":1,"id":1,"type":"hello"}"#),
+        "protocol.version"
+    );
+    assert_eq!(code_of(r#"{"id":1,"type":"hello"}"#), "protocol.version");
+    assert_eq!(code_of(r#"{"v":2,"id":1}"#), "protocol.missing_field");
+    assert_eq!(code_of(&header("frobnicate", "")), "protocol.unknown_kind");
+    assert_eq!(code_of(&header("progress", "")), "protocol.direction");
+    assert_eq!(
+        code_of(&header("loadClip", r#","clipId":"c""#)),
+        "protocol.missing_field"
+    );
+    assert_eq!(
+        code_of(&header(
+            "apply",
+            r#","filterId":"f","clipId":"c","speed":"warp""#
+        )),
+        "protocol.bad_field"
+    );
+    // The id survives so the page can reject the right request.
+    let e = parse_request(&header("cancel", "")).unwrap_err();
+    assert_eq!(e.id, Some(7));
+    assert!(e.payload.message.contains("jobId"), "{}", e.payload.message);
+}
+
+#[test]
+fn replies_carry_version_id_and_type() {
+    let reply = Reply::Cancelled { job_id: "j".into() };
+    let v: Value = serde_json::from_str(&reply.to_json(Some(3))).unwrap();
+    assert_eq!(v["v"], PROTOCOL_VERSION);
+    assert_eq!(v["id"], 3);
+    assert_eq!(v["type"], Kind::Cancelled.name());
+    assert_eq!(v["jobId"], "j");
+    let e = Reply::Error(ErrorPayload::new("x.y", "m")).to_json(None);
+    let v: Value = serde_json::from_str(&e).unwrap();
+    assert_eq!(v["type"], "error");
+    assert_eq!(v["code"], "x.y");
+    assert!(v["id"].is_null());
+    assert!(v.get("line").is_none(), "absent positions are left out");
+}
+
+#[test]
+fn every_reply_kind_serialises_under_its_kind_name() {
+    let p = ProgressPayload::new(
+        &LearnProgress {
+            stage: LearnStage::Regression,
+            unit: 0,
+            units: 1,
+            cycle: 4,
+            objective: f64::NAN,
+            fraction_done: 0.5,
+        },
+        1.0,
+    );
+    assert_eq!(
+        p.objective, None,
+        "NaN objective is absent, not invalid JSON"
+    );
+    let reply = Reply::Progress {
+        job_id: "j".into(),
+        progress: p,
+    };
+    let v: Value = serde_json::from_str(&reply.to_json(None)).unwrap();
+    assert_eq!(v["type"], reply.kind().name());
+    assert_eq!(v["progress"]["stage"], "regression");
+    assert_eq!(v["progress"]["estimatedRemainingSecs"], 1.0);
+    assert_eq!(reply.kind().direction(), Direction::ToPage);
+}
+
+#[test]
+fn remaining_time_extrapolates_linearly_once_progress_is_measurable() {
+    assert_eq!(estimate_remaining_secs(0.0, 1.0), None);
+    assert_eq!(estimate_remaining_secs(0.01, 1.0), None);
+    let r = estimate_remaining_secs(0.25, 2.0).unwrap();
+    assert!((r - 6.0).abs() < 1e-12, "{r}");
+    assert_eq!(estimate_remaining_secs(1.0, 5.0), Some(0.0));
+    assert_eq!(estimate_remaining_secs(f64::NAN, 5.0), None);
+}
