@@ -21,6 +21,9 @@ pub enum Error {
     Gp(#[from] crate::gp::GpError),
     #[error(transparent)]
     Filter(#[from] crate::filter::FilterError),
+    /// The app session: unknown ids, unreadable filter files.
+    #[error(transparent)]
+    Workspace(#[from] crate::workspace::WorkspaceError),
 }
 
 impl Error {
@@ -34,6 +37,7 @@ impl Error {
             Error::Mgpm(e) => e.code(),
             Error::Gp(e) => e.code(),
             Error::Filter(e) => e.code(),
+            Error::Workspace(e) => e.code(),
         }
     }
 }

@@ -33,6 +33,7 @@ pub mod skeleton;
 pub mod study;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod workspace;
 
 pub use error::{Error, Result};
 pub use motion::Clip;

@@ -51,7 +51,6 @@ kinds! {
     Hello = "hello", ToWorker;
     DemoClip = "demoClip", ToWorker;
     LoadClip = "loadClip", ToWorker;
-    DropClip = "dropClip", ToWorker;
     Train = "train", ToWorker;
     Cancel = "cancel", ToWorker;
     LoadFilter = "loadFilter", ToWorker;
@@ -62,6 +61,7 @@ kinds! {
     ClipLoaded = "clipLoaded", ToPage;
     Progress = "progress", ToPage;
     Trained = "trained", ToPage;
+    FilterLoaded = "filterLoaded", ToPage;
     Cancelled = "cancelled", ToPage;
     Applied = "applied", ToPage;
     Exported = "exported", ToPage;
@@ -119,9 +119,6 @@ pub enum Request {
     LoadClip {
         clip_id: String,
         name: String,
-    },
-    DropClip {
-        clip_id: String,
     },
     /// Start training `job_id`; the Worker then steps it and posts progress.
     Train {
@@ -326,6 +323,12 @@ pub enum Reply {
         notes: Vec<String>,
         progress: ProgressPayload,
     },
+    FilterLoaded {
+        filter_id: String,
+        attribute: String,
+        step_ratio: f64,
+        notes: Vec<String>,
+    },
     Cancelled {
         job_id: String,
     },
@@ -352,6 +355,7 @@ impl Reply {
             Reply::ClipLoaded { .. } => Kind::ClipLoaded,
             Reply::Progress { .. } => Kind::Progress,
             Reply::Trained { .. } => Kind::Trained,
+            Reply::FilterLoaded { .. } => Kind::FilterLoaded,
             Reply::Cancelled { .. } => Kind::Cancelled,
             Reply::Applied { .. } => Kind::Applied,
             Reply::Exported { .. } => Kind::Exported,
@@ -377,13 +381,14 @@ impl Reply {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProtocolError {
     pub id: Option<u64>,
-    pub payload: ErrorPayload,
+    /// Boxed: the error path is rare and the Ok value small.
+    pub payload: Box<ErrorPayload>,
 }
 
 fn protocol_error(id: Option<u64>, code: &str, message: String) -> ProtocolError {
     ProtocolError {
         id,
-        payload: ErrorPayload::new(code, message),
+        payload: Box::new(ErrorPayload::new(code, message)),
     }
 }
 

@@ -2,9 +2,12 @@
 // and the wgpu canvas; plays a demo clip the Worker generates. Query
 // parameters (used by tests/e2e): backend=auto|webgpu|webgl2, demo=<name>,
 // nodraw=1 (clear only: the pixel check's negative control),
-// panic=main|worker (a deliberate Rust panic, to show the banner).
+// panic=main|worker (a deliberate Rust panic, to show the banner),
+// nodemo=1 (no demo training), gpCycles=N (cap GP cycles: quick tests).
 import init, * as wasm from '../pkg/stylefilter.js';
-import { MSG, message, checkEnvelope } from './protocol.js';
+import { MSG } from './protocol.js';
+import { WorkerPool } from './app/pool.js';
+import { startApp } from './app/app.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -37,54 +40,17 @@ window.addEventListener('unhandledrejection', (e) => {
   if (!mainPanicked) showBanner('exception', String(e.reason?.message ?? e.reason));
 });
 
-// --- Worker: requests are promises keyed by id; a panic restarts it. ---
-let worker = null;
-let nextId = 1;
-const pending = new Map();
-
-function startWorker() {
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = (event) => {
-    const msg = event.data;
-    const bad = checkEnvelope(msg);
-    if (bad) return showBanner('protocol.envelope', bad);
-    const waiter = pending.get(msg.id);
-    pending.delete(msg.id);
-    if (msg.type === MSG.error) {
-      if (msg.code === 'panic') {
-        showBanner('panic', `worker: ${msg.message}`);
-        body.dataset.workerRestarts = String(Number(body.dataset.workerRestarts ?? 0) + 1);
-        restartWorker();
-      } else if (waiter) {
-        waiter.reject(Object.assign(new Error(msg.message), { code: msg.code }));
-      } else {
-        showBanner(msg.code, msg.message);
-      }
-      return;
-    }
-    if (waiter) waiter.resolve(msg);
-  };
-  worker.onerror = (e) => {
-    e.preventDefault();
-    showBanner('worker', e.message || 'worker failed to start');
-  };
-}
-
-function restartWorker() {
-  worker.terminate();
-  for (const waiter of pending.values()) waiter.reject(new Error('worker restarted'));
-  pending.clear();
-  startWorker();
-  request(MSG.hello).then(() => { body.dataset.worker = 'ready'; }, () => {});
-}
-
-function request(type, fields = {}, transfer = []) {
-  const id = nextId++;
-  return new Promise((resolve, reject) => {
-    pending.set(id, { resolve, reject });
-    worker.postMessage(message(type, id, fields), transfer);
-  });
-}
+// --- Workers: a pool (www/app/pool.js); a panic shows the banner and
+// restarts that Worker, and the page keeps its clips and filters. ---
+const pool = new WorkerPool({
+  workerUrl: new URL('./worker.js', import.meta.url),
+  onPanic: (slot, text) => {
+    showBanner('panic', `worker: ${text}`);
+    body.dataset.workerRestarts = String(Number(body.dataset.workerRestarts ?? 0) + 1);
+  },
+  onRestart: () => { body.dataset.worker = 'ready'; },
+  onError: (code, text) => showBanner(code, text),
+});
 
 // --- Canvas size in device pixels follows its CSS box. ---
 function fitCanvas() {
@@ -100,11 +66,12 @@ function fitCanvas() {
 
 async function main() {
   setStatus('loading wasm…');
+  // The Worker compiles its wasm while the page compiles its own.
+  const workerReady = pool.start(0);
   await init();
   body.dataset.wasm = 'ready';
 
-  startWorker();
-  const hello = await request(MSG.hello);
+  const hello = await workerReady;
   body.dataset.worker = 'ready';
 
   fitCanvas();
@@ -114,11 +81,9 @@ async function main() {
   backendLabel.textContent = backend === 'webgpu' ? 'WebGPU' : backend === 'webgl2' ? 'WebGL2' : backend;
   if (params.get('nodraw') === '1') player.setDrawSkeleton(false);
 
-  const demo = params.get('demo') ?? hello.demos[0];
-  const clip = await request(MSG.demoClip, { name: demo, cycles: 2 });
-  const frames = player.loadClip(clip.skeletonJson, clip.frameTimeSecs, clip.frames);
-  body.dataset.clip = clip.name;
-  setStatus(`${clip.name}: ${frames} frames at ${Math.round(1 / clip.frameTimeSecs)} fps · stylefilter ${hello.version}`);
+  setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
+  // The tests reach the app through this handle (e.g. to make a Worker panic).
+  globalThis.stylefilterApp = startApp({ pool, player, params, setStatus });
 
   const tick = (nowMs) => {
     if (mainPanicked) return;
@@ -130,7 +95,7 @@ async function main() {
   };
   requestAnimationFrame(tick);
 
-  if (params.get('panic') === 'worker') worker.postMessage(message(MSG.debugPanic, nextId++));
+  if (params.get('panic') === 'worker') pool.post(0, MSG.debugPanic);
   if (params.get('panic') === 'main') {
     // Let a few frames show first, so the test sees a live page die visibly.
     setTimeout(() => {

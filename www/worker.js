@@ -1,7 +1,11 @@
-// Module Worker running the same wasm as the page: long work happens here,
-// bulk results go back as transferred typed arrays.
+// Module Worker running the same wasm as the page. The protocol lives in
+// Rust (src/workspace/session.rs): this file only moves headers and bulk
+// buffers across and steps training jobs between messages, so a cancel is
+// read within one step (each step is sized to about TARGET_STEP_MS).
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG, message, checkEnvelope } from './protocol.js';
+
+const TARGET_STEP_MS = 30;
 
 let panicked = false;
 
@@ -13,29 +17,51 @@ self.stylefilterPanic = (text) => {
 };
 
 const ready = init();
+let session = null;
+/** jobId -> {startedMs, budget}; a job leaves when it ends or is cancelled. */
+const jobs = new Map();
 
-function handle(msg) {
-  switch (msg.type) {
-    case MSG.hello:
-      return [message(MSG.ready, msg.id, { version: wasm.version(), demos: wasm.demoNames() }), []];
-    case MSG.demoClip: {
-      const clip = wasm.demoClip(msg.name, msg.cycles ?? 2);
-      const reply = message(MSG.demoClipDone, msg.id, {
-        name: clip.name,
-        skeletonJson: clip.skeletonJson,
-        frameTimeSecs: clip.frameTimeSecs,
-        channelCount: clip.channelCount,
-        frameCount: clip.frameCount,
-        frames: clip.frames,
-      });
-      return [reply, [clip.frames.buffer]];
-    }
-    case MSG.debugPanic:
-      wasm.debugPanic('worker');
-      return [null, []];
-    default:
-      return [message(MSG.error, msg.id, { code: 'protocol.unknown_type', message: `unknown message type ${msg.type}` }), []];
+/** Posts a session result: the header plus its bulk data, transferred. */
+function post(out) {
+  const msg = JSON.parse(out.header);
+  const transfer = [];
+  if (out.frames) {
+    msg.frames = out.frames;
+    transfer.push(out.frames.buffer);
   }
+  if (out.bytes) {
+    msg.bytes = out.bytes.buffer;
+    transfer.push(msg.bytes);
+  }
+  self.postMessage(msg, transfer);
+  return msg;
+}
+
+// A macrotask per step lets queued messages (cancel, apply) run in between.
+function schedule(jobId) {
+  setTimeout(() => stepJob(jobId), 0);
+}
+
+function stepJob(jobId) {
+  const job = jobs.get(jobId);
+  if (!job || panicked) return;
+  const t0 = performance.now();
+  let out;
+  try {
+    out = session.step(jobId, job.budget, (t0 - job.startedMs) / 1000);
+  } catch (e) {
+    jobs.delete(jobId);
+    if (!panicked) self.postMessage(message(MSG.error, null, { code: 'worker.exception', jobId, message: String(e?.message ?? e) }));
+    return;
+  }
+  if (!out) {
+    jobs.delete(jobId);
+    return;
+  }
+  job.budget = wasm.nextBudget(job.budget, performance.now() - t0, TARGET_STEP_MS);
+  const msg = post(out);
+  if (msg.type === MSG.progress && jobs.has(jobId)) schedule(jobId);
+  else jobs.delete(jobId);
 }
 
 self.onmessage = async (event) => {
@@ -47,8 +73,15 @@ self.onmessage = async (event) => {
   }
   try {
     await ready;
-    const [reply, transfer] = handle(msg);
-    if (reply) self.postMessage(reply, transfer);
+    session ??= new wasm.WorkerSession();
+    if (msg.type === MSG.cancel) jobs.delete(msg.jobId);
+    const { bytes, ...header } = msg;
+    const out = session.handle(JSON.stringify(header), bytes ? new Uint8Array(bytes) : undefined);
+    post(out);
+    if (out.startJob) {
+      jobs.set(out.startJob, { startedMs: performance.now(), budget: 1 });
+      schedule(out.startJob);
+    }
   } catch (e) {
     if (panicked) return;
     self.postMessage(message(MSG.error, msg.id, { code: e?.code ?? 'worker.exception', message: String(e?.message ?? e) }));

@@ -5,8 +5,10 @@
 
 mod panic;
 mod player;
+mod worker_api;
 
 pub use player::{create_player, Player};
+pub use worker_api::{next_step_budget, WorkerSession};
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use js_sys::{Float32Array, Object, Reflect};

@@ -24,6 +24,8 @@ for (const backend of BACKENDS) {
 
     test('draws the demo skeleton and reports the backend it got', async () => {
       const { page, errors } = await open('');
+      // The demo clip arrives from the Worker a little after the first frames.
+      await page.waitForFunction(() => document.body.dataset.clip || document.body.dataset.error, null, { timeout: 60_000 });
       const state = await waitForFrames(page, 5);
       assert.equal(state.error, undefined, `banner: ${state.banner}`);
       assert.equal(state.backend, backend);
@@ -49,6 +51,7 @@ for (const backend of BACKENDS) {
 
     test('another demo clip (the wave) also draws', async () => {
       const { page, errors } = await open('&demo=demo_wave_happy');
+      await page.waitForFunction(() => document.body.dataset.clip || document.body.dataset.error, null, { timeout: 60_000 });
       const state = await waitForFrames(page, 5);
       assert.equal(state.clip, 'demo_wave_happy');
       assert.ok((await checkSkeletonPixels(page)).hasSkeleton);

@@ -8,10 +8,13 @@ use std::time::Instant;
 use stylefilter::evaluate::{evaluate, EvalOptions};
 use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
 use stylefilter::filter::{
-    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
-    StyleFilter, TrainingClip,
+    FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
 };
 use stylefilter::roles::{guess_from_file_name, Role};
+// Shared with the browser's Worker, so both write the same files.
+use stylefilter::workspace::files::{
+    apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clip,
+};
 use stylefilter::{bvh, Clip};
 
 /// Reads and parses one BVH file; warnings go to stderr.
@@ -30,8 +33,7 @@ pub fn read_clip(path: &Path) -> Result<Clip> {
 
 pub fn read_filter(path: &Path) -> Result<StyleFilter> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_slice(&bytes)
-        .with_context(|| format!("{}: not a style filter file", path.display()))
+    Ok(read_filter_file(&path.display().to_string(), &bytes)?)
 }
 
 pub fn parse_preset(name: &str) -> Result<Preset> {
@@ -47,10 +49,6 @@ pub fn parse_speed(name: &str) -> Result<SpeedMode> {
     })
 }
 
-fn content_of(clip: &Clip) -> String {
-    guess_from_file_name(&clip.name).map_or_else(|| "default".to_string(), |g| g.content)
-}
-
 /// `stylefilter train`.
 pub fn train(
     neutral: &[PathBuf],
@@ -62,12 +60,7 @@ pub fn train(
     let started = Instant::now();
     let mut clips = Vec::new();
     for path in neutral {
-        let clip = read_clip(path)?;
-        clips.push(TrainingClip {
-            content: content_of(&clip),
-            role: Role::Neutral,
-            clip,
-        });
+        clips.push(training_clip(read_clip(path)?, Role::Neutral, None));
     }
     for path in styled {
         let clip = read_clip(path)?;
@@ -77,11 +70,7 @@ pub fn train(
                 _ => "styled".to_string(),
             }
         });
-        clips.push(TrainingClip {
-            content: content_of(&clip),
-            role: Role::Styled { attribute },
-            clip,
-        });
+        clips.push(training_clip(clip, Role::Styled { attribute }, None));
     }
     let read_secs = started.elapsed().as_secs_f64();
     let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
@@ -110,7 +99,7 @@ pub fn train(
     }
     eprintln!();
     let filter = learner.finish()?;
-    let json = serde_json::to_vec(&filter)?;
+    let json = filter_file_bytes(&filter)?;
     std::fs::write(output, &json).with_context(|| format!("writing {}", output.display()))?;
     eprintln!(
         "attribute {}, preset {}",
@@ -141,12 +130,9 @@ pub fn apply(
 ) -> Result<()> {
     let filter = read_filter(filter)?;
     let clip = read_clip(input)?;
-    let options = ApplyOptions {
-        alpha: alpha.unwrap_or(filter.default_alpha),
-        speed,
-    };
-    let out = FilterPredictor::new(&filter)?.apply(&clip, &options)?;
-    std::fs::write(output, bvh::write(&out))
+    let options = apply_options(&filter, alpha, speed);
+    let applied = FilterPredictor::new(&filter)?.prepare(&clip)?;
+    std::fs::write(output, filtered_bvh(&applied, &options)?)
         .with_context(|| format!("writing {}", output.display()))?;
     Ok(())
 }

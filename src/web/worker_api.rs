@@ -1,0 +1,71 @@
+//! The Worker's door into [`crate::workspace::session::Session`]: headers
+//! cross as JSON text, bulk data as fresh typed arrays the Worker transfers
+//! (never views of wasm memory, which cannot be transferred).
+
+use crate::workspace::session::{next_budget, Bulk, Outgoing, Session};
+use js_sys::{Float32Array, Object, Uint8Array};
+use wasm_bindgen::prelude::*;
+
+/// One Worker's app session.
+#[wasm_bindgen]
+pub struct WorkerSession {
+    session: Session,
+}
+
+/// `{header, frames?, bytes?, startJob?}`: `header` is the reply's JSON.
+fn to_js(out: Outgoing) -> Object {
+    if out.panic_requested {
+        panic!("deliberate panic requested by the worker (debugPanic)");
+    }
+    let result = Object::new();
+    super::set(&result, "header", &out.json.into());
+    match out.bulk {
+        Bulk::None => {}
+        Bulk::Frames(values) => super::set(
+            &result,
+            "frames",
+            &Float32Array::from(values.as_slice()).into(),
+        ),
+        Bulk::Bytes(bytes) => {
+            super::set(&result, "bytes", &Uint8Array::from(bytes.as_slice()).into())
+        }
+    }
+    if let Some(job) = out.start_job {
+        super::set(&result, "startJob", &job.into());
+    }
+    result
+}
+
+impl Default for WorkerSession {
+    fn default() -> Self {
+        WorkerSession::new()
+    }
+}
+
+#[wasm_bindgen]
+impl WorkerSession {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> WorkerSession {
+        WorkerSession {
+            session: Session::new(),
+        }
+    }
+
+    /// Handles a request header (JSON) with its bulk bytes, if any.
+    pub fn handle(&mut self, header: &str, bytes: Option<Vec<u8>>) -> Object {
+        to_js(self.session.handle_json(header, bytes.as_deref()))
+    }
+
+    /// One step of a training job; `undefined` once the job is gone.
+    pub fn step(&mut self, job_id: &str, budget: u32, elapsed_secs: f64) -> Option<Object> {
+        self.session
+            .step(job_id, budget as usize, elapsed_secs)
+            .map(to_js)
+    }
+}
+
+/// The next step's cycle budget for a step time of about `target_ms`.
+#[wasm_bindgen(js_name = nextBudget)]
+pub fn next_step_budget(budget: u32, last_step_ms: f64, target_ms: f64) -> u32 {
+    next_budget(budget as usize, last_step_ms, target_ms) as u32
+}

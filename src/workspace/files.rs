@@ -1,0 +1,84 @@
+//! The file-level steps the CLI and the browser share, so that a filter
+//! file or a filtered BVH made in the browser is byte for byte what
+//! `stylefilter train` / `stylefilter apply` write for the same inputs.
+
+use super::WorkspaceError;
+use crate::filter::{Applied, ApplyOptions, SpeedMode, StyleFilter, TrainingClip};
+use crate::roles::{guess_from_file_name, Role};
+use crate::{bvh, Clip, Error};
+
+/// The content a clip performs, from its file name (`walk` for
+/// `dataset-1_walk_old_001.bvh`); `default` when the name says nothing, so
+/// unnamed clips still phase-match with each other.
+pub fn content_of(clip_name: &str) -> String {
+    guess_from_file_name(clip_name).map_or_else(|| "default".to_string(), |g| g.content)
+}
+
+/// A clip with its role, content guessed from the name unless given.
+pub fn training_clip(clip: Clip, role: Role, content: Option<String>) -> TrainingClip {
+    let content = content
+        .filter(|c| !c.trim().is_empty())
+        .unwrap_or_else(|| content_of(&clip.name));
+    TrainingClip {
+        clip,
+        content,
+        role,
+    }
+}
+
+/// The filter file: compact JSON with exact float round trips (serde_json's
+/// `float_roundtrip`), the bytes `stylefilter train` writes.
+pub fn filter_file_bytes(filter: &StyleFilter) -> Result<Vec<u8>, Error> {
+    serde_json::to_vec(filter).map_err(|e| {
+        WorkspaceError::FilterFile {
+            file: filter.attribute.clone(),
+            reason: e.to_string(),
+        }
+        .into()
+    })
+}
+
+/// Reads a filter file; `file_name` names it in the error.
+pub fn read_filter_file(file_name: &str, bytes: &[u8]) -> Result<StyleFilter, Error> {
+    serde_json::from_slice(bytes).map_err(|e| {
+        WorkspaceError::FilterFile {
+            file: file_name.to_string(),
+            reason: format!("not a style filter file: {e}"),
+        }
+        .into()
+    })
+}
+
+/// Apply options with the filter's default strength when none is given.
+pub fn apply_options(filter: &StyleFilter, alpha: Option<f64>, speed: SpeedMode) -> ApplyOptions {
+    ApplyOptions {
+        alpha: alpha.unwrap_or(filter.default_alpha),
+        speed,
+    }
+}
+
+/// The filtered clip as BVH text: the output of `stylefilter apply`.
+pub fn filtered_bvh(applied: &Applied, options: &ApplyOptions) -> Result<String, Error> {
+    Ok(bvh::write(&applied.output(options)?))
+}
+
+/// The file name an export gets: `dataset-1_walk_normal_001.bvh` filtered
+/// by `elderish` becomes `dataset-1_walk_normal_001.elderish.bvh`.
+pub fn export_file_name(clip_name: &str, attribute: &str) -> String {
+    let base = clip_name.rsplit(['/', '\\']).next().unwrap_or(clip_name);
+    let stem = base
+        .strip_suffix(".bvh")
+        .or_else(|| base.strip_suffix(".BVH"))
+        .unwrap_or(base);
+    let safe: String = attribute
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{stem}.{safe}.bvh")
+}

@@ -1,0 +1,305 @@
+//! A working session of the app: clips by id, filters by id, training jobs
+//! as steppers, and the prepared deltas of each (filter, clip) pair so the
+//! strength slider only recomputes the output.
+//!
+//! One `Workspace` lives in each Worker. The page owns the source of truth
+//! (clip bytes, roles, filter bytes) and can always re-send it, so a Worker
+//! that dies loses nothing; the workspace is a cache of parsed forms.
+//! [`session::Session`] puts the Worker protocol on top of it.
+
+pub mod files;
+pub mod session;
+
+use crate::bvh::{self, BvhWarning};
+use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
+use crate::filter::{SpeedMode, StyleFilter};
+use crate::protocol::{ClipSummary, GuessPayload, TrainClipSpec, TrainParams, WarningPayload};
+use crate::roles::{guess_from_file_name, Role};
+use crate::{Clip, Error};
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+#[derive(Debug, Error, PartialEq)]
+pub enum WorkspaceError {
+    #[error("no clip with id {id:?} is loaded")]
+    UnknownClip { id: String },
+    #[error("no filter with id {id:?} is loaded")]
+    UnknownFilter { id: String },
+    #[error("a training job {id:?} is already running")]
+    DuplicateJob { id: String },
+    #[error("{file}: {reason}")]
+    FilterFile { file: String, reason: String },
+    #[error("unknown demo clip {name:?}")]
+    UnknownDemo { name: String },
+}
+
+impl WorkspaceError {
+    pub fn code(&self) -> &'static str {
+        match self {
+            WorkspaceError::UnknownClip { .. } => "workspace.unknown_clip",
+            WorkspaceError::UnknownFilter { .. } => "workspace.unknown_filter",
+            WorkspaceError::DuplicateJob { .. } => "workspace.duplicate_job",
+            WorkspaceError::FilterFile { .. } => "filter.file",
+            WorkspaceError::UnknownDemo { .. } => "workspace.unknown_demo",
+        }
+    }
+}
+
+struct ClipEntry {
+    clip: Clip,
+    summary: ClipSummary,
+}
+
+/// What one training step gave.
+pub enum TrainingStep {
+    Running(LearnProgress),
+    /// The job is finished and removed; `bytes` is the filter file.
+    Done {
+        filter: Box<StyleFilter>,
+        bytes: Vec<u8>,
+        progress: LearnProgress,
+    },
+}
+
+#[derive(Default)]
+pub struct Workspace {
+    clips: BTreeMap<String, ClipEntry>,
+    filters: BTreeMap<String, FilterPredictor>,
+    /// Deltas per (filter id, clip id): moving α reuses them.
+    applied: BTreeMap<(String, String), Applied>,
+    jobs: BTreeMap<String, Learner>,
+}
+
+/// The clip list's row for a clip.
+pub fn summarize(clip_id: &str, clip: &Clip, warnings: &[BvhWarning]) -> ClipSummary {
+    let skeleton = &clip.skeleton;
+    let root = skeleton
+        .roots()
+        .next()
+        .map_or_else(String::new, |r| skeleton.joints[r].name.clone());
+    let guess = guess_from_file_name(&clip.name);
+    let skeleton_json = serde_json::to_string(skeleton).unwrap_or_default();
+    ClipSummary {
+        clip_id: clip_id.to_string(),
+        name: clip.name.clone(),
+        frame_count: clip.frame_count(),
+        frame_time_secs: clip.frame_time_secs,
+        fps: clip.fps(),
+        duration_secs: clip.duration_secs(),
+        joint_count: skeleton.joints.len(),
+        channel_count: clip.channel_count(),
+        skeleton_text: format!(
+            "{} joints, {} channels, root {root}",
+            skeleton.joints.len(),
+            clip.channel_count()
+        ),
+        root,
+        warnings: warnings
+            .iter()
+            .map(|w| WarningPayload {
+                line: w.line,
+                code: w.code().to_string(),
+                message: w.to_string(),
+            })
+            .collect(),
+        role: guess.as_ref().map_or(Role::Test, |g| g.role.clone()),
+        guess: guess.map(|g| GuessPayload {
+            content: g.content,
+            style: g.style,
+            take: g.take,
+        }),
+        skeleton_json,
+    }
+}
+
+impl Workspace {
+    pub fn new() -> Workspace {
+        Workspace::default()
+    }
+
+    /// Parses BVH bytes named `file_name` and keeps the clip as `clip_id`
+    /// (replacing any clip of that id). A parse error keeps nothing.
+    pub fn load_clip(
+        &mut self,
+        clip_id: &str,
+        file_name: &str,
+        bytes: &[u8],
+    ) -> Result<&ClipSummary, Error> {
+        let parsed = bvh::parse_bytes(file_name, bytes)?;
+        Ok(self.insert_clip(clip_id, parsed.clip, &parsed.warnings))
+    }
+
+    /// Keeps an already parsed (or generated) clip.
+    pub fn insert_clip(
+        &mut self,
+        clip_id: &str,
+        clip: Clip,
+        warnings: &[BvhWarning],
+    ) -> &ClipSummary {
+        self.drop_clip(clip_id);
+        let summary = summarize(clip_id, &clip, warnings);
+        let entry = self
+            .clips
+            .entry(clip_id.to_string())
+            .or_insert(ClipEntry { clip, summary });
+        &entry.summary
+    }
+
+    /// Forgets a clip and its prepared outputs; false when it was not there.
+    pub fn drop_clip(&mut self, clip_id: &str) -> bool {
+        self.applied.retain(|(_, c), _| c != clip_id);
+        self.clips.remove(clip_id).is_some()
+    }
+
+    pub fn clip(&self, clip_id: &str) -> Result<&Clip, Error> {
+        self.clips
+            .get(clip_id)
+            .map(|e| &e.clip)
+            .ok_or_else(|| WorkspaceError::UnknownClip { id: clip_id.into() }.into())
+    }
+
+    pub fn summary(&self, clip_id: &str) -> Option<&ClipSummary> {
+        self.clips.get(clip_id).map(|e| &e.summary)
+    }
+
+    /// Starts a training job over loaded clips with the given roles.
+    pub fn start_training(
+        &mut self,
+        job_id: &str,
+        specs: &[TrainClipSpec],
+        params: &TrainParams,
+    ) -> Result<LearnProgress, Error> {
+        if self.jobs.contains_key(job_id) {
+            return Err(WorkspaceError::DuplicateJob { id: job_id.into() }.into());
+        }
+        let clips = specs
+            .iter()
+            .map(|s| {
+                let clip = self.clip(&s.clip_id)?.clone();
+                Ok(files::training_clip(
+                    clip,
+                    s.role.clone(),
+                    s.content.clone(),
+                ))
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        let mut learn = LearnParams::preset(params.preset);
+        if let Some(cycles) = params.gp_cycles {
+            learn.gp_cycles = cycles;
+        }
+        if let Some(rows) = params.max_gp_rows {
+            learn.max_gp_rows = rows;
+        }
+        let learner = Learner::new(&clips, learn)?;
+        let progress = learner.progress();
+        self.jobs.insert(job_id.to_string(), learner);
+        Ok(progress)
+    }
+
+    /// Runs at most `budget` optimiser cycles of a job. `Ok(None)`: there
+    /// is no such job (it was cancelled); on an error the job is dropped.
+    pub fn step_training(
+        &mut self,
+        job_id: &str,
+        budget: usize,
+    ) -> Result<Option<TrainingStep>, Error> {
+        // Out of the map while it steps: an error or the end drops it.
+        let Some(mut learner) = self.jobs.remove(job_id) else {
+            return Ok(None);
+        };
+        let progress = learner.step(budget)?;
+        if progress.stage != LearnStage::Done {
+            self.jobs.insert(job_id.to_string(), learner);
+            return Ok(Some(TrainingStep::Running(progress)));
+        }
+        let filter = learner.finish()?;
+        let bytes = files::filter_file_bytes(&filter)?;
+        Ok(Some(TrainingStep::Done {
+            filter: Box::new(filter),
+            bytes,
+            progress,
+        }))
+    }
+
+    /// Stops a job between steps; false when there was none.
+    pub fn cancel(&mut self, job_id: &str) -> bool {
+        self.jobs.remove(job_id).is_some()
+    }
+
+    pub fn running_jobs(&self) -> usize {
+        self.jobs.len()
+    }
+
+    /// Keeps a filter file's filter as `filter_id`.
+    pub fn load_filter(&mut self, filter_id: &str, bytes: &[u8]) -> Result<&StyleFilter, Error> {
+        let filter = files::read_filter_file(filter_id, bytes)?;
+        self.insert_filter(filter_id, &filter)
+    }
+
+    pub fn insert_filter(
+        &mut self,
+        filter_id: &str,
+        filter: &StyleFilter,
+    ) -> Result<&StyleFilter, Error> {
+        let predictor = FilterPredictor::new(filter)?;
+        self.applied.retain(|(f, _), _| f != filter_id);
+        self.filters.insert(filter_id.to_string(), predictor);
+        Ok(self.filters[filter_id].filter())
+    }
+
+    pub fn filter(&self, filter_id: &str) -> Result<&StyleFilter, Error> {
+        self.predictor(filter_id).map(|p| p.filter())
+    }
+
+    fn predictor(&self, filter_id: &str) -> Result<&FilterPredictor, Error> {
+        self.filters.get(filter_id).ok_or_else(|| {
+            WorkspaceError::UnknownFilter {
+                id: filter_id.into(),
+            }
+            .into()
+        })
+    }
+
+    /// The prepared deltas of a (filter, clip) pair, computed on first use.
+    /// A clip whose skeleton lacks the filter's joints fails here, naming them.
+    pub fn prepared(&mut self, filter_id: &str, clip_id: &str) -> Result<&Applied, Error> {
+        let key = (filter_id.to_string(), clip_id.to_string());
+        if !self.applied.contains_key(&key) {
+            let applied = self.predictor(filter_id)?.prepare(self.clip(clip_id)?)?;
+            self.applied.insert(key.clone(), applied);
+        }
+        Ok(&self.applied[&key])
+    }
+
+    /// The filtered clip for strength `alpha` (the filter's default when
+    /// None): only the output is recomputed when the pair was prepared.
+    pub fn apply(
+        &mut self,
+        filter_id: &str,
+        clip_id: &str,
+        alpha: Option<f64>,
+        speed: SpeedMode,
+    ) -> Result<Clip, Error> {
+        let options = files::apply_options(self.filter(filter_id)?, alpha, speed);
+        self.prepared(filter_id, clip_id)?.output(&options)
+    }
+
+    /// The filtered clip as BVH text with its file name: what
+    /// `stylefilter apply` writes for this filter file and clip.
+    pub fn export_bvh(
+        &mut self,
+        filter_id: &str,
+        clip_id: &str,
+        alpha: Option<f64>,
+        speed: SpeedMode,
+    ) -> Result<(String, String), Error> {
+        let filter = self.filter(filter_id)?;
+        let options = files::apply_options(filter, alpha, speed);
+        let name = files::export_file_name(&self.clip(clip_id)?.name, &filter.attribute);
+        let text = files::filtered_bvh(self.prepared(filter_id, clip_id)?, &options)?;
+        Ok((name, text))
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,220 @@
+// The app's core loop on both GPU backends, with real dataset clips: drop
+// and pick files, roles, training with progress, cancel and retrain, apply
+// with live α, exports checked against the CLI, a broken file, a
+// mismatched skeleton, a Worker panic, and the demo on the default page.
+// The steps of one backend share a page, in order (each stays short).
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { BACKENDS, checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
+import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
+
+const SHARED = join(REPO_ROOT, '..', 'shared');
+const PICKED = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_old_001.bvh'];
+const DROPPED = ['dataset-1_walk_normal_002.bvh', 'dataset-1_walk_old_002.bvh', 'dataset-1_run_normal_001.bvh'];
+const TEST_CLIP = 'dataset-1_run_normal_001.bvh';
+const DIALECT = 'bvh-python_test_freebvh.bvh'; // another skeleton
+const BROKEN = { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n' };
+// Short GP training keeps each step of the suite quick; the code path is the same.
+const QUERY = '&nodemo=1&gpCycles=15';
+const TOLERANCE = 1e-6;
+
+function sharedMissing() {
+  if (existsSync(DATASET_DIR)) return false;
+  if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} is missing: CI must provide ../shared`);
+  console.log(`note: ${DATASET_DIR} is missing; skipping the app suite`);
+  return true;
+}
+
+/** The CLI binary `cargo test` / `cargo build` leaves in the target dir. */
+function cliBinary() {
+  const dir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
+  const bin = join(dir, 'debug', 'stylefilter');
+  if (!existsSync(bin)) execFileSync('cargo', ['build', '--bin', 'stylefilter'], { cwd: REPO_ROOT, stdio: 'inherit' });
+  return bin;
+}
+
+/** Every number in a BVH file, in order, with the non-numeric text. */
+function bvhNumbers(text) {
+  const numbers = [];
+  const words = [];
+  for (const token of text.split(/\s+/).filter(Boolean)) {
+    const v = Number(token);
+    if (Number.isFinite(v)) numbers.push(v);
+    else words.push(token);
+  }
+  return { numbers, words };
+}
+
+async function dataset(state) {
+  return state.page.evaluate(() => ({ ...document.body.dataset }));
+}
+
+const skip = sharedMissing();
+
+for (const backend of BACKENDS) {
+  describe(`app on ${backend}`, { skip }, () => {
+    let browser, server, base, page, errors, tmp;
+
+    before(async () => {
+      ({ server, url: base } = await startServer());
+      browser = await launch(backend);
+      tmp = mkdtempSync(join(tmpdir(), 'stylefilter-app-'));
+    });
+
+    after(async () => {
+      await browser?.close();
+      server?.close();
+      if (tmp) rmSync(tmp, { recursive: true, force: true });
+    });
+
+    const row = (name) => page.locator(`#clip-rows tr:has(td.name:text-is("${name}"))`);
+
+    test('the default page plays the demo within 3 s, then its filtered output', async () => {
+      const opened = await openPage(browser.context, `${base}?backend=${backend}`);
+      await opened.page.waitForFunction(() => document.body.dataset.demo === 'input' || document.body.dataset.error, null, { timeout: 20_000 });
+      const state = await opened.page.evaluate(() => ({ ...document.body.dataset }));
+      assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
+      assert.ok(Number(state.demoInputMs) < 3000, `demo input playing after ${state.demoInputMs} ms`);
+      assert.equal(state.clip, 'demo_walk_neutral');
+      const drawn = Number(state.framesDrawn);
+      await opened.page.waitForFunction((n) => Number(document.body.dataset.framesDrawn) > n + 2, drawn);
+      await opened.page.waitForFunction(() => document.body.dataset.demo === 'output', null, { timeout: 25_000 });
+      assert.equal(await opened.page.evaluate(() => document.body.dataset.view), 'output');
+      assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the filtered demo is drawn');
+      assert.deepEqual(opened.errors, []);
+      await opened.page.close();
+    });
+
+    test('picked and dropped files load with guessed roles; a broken file shows its line', async () => {
+      ({ page, errors } = await openPage(browser.context, `${base}?backend=${backend}${QUERY}`));
+      await page.waitForFunction(() => document.body.dataset.worker === 'ready');
+      await page.locator('#file-input').setInputFiles([
+        ...PICKED.map((name) => ({ name, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, name)) })),
+        { name: BROKEN.name, mimeType: 'text/plain', buffer: Buffer.from(BROKEN.text) },
+        { name: DIALECT, mimeType: 'text/plain', buffer: readFileSync(join(SHARED, 'data', 'bvh-dialects', DIALECT)) },
+      ]);
+      // A synthetic drop event carrying real files, as a drag from the desktop does.
+      await page.evaluate(async ({ names, url }) => {
+        const transfer = new DataTransfer();
+        for (const name of names) {
+          const bytes = await (await fetch(`${url}dataset/${name}`)).arrayBuffer();
+          transfer.items.add(new File([bytes], name));
+        }
+        document.getElementById('drop').dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+      }, { names: DROPPED, url: base });
+      await page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 6 && Number(document.body.dataset.clipErrors) === 1, null, { timeout: 20_000 });
+
+      const walk = row(PICKED[1]);
+      assert.equal(await walk.locator('td.frames').textContent(), String(readFileSync(join(DATASET_DIR, PICKED[1]), 'utf8').match(/Frames:\s*(\d+)/)[1]));
+      assert.equal(await walk.locator('td.fps').textContent(), '30');
+      assert.match(await walk.locator('td.skeleton').textContent(), /^22 joints, \d+ channels, root \S+$/);
+      assert.equal(await walk.locator('.role-select').inputValue(), 'styled');
+      assert.equal(await walk.locator('.attribute').inputValue(), 'elderish');
+      assert.equal(await row(PICKED[0]).locator('.role-select').inputValue(), 'neutral');
+
+      const broken = row(BROKEN.name);
+      assert.equal(await broken.getAttribute('data-state'), 'error');
+      assert.match(await broken.locator('td.status').textContent(), /broken\.bvh:4:\d+: .*not a number/);
+      assert.equal(await broken.locator('td.status').getAttribute('data-code'), 'bvh.not_a_number');
+
+      // The run is what we filter: make it a test clip (a role edit).
+      await row(TEST_CLIP).locator('.role-select').selectOption('test');
+      await row(DIALECT).locator('.role-select').selectOption('test');
+      assert.deepEqual(errors, []);
+    });
+
+    test('training shows progress, cancels within 200 ms, and retrains', async () => {
+      await page.locator('#train').click();
+      const job = page.locator('#jobs li').first();
+      await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 3, null, { timeout: 20_000 });
+      assert.equal(await job.getAttribute('data-state'), 'running');
+      assert.match(await job.locator('.job-text').textContent(), /iteration \d+/);
+      await job.locator('.job-cancel').click();
+      await page.waitForFunction(() => document.querySelector('#jobs li').dataset.cancelAckMs !== undefined, null, { timeout: 5_000 });
+      assert.equal(await job.getAttribute('data-state'), 'cancelled');
+      const ackMs = Number(await job.getAttribute('data-cancel-ack-ms'));
+      assert.ok(ackMs < 200, `the Worker confirmed the cancel after ${ackMs} ms`);
+
+      await job.locator('.job-retrain').click();
+      assert.equal(await job.getAttribute('data-state'), 'running');
+      await page.waitForFunction(() => ['done', 'failed'].includes(document.querySelector('#jobs li').dataset.state), null, { timeout: 30_000 });
+      assert.equal(await job.getAttribute('data-state'), 'done', await job.locator('.job-text').textContent());
+      assert.equal(await page.locator('#filter option').count(), 1);
+      console.log(`# ${backend}: trained on 4 walks (gpCycles 15) in ${await job.getAttribute('data-train-secs')} s`);
+      assert.deepEqual(errors, []);
+    });
+
+    test('apply shows input and output skeletons and α changes the output', async () => {
+      await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'output drawn');
+      await page.locator('#view-mode').selectOption('input');
+      assert.equal(await page.evaluate(() => document.body.dataset.view), 'input');
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn');
+
+      const before = await dataset({ page });
+      await page.locator('#alpha').fill('2');
+      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, Number(before.applied), { timeout: 10_000 });
+      const moved = await dataset({ page });
+      assert.equal(moved.outputAlpha, '2');
+      assert.notEqual(moved.outputChecksum, before.outputChecksum, 'α 2 gives other frames than α 1');
+      assert.equal(moved.view, 'output', 'moving α shows the output');
+      assert.deepEqual(errors, []);
+    });
+
+    test('the exported BVH equals what the CLI writes for the same filter file and clip', async () => {
+      const [filterDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#export-filter').click()]);
+      assert.equal(filterDownload.suggestedFilename(), 'elderish.filter.json');
+      const filterPath = join(tmp, `${backend}.filter.json`);
+      await filterDownload.saveAs(filterPath);
+      const [bvhDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#export-bvh').click()]);
+      assert.equal(bvhDownload.suggestedFilename(), 'dataset-1_run_normal_001.elderish.bvh');
+      const browserPath = join(tmp, `${backend}.browser.bvh`);
+      await bvhDownload.saveAs(browserPath);
+
+      const cliPath = join(tmp, `${backend}.cli.bvh`);
+      execFileSync(cliBinary(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime']);
+      const fromBrowser = bvhNumbers(readFileSync(browserPath, 'utf8'));
+      const fromCli = bvhNumbers(readFileSync(cliPath, 'utf8'));
+      assert.deepEqual(fromBrowser.words, fromCli.words, 'same hierarchy and layout');
+      assert.equal(fromBrowser.numbers.length, fromCli.numbers.length);
+      let worst = 0;
+      for (let i = 0; i < fromCli.numbers.length; i++) worst = Math.max(worst, Math.abs(fromBrowser.numbers[i] - fromCli.numbers[i]));
+      assert.ok(worst <= TOLERANCE, `largest difference ${worst}`);
+      assert.deepEqual(errors, []);
+    });
+
+    test('a mismatched skeleton names the joints it lacks; other clips keep working', async () => {
+      await page.locator('#apply-clip').selectOption({ label: `${DIALECT} (test)` });
+      await page.locator('#apply').click();
+      const dialect = row(DIALECT);
+      await page.waitForFunction(() => document.querySelector('#app-status').dataset.code === 'filter.skeleton_mismatch', null, { timeout: 10_000 });
+      assert.equal(await dialect.getAttribute('data-state'), 'mismatch');
+      assert.match(await dialect.locator('td.status').textContent(), /needs joints this skeleton lacks: \S+/);
+      const applied = Number((await dataset({ page })).applied);
+      await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied, { timeout: 10_000 });
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton);
+      assert.deepEqual(errors, []);
+    });
+
+    test('a Worker made to panic restarts and the page keeps its clips and filter', async () => {
+      const rows = await page.locator('#clip-rows tr').count();
+      await page.evaluate(() => globalThis.stylefilterApp.pool.post(0, 'debugPanic'));
+      await page.waitForFunction(() => document.body.dataset.workerRestarts === '1' && document.body.dataset.worker === 'ready', null, { timeout: 20_000 });
+      assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/);
+      assert.equal(await page.locator('#clip-rows tr').count(), rows);
+      const applied = Number((await dataset({ page })).applied);
+      await page.locator('#alpha').fill('0.5');
+      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied, { timeout: 15_000 });
+      assert.equal((await dataset({ page })).outputAlpha, '0.5', 'the restarted Worker got the clip and filter again');
+      assert.deepEqual(errors, []);
+    });
+  });
+}

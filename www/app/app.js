@@ -1,0 +1,379 @@
+// The app's core loop on the page: clips in (drop, picker, demo), roles,
+// training jobs on the Worker pool with progress and cancel, apply with a
+// live strength slider, and exports. The page holds the clip bytes and the
+// filter bytes; Workers only cache parsed forms (see pool.js).
+import { MSG } from '../protocol.js';
+import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
+
+const $ = (id) => document.getElementById(id);
+
+/** Demo clips for the page with no files, with the roles they play. */
+const DEMO_CLIPS = [
+  { name: 'demo_walk_neutral', role: { role: 'neutral' } },
+  { name: 'demo_walk_old', role: { role: 'styled', attribute: 'elderish' } },
+  { name: 'demo_run_neutral', role: { role: 'test' } },
+  { name: 'demo_wave_neutral', role: { role: 'test' } },
+];
+
+/** An order-sensitive sum of the frames: tests compare outputs with it. */
+function checksum(frames) {
+  let sum = 0;
+  for (let i = 0; i < frames.length; i++) sum += frames[i] * ((i % 7) + 1);
+  return sum.toPrecision(12);
+}
+
+export function startApp({ pool, player, params, setStatus }) {
+  const body = document.body;
+  const clips = new Map(); // id -> {id, name, source, row, summary, role, frames}
+  const filters = new Map(); // id -> {id, attribute, bytes}
+  const jobs = new Map(); // jobId -> {attribute, specs, row}
+  let nextClip = 1;
+  let nextJob = 1;
+  const view = { mode: 'input', input: null, output: null };
+  const apply = { inFlight: false, dirty: false };
+
+  // --- the player shows the selected input or the filtered output ---
+  function show(mode) {
+    view.mode = mode;
+    $('view-mode').value = mode;
+    const clip = mode === 'output' && view.output ? view.output : view.input;
+    if (!clip) return;
+    player.loadClip(clip.skeletonJson, clip.frameTimeSecs, clip.frames);
+    body.dataset.view = clip === view.output ? 'output' : 'input';
+    body.dataset.clip = clip.name;
+  }
+
+  function showInput(clip) {
+    view.input = { name: clip.name, skeletonJson: clip.summary.skeletonJson, frameTimeSecs: clip.summary.frameTimeSecs, frames: clip.frames };
+    if (view.mode === 'input' || !view.output) show('input');
+  }
+
+  function note(text, code = '') {
+    const line = $('app-status');
+    line.textContent = text;
+    line.dataset.code = code;
+  }
+
+  // --- clips ---
+  function addClip(name, source, role) {
+    const id = source.kind === 'demo' ? source.name : `c${nextClip++}`;
+    const clip = { id, name, source, summary: null, role: role ?? null, frames: null };
+    clip.row = addClipRow($('clip-rows'), clip, (clipId, r) => {
+      clips.get(clipId).role = r;
+      refreshSelects();
+    });
+    clips.set(id, clip);
+    const loaded = pool.ensureClip(0, clip).then((msg) => {
+      clip.summary = msg.summary;
+      clip.frames = msg.frames;
+      clip.role ??= msg.summary.role;
+      showSummary(clip.row, msg.summary, clip.role);
+      refreshSelects();
+      body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
+      return clip;
+    }, (e) => {
+      showClipError(clip.row, e);
+      body.dataset.clipErrors = String(Number(body.dataset.clipErrors ?? 0) + 1);
+      return null;
+    });
+    return loaded;
+  }
+
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes}]. */
+  async function addFiles(files) {
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }));
+    return Promise.all(added);
+  }
+
+  async function addFileList(fileList) {
+    const files = await Promise.all([...fileList].map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
+    return addFiles(files);
+  }
+
+  function refreshSelects() {
+    const select = $('apply-clip');
+    const current = select.value;
+    select.replaceChildren();
+    const ready = [...clips.values()].filter((c) => c.summary);
+    // Test clips first: they are what the user means to filter.
+    ready.sort((a, b) => Number(b.role?.role === 'test') - Number(a.role?.role === 'test'));
+    for (const c of ready) {
+      const option = document.createElement('option');
+      option.value = c.id;
+      option.textContent = `${c.name} (${c.role?.role ?? '?'})`;
+      select.append(option);
+    }
+    if (ready.some((c) => c.id === current)) select.value = current;
+  }
+
+  // --- training ---
+  function trainingSets() {
+    const ready = [...clips.values()].filter((c) => c.summary && c.role);
+    const neutral = ready.filter((c) => c.role.role === 'neutral');
+    const byAttribute = new Map();
+    for (const c of ready.filter((c) => c.role.role === 'styled')) {
+      if (!byAttribute.has(c.role.attribute)) byAttribute.set(c.role.attribute, []);
+      byAttribute.get(c.role.attribute).push(c);
+    }
+    return [...byAttribute].map(([attribute, styled]) => ({
+      attribute,
+      specs: [...neutral, ...styled].map((c) => ({ clip: c, role: c.role.role, attribute: c.role.attribute })),
+    }));
+  }
+
+  function trainParams() {
+    const params = { preset: $('preset').value };
+    // ?gpCycles=N caps the GP optimiser (quick runs in tests).
+    const cycles = Number(new URLSearchParams(location.search).get('gpCycles'));
+    if (cycles > 0) params.gpCycles = cycles;
+    return params;
+  }
+
+  function jobRow(jobId, attribute) {
+    const li = document.createElement('li');
+    li.dataset.jobId = jobId;
+    const label = document.createElement('span');
+    label.className = 'job-label';
+    label.textContent = attribute;
+    const bar = document.createElement('progress');
+    bar.max = 1;
+    bar.value = 0;
+    const text = document.createElement('span');
+    text.className = 'job-text';
+    const cancel = document.createElement('button');
+    cancel.className = 'job-cancel';
+    cancel.textContent = 'Cancel';
+    cancel.addEventListener('click', () => {
+      pool.cancel(li.dataset.runId).then((ms) => {
+        if (ms !== null) li.dataset.cancelAckMs = ms.toFixed(1);
+      }, () => {});
+    });
+    const retrain = document.createElement('button');
+    retrain.className = 'job-retrain';
+    retrain.textContent = 'Retrain';
+    retrain.addEventListener('click', () => runJob(jobId));
+    li.append(label, bar, text, cancel, retrain);
+    $('jobs').append(li);
+    return li;
+  }
+
+  function showProgress(row, p) {
+    row.querySelector('progress').value = p.fractionDone;
+    const parts = [p.stage, `iteration ${p.iteration}`];
+    if (p.objective !== null && p.objective !== undefined) parts.push(`objective ${p.objective.toPrecision(6)}`);
+    if (p.estimatedRemainingSecs !== null && p.estimatedRemainingSecs !== undefined) parts.push(`about ${p.estimatedRemainingSecs.toFixed(1)} s left`);
+    row.querySelector('.job-text').textContent = parts.join(' · ');
+    row.dataset.fraction = String(p.fractionDone);
+    row.dataset.progressCount = String(Number(row.dataset.progressCount ?? 0) + 1);
+  }
+
+  function startTraining() {
+    const sets = trainingSets();
+    if (!sets.length) {
+      note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
+      return [];
+    }
+    return sets.map(({ attribute, specs }) => {
+      const jobId = `j${nextJob++}`;
+      jobs.set(jobId, { attribute, specs, row: jobRow(jobId, attribute) });
+      runJob(jobId);
+      return jobId;
+    });
+  }
+
+  /** Runs (or reruns) a job under a fresh run id, so a late message from a
+   *  cancelled run cannot touch the new one. */
+  function runJob(jobId) {
+    const job = jobs.get(jobId);
+    const runId = `${jobId}.${Number(job.row.dataset.runs ?? 0) + 1}`;
+    job.row.dataset.runs = runId.split('.')[1];
+    job.row.dataset.runId = runId;
+    job.row.dataset.state = 'running';
+    job.row.querySelector('progress').value = 0;
+    job.row.querySelector('.job-text').textContent = 'starting…';
+    const startedMs = performance.now();
+    const done = pool.train(runId, job.specs, trainParams(), (p) => {
+      if (job.row.dataset.runId === runId) showProgress(job.row, p);
+    });
+    job.row.dataset.slot = String(pool.jobSlot(runId) ?? '');
+    const result = done.then((msg) => {
+      if (job.row.dataset.runId !== runId) return null;
+      showProgress(job.row, msg.progress);
+      const secs = (performance.now() - startedMs) / 1000;
+      job.row.dataset.state = 'done';
+      job.row.dataset.trainSecs = secs.toFixed(3);
+      job.row.querySelector('.job-text').textContent = `trained in ${secs.toFixed(2)} s · step ratio ${msg.stepRatio.toFixed(3)}${msg.notes.length ? ` · ${msg.notes.join('; ')}` : ''}`;
+      return addFilter(jobId, msg.attribute, msg.bytes);
+    }, (e) => {
+      if (job.row.dataset.runId !== runId) return null;
+      job.row.dataset.state = e.code === 'filter.cancelled' ? 'cancelled' : 'failed';
+      job.row.dataset.code = e.code ?? '';
+      job.row.querySelector('.job-text').textContent = e.code === 'filter.cancelled' ? 'cancelled' : `failed: ${e.message}`;
+      return null;
+    });
+    // The demo waits on the first run of its job.
+    job.done ??= result;
+    return result;
+  }
+
+  function addFilter(jobId, attribute, bytes) {
+    const id = `f-${jobId}`;
+    // A retrained job replaces its filter; Workers reload it on next use.
+    for (const slot of pool.slots) slot?.filters.delete(id);
+    filters.set(id, { id, attribute, bytes });
+    const select = $('filter');
+    let option = [...select.options].find((o) => o.value === id);
+    if (!option) {
+      option = document.createElement('option');
+      option.value = id;
+      select.append(option);
+    }
+    option.textContent = `${attribute} (${jobId})`;
+    select.value = id;
+    body.dataset.filters = String(filters.size);
+    return filters.get(id);
+  }
+
+  // --- apply, live α ---
+  function applyRequest() {
+    const filter = filters.get($('filter').value);
+    const clip = clips.get($('apply-clip').value);
+    if (!filter || !clip?.summary) return null;
+    return { filter, clip, alpha: Number($('alpha').value), speed: $('speed').value };
+  }
+
+  async function applyNow() {
+    const req = applyRequest();
+    if (!req) {
+      note('Apply needs a trained filter and a loaded clip.', 'app.nothing_to_apply');
+      return null;
+    }
+    if (apply.inFlight) {
+      apply.dirty = true;
+      return null;
+    }
+    apply.inFlight = true;
+    try {
+      await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
+      const msg = await pool.request(0, MSG.apply, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed });
+      clearClipNote(req.clip.row);
+      view.output = { name: `${req.clip.name} · ${req.filter.attribute} α=${msg.alpha}`, skeletonJson: req.clip.summary.skeletonJson, frameTimeSecs: msg.frameTimeSecs, frames: msg.frames };
+      if (view.input?.name !== req.clip.name) showInput(req.clip);
+      show('output');
+      body.dataset.outputAlpha = String(msg.alpha);
+      body.dataset.outputFrames = String(msg.frameCount);
+      body.dataset.outputChecksum = checksum(msg.frames);
+      body.dataset.applied = String(Number(body.dataset.applied ?? 0) + 1);
+      note(`${req.clip.name} filtered by ${req.filter.attribute} at α ${msg.alpha}`);
+      return msg;
+    } catch (e) {
+      showClipError(req.clip.row, e);
+      note(e.message, e.code ?? '');
+      return null;
+    } finally {
+      apply.inFlight = false;
+      if (apply.dirty) {
+        apply.dirty = false;
+        applyNow();
+      }
+    }
+  }
+
+  function download(bytes, fileName, type) {
+    const url = URL.createObjectURL(new Blob([bytes], { type }));
+    const a = document.createElement('a');
+    a.href = url;
+    a.download = fileName;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 10_000);
+  }
+
+  async function exportBvh() {
+    const req = applyRequest();
+    if (!req) return note('Export needs a trained filter and a loaded clip.', 'app.nothing_to_export');
+    try {
+      await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
+      const msg = await pool.request(0, MSG.exportBvh, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed });
+      download(msg.bytes, msg.fileName, 'text/plain');
+    } catch (e) {
+      showClipError(req.clip.row, e);
+      note(e.message, e.code ?? '');
+    }
+  }
+
+  function exportFilter() {
+    const filter = filters.get($('filter').value);
+    if (!filter) return note('No filter trained yet.', 'app.nothing_to_export');
+    download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
+  }
+
+  // --- wiring ---
+  $('file-input').addEventListener('change', (e) => {
+    addFileList(e.target.files);
+    e.target.value = '';
+  });
+  const drop = $('drop');
+  drop.addEventListener('dragover', (e) => {
+    e.preventDefault();
+    drop.classList.add('over');
+  });
+  drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+  drop.addEventListener('drop', (e) => {
+    e.preventDefault();
+    drop.classList.remove('over');
+    if (e.dataTransfer?.files?.length) addFileList(e.dataTransfer.files);
+  });
+  $('train').addEventListener('click', startTraining);
+  $('apply').addEventListener('click', applyNow);
+  $('alpha').addEventListener('input', () => {
+    $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
+    if (view.output) applyNow();
+  });
+  $('speed').addEventListener('change', () => { if (view.output) applyNow(); });
+  $('view-mode').addEventListener('change', () => show($('view-mode').value));
+  $('export-bvh').addEventListener('click', exportBvh);
+  $('export-filter').addEventListener('click', exportFilter);
+  $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
+
+  // --- the embedded default: demo clips, a demo filter, input then output ---
+  async function startDemo() {
+    body.dataset.demo = 'loading';
+    const [first, ...rest] = DEMO_CLIPS;
+    const walk = await addClip(first.name, { kind: 'demo', name: first.name, cycles: 3 }, first.role);
+    if (walk) {
+      showInput(walk);
+      body.dataset.demo = 'input';
+      // Since navigation started: the 3 s goal for a playing demo.
+      body.dataset.demoInputMs = performance.now().toFixed(0);
+    }
+    const others = await Promise.all(rest.map((d) => addClip(d.name, { kind: 'demo', name: d.name, cycles: 3 }, d.role)));
+    refreshSelects();
+    $('apply-clip').value = first.name;
+    const [jobId] = startTraining();
+    if (!jobId) return;
+    const filter = await jobs.get(jobId).done;
+    if (filter && clips.has(first.name)) {
+      $('apply-clip').value = first.name;
+      const msg = await applyNow();
+      if (msg) {
+        body.dataset.demo = 'output';
+        body.dataset.demoOutputMs = performance.now().toFixed(0);
+      }
+    }
+    return others;
+  }
+
+  const demo = params.get('demo');
+  if (demo) {
+    addClip(demo, { kind: 'demo', name: demo, cycles: 2 }).then((clip) => {
+      if (clip) showInput(clip);
+      else setStatus(`no demo clip ${demo}`);
+    });
+  } else if (params.get('nodemo') !== '1') {
+    startDemo().catch((e) => note(e.message, e.code ?? 'app.demo'));
+  }
+
+  return { pool, addFiles, clips, filters, jobs, startTraining, applyNow, show };
+}

@@ -1,0 +1,199 @@
+// A pool of module Workers, each running the wasm with its own session.
+// Slot 0 serves the page (parsing, applying, exporting); training jobs go
+// to the least busy slot, preferring the others, so several filters train
+// at once. Workers start on first use, up to the pool size.
+//
+// The page owns everything a Worker holds (clip bytes, filter bytes): a
+// Worker that panics is restarted with empty caches, and `ensureClip` /
+// `ensureFilter` re-send what the next request needs.
+import { MSG, message, checkEnvelope } from '../protocol.js';
+
+/** Pool size from the machine: every core, at least 2, at most 8. */
+export function poolSize(hardwareConcurrency = navigator.hardwareConcurrency) {
+  return Math.max(2, Math.min(8, Number(hardwareConcurrency) || 2));
+}
+
+export class WorkerPool {
+  /**
+   * @param {{size?: number, workerUrl: URL, onPanic: (slot: number, text: string) => void,
+   *          onRestart: (slot: number) => void, onError: (code: string, text: string) => void}} options
+   */
+  constructor({ size = poolSize(), workerUrl, onPanic, onRestart, onError }) {
+    this.size = size;
+    this.workerUrl = workerUrl;
+    this.onPanic = onPanic;
+    this.onRestart = onRestart;
+    this.onError = onError;
+    this.slots = [];
+    this.nextId = 1;
+    /** jobId -> {slot, onProgress, resolve, reject} */
+    this.jobs = new Map();
+  }
+
+  /** Starts slot `i` (or restarts it); resolves with its `ready` reply. */
+  start(i) {
+    const worker = new Worker(this.workerUrl, { type: 'module' });
+    const slot = { index: i, worker, pending: new Map(), clips: new Map(), filters: new Map(), jobs: new Set() };
+    this.slots[i] = slot;
+    worker.onmessage = (event) => this.receive(slot, event.data);
+    worker.onerror = (e) => {
+      e.preventDefault();
+      this.onError('worker', e.message || 'worker failed to start');
+    };
+    slot.ready = this.request(i, MSG.hello);
+    return slot.ready;
+  }
+
+  slot(i) {
+    if (!this.slots[i]) this.start(i);
+    return this.slots[i];
+  }
+
+  receive(slot, msg) {
+    if (this.slots[slot.index] !== slot) return; // a terminated Worker's last words
+    const bad = checkEnvelope(msg);
+    if (bad) return this.onError('protocol.envelope', bad);
+    if (msg.type === MSG.error && msg.code === 'panic') {
+      this.onPanic(slot.index, msg.message);
+      this.restart(slot.index);
+      return;
+    }
+    const job = msg.jobId ? this.jobs.get(msg.jobId) : undefined;
+    const waiter = slot.pending.get(msg.id);
+    if (waiter) slot.pending.delete(msg.id);
+    if (job && job.slot === slot.index && [MSG.progress, MSG.trained, MSG.error, MSG.cancelled].includes(msg.type)) {
+      if (msg.type === MSG.progress) job.onProgress(msg.progress);
+      else this.endJob(msg.jobId, msg);
+      return;
+    }
+    if (!waiter) {
+      if (msg.type === MSG.error) this.onError(msg.code, msg.message);
+      return;
+    }
+    if (msg.type === MSG.error) waiter.reject(Object.assign(new Error(msg.message), msg));
+    else waiter.resolve(msg);
+  }
+
+  endJob(jobId, msg) {
+    const job = this.jobs.get(jobId);
+    if (!job) return;
+    this.jobs.delete(jobId);
+    this.slots[job.slot]?.jobs.delete(jobId);
+    if (msg.type === MSG.trained) job.resolve(msg);
+    else if (msg.type === MSG.cancelled) job.reject(Object.assign(new Error('training was cancelled'), { code: 'filter.cancelled' }));
+    else job.reject(Object.assign(new Error(msg.message), msg));
+  }
+
+  /** Terminates slot `i` and starts a fresh Worker; its work is rejected. */
+  restart(i) {
+    const old = this.slots[i];
+    old.worker.terminate();
+    const gone = Object.assign(new Error('the worker was restarted'), { code: 'worker.restarted' });
+    for (const waiter of old.pending.values()) waiter.reject(gone);
+    for (const jobId of old.jobs) this.endJob(jobId, { type: MSG.error, message: gone.message, code: gone.code });
+    this.start(i).then(() => this.onRestart(i), () => {});
+  }
+
+  /** Sends a request to slot `i`; resolves with the reply message. */
+  request(i, type, fields = {}, transfer = []) {
+    const slot = this.slot(i);
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      slot.pending.set(id, { resolve, reject });
+      slot.worker.postMessage(message(type, id, fields), transfer);
+    });
+  }
+
+  /** Fire and forget (e.g. a deliberate panic for the tests). */
+  post(i, type, fields = {}) {
+    this.slot(i).worker.postMessage(message(type, this.nextId++, fields));
+  }
+
+  /**
+   * Makes sure slot `i` holds clip `clip` ({id, name, source}); a copy of
+   * the page's bytes is transferred, so the page keeps its own.
+   */
+  ensureClip(i, clip) {
+    const slot = this.slot(i);
+    let loaded = slot.clips.get(clip.id);
+    if (!loaded) {
+      loaded = clip.source.kind === 'demo'
+        ? this.request(i, MSG.demoClip, { clipId: clip.id, name: clip.source.name, cycles: clip.source.cycles })
+        : (() => {
+          const copy = clip.source.bytes.slice(0);
+          return this.request(i, MSG.loadClip, { clipId: clip.id, name: clip.name, bytes: copy }, [copy]);
+        })();
+      slot.clips.set(clip.id, loaded);
+      loaded.catch(() => slot.clips.delete(clip.id));
+    }
+    return loaded;
+  }
+
+  /** Makes sure slot `i` holds filter `filter` ({id, bytes}). */
+  ensureFilter(i, filter) {
+    const slot = this.slot(i);
+    let loaded = slot.filters.get(filter.id);
+    if (!loaded) {
+      const copy = filter.bytes.slice(0);
+      loaded = this.request(i, MSG.loadFilter, { filterId: filter.id, bytes: copy }, [copy]);
+      slot.filters.set(filter.id, loaded);
+      loaded.catch(() => slot.filters.delete(filter.id));
+    }
+    return loaded;
+  }
+
+  /** The slot a new training job goes to. */
+  pickTrainingSlot() {
+    const candidates = [];
+    for (let i = 0; i < this.size; i++) {
+      const busy = this.slots[i] ? this.slots[i].jobs.size : 0;
+      // Slot 0 also serves the page: count it as half busy.
+      candidates.push({ i, load: busy + (i === 0 ? 0.5 : 0) + (this.slots[i] ? 0 : 0.25) });
+    }
+    candidates.sort((a, b) => a.load - b.load || a.i - b.i);
+    return candidates[0].i;
+  }
+
+  /**
+   * Trains one filter. `clips`: [{clip, role, attribute?}] with `clip` as
+   * for ensureClip. Resolves with the `trained` message (bytes: the filter
+   * file); rejects on error, cancel or a Worker restart.
+   */
+  async train(jobId, clips, params, onProgress) {
+    const i = this.pickTrainingSlot();
+    const slot = this.slot(i);
+    slot.jobs.add(jobId);
+    const done = new Promise((resolve, reject) => {
+      this.jobs.set(jobId, { slot: i, onProgress, resolve, reject });
+    });
+    try {
+      await Promise.all(clips.map((c) => this.ensureClip(i, c.clip)));
+    } catch (e) {
+      this.endJob(jobId, { type: MSG.error, message: e.message, code: e.code });
+      return done;
+    }
+    if (!this.jobs.has(jobId)) return done; // cancelled while loading
+    const specs = clips.map((c) => ({ clipId: c.clip.id, role: c.role, ...(c.attribute ? { attribute: c.attribute } : {}) }));
+    slot.worker.postMessage(message(MSG.train, this.nextId++, { jobId, clips: specs, params }));
+    return done;
+  }
+
+  /**
+   * Cancels a job: the page forgets it at once and the Worker drops it
+   * before its next step. Resolves with the milliseconds until the Worker
+   * confirmed (it reads messages only between steps).
+   */
+  cancel(jobId) {
+    const job = this.jobs.get(jobId);
+    if (!job) return Promise.resolve(null);
+    const startedMs = performance.now();
+    const ack = this.request(job.slot, MSG.cancel, { jobId }).then(() => performance.now() - startedMs);
+    this.endJob(jobId, { type: MSG.cancelled });
+    return ack;
+  }
+
+  /** Which slot runs a job (tests check that jobs spread out). */
+  jobSlot(jobId) {
+    return this.jobs.get(jobId)?.slot;
+  }
+}
