@@ -24,6 +24,7 @@ pub mod kinematics;
 pub mod metadata;
 pub mod mgpm;
 pub mod motion;
+pub mod paper;
 pub mod render;
 pub mod retime;
 pub mod roles;

@@ -2,9 +2,12 @@
 // and the wgpu canvas; plays a demo clip the Worker generates. Query
 // parameters (used by tests/e2e): backend=auto|webgpu|webgl2, demo=<name>,
 // nodraw=1 (clear only: the pixel check's negative control),
-// panic=main|worker (a deliberate Rust panic, to show the banner).
+// panic=main|worker (a deliberate Rust panic, to show the banner),
+// output=<demo name> (a second clip shown as the output, e.g. the preview
+// tests' styled walk beside the neutral one), layout=overlay|side.
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG, message, checkEnvelope } from './protocol.js';
+import { attachPreview } from './app/preview.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -116,15 +119,23 @@ async function main() {
 
   const demo = params.get('demo') ?? hello.demos[0];
   const clip = await request(MSG.demoClip, { name: demo, cycles: 2 });
-  const frames = player.loadClip(clip.skeletonJson, clip.frameTimeSecs, clip.frames);
+  const frames = player.setInput(clip.name, clip.skeletonJson, clip.frameTimeSecs, clip.frames);
   body.dataset.clip = clip.name;
+  const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
+  if (params.get('output')) {
+    const out = await request(MSG.demoClip, { name: params.get('output'), cycles: 2 });
+    player.setOutput(out.skeletonJson, out.frameTimeSecs, out.frames);
+    body.dataset.output = out.name;
+  }
+  if (params.get('layout')) player.setLayout(params.get('layout'));
   setStatus(`${clip.name}: ${frames} frames at ${Math.round(1 / clip.frameTimeSecs)} fps · stylefilter ${hello.version}`);
 
   const tick = (nowMs) => {
     if (mainPanicked) return;
     const [w, h] = fitCanvas();
     player.resize(w, h);
-    player.draw(nowMs / 1000);
+    player.tick(nowMs / 1000);
+    preview.update();
     body.dataset.framesDrawn = String(player.framesDrawn);
     requestAnimationFrame(tick);
   };

@@ -7,6 +7,7 @@
 //! it); when only sRGB formats exist the colours are linearised first.
 
 use super::geometry::{Vertex, PALETTE};
+use super::scene::{Pane, PaneRect};
 use std::fmt;
 
 /// Which backends the caller allows.
@@ -241,9 +242,27 @@ impl Renderer {
         }
     }
 
-    /// Clears to the palette background and draws `vertices`. Returns false
-    /// when the surface had no texture this frame (the caller just retries).
+    /// Clears to the palette background and draws `vertices` over the
+    /// whole canvas. Returns false when the surface had no texture this
+    /// frame (the caller just retries).
     pub fn draw(&mut self, vertices: &[Vertex]) -> bool {
+        let (w, h) = self.size();
+        let full = PaneRect {
+            x_px: 0.0,
+            y_px: 0.0,
+            width_px: w as f64,
+            height_px: h as f64,
+        };
+        self.draw_panes(&[Pane {
+            rect: full,
+            vertices: vertices.to_vec(),
+        }])
+    }
+
+    /// Clears, then draws each pane's triangles in its own viewport: one
+    /// buffer upload, one draw call per pane. The rasteriser clips each
+    /// pane's triangles to its viewport, so side-by-side panes never bleed.
+    pub fn draw_panes(&mut self, panes: &[Pane]) -> bool {
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -253,17 +272,21 @@ impl Renderer {
             }
             _ => return false,
         };
-        if vertices.len() > self.vertex_capacity {
-            self.vertex_capacity = vertices.len().next_power_of_two();
+        let total: usize = panes.iter().map(|p| p.vertices.len()).sum();
+        if total > self.vertex_capacity {
+            self.vertex_capacity = total.next_power_of_two();
             self.vertex_buffer = Self::vertex_buffer(&self.device, self.vertex_capacity);
         }
-        let encoded: Vec<Vertex> = vertices
-            .iter()
-            .map(|v| Vertex {
+        let mut encoded: Vec<Vertex> = Vec::with_capacity(total);
+        let mut ranges = Vec::with_capacity(panes.len());
+        for pane in panes {
+            let start = encoded.len() as u32;
+            encoded.extend(pane.vertices.iter().map(|v| Vertex {
                 color_srgb: self.encode_colors(v.color_srgb),
                 ..*v
-            })
-            .collect();
+            }));
+            ranges.push((pane.rect, start..encoded.len() as u32));
+        }
         if !encoded.is_empty() {
             self.queue
                 .write_buffer(&self.vertex_buffer, 0, bytemuck::cast_slice(&encoded));
@@ -302,7 +325,16 @@ impl Renderer {
             if !encoded.is_empty() {
                 pass.set_pipeline(&self.pipeline);
                 pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
-                pass.draw(0..encoded.len() as u32, 0..1);
+                let (w, h) = (self.config.width as f32, self.config.height as f32);
+                for (rect, range) in ranges.into_iter().filter(|(_, r)| !r.is_empty()) {
+                    // wgpu rejects a viewport outside the target.
+                    let x = (rect.x_px as f32).clamp(0.0, w - 1.0);
+                    let y = (rect.y_px as f32).clamp(0.0, h - 1.0);
+                    let vw = (rect.width_px as f32).clamp(1.0, w - x);
+                    let vh = (rect.height_px as f32).clamp(1.0, h - y);
+                    pass.set_viewport(x, y, vw, vh, 0.0, 1.0);
+                    pass.draw(range, 0..1);
+                }
             }
         }
         self.queue.submit([encoder.finish()]);

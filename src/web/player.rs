@@ -1,33 +1,55 @@
-//! The page's player: a clip's poses, a camera, and the wgpu renderer.
+//! The page's player: an input clip, an optional filtered output, a camera,
+//! a transport, and the wgpu renderer.
 //!
-//! The clip arrives from the Worker as a skeleton (JSON: small metadata) and
-//! a flat Float32Array of channel values (bulk data, transferred). Poses are
-//! computed once on load; drawing a frame is then only projection, so the
-//! animation loop in JS stays cheap. JS passes the time: the core reads no
-//! clock.
+//! Clips arrive as a skeleton (JSON: small metadata) and a flat Float32Array
+//! of channel values (bulk data, transferred from the Worker). Forward
+//! kinematics runs once per clip ([`PoseTrack`]), so drawing a frame is only
+//! projection. Everything here converts and delegates: the camera, gestures,
+//! transport and layout are pure modules in `render/`, tested natively. JS
+//! passes the time (`tick(nowSecs)`); the core reads no clock.
+//!
+//! JS-facing API (see each method):
+//! `setInput(name, skeletonJson, frameTimeSecs, frames)`,
+//! `setOutput(skeletonJson, frameTimeSecs, frames)`, `clearOutput()`,
+//! `setLayout('overlay'|'side')`, `setTrails(bool)`, `tick(nowSecs)`,
+//! `play()`, `pause()`, `stepFrames(n)`, `seekFrame(i)`, `setSpeed(x)`,
+//! `setLoop(bool)`, getters `frame`, `frameCount`, `playing`, `speed`,
+//! `looping`, `layout`, `hasOutput`, `framesDrawn`; pointer input
+//! `pointerDown(id, x, y, button, shift)`, `pointerMove(id, x, y)`,
+//! `pointerUp(id)`, `wheel(deltaY)`, `resetCamera()` (positions in device
+//! pixels relative to the canvas's top left).
 
 use super::js_error;
-use crate::kinematics::pose_at;
 use crate::motion::Clip;
-use crate::render::geometry::{
-    frame_camera, frame_vertices, Aabb, PosedSkeleton, Viewport, LINE_STYLE,
-};
+use crate::render::camera::{DragMode, OrbitCamera, PointerGestures};
+use crate::render::geometry::{Viewport, LINE_STYLE};
 use crate::render::gpu::{BackendChoice, Renderer};
+use crate::render::playback::Playback;
+use crate::render::scene::{
+    framing_aspect, output_frame_for, scene_bounds, scene_panes, Layout, SceneOptions, Shown,
+};
+use crate::render::track::PoseTrack;
 use crate::skeleton::Skeleton;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-struct LoadedClip {
-    frame_time_secs: f64,
-    poses: Vec<PosedSkeleton>,
-    /// Over every frame, so the camera stays still while the clip plays.
-    bounds: Aabb,
-}
-
 #[wasm_bindgen]
 pub struct Player {
     renderer: Renderer,
-    clip: Option<LoadedClip>,
+    input_name: String,
+    input: Option<PoseTrack>,
+    output: Option<PoseTrack>,
+    /// The last output skeleton, by its JSON: α changes resend the same
+    /// skeleton, and skipping the parse keeps `setOutput` cheap.
+    output_skeleton: Option<(String, Skeleton)>,
+    playback: Playback,
+    camera: OrbitCamera,
+    /// Once the user orbits, pans or zooms, auto-framing stops until
+    /// `resetCamera` or a new input.
+    camera_moved: bool,
+    gestures: PointerGestures,
+    layout: Layout,
+    trails: bool,
     draw_skeleton: bool,
     frames_drawn: u32,
 }
@@ -45,21 +67,35 @@ pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result
     let renderer = Renderer::new(wgpu::SurfaceTarget::Canvas(canvas), width, height, choice)
         .await
         .map_err(|e| js_error(e.code(), &e.to_string()))?;
+    let aspect = f64::from(width.max(1)) / f64::from(height.max(1));
     Ok(Player {
         renderer,
-        clip: None,
+        input_name: String::new(),
+        input: None,
+        output: None,
+        output_skeleton: None,
+        playback: Playback::new(0, 1.0 / 30.0),
+        camera: OrbitCamera::framing(&Default::default(), aspect),
+        camera_moved: false,
+        gestures: PointerGestures::default(),
+        layout: Layout::Overlay,
+        trails: false,
         draw_skeleton: true,
         frames_drawn: 0,
     })
 }
 
+fn parse_skeleton(skeleton_json: &str) -> Result<Skeleton, JsValue> {
+    serde_json::from_str(skeleton_json)
+        .map_err(|e| js_error("param.invalid", &format!("skeleton JSON: {e}")))
+}
+
 fn clip_from_parts(
-    skeleton_json: &str,
+    name: &str,
+    skeleton: Skeleton,
     frame_time_secs: f64,
     frames: &[f32],
 ) -> Result<Clip, JsValue> {
-    let skeleton: Skeleton = serde_json::from_str(skeleton_json)
-        .map_err(|e| js_error("param.invalid", &format!("skeleton JSON: {e}")))?;
     let width = skeleton.channel_count();
     if width == 0 || frames.len() % width != 0 {
         return Err(js_error(
@@ -77,11 +113,57 @@ fn clip_from_parts(
         ));
     }
     Ok(Clip {
-        name: "loaded".to_string(),
+        name: name.to_string(),
         skeleton,
         frame_time_secs,
-        values: frames.iter().map(|&v| v as f64).collect(),
+        values: frames.iter().map(|&v| f64::from(v)).collect(),
     })
+}
+
+impl Player {
+    fn viewport(&self) -> Viewport {
+        let (width, height) = self.renderer.size();
+        Viewport {
+            width_px: f64::from(width),
+            height_px: f64::from(height),
+        }
+    }
+
+    /// Draws `input_frame` of the input (and the output at the same time).
+    fn render(&mut self, input_frame: usize) -> bool {
+        let canvas = self.viewport();
+        let panes = match (&self.input, self.draw_skeleton) {
+            (Some(input), true) if input.frame_count() > 0 => {
+                let output = self.output.as_ref().filter(|o| o.frame_count() > 0);
+                if !self.camera_moved {
+                    self.camera = OrbitCamera::framing(
+                        &scene_bounds(input, output),
+                        framing_aspect(self.layout, output.is_some(), &canvas),
+                    );
+                }
+                let shown_out = output.map(|o| Shown {
+                    track: o,
+                    frame: output_frame_for(input, input_frame, o),
+                });
+                let options = SceneOptions {
+                    layout: self.layout,
+                    trails: self.trails,
+                    style: &LINE_STYLE,
+                };
+                let shown_in = Shown {
+                    track: input,
+                    frame: input_frame,
+                };
+                scene_panes(shown_in, shown_out, &self.camera, &canvas, &options)
+            }
+            _ => Vec::new(),
+        };
+        let drawn = self.renderer.draw_panes(&panes);
+        if drawn {
+            self.frames_drawn += 1;
+        }
+        drawn
+    }
 }
 
 #[wasm_bindgen]
@@ -91,7 +173,37 @@ impl Player {
         self.renderer.backend_name().to_string()
     }
 
-    /// Loads a clip; returns its frame count.
+    /// Shows a new input clip (FK of every frame, once); drops any output
+    /// (it was filtered from the previous input) and re-enables
+    /// auto-framing. Keeps play/pause, loop and speed. Returns the frame
+    /// count. `frames` holds `frameCount × channelCount` values, rotations
+    /// in radians.
+    #[wasm_bindgen(js_name = setInput)]
+    pub fn set_input(
+        &mut self,
+        name: &str,
+        skeleton_json: &str,
+        frame_time_secs: f64,
+        frames: &[f32],
+    ) -> Result<u32, JsValue> {
+        let clip = clip_from_parts(
+            name,
+            parse_skeleton(skeleton_json)?,
+            frame_time_secs,
+            frames,
+        )?;
+        let track = PoseTrack::from_clip(&clip);
+        let count = track.frame_count() as u32;
+        self.playback
+            .set_clip(track.frame_count(), track.frame_time_secs);
+        self.input = Some(track);
+        self.input_name = name.to_string();
+        self.output = None;
+        self.camera_moved = false;
+        Ok(count)
+    }
+
+    /// The first API: `setInput("loaded", ...)`.
     #[wasm_bindgen(js_name = loadClip)]
     pub fn load_clip(
         &mut self,
@@ -99,33 +211,75 @@ impl Player {
         frame_time_secs: f64,
         frames: &[f32],
     ) -> Result<u32, JsValue> {
-        let clip = clip_from_parts(skeleton_json, frame_time_secs, frames)?;
-        let parents: Vec<Option<usize>> = clip.skeleton.joints.iter().map(|j| j.parent).collect();
-        let mut bounds = Aabb::default();
-        let poses: Vec<PosedSkeleton> = (0..clip.frame_count())
-            .map(|f| {
-                let pose = pose_at(&clip, f);
-                let posed = PosedSkeleton {
-                    parents: parents.clone(),
-                    joints_world: pose.joint_positions().collect(),
-                    end_sites_world: pose.end_site_positions,
-                };
-                posed.joints_world.iter().for_each(|p| bounds.include(p));
-                posed
-                    .end_sites_world
-                    .iter()
-                    .flatten()
-                    .for_each(|p| bounds.include(p));
-                posed
-            })
-            .collect();
-        let count = poses.len() as u32;
-        self.clip = Some(LoadedClip {
-            frame_time_secs,
-            poses,
-            bounds,
-        });
+        self.set_input("loaded", skeleton_json, frame_time_secs, frames)
+    }
+
+    /// The input's name as given to `setInput`.
+    #[wasm_bindgen(getter, js_name = inputName)]
+    pub fn input_name(&self) -> String {
+        self.input_name.clone()
+    }
+
+    /// Replaces only the filtered output (call it on every α change): the
+    /// skeleton JSON is parsed only when it differs from the last one, then
+    /// FK of every frame. The output frame shown is the one at the input
+    /// frame's time, so a retimed output stays in step. Returns its frame
+    /// count.
+    #[wasm_bindgen(js_name = setOutput)]
+    pub fn set_output(
+        &mut self,
+        skeleton_json: &str,
+        frame_time_secs: f64,
+        frames: &[f32],
+    ) -> Result<u32, JsValue> {
+        let skeleton = match &self.output_skeleton {
+            Some((json, skeleton)) if json == skeleton_json => skeleton.clone(),
+            _ => {
+                let skeleton = parse_skeleton(skeleton_json)?;
+                self.output_skeleton = Some((skeleton_json.to_string(), skeleton.clone()));
+                skeleton
+            }
+        };
+        let clip = clip_from_parts("output", skeleton, frame_time_secs, frames)?;
+        let track = PoseTrack::from_clip(&clip);
+        let count = track.frame_count() as u32;
+        self.output = Some(track);
         Ok(count)
+    }
+
+    /// Shows the input alone.
+    #[wasm_bindgen(js_name = clearOutput)]
+    pub fn clear_output(&mut self) {
+        self.output = None;
+    }
+
+    #[wasm_bindgen(getter, js_name = hasOutput)]
+    pub fn has_output(&self) -> bool {
+        self.output.is_some()
+    }
+
+    /// `"overlay"` (one view, two colours) or `"side"` (input left, output
+    /// right, one shared camera).
+    #[wasm_bindgen(js_name = setLayout)]
+    pub fn set_layout(&mut self, layout: &str) -> Result<(), JsValue> {
+        self.layout = Layout::parse(layout).ok_or_else(|| {
+            js_error(
+                "param.invalid",
+                &format!("layout must be overlay or side, not {layout:?}"),
+            )
+        })?;
+        Ok(())
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn layout(&self) -> String {
+        self.layout.name().to_string()
+    }
+
+    /// Root trails on the ground, one per skeleton.
+    #[wasm_bindgen(js_name = setTrails)]
+    pub fn set_trails(&mut self, on: bool) {
+        self.trails = on;
     }
 
     /// `false` draws only the background: the e2e suite's negative control.
@@ -139,29 +293,123 @@ impl Player {
         self.renderer.resize(width, height);
     }
 
-    /// Draws the frame showing at `time_secs` (looping). Returns false when
+    /// Advances the transport to `now_secs` (any monotonic clock, e.g.
+    /// `requestAnimationFrame`'s time / 1000) and draws. Returns false when
     /// the surface skipped this frame.
+    pub fn tick(&mut self, now_secs: f64) -> bool {
+        let frame = self.playback.tick(now_secs);
+        self.render(frame)
+    }
+
+    /// Draws the frame showing at `time_secs` into the input (looping),
+    /// leaving the transport alone.
     pub fn draw(&mut self, time_secs: f64) -> bool {
-        let (width, height) = self.renderer.size();
-        let viewport = Viewport {
-            width_px: width as f64,
-            height_px: height as f64,
-        };
-        let vertices = match (&self.clip, self.draw_skeleton) {
-            (Some(clip), true) if !clip.poses.is_empty() => {
-                let n = clip.poses.len() as f64;
-                let index = (time_secs / clip.frame_time_secs).floor().rem_euclid(n);
-                let pose = &clip.poses[(index as usize).min(clip.poses.len() - 1)];
-                let camera = frame_camera(&clip.bounds, viewport.aspect());
-                frame_vertices(pose, &clip.bounds, &camera, &viewport, &LINE_STYLE)
+        let frame = self.input.as_ref().map_or(0, |input| {
+            let n = input.frame_count().max(1) as f64;
+            let index = (time_secs / input.frame_time_secs).floor().rem_euclid(n);
+            if index.is_finite() {
+                index as usize
+            } else {
+                0
             }
-            _ => Vec::new(),
+        });
+        self.render(frame)
+    }
+
+    pub fn play(&mut self) {
+        self.playback.play();
+    }
+
+    pub fn pause(&mut self) {
+        self.playback.pause();
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn playing(&self) -> bool {
+        self.playback.is_playing()
+    }
+
+    /// Pauses and moves `delta` frames (negative: back), wrapping when looping.
+    #[wasm_bindgen(js_name = stepFrames)]
+    pub fn step_frames(&mut self, delta: i32) {
+        self.playback.step(i64::from(delta));
+    }
+
+    /// Shows input frame `frame` (clamped), as the scrub bar does.
+    #[wasm_bindgen(js_name = seekFrame)]
+    pub fn seek_frame(&mut self, frame: u32) {
+        self.playback.seek_frame(frame as usize);
+    }
+
+    /// The input frame on show (0-based).
+    #[wasm_bindgen(getter)]
+    pub fn frame(&self) -> u32 {
+        self.playback.frame() as u32
+    }
+
+    #[wasm_bindgen(getter, js_name = frameCount)]
+    pub fn frame_count(&self) -> u32 {
+        self.playback.frame_count() as u32
+    }
+
+    /// Sets the playback rate, clamped to 0.1..4; returns the rate in effect.
+    #[wasm_bindgen(js_name = setSpeed)]
+    pub fn set_speed(&mut self, speed: f64) -> f64 {
+        self.playback.set_speed(speed)
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn speed(&self) -> f64 {
+        self.playback.speed()
+    }
+
+    #[wasm_bindgen(js_name = setLoop)]
+    pub fn set_loop(&mut self, looping: bool) {
+        self.playback.set_looping(looping);
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn looping(&self) -> bool {
+        self.playback.is_looping()
+    }
+
+    /// A pointer went down on the canvas. Button 0 drags to orbit; other
+    /// buttons or shift drag to pan; two touches pinch and pan.
+    #[wasm_bindgen(js_name = pointerDown)]
+    pub fn pointer_down(&mut self, id: i32, x: f64, y: f64, button: i32, shift: bool) {
+        let mode = if button != 0 || shift {
+            DragMode::Pan
+        } else {
+            DragMode::Orbit
         };
-        let drawn = self.renderer.draw(&vertices);
-        if drawn {
-            self.frames_drawn += 1;
-        }
-        drawn
+        self.gestures.down(id, x, y, mode);
+    }
+
+    /// A pointer moved; returns whether the camera changed.
+    #[wasm_bindgen(js_name = pointerMove)]
+    pub fn pointer_move(&mut self, id: i32, x: f64, y: f64) -> bool {
+        let viewport = self.viewport();
+        let changed = self.gestures.moved(id, x, y, &mut self.camera, &viewport);
+        self.camera_moved |= changed;
+        changed
+    }
+
+    /// A pointer went up, left, or was cancelled.
+    #[wasm_bindgen(js_name = pointerUp)]
+    pub fn pointer_up(&mut self, id: i32) {
+        self.gestures.up(id);
+    }
+
+    /// A wheel turn (`WheelEvent.deltaY` in pixels; positive zooms out).
+    pub fn wheel(&mut self, delta_y: f64) {
+        self.camera.wheel(delta_y);
+        self.camera_moved = true;
+    }
+
+    /// Back to auto-framing.
+    #[wasm_bindgen(js_name = resetCamera)]
+    pub fn reset_camera(&mut self) {
+        self.camera_moved = false;
     }
 
     /// Frames presented so far (tests wait on it).

@@ -1,0 +1,236 @@
+//! What the preview shows in one frame: the input clip and, when there is
+//! one, the filtered output, overlaid in one view or side by side in two
+//! panes, each with the ground grid and optional root trails. Pure: the
+//! player hands the panes to the GPU, tests count their vertices.
+//!
+//! Side by side splits the canvas into two viewports that share one orbit
+//! camera (framed for half the width), so a drag turns both alike and the
+//! two skeletons stay comparable pose for pose.
+
+use super::camera::OrbitCamera;
+use super::geometry::{
+    bone_segments, clip_from_world, ground_grid, push_point_squares, push_segment_quads, Aabb,
+    LineStyle, Vertex, Viewport, PALETTE,
+};
+use super::track::{PoseTrack, PoseView};
+
+/// Colours of one skeleton (sRGB, 0..1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkeletonColors {
+    pub bone: [f32; 4],
+    pub joint: [f32; 4],
+    pub trail: [f32; 4],
+}
+
+/// The input keeps the original palette (the first e2e test counts it).
+pub const INPUT_COLORS: SkeletonColors = SkeletonColors {
+    bone: PALETTE.bone,
+    joint: PALETTE.joint,
+    trail: [0.60, 0.35, 0.12, 1.0],
+};
+
+/// The filtered output: green bones, pink joints, far from every input
+/// colour in each pixel check's tolerance (40 per channel).
+pub const OUTPUT_COLORS: SkeletonColors = SkeletonColors {
+    bone: [0.47, 0.86, 0.35, 1.0],
+    joint: [0.90, 0.31, 0.78, 1.0],
+    trail: [0.25, 0.50, 0.20, 1.0],
+};
+
+/// Trails are thinner than bones so they never read as a limb.
+const TRAIL_WIDTH_PX: f64 = 2.5;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    Overlay,
+    SideBySide,
+}
+
+impl Layout {
+    /// `"overlay"` or `"side"` (the page's names).
+    pub fn parse(text: &str) -> Option<Layout> {
+        match text {
+            "overlay" => Some(Layout::Overlay),
+            "side" | "side-by-side" => Some(Layout::SideBySide),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Overlay => "overlay",
+            Layout::SideBySide => "side",
+        }
+    }
+}
+
+/// A rectangle of the canvas in device pixels, origin top left.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaneRect {
+    pub x_px: f64,
+    pub y_px: f64,
+    pub width_px: f64,
+    pub height_px: f64,
+}
+
+/// One viewport's triangles, in that viewport's NDC.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pane {
+    pub rect: PaneRect,
+    pub vertices: Vec<Vertex>,
+}
+
+/// One skeleton to draw: its track and the frame on show.
+#[derive(Clone, Copy, Debug)]
+pub struct Shown<'a> {
+    pub track: &'a PoseTrack,
+    pub frame: usize,
+}
+
+/// The canvas layout for `layout` with or without an output: side by side
+/// only splits when there is a second skeleton.
+pub fn pane_rects(layout: Layout, has_output: bool, canvas: &Viewport) -> Vec<PaneRect> {
+    let full = PaneRect {
+        x_px: 0.0,
+        y_px: 0.0,
+        width_px: canvas.width_px,
+        height_px: canvas.height_px,
+    };
+    if layout == Layout::SideBySide && has_output {
+        let half = (canvas.width_px / 2.0).floor();
+        vec![
+            PaneRect {
+                width_px: half,
+                ..full
+            },
+            PaneRect {
+                x_px: half,
+                width_px: canvas.width_px - half,
+                ..full
+            },
+        ]
+    } else {
+        vec![full]
+    }
+}
+
+/// The box auto-framing fits: both skeletons over all their frames.
+pub fn scene_bounds(input: &PoseTrack, output: Option<&PoseTrack>) -> Aabb {
+    let mut bounds = input.bounds;
+    if let Some(out) = output.filter(|o| !o.bounds.is_empty()) {
+        bounds.include(&out.bounds.min);
+        bounds.include(&out.bounds.max);
+    }
+    bounds
+}
+
+/// The aspect ratio the camera should be framed for.
+pub fn framing_aspect(layout: Layout, has_output: bool, canvas: &Viewport) -> f64 {
+    let rect = pane_rects(layout, has_output, canvas)[0];
+    rect.width_px / rect.height_px.max(1.0)
+}
+
+/// Options for [`scene_panes`].
+#[derive(Clone, Copy, Debug)]
+pub struct SceneOptions<'a> {
+    pub layout: Layout,
+    pub trails: bool,
+    pub style: &'a LineStyle,
+}
+
+/// Every pane of one frame: grid, trails, bones, joints, back to front.
+pub fn scene_panes(
+    input: Shown<'_>,
+    output: Option<Shown<'_>>,
+    camera: &OrbitCamera,
+    canvas: &Viewport,
+    options: &SceneOptions<'_>,
+) -> Vec<Pane> {
+    let bounds = scene_bounds(input.track, output.map(|o| o.track));
+    let rects = pane_rects(options.layout, output.is_some(), canvas);
+    let mut groups: Vec<Vec<(Shown<'_>, &SkeletonColors)>> = vec![vec![(input, &INPUT_COLORS)]];
+    if let Some(out) = output {
+        if rects.len() == 2 {
+            groups.push(vec![(out, &OUTPUT_COLORS)]);
+        } else {
+            groups[0].push((out, &OUTPUT_COLORS));
+        }
+    }
+    rects
+        .into_iter()
+        .zip(groups)
+        .map(|(rect, shown)| {
+            let viewport = Viewport {
+                width_px: rect.width_px.max(1.0),
+                height_px: rect.height_px.max(1.0),
+            };
+            Pane {
+                rect,
+                vertices: pane_vertices(&shown, &bounds, camera, &viewport, options),
+            }
+        })
+        .collect()
+}
+
+fn pane_vertices(
+    shown: &[(Shown<'_>, &SkeletonColors)],
+    bounds: &Aabb,
+    camera: &OrbitCamera,
+    viewport: &Viewport,
+    options: &SceneOptions<'_>,
+) -> Vec<Vertex> {
+    let m = clip_from_world(&camera.camera(), viewport.aspect());
+    let style = options.style;
+    let mut out = Vec::new();
+    push_segment_quads(
+        &mut out,
+        &ground_grid(bounds),
+        &m,
+        viewport,
+        style.grid_width_px,
+        PALETTE.grid,
+    );
+    if options.trails && !bounds.is_empty() {
+        for (s, colors) in shown {
+            let trail = s.track.root_trail(bounds.min.y);
+            push_segment_quads(&mut out, &trail, &m, viewport, TRAIL_WIDTH_PX, colors.trail);
+        }
+    }
+    for (s, colors) in shown {
+        let Some(pose) = s.track.pose(s.frame) else {
+            continue;
+        };
+        push_skeleton(&mut out, &pose, &m, viewport, style, colors);
+    }
+    out
+}
+
+fn push_skeleton(
+    out: &mut Vec<Vertex>,
+    pose: &PoseView<'_>,
+    m: &nalgebra::Matrix4<f64>,
+    viewport: &Viewport,
+    style: &LineStyle,
+    colors: &SkeletonColors,
+) {
+    let bones = bone_segments(pose.parents, pose.joints_world, pose.end_sites_world);
+    push_segment_quads(out, &bones, m, viewport, style.bone_width_px, colors.bone);
+    push_point_squares(
+        out,
+        pose.joints_world,
+        m,
+        viewport,
+        style.joint_size_px,
+        colors.joint,
+    );
+}
+
+/// The output frame shown beside input frame `input_frame`: the one at the
+/// same time, so an output retimed by the step-size ratio stays in step.
+pub fn output_frame_for(input: &PoseTrack, input_frame: usize, output: &PoseTrack) -> usize {
+    output.frame_at_time(input_frame as f64 * input.frame_time_secs)
+}
+
+#[cfg(test)]
+#[path = "scene_tests.rs"]
+mod tests;

@@ -1,0 +1,196 @@
+//! A clip's poses in world space, computed once, for drawing.
+//!
+//! The preview redraws the filtered output on every α change, so building a
+//! track must be cheap: one reused [`Pose`] buffer, two flat arrays, no
+//! allocation per frame (the `preview_track` bench workload times 1,000
+//! frames of 22 joints).
+
+use super::geometry::Aabb;
+use crate::kinematics::{pose_into, Pose};
+use crate::motion::Clip;
+use nalgebra::Point3;
+
+/// Every frame's joint and end-site positions, frame-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseTrack {
+    pub parents: Vec<Option<usize>>,
+    pub frame_time_secs: f64,
+    frame_count: usize,
+    /// `frame * joints + joint`.
+    joints_world: Vec<Point3<f64>>,
+    /// `frame * joints + joint`; `None` where the joint has no end site.
+    end_sites_world: Vec<Option<Point3<f64>>>,
+    /// Over every frame, so the camera stays still while the clip plays.
+    pub bounds: Aabb,
+    /// The first root joint, whose path the trail draws.
+    root: Option<usize>,
+}
+
+/// One frame of a track, borrowed.
+#[derive(Clone, Copy, Debug)]
+pub struct PoseView<'a> {
+    pub parents: &'a [Option<usize>],
+    pub joints_world: &'a [Point3<f64>],
+    pub end_sites_world: &'a [Option<Point3<f64>>],
+}
+
+impl PoseTrack {
+    /// Forward kinematics of every frame of `clip`.
+    pub fn from_clip(clip: &Clip) -> PoseTrack {
+        let joints = clip.skeleton.joints.len();
+        let frames = clip.frame_count();
+        let mut joints_world = Vec::with_capacity(frames * joints);
+        let mut end_sites_world = Vec::with_capacity(frames * joints);
+        let mut bounds = Aabb::default();
+        let mut pose = Pose::with_capacity_for(&clip.skeleton);
+        for frame in 0..frames {
+            pose_into(clip, frame, &mut pose);
+            for t in &pose.world_from_joint {
+                let p = Point3::from(t.translation.vector);
+                bounds.include(&p);
+                joints_world.push(p);
+            }
+            for end in &pose.end_site_positions {
+                if let Some(p) = end {
+                    bounds.include(p);
+                }
+                end_sites_world.push(*end);
+            }
+        }
+        PoseTrack {
+            parents: clip.skeleton.joints.iter().map(|j| j.parent).collect(),
+            frame_time_secs: clip.frame_time_secs,
+            frame_count: frames,
+            joints_world,
+            end_sites_world,
+            bounds,
+            root: clip.skeleton.roots().next(),
+        }
+    }
+
+    pub fn frame_count(&self) -> usize {
+        self.frame_count
+    }
+
+    pub fn joint_count(&self) -> usize {
+        self.parents.len()
+    }
+
+    pub fn duration_secs(&self) -> f64 {
+        self.frame_count as f64 * self.frame_time_secs
+    }
+
+    /// Frame `frame`, clamped to the track; `None` for an empty track.
+    pub fn pose(&self, frame: usize) -> Option<PoseView<'_>> {
+        let last = self.frame_count.checked_sub(1)?;
+        let j = self.joint_count();
+        let range = frame.min(last) * j..(frame.min(last) + 1) * j;
+        Some(PoseView {
+            parents: &self.parents,
+            joints_world: &self.joints_world[range.clone()],
+            end_sites_world: &self.end_sites_world[range],
+        })
+    }
+
+    /// The frame showing at `time_secs` into the clip (clamped, not looped).
+    pub fn frame_at_time(&self, time_secs: f64) -> usize {
+        let index = (time_secs / self.frame_time_secs + 1e-9).floor();
+        if index.is_finite() && index > 0.0 {
+            (index as usize).min(self.frame_count.saturating_sub(1))
+        } else {
+            0
+        }
+    }
+
+    /// The root's path on the ground plane `y = ground_y`, one segment per
+    /// frame step: a trail on the floor reads as a path at any camera pitch.
+    pub fn root_trail(&self, ground_y: f64) -> Vec<[Point3<f64>; 2]> {
+        let Some(root) = self.root else {
+            return Vec::new();
+        };
+        let j = self.joint_count();
+        let on_ground = |f: usize| {
+            let p = self.joints_world[f * j + root];
+            Point3::new(p.x, ground_y, p.z)
+        };
+        (1..self.frame_count)
+            .map(|f| [on_ground(f - 1), on_ground(f)])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{demo_clip, DEMO_CATALOG};
+    use crate::kinematics::pose_at;
+
+    fn walker() -> Clip {
+        let (content, style) = DEMO_CATALOG[0];
+        demo_clip(content, style, 2)
+    }
+
+    #[test]
+    fn track_poses_equal_per_frame_forward_kinematics() {
+        let clip = walker();
+        let track = PoseTrack::from_clip(&clip);
+        assert_eq!(track.frame_count(), clip.frame_count());
+        for frame in [0, 7, clip.frame_count() - 1] {
+            let expected = pose_at(&clip, frame);
+            let view = track.pose(frame).unwrap();
+            for (a, b) in view.joints_world.iter().zip(expected.joint_positions()) {
+                assert!((a - b).norm() < 1e-12, "frame {frame}");
+            }
+            assert_eq!(view.end_sites_world, &expected.end_site_positions[..]);
+        }
+    }
+
+    #[test]
+    fn track_bounds_hold_every_joint_of_every_frame() {
+        let track = PoseTrack::from_clip(&walker());
+        for frame in 0..track.frame_count() {
+            for p in track.pose(frame).unwrap().joints_world {
+                for axis in 0..3 {
+                    assert!(p[axis] >= track.bounds.min[axis] - 1e-12);
+                    assert!(p[axis] <= track.bounds.max[axis] + 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn frame_at_time_floors_and_clamps() {
+        let track = PoseTrack::from_clip(&walker());
+        let ft = track.frame_time_secs;
+        assert_eq!(track.frame_at_time(0.0), 0);
+        assert_eq!(track.frame_at_time(-1.0), 0);
+        assert_eq!(track.frame_at_time(3.0 * ft), 3);
+        assert_eq!(track.frame_at_time(3.5 * ft), 3);
+        assert_eq!(track.frame_at_time(1e9), track.frame_count() - 1);
+        assert_eq!(track.frame_at_time(f64::NAN), 0);
+    }
+
+    #[test]
+    fn root_trail_follows_the_root_on_the_ground() {
+        let clip = walker();
+        let track = PoseTrack::from_clip(&clip);
+        let trail = track.root_trail(-5.0);
+        assert_eq!(trail.len(), clip.frame_count() - 1);
+        let root_last = pose_at(&clip, clip.frame_count() - 1).world_from_joint[0];
+        let end = trail.last().unwrap()[1];
+        assert_eq!(end.y, -5.0);
+        assert!((end.x - root_last.translation.x).abs() < 1e-12);
+        assert!((end.z - root_last.translation.z).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_empty_clip_gives_an_empty_track() {
+        let mut clip = walker();
+        clip.values.clear();
+        let track = PoseTrack::from_clip(&clip);
+        assert_eq!(track.frame_count(), 0);
+        assert!(track.pose(0).is_none());
+        assert!(track.root_trail(0.0).is_empty());
+        assert!(track.bounds.is_empty());
+    }
+}
