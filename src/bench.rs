@@ -232,11 +232,32 @@ pub fn features_workload(clip: Clip) -> Workload<'static> {
     }
 }
 
-/// The motion workloads on one clip: forward kinematics and pose features.
+/// The preview's per-clip work (`render::track::PoseTrack::from_clip`):
+/// FK of every frame into flat arrays plus bounds, what `Player.setOutput`
+/// does on each α change. Named `preview_track_<frames>x<joints>`; the goal
+/// is well under a 16.7 ms display frame at 1,000 frames.
+pub fn preview_track_workload(clip: Clip) -> Workload<'static> {
+    Workload {
+        name: format!(
+            "preview_track_{}x{}",
+            clip.frame_count(),
+            clip.skeleton.joints.len()
+        ),
+        bytes_per_iter: None,
+        body: Box::new(move || {
+            black_box(crate::render::track::PoseTrack::from_clip(black_box(&clip)));
+            Ok(())
+        }),
+    }
+}
+
+/// The motion workloads on one clip: forward kinematics, pose features and
+/// the preview's pose track.
 pub fn motion_workloads(clip: &Clip) -> Vec<Workload<'static>> {
     vec![
         kinematics_workload(clip.clone()),
         features_workload(clip.clone()),
+        preview_track_workload(clip.clone()),
     ]
 }
 

@@ -216,6 +216,8 @@ pub struct PaperRun {
     ready: Vec<CellOutcome>,
     cells_done: usize,
     last_learn: Option<LearnProgress>,
+    /// Every filter trained so far, by attribute, for export.
+    filters: Vec<(String, StyleFilter)>,
 }
 
 impl PaperRun {
@@ -243,6 +245,7 @@ impl PaperRun {
             ready: Vec::new(),
             cells_done: 0,
             last_learn: None,
+            filters: Vec::new(),
         })
     }
 
@@ -264,6 +267,8 @@ impl PaperRun {
                 Ok(p) if p.stage == LearnStage::Done => match learner.finish() {
                     Ok(filter) => {
                         self.last_learn = None;
+                        self.filters
+                            .push((crate::roles::attribute_for_style(style), filter.clone()));
                         self.state = Some(RowState::Applying {
                             filter: Box::new(filter),
                             next: 0,
@@ -307,6 +312,14 @@ impl PaperRun {
         }
         self.last_learn = None;
         self.row += 1;
+    }
+
+    /// The trained filter of `attribute` (the paper's name), once trained.
+    pub fn filter(&self, attribute: &str) -> Option<&StyleFilter> {
+        self.filters
+            .iter()
+            .find(|(a, _)| a == attribute)
+            .map(|(_, f)| f)
     }
 
     /// Cells finished since the last call.

@@ -135,6 +135,8 @@ fn a_row_gives_six_cells_closure_only_where_a_styled_take_exists() {
         }
     }
     assert!(saw_training, "training progress is reported");
+    assert!(run.filter("happy-looking").is_some());
+    assert!(run.filter("elderish").is_none());
     assert_eq!(cells.len(), GRID_CONTENTS.len());
     for (cell, column) in cells.iter().zip(GRID_CONTENTS) {
         match (column.content, cell) {

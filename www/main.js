@@ -4,10 +4,13 @@
 // nodraw=1 (clear only: the pixel check's negative control),
 // panic=main|worker (a deliberate Rust panic, to show the banner),
 // output=<demo name> (a second clip shown as the output, e.g. the preview
-// tests' styled walk beside the neutral one), layout=overlay|side.
+// tests' styled walk beside the neutral one), layout=overlay|side,
+// dataset=<base URL of the dataset's BVH files> (default: the /dataset/
+// route of scripts/serve.mjs), paper=run (start the paper grid at once).
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG, message, checkEnvelope } from './protocol.js';
 import { attachPreview } from './app/preview.js';
+import { attachPaper } from './app/paper.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -128,6 +131,15 @@ async function main() {
     body.dataset.output = out.name;
   }
   if (params.get('layout')) player.setLayout(params.get('layout'));
+  const paper = attachPaper({
+    container: document.getElementById('paper'),
+    wasm,
+    player,
+    baseUrl: params.get('dataset') ?? new URL('dataset/', location.href).href,
+    showError: showBanner,
+    onOpen: () => canvas.scrollIntoView({ block: 'nearest' }),
+  });
+  if (params.get('paper') === 'run') paper.start();
   setStatus(`${clip.name}: ${frames} frames at ${Math.round(1 / clip.frameTimeSecs)} fps · stylefilter ${hello.version}`);
 
   const tick = (nowMs) => {

@@ -2,6 +2,7 @@
 // bulk results go back as transferred typed arrays.
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG, message, checkEnvelope } from './protocol.js';
+import { handlePaper } from './app/paper-worker.js';
 
 let panicked = false;
 
@@ -47,6 +48,8 @@ self.onmessage = async (event) => {
   }
   try {
     await ready;
+    // The paper grid's long run posts many replies; its handler owns them.
+    if (handlePaper(wasm, msg, (reply, transfer = []) => self.postMessage(reply, transfer))) return;
     const [reply, transfer] = handle(msg);
     if (reply) self.postMessage(reply, transfer);
   } catch (e) {

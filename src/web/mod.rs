@@ -4,8 +4,10 @@
 //! one `pkg/stylefilter.js`.
 
 mod panic;
+mod paper;
 mod player;
 
+pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, Player};
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};

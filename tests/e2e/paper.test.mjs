@@ -1,0 +1,128 @@
+// "Reproduce the paper": the six filters trained with the paper's method
+// on the real dataset walks (served by scripts/serve.mjs under /dataset/),
+// applied to six test contents. The long run goes on WebGL2; WebGPU checks
+// that the view opens. No console errors on either.
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { DATASET_DIR } from '../../scripts/serve.mjs';
+import { checkSkeletonPixels, decodePng, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+
+const OUTPUT = [[120, 219, 89], [230, 79, 199]]; // src/render/scene.rs OUTPUT_COLORS
+
+function datasetPresent() {
+  if (existsSync(DATASET_DIR)) return true;
+  if (process.env.CI === 'true') throw new Error(`the dataset is missing at ${DATASET_DIR}`);
+  console.log(`note: ${DATASET_DIR} missing; skipping the paper grid run`);
+  return false;
+}
+
+// Measured on the 2-core CI-class machine: see the report in the commit
+// log; the run is real training, so allow for a loaded machine.
+const RUN_TIMEOUT_MS = 240_000;
+
+describe('paper grid on webgl2 (full run)', () => {
+  let browser, server, base;
+
+  before(async () => {
+    ({ server, url: base } = await startServer());
+    browser = await launch('webgl2');
+  });
+
+  after(async () => {
+    await browser?.close();
+    server?.close();
+  });
+
+  test('the grid fills: 36 pictures, closures where a styled take exists, open and export work', async (t) => {
+    if (!datasetPresent()) return t.skip('dataset missing');
+    const { page, errors } = await openPage(browser.context, `${base}?backend=webgl2&paper=run&dataset=${base}dataset/`);
+    await waitForFrames(page, 3);
+    await page.waitForFunction(
+      () => document.body.dataset.paper === 'done' || document.body.dataset.error,
+      null,
+      { timeout: RUN_TIMEOUT_MS, polling: 500 },
+    );
+    const state = await page.evaluate(() => ({ ...document.body.dataset, banner: document.getElementById('banner').textContent }));
+    assert.equal(state.error, undefined, `banner: ${state.banner}`);
+    console.log(`paper grid: ${state.paperCells} cells in ${state.paperSecs} s (${await page.locator('#paper-status').textContent()})`);
+    assert.equal(await page.locator('#paper-file-errors li').count(), 0);
+
+    const cells = await page.locator('#paper-grid td.cell').evaluateAll((tds) => tds.map((td) => ({
+      attribute: td.dataset.attribute,
+      content: td.dataset.content,
+      state: td.dataset.state,
+      error: td.querySelector('.cell-error')?.textContent ?? null,
+      imageLoaded: (td.querySelector('img.thumb')?.naturalWidth ?? 0) > 0,
+      closure: td.querySelector('.closure')?.dataset.closure ?? null,
+      closureText: td.querySelector('.closure')?.textContent ?? null,
+    })));
+    assert.equal(cells.length, 36);
+    for (const c of cells) {
+      assert.equal(c.state, 'done', `${c.attribute} x ${c.content}: ${c.error}`);
+      assert.ok(c.imageLoaded, `${c.attribute} x ${c.content}: thumbnail`);
+      const hasStyled = !['kick', 'dance-short'].includes(c.content);
+      if (hasStyled) {
+        assert.ok(Number.isFinite(Number(c.closure)), `${c.attribute} x ${c.content}: ${c.closureText}`);
+      } else {
+        assert.equal(c.closure, null);
+        assert.equal(c.closureText, 'no styled take');
+      }
+    }
+    // The thumbnails are drawn: output-coloured strokes in the grid.
+    const grid = decodePng(await page.locator('#paper-grid').screenshot());
+    let outputPixels = 0;
+    for (let i = 0; i < grid.rgba.length; i += 4) {
+      if (OUTPUT.some((c) => Math.abs(grid.rgba[i] - c[0]) <= 40 && Math.abs(grid.rgba[i + 1] - c[1]) <= 40
+        && Math.abs(grid.rgba[i + 2] - c[2]) <= 40)) outputPixels++;
+    }
+    assert.ok(outputPixels > 36 * 20, `output strokes in the grid: ${outputPixels}`);
+
+    // Open one cell in the main preview: input and output both drawn.
+    const cell = page.locator('#paper-grid td.cell[data-attribute="elderish"][data-content="run"]');
+    await cell.locator('button.open').click();
+    await page.waitForFunction(() => document.body.dataset.output === 'elderish|run');
+    assert.equal(await page.evaluate(() => document.body.dataset.clip), 'dataset-1_run_normal_001.bvh');
+    const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
+    await waitForFrames(page, drawn + 3);
+    assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the input is drawn');
+
+    // Export the cell's filtered clip as BVH.
+    const [download] = await Promise.all([page.waitForEvent('download'), cell.locator('button.export-bvh').click()]);
+    assert.equal(download.suggestedFilename(), 'run_elderish.bvh');
+    const text = await (await download.createReadStream()).toArray().then((chunks) => Buffer.concat(chunks).toString('utf8'));
+    assert.match(text, /^HIERARCHY\n/);
+    assert.match(text, /\nMOTION\nFrames: \d+\nFrame Time: /);
+    assert.deepEqual(errors, []);
+  });
+});
+
+describe('paper grid on webgpu (the view opens)', () => {
+  let browser, server, base;
+
+  before(async () => {
+    ({ server, url: base } = await startServer());
+    browser = await launch('webgpu');
+  });
+
+  after(async () => {
+    await browser?.close();
+    server?.close();
+  });
+
+  test('the grid shows six filters by six test motions, waiting to run', async () => {
+    const { page, errors } = await openPage(browser.context, `${base}?backend=webgpu`);
+    const state = await waitForFrames(page, 3);
+    assert.equal(state.error, undefined, `banner: ${state.banner}`);
+    assert.equal(state.paper, 'idle');
+    assert.equal(await page.locator('#paper-grid td.cell').count(), 36);
+    assert.equal(await page.locator('#paper-grid td.cell[data-state="pending"]').count(), 36);
+    const heads = await page.locator('#paper-grid tr th').allTextContents();
+    for (const word of ['masculine', 'feminine', 'elderish', 'childish', 'sad-looking', 'happy-looking', 'run', 'kick']) {
+      assert.ok(heads.some((h) => h.includes(word)), `${word} in ${heads}`);
+    }
+    assert.ok(await page.locator('#paper-run').isEnabled());
+    assert.match(await page.locator('#paper .licence').textContent(), /CC BY-NC 4\.0/);
+    assert.deepEqual(errors, []);
+  });
+});

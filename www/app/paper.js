@@ -1,0 +1,278 @@
+// "Reproduce the paper": six filters trained from the dataset walks, each
+// applied to six test contents, shown as a 6 x 6 grid of SVG thumbnails
+// (input and output in the preview's two colours) with the style gap
+// closure where the dataset has a real styled take. The rows are shared
+// among a small pool of Workers (each runs src/paper.rs through the wasm
+// PaperSession); a cell opens in the main preview and exports as BVH, a
+// row's filter as JSON. Everything shown from data is set as text.
+import { MSG, message, checkEnvelope } from '../protocol.js';
+import { PAPER_MSG } from './paper-protocol.js';
+
+const LICENCE = 'Bandai Namco Research Motion Dataset 1 · CC BY-NC 4.0 · © 2022 Bandai Namco Research Inc. · '
+  + 'github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset';
+
+function el(tag, attrs = {}, text = '') {
+  const node = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
+  if (text) node.textContent = text;
+  return node;
+}
+
+function download(name, bytes, type) {
+  const url = URL.createObjectURL(new Blob([bytes], { type }));
+  const a = el('a', { href: url, download: name });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+
+/** Rows to each of `n` workers, round robin: the rows cost about the same. */
+function shareRows(rows, n) {
+  const shares = Array.from({ length: n }, () => []);
+  rows.forEach((r, i) => shares[i % n].push(r));
+  return shares.filter((s) => s.length);
+}
+
+/**
+ * Builds the view in `container`. `player` is the main preview's Player,
+ * `onOpen(cell)` is called after a cell was put in it, `showError(code,
+ * text)` shows a banner, `baseUrl` is where the dataset's files are.
+ */
+export function attachPaper({ container, wasm, player, baseUrl, showError, onOpen = () => {} }) {
+  const body = document.body;
+  const axes = wasm.paperGridAxes();
+  container.replaceChildren();
+  const heading = el('h2', {}, 'Reproduce the paper');
+  const licence = el('p', { class: 'licence' }, LICENCE);
+  const baseInput = el('input', { id: 'paper-base', type: 'url', size: '48', 'aria-label': 'dataset base URL' });
+  baseInput.value = baseUrl;
+  const runButton = el('button', { type: 'button', id: 'paper-run' }, 'Train and apply the six filters');
+  const cancelButton = el('button', { type: 'button', id: 'paper-cancel', disabled: '' }, 'Cancel');
+  const status = el('p', { id: 'paper-status' }, 'not run yet');
+  const fileErrors = el('ul', { id: 'paper-file-errors' });
+  const table = el('table', { id: 'paper-grid' });
+  const head = el('tr');
+  head.append(el('th', {}, 'filter \\ test motion'));
+  for (const c of axes.contents) {
+    const th = el('th', { title: `paper: ${c.paperMotion}` }, c.content);
+    th.append(el('br'), el('small', {}, `(${c.paperMotion})`));
+    head.append(th);
+  }
+  table.append(head);
+  const cells = new Map(); // `${attribute}|${content}` -> {td, data}
+  const rowExports = new Map();
+  axes.attributes.forEach((a) => {
+    const tr = el('tr');
+    const th = el('th', {}, a.attribute);
+    const filterButton = el('button', { type: 'button', class: 'export-filter', disabled: '' }, 'filter');
+    filterButton.dataset.attribute = a.attribute;
+    th.append(el('br'), filterButton);
+    rowExports.set(a.attribute, filterButton);
+    tr.append(th);
+    for (const c of axes.contents) {
+      const td = el('td', { class: 'cell' });
+      td.dataset.attribute = a.attribute;
+      td.dataset.content = c.content;
+      td.dataset.state = 'pending';
+      tr.append(td);
+      cells.set(`${a.attribute}|${c.content}`, { td, data: null });
+    }
+    table.append(tr);
+  });
+  const controls = el('div', { class: 'controls' });
+  controls.append(baseInput, runButton, cancelButton);
+  container.append(heading, licence, controls, status, fileErrors, table);
+
+  let workers = [];
+  const workerOf = new Map(); // attribute -> worker
+  const pending = new Map(); // request id -> {resolve, reject}
+  let nextId = 1;
+  let runId = 0;
+
+  function setStatus(text) {
+    status.textContent = text;
+  }
+
+  function stopWorkers() {
+    for (const w of workers) w.terminate();
+    workers = [];
+    workerOf.clear();
+    for (const p of pending.values()) p.reject(new Error('paper run stopped'));
+    pending.clear();
+  }
+
+  function fillCell(cell) {
+    const entry = cells.get(`${cell.attribute}|${cell.content}`);
+    if (!entry) return;
+    const { td } = entry;
+    td.replaceChildren();
+    if (!cell.ok) {
+      td.dataset.state = 'failed';
+      td.append(el('span', { class: 'cell-error' }, `${cell.code}: ${cell.message}`));
+      return;
+    }
+    entry.data = cell;
+    td.dataset.state = 'done';
+    const img = el('img', { class: 'thumb', alt: `${cell.attribute} ${cell.content}: input and output`, width: '160', height: '120' });
+    img.src = URL.createObjectURL(new Blob([cell.thumbnailSvg], { type: 'image/svg+xml' }));
+    const closure = el('span', { class: 'closure' });
+    if (typeof cell.closure === 'number') {
+      const sign = cell.closure >= 0 ? '+' : '';
+      closure.textContent = `closure ${sign}${cell.closure.toFixed(2)}`;
+      closure.dataset.closure = String(cell.closure);
+      closure.title = 'style gap closure (joint rotations): 1 closes the gap to the real styled take, 0 does nothing';
+    } else {
+      closure.textContent = 'no styled take';
+    }
+    const open = el('button', { type: 'button', class: 'open' }, 'open');
+    open.addEventListener('click', () => openCell(cell));
+    const bvh = el('button', { type: 'button', class: 'export-bvh' }, 'BVH');
+    bvh.addEventListener('click', () => exportFrom(cell.attribute, 'bvh', cell.content));
+    img.addEventListener('click', () => openCell(cell));
+    td.append(img, closure, open, bvh);
+  }
+
+  function openCell(cell) {
+    try {
+      player.setInput(cell.inputName, cell.skeletonJson, cell.frameTimeSecs, cell.inputFrames);
+      player.setOutput(cell.skeletonJson, cell.outputFrameTimeSecs, cell.outputFrames);
+      body.dataset.clip = cell.inputName;
+      body.dataset.output = `${cell.attribute}|${cell.content}`;
+      onOpen(cell);
+    } catch (e) {
+      showError(e?.code ?? 'paper.open', String(e?.message ?? e));
+    }
+  }
+
+  function request(worker, type, fields) {
+    const id = nextId++;
+    return new Promise((resolve, reject) => {
+      pending.set(id, { resolve, reject });
+      worker.postMessage(message(type, id, fields));
+    });
+  }
+
+  async function exportFrom(attribute, what, content) {
+    const worker = workerOf.get(attribute);
+    if (!worker) return;
+    try {
+      const reply = await request(worker, PAPER_MSG.paperExport, { what, attribute, content });
+      if (what === 'filter') download(`${attribute}.stfilter.json`, reply.bytes, 'application/json');
+      else download(`${content}_${attribute}.bvh`, reply.bytes, 'text/plain');
+    } catch (e) {
+      showError(e?.code ?? 'paper.export', String(e?.message ?? e));
+    }
+  }
+  for (const [attribute, button] of rowExports) {
+    button.addEventListener('click', () => exportFrom(attribute, 'filter'));
+  }
+
+  function start() {
+    stopWorkers();
+    const thisRun = ++runId;
+    for (const { td } of cells.values()) {
+      td.replaceChildren();
+      td.dataset.state = 'pending';
+    }
+    fileErrors.replaceChildren();
+    for (const b of rowExports.values()) b.disabled = true;
+    const rows = axes.attributes.map((_, i) => i);
+    const poolSize = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, rows.length));
+    const shares = shareRows(rows, poolSize);
+    const startMs = performance.now();
+    const progressOf = new Map();
+    let done = 0, cellsDone = 0;
+    body.dataset.paper = 'running';
+    body.dataset.paperCells = '0';
+    runButton.disabled = true;
+    cancelButton.disabled = false;
+    shares.forEach((share, index) => {
+      const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
+      workers.push(worker);
+      for (const r of share) workerOf.set(axes.attributes[r].attribute, worker);
+      worker.onmessage = (event) => {
+        const msg = event.data;
+        if (thisRun !== runId) return;
+        const bad = checkEnvelope(msg);
+        if (bad) return showError('protocol.envelope', bad);
+        const waiter = pending.get(msg.id);
+        switch (msg.type) {
+          case PAPER_MSG.paperFile:
+            if (!msg.ok) fileErrors.append(el('li', {}, `${msg.name}: ${msg.code ?? 'error'}: ${msg.error}`));
+            break;
+          case PAPER_MSG.paperCell:
+            fillCell(msg.cell);
+            cellsDone++;
+            body.dataset.paperCells = String(cellsDone);
+            break;
+          case PAPER_MSG.paperProgress: {
+            progressOf.set(index, msg.progress);
+            const parts = [...progressOf.values()].filter((p) => !p.done).map((p) => {
+              const learn = p.learn ? ` ${p.learn.stage} ${Math.round(100 * p.learn.fractionDone)}%` : ' applying';
+              return `${p.attribute}:${learn}`;
+            });
+            setStatus(`${cellsDone} / 36 cells · ${parts.join(' · ') || 'finishing'}`);
+            break;
+          }
+          case PAPER_MSG.paperDone:
+            done++;
+            if (done === shares.length) {
+              const secs = (performance.now() - startMs) / 1000;
+              body.dataset.paper = 'done';
+              body.dataset.paperSecs = secs.toFixed(2);
+              setStatus(`${cellsDone} / 36 cells in ${secs.toFixed(1)} s on ${shares.length} worker(s)`);
+              runButton.disabled = false;
+              cancelButton.disabled = true;
+            }
+            for (const r of msg.rows) rowExports.get(axes.attributes[r].attribute).disabled = false;
+            break;
+          case PAPER_MSG.paperExported:
+            pending.delete(msg.id);
+            waiter?.resolve(msg);
+            break;
+          case PAPER_MSG.paperCancelled:
+            break;
+          case MSG.error:
+            if (waiter) {
+              pending.delete(msg.id);
+              waiter.reject(Object.assign(new Error(msg.message), { code: msg.code }));
+            } else {
+              showError(msg.code, `paper worker: ${msg.message}`);
+              for (const r of share) {
+                for (const c of axes.contents) {
+                  const entry = cells.get(`${axes.attributes[r].attribute}|${c.content}`);
+                  if (entry.td.dataset.state === 'pending') {
+                    fillCell({ ok: false, attribute: axes.attributes[r].attribute, content: c.content, code: msg.code, message: msg.message });
+                  }
+                }
+              }
+            }
+            break;
+          default:
+            break;
+        }
+      };
+      worker.onerror = (e) => {
+        e.preventDefault();
+        showError('worker', e.message || 'paper worker failed to start');
+      };
+      worker.postMessage(message(PAPER_MSG.paperStart, nextId++, { rows: share, baseUrl: baseInput.value }));
+    });
+    setStatus(`fetching ${wasm.paperFileNames(Uint32Array.from(rows)).length} dataset files…`);
+  }
+
+  runButton.addEventListener('click', start);
+  cancelButton.addEventListener('click', () => {
+    for (const w of workers) w.postMessage(message(PAPER_MSG.paperCancel, nextId++));
+    // The workers stop between steps; terminate as a backstop so a cancel
+    // always frees the cores at once.
+    setTimeout(stopWorkers, 200);
+    body.dataset.paper = 'cancelled';
+    setStatus('cancelled');
+    runButton.disabled = false;
+    cancelButton.disabled = true;
+  });
+  body.dataset.paper = 'idle';
+  return { start };
+}
