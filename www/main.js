@@ -3,11 +3,18 @@
 // parameters (used by tests/e2e): backend=auto|webgpu|webgl2, demo=<name>,
 // nodraw=1 (clear only: the pixel check's negative control),
 // panic=main|worker (a deliberate Rust panic, to show the banner),
-// nodemo=1 (no demo training), gpCycles=N (cap GP cycles: quick tests).
+// output=<demo name> (a second clip shown as the output, e.g. the preview
+// tests' styled walk beside the neutral one; no demo training then),
+// layout=overlay|side, dataset=<base URL of the dataset's BVH files>
+// (default: the /dataset/ route of scripts/serve.mjs), paper=run (start the
+// paper grid at once), nodemo=1 (no demo training), gpCycles=N (cap GP
+// cycles: quick tests).
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG } from './protocol.js';
 import { WorkerPool } from './app/pool.js';
 import { startApp } from './app/app.js';
+import { attachPreview } from './app/preview.js';
+import { attachPaper } from './app/paper.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -81,20 +88,41 @@ async function main() {
   backendLabel.textContent = backend === 'webgpu' ? 'WebGPU' : backend === 'webgl2' ? 'WebGL2' : backend;
   if (params.get('nodraw') === '1') player.setDrawSkeleton(false);
 
+  const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
+  if (params.get('layout')) player.setLayout(params.get('layout'));
   setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
   // The tests reach the app through this handle (e.g. to make a Worker panic).
-  globalThis.stylefilterApp = startApp({ pool, player, params, setStatus });
+  const app = startApp({ pool, player, params, setStatus });
+  globalThis.stylefilterApp = app;
+  const paper = attachPaper({
+    container: document.getElementById('paper'),
+    wasm,
+    player,
+    baseUrl: params.get('dataset') ?? new URL('dataset/', location.href).href,
+    showError: showBanner,
+    onOpen: () => canvas.scrollIntoView({ block: 'nearest' }),
+  });
+  if (params.get('paper') === 'run') paper.start();
 
   const tick = (nowMs) => {
     if (mainPanicked) return;
     const [w, h] = fitCanvas();
     player.resize(w, h);
-    player.draw(nowMs / 1000);
+    player.tick(nowMs / 1000);
+    preview.update();
     body.dataset.framesDrawn = String(player.framesDrawn);
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);
 
+  if (params.get('output')) {
+    // After the input: setInput drops any output.
+    await app.inputShown;
+    const name = params.get('output');
+    const out = await pool.request(0, MSG.demoClip, { clipId: `output:${name}`, name, cycles: 2 });
+    player.setOutput(out.summary.skeletonJson, out.summary.frameTimeSecs, out.frames);
+    body.dataset.output = out.summary.name;
+  }
   if (params.get('panic') === 'worker') pool.post(0, MSG.debugPanic);
   if (params.get('panic') === 'main') {
     // Let a few frames show first, so the test sees a live page die visibly.

@@ -4,6 +4,7 @@
 // read within one step (each step is sized to about TARGET_STEP_MS).
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG, message, checkEnvelope } from './protocol.js';
+import { handlePaper } from './app/paper-worker.js';
 
 const TARGET_STEP_MS = 30;
 
@@ -73,6 +74,8 @@ self.onmessage = async (event) => {
   }
   try {
     await ready;
+    // The paper grid's long run posts many replies; its handler owns them.
+    if (handlePaper(wasm, msg, (reply, transfer = []) => self.postMessage(reply, transfer))) return;
     session ??= new wasm.WorkerSession();
     if (msg.type === MSG.cancel) jobs.delete(msg.jobId);
     const { bytes, ...header } = msg;

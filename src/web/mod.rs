@@ -4,9 +4,11 @@
 //! one `pkg/stylefilter.js`.
 
 mod panic;
+mod paper;
 mod player;
 mod worker_api;
 
+pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, Player};
 pub use worker_api::{next_step_budget, WorkerSession};
 

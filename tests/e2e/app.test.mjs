@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { BACKENDS, checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, decodePng, launch, openPage, startServer } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const SHARED = join(REPO_ROOT, '..', 'shared');
@@ -21,6 +21,20 @@ const BROKEN = { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 
 // Short GP training keeps each step of the suite quick; the code path is the same.
 const QUERY = '&nodemo=1&gpCycles=15';
 const TOLERANCE = 1e-6;
+// The output skeleton's colours (src/render/scene.rs OUTPUT_COLORS, sRGB);
+// the input's are the harness's SKELETON_COLORS.
+const OUTPUT_COLORS = [[120, 219, 89], [230, 79, 199]];
+const MIN_OUTPUT_PIXELS = 150;
+
+/** Output-coloured pixels on the canvas. */
+async function outputPixels(page) {
+  const { width, height, rgba } = decodePng(await page.locator('#view').screenshot());
+  let n = 0;
+  for (let i = 0; i < width * height * 4; i += 4) {
+    if (OUTPUT_COLORS.some((c) => [0, 1, 2].every((k) => Math.abs(rgba[i + k] - c[k]) <= 40))) n++;
+  }
+  return n;
+}
 
 function sharedMissing() {
   if (existsSync(DATASET_DIR)) return false;
@@ -47,6 +61,12 @@ function bvhNumbers(text) {
     else words.push(token);
   }
   return { numbers, words };
+}
+
+/** Waits until a few more frames were presented, so a change is on screen. */
+async function settle(page, n = 3) {
+  const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
+  await page.waitForFunction((m) => Number(document.body.dataset.framesDrawn) >= m, drawn + n);
 }
 
 async function dataset(state) {
@@ -84,7 +104,9 @@ for (const backend of BACKENDS) {
       await opened.page.waitForFunction((n) => Number(document.body.dataset.framesDrawn) > n + 2, drawn);
       await opened.page.waitForFunction(() => document.body.dataset.demo === 'output', null, { timeout: 25_000 });
       assert.equal(await opened.page.evaluate(() => document.body.dataset.view), 'output');
-      assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the filtered demo is drawn');
+      assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the demo input is drawn');
+      const out = await outputPixels(opened.page);
+      assert.ok(out > MIN_OUTPUT_PIXELS, `the filtered demo is drawn (${out} output pixels)`);
       assert.deepEqual(opened.errors, []);
       await opened.page.close();
     });
@@ -152,10 +174,16 @@ for (const backend of BACKENDS) {
       await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
       await page.locator('#apply').click();
       await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
-      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'output drawn');
+      await settle(page);
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn');
+      const out = await outputPixels(page);
+      assert.ok(out > MIN_OUTPUT_PIXELS, `output drawn (${out} pixels)`);
       await page.locator('#view-mode').selectOption('input');
       assert.equal(await page.evaluate(() => document.body.dataset.view), 'input');
-      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn');
+      await settle(page);
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn alone');
+      const none = await outputPixels(page);
+      assert.ok(none < MIN_OUTPUT_PIXELS, `no output once hidden (${none} pixels): the count is not vacuous`);
 
       const before = await dataset({ page });
       await page.locator('#alpha').fill('2');
@@ -200,7 +228,8 @@ for (const backend of BACKENDS) {
       await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
       await page.locator('#apply').click();
       await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied, { timeout: 10_000 });
-      assert.ok((await checkSkeletonPixels(page)).hasSkeleton);
+      await settle(page);
+      assert.ok(await outputPixels(page) > MIN_OUTPUT_PIXELS, 'the test clip filters and draws again');
       assert.deepEqual(errors, []);
     });
 

@@ -32,20 +32,30 @@ export function startApp({ pool, player, params, setStatus }) {
   const view = { mode: 'input', input: null, output: null };
   const apply = { inFlight: false, dirty: false };
 
-  // --- the player shows the selected input or the filtered output ---
+  // --- the player shows the input, and the filtered output beside or over it ---
+  let inputShown;
+  const inputPromise = new Promise((resolve) => { inputShown = resolve; });
+
   function show(mode) {
     view.mode = mode;
     $('view-mode').value = mode;
-    const clip = mode === 'output' && view.output ? view.output : view.input;
-    if (!clip) return;
-    player.loadClip(clip.skeletonJson, clip.frameTimeSecs, clip.frames);
-    body.dataset.view = clip === view.output ? 'output' : 'input';
-    body.dataset.clip = clip.name;
+    if (mode === 'output' && view.output) {
+      player.setOutput(view.output.skeletonJson, view.output.frameTimeSecs, view.output.frames);
+      body.dataset.view = 'output';
+    } else {
+      player.clearOutput();
+      body.dataset.view = 'input';
+    }
   }
 
   function showInput(clip) {
-    view.input = { name: clip.name, skeletonJson: clip.summary.skeletonJson, frameTimeSecs: clip.summary.frameTimeSecs, frames: clip.frames };
-    if (view.mode === 'input' || !view.output) show('input');
+    if (view.input?.id === clip.id) return;
+    view.input = { id: clip.id, name: clip.name };
+    view.output = null;
+    player.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
+    body.dataset.clip = clip.name;
+    body.dataset.view = 'input';
+    inputShown();
   }
 
   function note(text, code = '') {
@@ -239,7 +249,7 @@ export function startApp({ pool, player, params, setStatus }) {
     const filter = filters.get($('filter').value);
     const clip = clips.get($('apply-clip').value);
     if (!filter || !clip?.summary) return null;
-    return { filter, clip, alpha: Number($('alpha').value), speed: $('speed').value };
+    return { filter, clip, alpha: Number($('alpha').value), speed: $('speed-mode').value };
   }
 
   async function applyNow() {
@@ -257,8 +267,8 @@ export function startApp({ pool, player, params, setStatus }) {
       await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
       const msg = await pool.request(0, MSG.apply, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed });
       clearClipNote(req.clip.row);
-      view.output = { name: `${req.clip.name} · ${req.filter.attribute} α=${msg.alpha}`, skeletonJson: req.clip.summary.skeletonJson, frameTimeSecs: msg.frameTimeSecs, frames: msg.frames };
-      if (view.input?.name !== req.clip.name) showInput(req.clip);
+      showInput(req.clip);
+      view.output = { skeletonJson: req.clip.summary.skeletonJson, frameTimeSecs: msg.frameTimeSecs, frames: msg.frames };
       show('output');
       body.dataset.outputAlpha = String(msg.alpha);
       body.dataset.outputFrames = String(msg.frameCount);
@@ -331,7 +341,7 @@ export function startApp({ pool, player, params, setStatus }) {
     $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
     if (view.output) applyNow();
   });
-  $('speed').addEventListener('change', () => { if (view.output) applyNow(); });
+  $('speed-mode').addEventListener('change', () => { if (view.output) applyNow(); });
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
   $('export-filter').addEventListener('click', exportFilter);
@@ -365,7 +375,8 @@ export function startApp({ pool, player, params, setStatus }) {
     return others;
   }
 
-  const demo = params.get('demo');
+  // ?output= (the preview tests) shows a fixed pair: no demo training.
+  const demo = params.get('demo') ?? (params.get('output') ? 'demo_walk_neutral' : null);
   if (demo) {
     addClip(demo, { kind: 'demo', name: demo, cycles: 2 }).then((clip) => {
       if (clip) showInput(clip);
@@ -375,5 +386,5 @@ export function startApp({ pool, player, params, setStatus }) {
     startDemo().catch((e) => note(e.message, e.code ?? 'app.demo'));
   }
 
-  return { pool, addFiles, clips, filters, jobs, startTraining, applyNow, show };
+  return { pool, addFiles, clips, filters, jobs, startTraining, applyNow, show, inputShown: inputPromise };
 }
