@@ -10,7 +10,9 @@
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
 pub mod bench;
+pub mod bench_suite;
 pub mod bvh;
+pub mod dataset;
 pub mod demo;
 pub mod dtw;
 pub mod error;

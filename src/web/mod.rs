@@ -3,9 +3,11 @@
 //! core could do. The same module serves the page and the Worker: both load
 //! one `pkg/stylefilter.js`.
 
+mod bench;
 mod panic;
 mod player;
 
+pub use bench::BenchSession;
 pub use player::{create_player, Player};
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};

@@ -4,8 +4,8 @@ use anyhow::Context as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use stylefilter::bench::{self, BenchConfig, BenchResult};
-use stylefilter::filter::{Preset, TrainingClip};
-use stylefilter::roles::Role;
+use stylefilter::bench_suite;
+use stylefilter::dataset::BENCH_WALKS;
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -26,13 +26,12 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let bytes =
         std::fs::read(&largest).with_context(|| format!("reading {}", largest.display()))?;
     let name = largest.display().to_string();
-    let mut workloads = bench::bvh_workloads(&name, &bytes)?;
-    let clip = stylefilter::bvh::parse_bytes(&name, &bytes)?.clip;
-    workloads.extend(bench::motion_workloads(&clip));
+    // The same suite the browser bench page runs (src/bench_suite.rs).
+    let mut workloads = bench_suite::motion_suite(name.clone(), bytes.clone())?;
     match filter_workloads(&args.data)? {
         Some(filter) => workloads.extend(filter),
         None => eprintln!(
-            "note: walk clips {FILTER_WALKS:?} not found under {}; filter workloads skipped",
+            "note: walk clips {BENCH_WALKS:?} not found under {}; filter workloads skipped",
             args.data.display()
         ),
     }
@@ -76,44 +75,18 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The four training walks of the filter workloads: neutral, neutral,
-/// styled, styled (the paper's elderish filter).
-pub const FILTER_WALKS: [&str; 4] = [
-    "dataset-1_walk_normal_001.bvh",
-    "dataset-1_walk_normal_002.bvh",
-    "dataset-1_walk_old_001.bvh",
-    "dataset-1_walk_old_002.bvh",
-];
-
-/// The filter workloads (paper preset) on [`FILTER_WALKS`] found under
+/// The filter workloads (paper preset) on [`BENCH_WALKS`] found under
 /// `dir`, applied to the first of them; None when a walk is missing.
 fn filter_workloads(dir: &Path) -> anyhow::Result<Option<Vec<bench::Workload<'static>>>> {
-    let mut clips = Vec::new();
-    for (i, name) in FILTER_WALKS.iter().enumerate() {
+    let mut walks = Vec::new();
+    for name in BENCH_WALKS {
         let Some(path) = find_file(dir, name)? else {
             return Ok(None);
         };
-        let clip = crate::learning::read_clip(&path)?;
-        let role = if i < 2 {
-            Role::Neutral
-        } else {
-            Role::Styled {
-                attribute: "elderish".into(),
-            }
-        };
-        clips.push(TrainingClip {
-            clip,
-            content: "walk".into(),
-            role,
-        });
+        walks.push(crate::learning::read_clip(&path)?);
     }
-    let apply_to = clips[0].clip.clone();
     eprintln!("training the filter for the apply workloads...");
-    Ok(Some(bench::filter_workloads(
-        clips,
-        Preset::Paper,
-        &apply_to,
-    )?))
+    Ok(Some(bench_suite::filter_suite(walks)?))
 }
 
 /// The first file named `name` under `dir` (recursively).
