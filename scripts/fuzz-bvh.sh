@@ -6,15 +6,23 @@
 # RUSTC_BOOTSTRAP=1 unlocks the -Z sanitizer flags cargo-fuzz passes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# The fuzz build uses sanitizer flags: keep it out of a shared target dir.
+# The fuzz build uses sanitizer flags: keep it out of the main target dir,
+# in a fuzz/ folder under it when one is set (CI's cache stays warm), else
+# cargo-fuzz's own fuzz/target.
+fuzz_target_args=()
+if [[ -n "${CARGO_TARGET_DIR:-}" ]]; then
+  fuzz_target_args=(--target-dir "$CARGO_TARGET_DIR/fuzz")
+fi
 unset CARGO_TARGET_DIR
 export RUSTC_BOOTSTRAP=1
 if [[ "${1:-build}" == "build" ]]; then
-  exec cargo fuzz build parse_bvh
+  # CI only proves the target compiles against the current API: --dev skips
+  # optimisation (much less to compile); fuzzing itself uses the run mode.
+  exec cargo fuzz build --dev "${fuzz_target_args[@]}" parse_bvh
 fi
 secs="${2:-600}"
 corpus=fuzz/corpus/parse_bvh
 mkdir -p "$corpus"
 cp fuzz/seeds/*.bvh tests/malformed/*.bvh "$corpus/"
-exec cargo fuzz run parse_bvh "$corpus" -- \
+exec cargo fuzz run "${fuzz_target_args[@]}" parse_bvh "$corpus" -- \
   -max_total_time="$secs" -max_len=16384 -rss_limit_mb=1024

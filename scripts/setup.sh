@@ -34,6 +34,12 @@ if [ "$have_bindgen" != "$want_bindgen" ]; then
   cargo install --locked wasm-bindgen-cli --version "$want_bindgen"
 fi
 
+# CI builds the fuzz target (scripts/fuzz-bvh.sh); cargo-fuzz only when missing.
+if ! cargo fuzz --version >/dev/null 2>&1; then
+  echo "setup: cargo install cargo-fuzz"
+  cargo install --locked cargo-fuzz
+fi
+
 # npm ci only when node_modules is missing or older than the lock file.
 if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   npm ci --no-audit --no-fund

@@ -36,8 +36,17 @@ cargo test
 step "wasm-bindgen-test (headless Chromium: page and dedicated worker)"
 cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
 
+# cargo-fuzz passes nightly -Z flags; fuzz-bvh.sh sets RUSTC_BOOTSTRAP=1 so
+# the stable toolchain accepts them.
+step "build the BVH fuzz target (cargo fuzz build --dev)"
+bash scripts/fuzz-bvh.sh build
+
 step "build the release wasm for the browser suite"
 bash scripts/build-web.sh
+
+# tests/e2e/bench.test.mjs compares the browser's figures with this binary's.
+step "build the release CLI for the wasm/native bench ratios"
+cargo build --release --bin stylefilter
 
 step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
 log=$(mktemp)

@@ -126,6 +126,11 @@ async function main() {
     player.resize(w, h);
     player.draw(nowMs / 1000);
     body.dataset.framesDrawn = String(player.framesDrawn);
+    // Milliseconds from navigation start (performance's time origin) to the
+    // first presented frame: tests/e2e/load.test.mjs reads and prints it.
+    if (body.dataset.firstFrameMs === undefined && player.framesDrawn > 0) {
+      body.dataset.firstFrameMs = performance.now().toFixed(1);
+    }
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);

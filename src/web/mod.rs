@@ -4,10 +4,12 @@
 //! one `pkg/stylefilter.js`.
 
 mod bench;
+mod kinematics;
 mod panic;
 mod player;
 
 pub use bench::BenchSession;
+pub use kinematics::world_positions;
 pub use player::{create_player, Player};
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};

@@ -1,0 +1,97 @@
+// The browser bench page (www/bench.html) and the native CLI bench time the
+// same suite (src/bench_suite.rs) on the same files, in one run: this test
+// prints both and the wasm/native ratio of each workload. No timed
+// assertions (figures depend on the machine); only that every figure is a
+// finite positive number and both sides ran the same workloads.
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { access } from 'node:fs/promises';
+import { execFile } from 'node:child_process';
+import { promisify } from 'node:util';
+import { join } from 'node:path';
+import { launch, openPage, startServer } from './harness.mjs';
+import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
+
+const run = promisify(execFile);
+// Seconds each workload is timed on both sides (after one warm-up call):
+// short, to keep the suite lean; the CLI and page accept longer runs.
+const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
+
+// The release CLI (scripts/test.sh builds it before this suite):
+// STYLEFILTER_BIN, else <CARGO_TARGET_DIR or target>/release/stylefilter.
+const targetDir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
+const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'release', 'stylefilter');
+
+let server, base, browser, haveData = true;
+
+before(async () => {
+  try {
+    await access(DATASET_DIR);
+  } catch {
+    if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} is missing: CI must provide the dataset`);
+    console.log(`note: ${DATASET_DIR} missing; bench test skipped`);
+    haveData = false;
+    return;
+  }
+  ({ server, url: base } = await startServer());
+  browser = await launch('webgl2');
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+function checkFigures(side, results) {
+  assert.ok(results.length >= 8, `${side}: only ${results.length} workloads`);
+  for (const r of results) {
+    assert.equal(r.error, null, `${side} ${r.name} failed: ${r.error}`);
+    assert.ok(Number.isFinite(r.secs_per_iter) && r.secs_per_iter > 0, `${side} ${r.name}: ${r.secs_per_iter}`);
+    assert.ok(r.iterations >= 1, `${side} ${r.name}: ${r.iterations} iterations`);
+    if (r.throughput_mb_per_s !== null) {
+      assert.ok(Number.isFinite(r.throughput_mb_per_s) && r.throughput_mb_per_s > 0, `${side} ${r.name} MB/s`);
+    }
+  }
+}
+
+test('bench page and native CLI time the same workloads; prints wasm/native ratios', async (t) => {
+  if (!haveData) return t.skip('no dataset');
+  await access(NATIVE_BIN).catch(() => {
+    throw new Error(`${NATIVE_BIN} missing: build it with cargo build --release --bin stylefilter (scripts/test.sh does)`);
+  });
+  const { page, errors } = await openPage(browser.context, `${base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}`);
+  await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
+    timeout: 240_000,
+  });
+  const state = await page.evaluate(() => ({
+    error: document.body.dataset.error,
+    banner: document.getElementById('banner').textContent,
+    figures: window.benchFigures,
+    rows: document.querySelectorAll('#figures tbody tr').length,
+  }));
+  assert.equal(state.error, undefined, `bench page: ${state.banner}`);
+  const wasm = state.figures.results;
+  checkFigures('wasm', wasm);
+  assert.equal(state.rows, wasm.length, 'one table row per figure');
+  assert.ok(state.figures.setupSecs > 0);
+
+  // Same folder as the page's /dataset/ route: same largest file, same walks.
+  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS)], {
+    maxBuffer: 1 << 20,
+  });
+  const nativeReport = JSON.parse(stdout);
+  assert.ok(nativeReport.input.endsWith('dataset-1_dance-short_normal_001.bvh'), nativeReport.input);
+  const native = nativeReport.results;
+  checkFigures('native', native);
+  assert.deepEqual(wasm.map((r) => r.name), native.map((r) => r.name));
+
+  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, min ${MIN_SECS} s each:`];
+  lines.push(`${'workload'.padEnd(30)} ${'wasm ms'.padStart(12)} ${'native ms'.padStart(12)} ${'wasm/native'.padStart(12)}`);
+  for (let i = 0; i < wasm.length; i++) {
+    const w = wasm[i].secs_per_iter * 1e3;
+    const n = native[i].secs_per_iter * 1e3;
+    lines.push(`${wasm[i].name.padEnd(30)} ${w.toFixed(3).padStart(12)} ${n.toFixed(3).padStart(12)} ${(w / n).toFixed(2).padStart(12)}`);
+  }
+  console.log(lines.join('\n'));
+  assert.deepEqual(errors, []);
+});

@@ -1,0 +1,43 @@
+// Time from navigation to the first presented frame of the default page on
+// localhost, on both backends: main.js stamps performance.now() (relative to
+// the navigation's time origin) into body[data-first-frame-ms] at the first
+// drawn frame. Printed, not asserted against a goal (machine-dependent);
+// asserted only to be a finite positive time after the document arrived.
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { BACKENDS, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+
+for (const backend of BACKENDS) {
+  describe(`load time on ${backend}`, () => {
+    let browser, server, base;
+    before(async () => {
+      ({ server, url: base } = await startServer());
+      browser = await launch(backend);
+    });
+    after(async () => {
+      await browser?.close();
+      server?.close();
+    });
+
+    test('first frame time is stamped and printed (fresh profile, then a reload)', async () => {
+      const { page, errors } = await openPage(browser.context, `${base}?backend=${backend}`);
+      const times = [];
+      for (const label of ['first load', 'reload']) {
+        if (label === 'reload') await page.reload();
+        const state = await waitForFrames(page, 1);
+        assert.equal(state.error, undefined, `banner: ${state.banner}`);
+        const firstFrameMs = Number(state.firstFrameMs);
+        const nav = await page.evaluate(() => {
+          const n = performance.getEntriesByType('navigation')[0];
+          const wasm = performance.getEntriesByType('resource').find((r) => r.name.endsWith('.wasm'));
+          return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null };
+        });
+        assert.ok(Number.isFinite(firstFrameMs) && firstFrameMs > nav.responseEnd, `first frame ${state.firstFrameMs} ms`);
+        times.push(`${label}: first frame ${firstFrameMs.toFixed(0)} ms (document ${nav.responseEnd.toFixed(0)} ms, ` +
+          `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms)`);
+      }
+      console.log(`navigation to first drawn frame on ${backend}, 127.0.0.1: ${times.join('; ')}`);
+      assert.deepEqual(errors, []);
+    });
+  });
+}
