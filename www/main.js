@@ -111,6 +111,11 @@ async function main() {
     player.tick(nowMs / 1000);
     preview.update();
     body.dataset.framesDrawn = String(player.framesDrawn);
+    // Milliseconds from navigation start (performance's time origin) to the
+    // first presented frame: tests/e2e/load.test.mjs reads and prints it.
+    if (body.dataset.firstFrameMs === undefined && player.framesDrawn > 0) {
+      body.dataset.firstFrameMs = performance.now().toFixed(1);
+    }
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);

@@ -3,11 +3,15 @@
 //! core could do. The same module serves the page and the Worker: both load
 //! one `pkg/stylefilter.js`.
 
+mod bench;
+mod kinematics;
 mod panic;
 mod paper;
 mod player;
 mod worker_api;
 
+pub use bench::BenchSession;
+pub use kinematics::world_positions;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, Player};
 pub use worker_api::{next_step_budget, WorkerSession};
