@@ -217,3 +217,39 @@ fn design_round_trips_through_json_and_rejects_dangling_references() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn completion_and_endpoint_urls_must_be_http_and_old_designs_still_read() {
+    let mut d = paper();
+    d.completion_code = Some("C0DE42".into());
+    d.completion_url = Some("https://app.prolific.com/submissions/complete?cc=C0DE42".into());
+    d.endpoint_url = Some("http://127.0.0.1:9000/answers".into());
+    d.validate().unwrap();
+    let back = StudyDesign::from_json("d.json", &d.to_json()).unwrap();
+    assert_eq!(back, d);
+    for bad_url in [
+        "javascript:alert(1)",
+        "data:text/html,x",
+        "ftp://x/y",
+        "https://",
+        "https://a b",
+    ] {
+        let mut bad = d.clone();
+        bad.completion_url = Some(bad_url.into());
+        assert!(
+            matches!(bad.validate(), Err(StudyError::Design { reason }) if reason.contains("completion URL")),
+            "{bad_url} accepted as a completion URL"
+        );
+        let mut bad = d.clone();
+        bad.endpoint_url = Some(bad_url.into());
+        assert!(bad.validate().is_err(), "{bad_url} accepted as an endpoint");
+    }
+    // A design file written before these fields existed reads with none set.
+    let mut old: serde_json::Value = serde_json::from_str(&paper().to_json()).unwrap();
+    for key in ["completionCode", "completionUrl", "endpointUrl"] {
+        old.as_object_mut().unwrap().remove(key);
+    }
+    let read = StudyDesign::from_json("old.json", &old.to_string()).unwrap();
+    assert_eq!(read.endpoint_url, None);
+    assert_eq!(read, paper());
+}

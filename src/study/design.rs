@@ -224,6 +224,28 @@ pub struct StudyDesign {
     pub loop_playback: bool,
     pub show_progress: bool,
     pub ordering: Ordering,
+    /// Shown on the end page once every answer is saved (and, with an
+    /// endpoint, acknowledged): the code a participant pastes into Prolific
+    /// or MTurk. Older designs lack it.
+    #[serde(default)]
+    pub completion_code: Option<String>,
+    /// Where the end page sends the participant after saving (Prolific's
+    /// completion URL); http(s) only.
+    #[serde(default)]
+    pub completion_url: Option<String>,
+    /// Every answer is also POSTed here as JSON; http(s) only. The
+    /// completion code waits for its acknowledgement.
+    #[serde(default)]
+    pub endpoint_url: Option<String>,
+}
+
+/// True for an absolute http or https URL: a study link is shared with
+/// strangers, so a `javascript:` or `data:` target must never be followed.
+pub fn is_http_url(url: &str) -> bool {
+    let lower = url.trim().to_ascii_lowercase();
+    (lower.starts_with("https://") || lower.starts_with("http://"))
+        && lower.len() > "https://".len()
+        && !lower.contains(char::is_whitespace)
 }
 
 impl StudyDesign {
@@ -299,6 +321,16 @@ impl StudyDesign {
         }
         if !self.stimuli.iter().any(|s| !s.practice) {
             return fail("a study needs at least one non-practice stimulus".into());
+        }
+        for (what, url) in [
+            ("completion URL", &self.completion_url),
+            ("endpoint URL", &self.endpoint_url),
+        ] {
+            if let Some(url) = url {
+                if !is_http_url(url) {
+                    return fail(format!("the {what} must be an http(s) URL, not {url:?}"));
+                }
+            }
         }
         Ok(())
     }
@@ -402,6 +434,9 @@ pub fn paper_design(
         loop_playback: true,
         show_progress: true,
         ordering: Ordering::Random,
+        completion_code: None,
+        completion_url: None,
+        endpoint_url: None,
     };
     design.validate()?;
     Ok(design)

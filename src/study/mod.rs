@@ -18,10 +18,12 @@ pub mod design;
 pub mod error;
 pub mod order;
 pub mod plot;
+pub mod report;
 pub mod responses;
 pub mod session;
 pub mod share;
 pub mod stats;
+pub mod stimulus;
 pub mod tables;
 
 pub use analysis::{analyse, Analysis, AnalysisOptions, OutputTest, ResultSet, ScaleTest};
@@ -32,6 +34,7 @@ pub use design::{
 pub use error::StudyError;
 pub use order::order_for_participant;
 pub use plot::{paper_figure_svg, scatter_svg, PaperFigure};
+pub use report::{analyse_texts, FileProblem, Report, ResultText};
 pub use responses::{read_result_file, write_csv, write_json, Response};
 pub use session::{url_params_from_query, ParticipantSession, Phase, Rating, TrialView};
 pub use share::{design_from_fragment, design_to_fragment};

@@ -5,8 +5,10 @@
 
 mod panic;
 mod player;
+mod study;
 
 pub use player::{create_player, Player};
+pub use study::*;
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use js_sys::{Float32Array, Object, Reflect};

@@ -1,0 +1,110 @@
+//! Turning a stimulus into the clip a participant sees: an input is its BVH
+//! parsed; a filtered output is its input's BVH with the filter applied at
+//! the stimulus's α (the paper's eq. 9, timing by the step ratio as in the
+//! paper). The page fetches the BVH and filter files and calls these in a
+//! Worker; errors carry the file names so a broken study link says which
+//! file is at fault.
+
+use super::StudyError;
+use crate::bvh;
+use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
+use crate::motion::Clip;
+use crate::Error;
+
+/// Parses an input stimulus's BVH text (warnings are dropped: a study shows
+/// the motion, it does not audit the file).
+pub fn input_clip(file_name: &str, bvh_text: &str) -> Result<Clip, Error> {
+    Ok(bvh::parse(file_name, bvh_text)?.clip)
+}
+
+/// Reads a filter file (the JSON `stylefilter train` and the app write).
+pub fn read_filter(file_name: &str, json: &str) -> Result<StyleFilter, Error> {
+    serde_json::from_str(json).map_err(|e| StudyError::json(file_name, &e).into())
+}
+
+/// The output stimulus: `filter` applied to the input at strength `alpha`,
+/// frame time scaled by the filter's step ratio (SpeedMode::FrameTime, the
+/// paper's `fps_out = fps_in · δθ_A`).
+pub fn filtered_clip(input: &Clip, filter: &StyleFilter, alpha: f64) -> Result<Clip, Error> {
+    let predictor = FilterPredictor::new(filter)?;
+    predictor.apply(
+        input,
+        &ApplyOptions {
+            alpha,
+            speed: SpeedMode::FrameTime,
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{demo_clip, DemoContent, DemoStyle};
+    use crate::filter::{LearnParams, Learner, Preset, TrainingClip};
+    use crate::roles::Role;
+
+    fn demo_filter() -> StyleFilter {
+        let clips = [
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Neutral,
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Neutral, 3),
+            },
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Styled {
+                    attribute: "old".into(),
+                },
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Old, 3),
+            },
+        ];
+        let mut learner = Learner::new(&clips, LearnParams::preset(Preset::Unified)).unwrap();
+        learner.run().unwrap();
+        learner.finish().unwrap()
+    }
+
+    #[test]
+    fn filtered_clip_keeps_the_layout_and_moves_poses_only_when_alpha_is_nonzero() {
+        let filter = demo_filter();
+        let json = serde_json::to_string(&filter).unwrap();
+        let filter = read_filter("old.json", &json).unwrap();
+        let bvh_text = bvh::write(&demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2));
+        let input = input_clip("walk.bvh", &bvh_text).unwrap();
+        let out = filtered_clip(&input, &filter, 1.5).unwrap();
+        assert_eq!(out.frame_count(), input.frame_count());
+        assert_eq!(out.channel_count(), input.channel_count());
+        assert!(out.values.iter().all(|v| v.is_finite()));
+        let moved = out
+            .values
+            .iter()
+            .zip(&input.values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            moved > 1e-3,
+            "alpha 1.5 changes the motion (max change {moved})"
+        );
+        // The paper's timing: fps_out = fps_in * step ratio.
+        let want = input.frame_time_secs / filter.step_ratio;
+        assert!((out.frame_time_secs - want).abs() < 1e-12);
+        let still = filtered_clip(&input, &filter, 0.0).unwrap();
+        let drift = still
+            .values
+            .iter()
+            .zip(&input.values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        // Round trip through exp-map features and back: 1e-6 rad / cm.
+        assert!(drift < 1e-6, "alpha 0 reproduces the input (drift {drift})");
+    }
+
+    #[test]
+    fn broken_files_report_their_names_and_codes() {
+        let e = read_filter("fem.json", "{\"format_version\": 1,").unwrap_err();
+        assert_eq!(e.code(), "study.json");
+        assert!(e.to_string().starts_with("fem.json:1:"), "{e}");
+        let e = input_clip("walk.bvh", "HIERARCHY\nROOT").unwrap_err();
+        assert!(e.code().starts_with("bvh."), "{}", e.code());
+        assert!(e.to_string().contains("walk.bvh"), "{e}");
+    }
+}

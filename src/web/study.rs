@@ -1,0 +1,229 @@
+//! The questionnaire's browser door (issue 7): JSON text in, JSON text out,
+//! every decision in `crate::study`. The study page (www/study/*.js) calls
+//! these on the main thread (cheap: designs, sessions, tables) and the
+//! stimulus exports in its Worker (BVH parsing and filter application).
+
+use super::{js_error, set};
+use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
+use crate::study::report::{analyse_texts, ResultText};
+use crate::study::share::{design_from_fragment, design_to_fragment, fragment_len};
+use crate::study::stimulus::{filtered_clip, input_clip, read_filter};
+use crate::study::{
+    read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
+    ParticipantSession, Rating, Response, StudyError,
+};
+use crate::Clip;
+use js_sys::{Float32Array, Object};
+use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
+use wasm_bindgen::prelude::*;
+
+fn study_error(e: StudyError) -> JsValue {
+    js_error(e.code(), &e.to_string())
+}
+
+fn from_json<T: DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
+    serde_json::from_str(text).map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
+}
+
+fn to_json<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_string(value).expect("study types hold only strings, numbers and lists")
+}
+
+fn design(text: &str) -> Result<StudyDesign, JsValue> {
+    StudyDesign::from_json("study design", text).map_err(study_error)
+}
+
+/// The paper's design (every input, then every input x filter) as JSON.
+#[wasm_bindgen(js_name = studyPaperDesign)]
+pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<String, JsValue> {
+    let inputs: Vec<InputSpec> = from_json("inputs", inputs_json)?;
+    let filters: Vec<FilterSpec> = from_json("filters", filters_json)?;
+    paper_design(&inputs, &filters)
+        .map(|d| to_json(&d))
+        .map_err(study_error)
+}
+
+/// Validates a design; returns it normalised (defaults filled in).
+#[wasm_bindgen(js_name = studyCheckDesign)]
+pub fn study_check_design(design_json: &str) -> Result<String, JsValue> {
+    design(design_json).map(|d| to_json(&d))
+}
+
+/// `{fragment, length, recommendedMax}`: the link fragment (`sfs1.…`).
+#[wasm_bindgen(js_name = studyLink)]
+pub fn study_link(design_json: &str) -> Result<Object, JsValue> {
+    let d = design(design_json)?;
+    let out = Object::new();
+    set(&out, "fragment", &design_to_fragment(&d).into());
+    set(&out, "length", &(fragment_len(&d) as u32).into());
+    set(
+        &out,
+        "recommendedMax",
+        &(crate::study::share::RECOMMENDED_MAX_FRAGMENT_CHARS as u32).into(),
+    );
+    Ok(out)
+}
+
+/// The design a link fragment carries, as JSON.
+#[wasm_bindgen(js_name = studyFromLink)]
+pub fn study_from_link(fragment: &str) -> Result<String, JsValue> {
+    design_from_fragment(fragment)
+        .map(|d| to_json(&d))
+        .map_err(study_error)
+}
+
+/// The query string's parameters (Prolific, MTurk, ...) as a JSON object.
+#[wasm_bindgen(js_name = studyUrlParams)]
+pub fn study_url_params(query: &str) -> String {
+    to_json(&url_params_from_query(query))
+}
+
+/// Tidy CSV of response rows given as JSON.
+#[wasm_bindgen(js_name = studyResultsCsv)]
+pub fn study_results_csv(rows_json: &str) -> Result<String, JsValue> {
+    let rows: Vec<Response> = from_json("responses", rows_json)?;
+    Ok(write_csv(&rows))
+}
+
+/// The JSON result file of response rows given as JSON.
+#[wasm_bindgen(js_name = studyResultsJson)]
+pub fn study_results_json(rows_json: &str) -> Result<String, JsValue> {
+    let rows: Vec<Response> = from_json("responses", rows_json)?;
+    Ok(write_json(&rows))
+}
+
+/// Reads a result file (CSV or JSON) into response rows (JSON).
+#[wasm_bindgen(js_name = studyReadResults)]
+pub fn study_read_results(file: &str, text: &str) -> Result<String, JsValue> {
+    read_result_file(file, text)
+        .map(|rows| to_json(&rows))
+        .map_err(study_error)
+}
+
+/// The analysis view's report (see `study::report::Report`) as JSON.
+/// `files_json` is `[{file, text}]`, `options_json` `{alpha, maxFailedChecks}`.
+#[wasm_bindgen(js_name = studyAnalyse)]
+pub fn study_analyse(
+    design_json: &str,
+    files_json: &str,
+    options_json: &str,
+) -> Result<String, JsValue> {
+    let d = design(design_json)?;
+    let files: Vec<ResultText> = from_json("result files", files_json)?;
+    let options: AnalysisOptions = from_json("analysis options", options_json)?;
+    analyse_texts(&d, &files, &options)
+        .map(|r| to_json(&r))
+        .map_err(study_error)
+}
+
+/// One participant's session; the page stores every row `answer` returns.
+#[wasm_bindgen]
+pub struct StudySession {
+    inner: ParticipantSession,
+}
+
+#[wasm_bindgen]
+impl StudySession {
+    /// Resumes from `stored_rows_json` (the rows already saved for this
+    /// browser; `[]` for a fresh start). Stored rows' seed and index win.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        design_json: &str,
+        participant_id: String,
+        participant_index: u32,
+        seed: u32,
+        url_params_json: &str,
+        stored_rows_json: &str,
+    ) -> Result<StudySession, JsValue> {
+        let d = design(design_json)?;
+        let params: BTreeMap<String, String> = from_json("URL parameters", url_params_json)?;
+        let stored: Vec<Response> = from_json("stored responses", stored_rows_json)?;
+        ParticipantSession::resume(d, participant_id, participant_index, seed, params, &stored)
+            .map(|inner| StudySession { inner })
+            .map_err(study_error)
+    }
+
+    /// `{"phase": "consent" | "instructions" | "trial" | "complete", ...}`.
+    pub fn phase(&self) -> String {
+        to_json(&self.inner.phase())
+    }
+
+    /// The current trial (`TrialView`) as JSON, or `undefined`.
+    pub fn trial(&self) -> Option<String> {
+        self.inner.current_trial().map(|t| to_json(&t))
+    }
+
+    /// Stimulus indices in this participant's order.
+    pub fn order(&self) -> Vec<u32> {
+        self.inner.order().iter().map(|&i| i as u32).collect()
+    }
+
+    #[wasm_bindgen(js_name = acceptConsent)]
+    pub fn accept_consent(&mut self) -> Result<(), JsValue> {
+        self.inner.accept_consent().map_err(study_error)
+    }
+
+    #[wasm_bindgen(js_name = startTrials)]
+    pub fn start_trials(&mut self) -> Result<(), JsValue> {
+        self.inner.start_trials().map_err(study_error)
+    }
+
+    /// Records `[{scaleId, levelIndex}]`; returns the rows to store (JSON).
+    pub fn answer(
+        &mut self,
+        ratings_json: &str,
+        watched_secs: f64,
+        response_time_ms: f64,
+    ) -> Result<String, JsValue> {
+        let ratings: Vec<Rating> = from_json("ratings", ratings_json)?;
+        self.inner
+            .answer(&ratings, watched_secs, response_time_ms)
+            .map(|rows| to_json(&rows))
+            .map_err(study_error)
+    }
+}
+
+/// The shape `demoClip` returns, so the page's Player loads either.
+fn clip_object(clip: &Clip) -> Result<Object, JsValue> {
+    let skeleton_json =
+        serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
+    let values: Vec<f32> = clip.values.iter().map(|&v| v as f32).collect();
+    let out = Object::new();
+    set(&out, "name", &clip.name.as_str().into());
+    set(&out, "skeletonJson", &skeleton_json.into());
+    set(&out, "frameTimeSecs", &clip.frame_time_secs.into());
+    set(&out, "channelCount", &(clip.channel_count() as u32).into());
+    set(&out, "frameCount", &(clip.frame_count() as u32).into());
+    set(
+        &out,
+        "frames",
+        &Float32Array::from(values.as_slice()).into(),
+    );
+    Ok(out)
+}
+
+fn core_error(e: crate::Error) -> JsValue {
+    js_error(e.code(), &e.to_string())
+}
+
+/// An input stimulus: the BVH parsed, as a Player-ready clip object.
+#[wasm_bindgen(js_name = stimulusInputClip)]
+pub fn stimulus_input_clip(file_name: &str, bvh_text: &str) -> Result<Object, JsValue> {
+    clip_object(&input_clip(file_name, bvh_text).map_err(core_error)?)
+}
+
+/// A filtered stimulus: the input BVH with the filter (JSON file text)
+/// applied at `alpha`, as a Player-ready clip object.
+#[wasm_bindgen(js_name = stimulusFilteredClip)]
+pub fn stimulus_filtered_clip(
+    file_name: &str,
+    bvh_text: &str,
+    filter_name: &str,
+    filter_json: &str,
+    alpha: f64,
+) -> Result<Object, JsValue> {
+    let input = input_clip(file_name, bvh_text).map_err(core_error)?;
+    let filter = read_filter(filter_name, filter_json).map_err(core_error)?;
+    clip_object(&filtered_clip(&input, &filter, alpha).map_err(core_error)?)
+}

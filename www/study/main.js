@@ -1,0 +1,80 @@
+// The study page (study.html): one wasm instance, three modes chosen by the
+// fragment. #design: the designer; #analyse (optionally &s=<study link>):
+// the analysis view; #s=<study link> (or #study=…): the participant view.
+// Inside JATOS (window.jatos from the server's jatos.js) the participant
+// view runs with the design from the fragment or the study's JSON input
+// {"studyLink": "…"}. Query parameters: backend=auto|webgpu|webgl2; pi=N
+// (participant index, for Latin-square order); seed=N (for pilots); any
+// recruitment-platform parameters (PROLIFIC_PID, workerId, …) are recorded.
+import init, * as wasm from '../../pkg/stylefilter.js';
+import { el, showError, describe } from './dom.js';
+import { runDesigner } from './designer.js';
+import { runParticipant } from './participant.js';
+import { runAnalysis } from './analysis.js';
+import { jatosReady } from './sink.js';
+
+const body = document.body;
+const root = document.getElementById('study-root');
+const params = new URLSearchParams(location.search);
+
+let panicked = false;
+globalThis.stylefilterPanic = (text) => {
+  panicked = true;
+  showError('panic', text);
+};
+window.addEventListener('error', (e) => { if (!panicked) showError('exception', e.message); });
+window.addEventListener('unhandledrejection', (e) => { if (!panicked) showError(e.reason?.code ?? 'exception', String(e.reason?.message ?? e.reason)); });
+
+function hashParts() {
+  const hash = location.hash.slice(1);
+  const parts = hash.split('&').filter(Boolean);
+  const link = parts.find((p) => p.startsWith('s=') || p.startsWith('study=') || p.startsWith('sfs1.'));
+  return { mode: parts[0] ?? '', link: link?.replace(/^(s|study)=/, '') ?? null };
+}
+
+async function main() {
+  await init();
+  body.dataset.wasm = 'ready';
+  const { mode, link } = hashParts();
+  const jatos = globalThis.jatos ?? null;
+  if (mode === 'design') {
+    body.dataset.mode = 'design';
+    runDesigner({ wasm, root, datasetBase: new URL('dataset/', location.href).href });
+    return;
+  }
+  if (mode === 'analyse' || mode === 'analyze') {
+    body.dataset.mode = 'analyse';
+    runAnalysis({ wasm, root, initialDesignLink: link ? `sfs1.${link.replace(/^sfs1\./, '')}` : '' });
+    return;
+  }
+  let studyLink = link;
+  if (!studyLink && jatos) {
+    await jatosReady(jatos);
+    studyLink = jatos.studyJsonInput?.studyLink ?? null;
+  }
+  if (!studyLink) {
+    body.dataset.mode = 'home';
+    root.replaceChildren(el('h2', {}, 'Perception studies'),
+      el('p', {}, 'Design a questionnaire about filtered motions, run it online, and analyse the answers.'),
+      el('ul', {}, el('li', {}, el('a', { href: '#design' }, 'Design a study')), el('li', {}, el('a', { href: '#analyse' }, 'Analyse results'))));
+    return;
+  }
+  body.dataset.mode = 'participant';
+  const designJson = wasm.studyFromLink(studyLink);
+  await runParticipant({
+    wasm,
+    design: JSON.parse(designJson),
+    designJson,
+    root,
+    jatos,
+    createPlayer: (canvas) => wasm.createPlayer(canvas, params.get('backend') ?? 'auto'),
+  });
+}
+
+window.addEventListener('hashchange', () => location.reload());
+
+main().catch((e) => {
+  if (panicked) return;
+  const { code, message } = describe(e);
+  showError(code, message);
+});

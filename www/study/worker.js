@@ -1,0 +1,80 @@
+// The study page's Worker: fetches a stimulus's BVH (and filter) files,
+// parses and filters them in the same wasm as the page, and transfers the
+// frames back. Heavy work stays off the main thread so the clip playing in
+// the canvas never stutters while the next trial is prepared.
+import init, * as wasm from '../../pkg/stylefilter.js';
+import { message, checkEnvelope } from '../protocol.js';
+import { STUDY_MSG } from './stimuli.js';
+
+let panicked = false;
+self.stylefilterPanic = (text) => {
+  panicked = true;
+  self.postMessage(message(STUDY_MSG.error, null, { code: 'panic', message: text }));
+};
+
+const ready = init();
+const texts = new Map(); // URL -> Promise<string>: each file fetched once
+
+function fetchText(url) {
+  if (!texts.has(url)) {
+    const p = fetch(url).then(async (r) => {
+      if (!r.ok) throw Object.assign(new Error(`${url}: HTTP ${r.status}`), { code: 'study.fetch' });
+      return r.text();
+    });
+    p.catch(() => texts.delete(url)); // a failed fetch may be retried
+    texts.set(url, p);
+  }
+  return texts.get(url);
+}
+
+async function clipText(clip, base) {
+  if (clip.embeddedBvh) return clip.embeddedBvh;
+  if (!clip.url) throw Object.assign(new Error(`clip ${clip.name} has neither a URL nor embedded BVH`), { code: 'study.stimulus' });
+  return fetchText(new URL(clip.url, base).href);
+}
+
+/** The filter JSON a stimulus names: a filter file URL, or a share link when this build reads them. */
+async function filterText(link, base) {
+  const shareLink = /(^|#)f=/.test(link) ? link.slice(link.indexOf('f=') + 2) : null;
+  if (shareLink !== null) {
+    if (typeof wasm.filterFromLink !== 'function') {
+      throw Object.assign(new Error('this build cannot read filter share links (#f=); use a filter file URL'), { code: 'study.filter_link' });
+    }
+    return wasm.filterFromLink(shareLink);
+  }
+  return fetchText(new URL(link, base).href);
+}
+
+async function stimulusClip({ stimulus, input, base }) {
+  const kind = stimulus.kind;
+  const clipRef = kind.type === 'input' ? kind.clip : input;
+  const bvh = await clipText(clipRef, base);
+  if (kind.type === 'input') return wasm.stimulusInputClip(clipRef.name, bvh);
+  if (!kind.filterLink) throw Object.assign(new Error(`stimulus ${stimulus.id}: no filter file or link`), { code: 'study.stimulus' });
+  const filter = await filterText(kind.filterLink, base);
+  return wasm.stimulusFilteredClip(clipRef.name, bvh, kind.filterLink, filter, kind.alpha);
+}
+
+self.onmessage = async (event) => {
+  const msg = event.data;
+  const bad = checkEnvelope(msg);
+  if (bad) {
+    self.postMessage(message(STUDY_MSG.error, msg?.id ?? null, { code: 'protocol.envelope', message: bad }));
+    return;
+  }
+  try {
+    await ready;
+    if (msg.type !== STUDY_MSG.stimulus) throw Object.assign(new Error(`unknown message type ${msg.type}`), { code: 'protocol.unknown_type' });
+    const clip = await stimulusClip(msg);
+    self.postMessage(message(STUDY_MSG.stimulusDone, msg.id, {
+      name: clip.name,
+      skeletonJson: clip.skeletonJson,
+      frameTimeSecs: clip.frameTimeSecs,
+      frameCount: clip.frameCount,
+      frames: clip.frames,
+    }), [clip.frames.buffer]);
+  } catch (e) {
+    if (panicked) return;
+    self.postMessage(message(STUDY_MSG.error, msg.id, { code: e?.code ?? 'worker.exception', message: String(e?.message ?? e) }));
+  }
+};
