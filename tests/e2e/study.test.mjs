@@ -95,4 +95,148 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.deepEqual(errors, []);
     await page.close();
   });
+
+  test('the completion code is withheld while the endpoint is down and given once it acknowledges', async () => {
+    const endpoint = await sideServer();
+    await endpoint.stop(); // down: connections to its port are refused
+    const design = baseDesign({
+      id: 'e2e-endpoint', completionCode: 'ACK-5150', endpointUrl: `${endpoint.url}answers`, minWatchSecs: 0.2,
+      stimuli: [inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')), inputStimulus('run', dataset('dataset-1_run_normal_001.bvh'))],
+    });
+    const { page, errors } = await openPage(browser.context, studyUrl(design, '&workerId=W1&assignmentId=A1&hitId=H1'));
+    await page.click('#consent');
+    await page.click('#start');
+    await rateTrial(page, 0, () => ({ gender: 0, age: 1, emotion: 2 }));
+    await rateTrial(page, 1, () => ({ gender: 3, age: 4, emotion: 0 }));
+    await page.waitForFunction(() => document.body.dataset.phase === 'complete' && document.body.dataset.sendState === 'retrying');
+    await page.waitForTimeout(1500); // a few retries while the server is down
+    assert.equal(await page.locator('#completion-code').count(), 0, 'no code before the server acknowledged');
+    assert.match(await page.textContent('.send-status'), /retrying in/);
+    assert.equal(endpoint.received.length, 0);
+
+    await endpoint.start(); // up again on the same port, acknowledging
+    await page.waitForSelector('#completion-code', { timeout: 30_000 });
+    assert.equal(await page.textContent('#completion-code'), 'ACK-5150');
+    const rows = endpoint.received.flatMap((m) => m.rows);
+    assert.equal(rows.length, 2 * 3, 'every answer reached the endpoint before the code showed');
+    assert.ok(endpoint.received.every((m) => m.format === 'stylefilter-study-answer' && m.studyId === 'e2e-endpoint'));
+    assert.ok(rows.every((r) => r.participantId === 'W1' && r.urlParams.assignmentId === 'A1' && r.urlParams.hitId === 'H1'));
+    assert.equal(await page.evaluate(() => document.body.dataset.sendState), 'saved');
+    await endpoint.stop();
+    // The endpoint is down only while the page still retried: no console errors beyond the failed fetches.
+    assert.deepEqual(errors.filter((e) => !/ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
+    await page.close();
+  });
+
+  test('three participants’ files analysed in the page give the independently computed t tests', async () => {
+    const check = { ...inputStimulus('check', dataset('dataset-1_run_normal_001.bvh')), attentionCheck: { instruction: 'Choose Happy-looking.', scaleId: 'emotion', expectedLevel: 4 } };
+    const design = baseDesign({
+      id: 'e2e-analysis',
+      stimuli: [inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),
+        filteredStimulus('walk', 'old', 'old', `${side.url}filters/old.json`),
+        filteredStimulus('walk', 'happy', 'happy', `${side.url}filters/happy.json`), check],
+    });
+    // Scores per participant: [p1, p2, p3, p4]; p4 fails the attention check.
+    const scores = {
+      walk: { gender: [0, 0, 0, 0], age: [0, 0.5, 0, 0], emotion: [0, -0.5, 0.5, 0] },
+      'walk+old': { gender: [0, 0, 0, 0], age: [-0.5, -0.5, -1, 1], emotion: [0, -0.5, 0, 1] },
+      'walk+happy': { gender: [0.5, 0, 0, -1], age: [0, 0.5, 0.5, -1], emotion: [1, 0.5, 0.5, -1] },
+      check: { gender: [0, 0, 0, 0], age: [0, 0, 0, 0], emotion: [1, 1, 1, -1] },
+    };
+    const rowsOf = (p) => Object.entries(scores).flatMap(([stimulusId, byScale], trial) => Object.entries(byScale).map(([scale, v]) => ({
+      participantId: `p${p + 1}`, participantIndex: p, studyId: 'e2e-analysis', trialIndex: trial, stimulusId, practice: false, scale,
+      score: v[p], levelIndex: (v[p] + 1) * 2, responseTimeMs: 1234.5, seed: 7, attentionCheck: stimulusId === 'check', urlParams: { PROLIFIC_PID: `p${p + 1}` },
+    })));
+    const columns = ['participant_id', 'participant_index', 'study_id', 'trial_index', 'stimulus_id', 'practice', 'scale', 'score', 'level_index', 'response_time_ms', 'seed', 'attention_check', 'url.PROLIFIC_PID'];
+    const csv = (rows) => [columns.join(','), ...rows.map((r) => [r.participantId, r.participantIndex, r.studyId, r.trialIndex, r.stimulusId, r.practice, r.scale, r.score, r.levelIndex, r.responseTimeMs, r.seed, r.attentionCheck, r.urlParams.PROLIFIC_PID].join(','))].join('\r\n');
+    const files = [
+      { name: 'p1.csv', mimeType: 'text/csv', buffer: Buffer.from(csv(rowsOf(0))) },
+      { name: 'p2.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify({ format: 'stylefilter-study-results', version: 1, responses: rowsOf(1) })) },
+      { name: 'p3.csv', mimeType: 'text/csv', buffer: Buffer.from(csv(rowsOf(2))) },
+      { name: 'p4.csv', mimeType: 'text/csv', buffer: Buffer.from(csv(rowsOf(3))) },
+    ];
+
+    // Independent paired t test for n = 3 (df 2, where the t CDF is closed-form).
+    const paired = (stimulus, scale, alternative) => {
+      const d = [0, 1, 2].map((p) => scores[stimulus][scale][p] - scores.walk[scale][p]);
+      const mean = d.reduce((a, b) => a + b, 0) / 3;
+      const sd = Math.sqrt(d.reduce((a, b) => a + (b - mean) ** 2, 0) / 2);
+      const t = mean / (sd / Math.sqrt(3));
+      const cdf = 0.5 + t / (2 * Math.sqrt(2 + t * t));
+      return { t, df: 2, p: alternative === 'less' ? cdf : 1 - cdf, dz: mean / sd };
+    };
+    const want = { 'walk+old': paired('walk+old', 'age', 'less'), 'walk+happy': paired('walk+happy', 'emotion', 'greater') };
+
+    const { page, errors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#analyse`);
+    await page.fill('#analysis-design', `${base}study.html#s=${studyFragment(design)}`);
+    await page.setInputFiles('#analysis-files', files);
+    await page.waitForSelector('#analysis-tests tbody tr');
+    const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b)), `${what}: page ${a}, test ${b}`);
+    for (const [stimulus, w] of Object.entries(want)) {
+      const row = page.locator(`#analysis-tests tr[data-stimulus="${stimulus}"]`);
+      const data = await row.evaluate((tr) => ({ ...tr.dataset }));
+      close(Number(data.t), w.t, `${stimulus} t`);
+      close(Number(data.df), w.df, `${stimulus} df`);
+      close(Number(data.p), w.p, `${stimulus} p`);
+      close(Number(data.dz), w.dz, `${stimulus} dz`);
+      assert.equal(data.n, '3', 'p4 is excluded by the failed attention check');
+      assert.equal(data.significant, String(w.p < 0.05));
+    }
+    const summary = await page.locator('#analysis-summary').evaluate((p) => ({ ...p.dataset }));
+    assert.equal(summary.included, '3');
+    assert.equal(summary.tested, '2');
+    assert.equal(summary.significant, String(Object.values(want).filter((w) => w.p < 0.05).length));
+    assert.equal(await page.getAttribute('#analysis-participants tr[data-participant="p4"]', 'data-excluded'), 'true');
+    // Means of the included participants.
+    const mean = await page.getAttribute('#analysis-means tr[data-stimulus="walk+old"] td[data-scale="age"]', 'data-mean');
+    close(Number(mean), (-0.5 - 0.5 - 1) / 3, 'walk+old age mean');
+    // Gender never moves under the old filter: the side-effect test is undefined, never NaN.
+    const gender = page.locator('#analysis-side-effects tr[data-stimulus="walk+old"][data-scale="gender"]');
+    assert.equal(await gender.getAttribute('data-undefined'), 'zeroVariance');
+    assert.match(await gender.textContent(), /undefined: zero variance/);
+    assert.doesNotMatch(await page.textContent('#analysis-output'), /NaN/);
+    // Fig. 8 and Fig. 9 are inline SVG with an arrow per output.
+    for (const fig of ['#fig8', '#fig9']) {
+      assert.equal(await page.locator(`${fig} svg`).count(), 1);
+      assert.ok(await page.locator(`${fig} svg [marker-end]`).count() >= 2, `${fig} draws input-to-output arrows`);
+    }
+    const tests = parseCsv(await downloadText(page, '#export-tests'));
+    const oldTarget = tests.find((r) => r.stimulus_id === 'walk+old' && r.role === 'target');
+    close(Number(oldTarget.t), want['walk+old'].t, 'exported t');
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  test('the designer’s 42-stimulus paper study runs through in the participant view without a stall', async () => {
+    const { page: designer, errors: designErrors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#design`);
+    await designer.waitForSelector('#paper-design');
+    await designer.fill('#paper-filters', PAPER_STYLES.map((s) => `${s} ${s} ${side.url}filters/${s}.json 1.5`).join('\n'));
+    await designer.click('#paper-design');
+    await designer.waitForFunction(() => document.body.dataset.stimuli === '42');
+    await designer.fill('#design-id', 'e2e-paper-42');
+    await designer.fill('#design-minWatchSecs', '0.05');
+    await designer.fill('#design-completionCode', 'PAPER-42');
+    await designer.click('#make-link');
+    await designer.waitForFunction(() => document.body.dataset.link === 'ready');
+    const link = new URL(await designer.inputValue('#study-link'));
+    link.searchParams.set('backend', BACKEND);
+    assert.deepEqual(designErrors, []);
+
+    const { page, errors } = await openPage(browser.context, link.href);
+    await page.click('#consent');
+    await page.click('#start');
+    const seen = new Set();
+    for (let k = 0; k < 42; k++) {
+      // 20 s per trial is far above the time a trial needs: hitting it means the page stalled.
+      seen.add(await rateTrial(page, k, () => ({ gender: k % 5, age: (k + 2) % 5, emotion: (k + 4) % 5 })));
+    }
+    assert.equal(seen.size, 42, 'every stimulus shown once');
+    assert.equal(await page.textContent('#completion-code'), 'PAPER-42');
+    const rows = parseCsv(await downloadText(page, '#download-csv'));
+    assert.equal(rows.length, 42 * 3);
+    assert.equal(rows.filter((r) => r.stimulus_id.includes('+')).length, 36 * 3, '36 filtered outputs');
+    assert.deepEqual(errors, []);
+    await page.close();
+    await designer.close();
+  });
 });
