@@ -26,7 +26,16 @@ pub fn read_filter(file_name: &str, json: &str) -> Result<StyleFilter, Error> {
 /// frame time scaled by the filter's step ratio (SpeedMode::FrameTime, the
 /// paper's `fps_out = fps_in · δθ_A`).
 pub fn filtered_clip(input: &Clip, filter: &StyleFilter, alpha: f64) -> Result<Clip, Error> {
-    let predictor = FilterPredictor::new(filter)?;
+    filtered_clip_with(&FilterPredictor::new(filter)?, input, alpha)
+}
+
+/// [`filtered_clip`] with a predictor built once: a study applies each
+/// filter to every input, and factoring the model is the fixed cost.
+pub fn filtered_clip_with(
+    predictor: &FilterPredictor,
+    input: &Clip,
+    alpha: f64,
+) -> Result<Clip, Error> {
     predictor.apply(
         input,
         &ApplyOptions {

@@ -4,10 +4,11 @@
 //! stimulus exports in its Worker (BVH parsing and filter application).
 
 use super::{js_error, set};
+use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
 use crate::study::share::{design_from_fragment, design_to_fragment, fragment_len};
-use crate::study::stimulus::{filtered_clip, input_clip, read_filter};
+use crate::study::stimulus::{filtered_clip_with, input_clip, read_filter};
 use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
     ParticipantSession, Rating, Response, StudyError,
@@ -213,17 +214,54 @@ pub fn stimulus_input_clip(file_name: &str, bvh_text: &str) -> Result<Object, Js
     clip_object(&input_clip(file_name, bvh_text).map_err(core_error)?)
 }
 
-/// A filtered stimulus: the input BVH with the filter (JSON file text)
-/// applied at `alpha`, as a Player-ready clip object.
-#[wasm_bindgen(js_name = stimulusFilteredClip)]
-pub fn stimulus_filtered_clip(
-    file_name: &str,
-    bvh_text: &str,
-    filter_name: &str,
-    filter_json: &str,
-    alpha: f64,
-) -> Result<Object, JsValue> {
-    let input = input_clip(file_name, bvh_text).map_err(core_error)?;
-    let filter = read_filter(filter_name, filter_json).map_err(core_error)?;
-    clip_object(&filtered_clip(&input, &filter, alpha).map_err(core_error)?)
+/// The study Worker's filters, each read and factored once, then applied
+/// to every input that a study shows through it.
+#[wasm_bindgen]
+pub struct StimulusFilters {
+    predictors: BTreeMap<String, FilterPredictor>,
+}
+
+impl Default for StimulusFilters {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+#[wasm_bindgen]
+impl StimulusFilters {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> StimulusFilters {
+        StimulusFilters {
+            predictors: BTreeMap::new(),
+        }
+    }
+
+    pub fn has(&self, name: &str) -> bool {
+        self.predictors.contains_key(name)
+    }
+
+    /// Reads a filter file (JSON text) under `name` (its URL or link).
+    pub fn add(&mut self, name: &str, filter_json: &str) -> Result<(), JsValue> {
+        let filter = read_filter(name, filter_json).map_err(core_error)?;
+        let predictor = FilterPredictor::new(&filter).map_err(core_error)?;
+        self.predictors.insert(name.to_string(), predictor);
+        Ok(())
+    }
+
+    /// A filtered stimulus: the input BVH with filter `name` applied at
+    /// `alpha`, as a Player-ready clip object.
+    pub fn apply(
+        &self,
+        name: &str,
+        file_name: &str,
+        bvh_text: &str,
+        alpha: f64,
+    ) -> Result<Object, JsValue> {
+        let predictor = self
+            .predictors
+            .get(name)
+            .ok_or_else(|| js_error("param.invalid", &format!("no filter {name:?} was added")))?;
+        let input = input_clip(file_name, bvh_text).map_err(core_error)?;
+        clip_object(&filtered_clip_with(predictor, &input, alpha).map_err(core_error)?)
+    }
 }

@@ -13,6 +13,7 @@ self.stylefilterPanic = (text) => {
 };
 
 const ready = init();
+let filters = null; // wasm StimulusFilters: each filter factored once
 const texts = new Map(); // URL -> Promise<string>: each file fetched once
 
 function fetchText(url) {
@@ -51,8 +52,9 @@ async function stimulusClip({ stimulus, input, base }) {
   const bvh = await clipText(clipRef, base);
   if (kind.type === 'input') return wasm.stimulusInputClip(clipRef.name, bvh);
   if (!kind.filterLink) throw Object.assign(new Error(`stimulus ${stimulus.id}: no filter file or link`), { code: 'study.stimulus' });
-  const filter = await filterText(kind.filterLink, base);
-  return wasm.stimulusFilteredClip(clipRef.name, bvh, kind.filterLink, filter, kind.alpha);
+  filters ??= new wasm.StimulusFilters();
+  if (!filters.has(kind.filterLink)) filters.add(kind.filterLink, await filterText(kind.filterLink, base));
+  return filters.apply(kind.filterLink, clipRef.name, bvh, kind.alpha);
 }
 
 self.onmessage = async (event) => {
