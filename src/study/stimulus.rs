@@ -17,6 +17,19 @@ pub fn input_clip(file_name: &str, bvh_text: &str) -> Result<Clip, Error> {
     Ok(bvh::parse(file_name, bvh_text)?.clip)
 }
 
+/// The URL scheme naming a demo clip (`demo:demo_walk_neutral`): the page
+/// generates it instead of fetching, so a study can show the app's demo
+/// motions without hosting files.
+pub const DEMO_SCHEME: &str = "demo:";
+
+/// The BVH text of demo clip `name` (two cycles, as the app plays it), or
+/// `None` for a name the catalog lacks.
+pub fn demo_bvh(name: &str) -> Option<String> {
+    let name = name.strip_prefix(DEMO_SCHEME).unwrap_or(name);
+    let (content, style) = crate::demo::find_demo(name)?;
+    Some(bvh::write(&crate::demo::demo_clip(content, style, 2)))
+}
+
 /// Reads a filter file (the JSON `stylefilter train` and the app write).
 pub fn read_filter(file_name: &str, json: &str) -> Result<StyleFilter, Error> {
     serde_json::from_str(json).map_err(|e| StudyError::json(file_name, &e).into())
@@ -105,6 +118,21 @@ mod tests {
             .fold(0.0, f64::max);
         // Round trip through exp-map features and back: 1e-6 rad / cm.
         assert!(drift < 1e-6, "alpha 0 reproduces the input (drift {drift})");
+    }
+
+    #[test]
+    fn demo_clips_come_as_bvh_text_the_parser_reads_back() {
+        let text = demo_bvh("demo:demo_walk_old").unwrap();
+        let clip = input_clip("demo_walk_old", &text).unwrap();
+        let direct = demo_clip(DemoContent::Walk, DemoStyle::Old, 2);
+        assert_eq!(clip.frame_count(), direct.frame_count());
+        assert_eq!(clip.channel_count(), direct.channel_count());
+        assert_eq!(
+            demo_bvh("demo_walk_old"),
+            Some(text),
+            "the scheme is optional"
+        );
+        assert_eq!(demo_bvh("demo:demo_fly_neutral"), None);
     }
 
     #[test]

@@ -8,7 +8,7 @@ use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
 use crate::study::share::{design_from_fragment, design_to_fragment, fragment_len};
-use crate::study::stimulus::{filtered_clip_with, input_clip, read_filter};
+use crate::study::stimulus::{demo_bvh, filtered_clip_with, input_clip, read_filter};
 use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
     ParticipantSession, Rating, Response, StudyError,
@@ -116,6 +116,12 @@ pub fn study_analyse(
     analyse_texts(&d, &files, &options)
         .map(|r| to_json(&r))
         .map_err(study_error)
+}
+
+/// The BVH text of a demo clip named by `demo:<name>` (or `<name>`).
+#[wasm_bindgen(js_name = studyDemoBvh)]
+pub fn study_demo_bvh(name: &str) -> Result<String, JsValue> {
+    demo_bvh(name).ok_or_else(|| js_error("param.invalid", &format!("no demo clip named {name:?}")))
 }
 
 /// One participant's session; the page stores every row `answer` returns.

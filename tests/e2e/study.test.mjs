@@ -36,7 +36,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
 
   test('a participant finishes across a reload with every answer kept, in a tidy CSV', async () => {
     const check = { ...inputStimulus('check', dataset('dataset-1_run_normal_001.bvh')), attentionCheck: { instruction: 'For this motion, choose Happy-looking.', scaleId: 'emotion', expectedLevel: 4 } };
-    const practice = { ...inputStimulus('practice', dataset('dataset-1_kick_normal_001.bvh')), practice: true };
+    const practice = { ...inputStimulus('practice', 'demo:demo_walk_neutral'), practice: true }; // generated in the page
     const design = baseDesign({
       id: 'e2e-reload', completionCode: 'CODE-7731',
       stimuli: [practice, inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),

@@ -16,6 +16,7 @@ const DATASET_INPUTS = [
 const PAPER_FILTERS = ['masculine', 'feminine', 'elderish', 'childish', 'sad', 'happy'];
 
 const absolute = (url) => {
+  if (url.startsWith('demo:')) return url; // generated in the page, not fetched
   try {
     return new URL(url, location.href).href;
   } catch {
@@ -167,6 +168,13 @@ export function runDesigner({ wasm, root, datasetBase }) {
       design.stimuli.push({ id: input.id, label: input.label, kind: { type: 'input', clip: input.clip }, practice: false, attentionCheck: null });
       renderEditor();
     }) }, 'Add input clip');
+    const demoSelect = el('select', { id: 'add-demo' }, wasm.demoNames().map((n) => el('option', { value: n }, n)));
+    const addDemo = el('button', { type: 'button', onclick: () => attempt(() => {
+      readEditor();
+      const name = demoSelect.value;
+      design.stimuli.push({ id: `${name}-${design.stimuli.length + 1}`, label: name, kind: { type: 'input', clip: { name, url: `demo:${name}`, embeddedBvh: null } }, practice: false, attentionCheck: null });
+      renderEditor();
+    }) }, 'Add demo clip');
     const newFilter = el('input', { id: 'add-output-filter', placeholder: 'input-id attribute filter-url [alpha]', size: 40 });
     const addOutput = el('button', { type: 'button', onclick: () => attempt(() => {
       readEditor();
@@ -185,7 +193,8 @@ export function runDesigner({ wasm, root, datasetBase }) {
       el('div', { class: 'table-wrap' }, el('table', { id: 'design-stimuli' },
         el('thead', {}, el('tr', {}, ['id', 'label', 'shows', 'practice', 'attention check', ''].map((h) => el('th', {}, h)))),
         el('tbody', {}, rows))),
-      el('div', { class: 'row' }, newUrl, addInput), el('div', { class: 'row' }, newFilter, addOutput));
+      el('div', { class: 'row' }, newUrl, addInput), el('div', { class: 'row' }, demoSelect, addDemo),
+      el('div', { class: 'row' }, newFilter, addOutput));
   }
 
   /** Copies the form back into `design` (the core validates it later). */
@@ -234,7 +243,7 @@ export function runDesigner({ wasm, root, datasetBase }) {
     el('h2', {}, 'Design a study'),
     el('section', { class: 'paper' },
       el('h3', {}, 'The paper’s design'),
-      el('p', {}, 'Inputs (“id url”, one per line) and filters (“id attribute filter-file-URL-or-#f=link [α]”); every input is shown alone and through every filter.'),
+      el('p', {}, 'Inputs (“id url”, one per line; a demo clip as demo:demo_walk_neutral) and filters (“id attribute filter-file-URL-or-#f=link [α]”); every input is shown alone and through every filter.'),
       el('div', { class: 'row' }, field('', 'Inputs ', inputsBox), field('', 'Filters ', filtersBox)),
       el('button', { id: 'paper-design', onclick: paperDesign }, 'Paper design (inputs + inputs × filters)')),
     el('section', {}, el('h3', {}, 'Or load a design'), loadBox,

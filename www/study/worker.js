@@ -30,6 +30,7 @@ function fetchText(url) {
 
 async function clipText(clip, base) {
   if (clip.embeddedBvh) return clip.embeddedBvh;
+  if (clip.url?.startsWith('demo:')) return wasm.studyDemoBvh(clip.url);
   if (!clip.url) throw Object.assign(new Error(`clip ${clip.name} has neither a URL nor embedded BVH`), { code: 'study.stimulus' });
   return fetchText(new URL(clip.url, base).href);
 }
