@@ -239,4 +239,54 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     await page.close();
     await designer.close();
   });
+
+  test('the designer edits scales, practice, attention checks and demo clips, and the link carries them', async () => {
+    const { page, errors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#design`);
+    await page.fill('#paper-inputs', `walk ${base}dataset/dataset-1_walk_normal_002.bvh`);
+    await page.fill('#paper-filters', `old old ${side.url}filters/old.json 2`);
+    await page.click('#paper-design');
+    await page.waitForFunction(() => document.body.dataset.stimuli === '2');
+    // A three-level age scale instead of the paper's five.
+    const age = page.locator('fieldset.scale-editor[data-index="1"]');
+    await age.locator('[data-skey="levels"]').fill('Old\nNeither\nYoung');
+    await age.locator('[data-skey="scores"]').fill('-1, 0, 1');
+    await page.selectOption('#add-demo', 'demo_wave_happy');
+    await page.click('text=Add demo clip');
+    const demoRow = page.locator('#design-stimuli tbody tr[data-index="2"]');
+    await demoRow.locator('[data-stkey="practice"]').check();
+    await page.locator('#design-stimuli tbody tr[data-index="1"] [data-stkey="check"]').fill('emotion:4:Please choose Happy-looking.');
+    await page.selectOption('#design-ordering', 'latinSquare');
+    await page.fill('#design-consentText', 'Custom consent <b>not markup</b>');
+    await page.click('#make-link');
+    await page.waitForFunction(() => document.body.dataset.link === 'ready');
+    const link = await page.inputValue('#study-link');
+    const design = JSON.parse(Buffer.from(link.split('#s=sfs1.')[1], 'base64url').toString('utf8'));
+    assert.deepEqual(design.scales[1].levels, ['Old', 'Neither', 'Young']);
+    assert.deepEqual(design.scales[1].scores, [-1, 0, 1]);
+    assert.equal(design.stimuli.length, 3);
+    assert.deepEqual(design.stimuli[2].kind.clip, { name: 'demo_wave_happy', url: 'demo:demo_wave_happy', embeddedBvh: null });
+    assert.equal(design.stimuli[2].practice, true);
+    assert.deepEqual(design.stimuli[1].attentionCheck, { scaleId: 'emotion', expectedLevel: 4, instruction: 'Please choose Happy-looking.' });
+    assert.equal(design.stimuli[1].kind.alpha, 2);
+    assert.deepEqual(design.ordering, { type: 'latinSquare' });
+    // An invalid edit is refused with the core's message; the design stays.
+    await age.locator('[data-skey="scores"]').fill('-1, 0, 0');
+    await page.click('#make-link');
+    await page.waitForFunction(() => document.body.dataset.error === 'study.design');
+    assert.match(await page.textContent('#banner'), /strictly monotone/);
+    assert.equal(await page.locator('#design-stimuli tbody tr').count(), 3);
+    // The participant view shows the consent as text, the practice demo first.
+    const { page: p, errors: pErrors } = await openPage(browser.context, link.replace('study.html#', `study.html?backend=${BACKEND}&pi=1#`));
+    await p.waitForSelector('#consent');
+    assert.match(await p.textContent('.prose'), /Custom consent <b>not markup<\/b>/);
+    assert.equal(await p.locator('.prose b').count(), 0);
+    await p.click('#consent');
+    await p.click('#start');
+    await p.waitForFunction(() => document.body.dataset.stimulus === 'demo_wave_happy-3');
+    assert.match(await p.textContent('.trial-label'), /practice/);
+    assert.equal(await p.locator('fieldset.scale[data-scale="age"] button.level').count(), 3);
+    assert.deepEqual([...errors.filter((e) => !/strictly monotone/.test(e)), ...pErrors], []);
+    await p.close();
+    await page.close();
+  });
 });

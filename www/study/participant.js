@@ -81,9 +81,10 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     player = await createPlayer(canvas);
     body.dataset.backend = player.backend();
     const tick = (nowMs) => {
-      const [w, h] = fitCanvas(canvas);
-      player.resize(w, h);
-      if (clipStartMs !== null) {
+      // Between trials the canvas is off screen: leave the surface alone.
+      if (clipStartMs !== null && canvas.isConnected) {
+        const [w, h] = fitCanvas(canvas);
+        player.resize(w, h);
         let t = (nowMs - clipStartMs) / 1000;
         if (!design.loopPlayback) t = Math.min(t, clipDurationSecs);
         player.draw(Math.max(0, t));
@@ -168,7 +169,9 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     clipDurationSecs = clip.frameTimeSecs * Math.max(0, clip.frameCount - 1);
     // Onset: the first animation frame showing this clip.
     const onsetMs = await new Promise((r) => requestAnimationFrame((t) => { clipStartMs = t; r(performance.now()); }));
+    // The next two trials are prepared in the Worker while this one plays.
     prefetch(view.position + 1);
+    prefetch(view.position + 2);
     let unlocked = false;
     const timer = setInterval(() => update(), 100);
     function update() {
