@@ -289,4 +289,25 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     await p.close();
     await page.close();
   });
+
+  test('a stimulus whose filter file is missing shows the error as text and keeps the answers', async () => {
+    const design = baseDesign({
+      id: 'e2e-missing', ordering: { type: 'fixed' }, minWatchSecs: 0.1,
+      stimuli: [inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),
+        filteredStimulus('walk', 'gone', 'old', `${side.url}filters/missing.json`)],
+    });
+    const { page, errors } = await openPage(browser.context, studyUrl(design));
+    await page.click('#consent');
+    await page.click('#start');
+    await rateTrial(page, 0, () => ({ gender: 2, age: 2, emotion: 2 }));
+    await page.waitForFunction(() => document.body.dataset.error === 'study.fetch');
+    assert.match(await page.textContent('#banner'), /missing\.json: HTTP 404/);
+    assert.equal(await page.locator('#retry').count(), 1);
+    assert.equal(await page.evaluate(() => document.body.dataset.trial), '1', 'still at the failing trial');
+    await page.reload();
+    await page.waitForFunction(() => document.body.dataset.phase === 'trial');
+    assert.equal(await page.evaluate(() => document.body.dataset.trial), '1', 'the first answer survived');
+    assert.deepEqual(errors.filter((e) => !/404|Failed to load resource/.test(e)), []);
+    await page.close();
+  });
 });

@@ -161,7 +161,8 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
       clip = await loader.clip(stimulus.id);
     } catch (e) {
       const { code, message } = describe(e);
-      wait.textContent = 'This motion could not be loaded. Please reload the page; your answers so far are saved.';
+      wait.textContent = 'This motion could not be loaded. Your answers so far are saved. ';
+      wait.append(el('button', { id: 'retry', onclick: () => render() }, 'Try again'));
       showError(code, message);
       return;
     }
