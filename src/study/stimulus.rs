@@ -1,0 +1,147 @@
+//! Turning a stimulus into the clip a participant sees: an input is its BVH
+//! parsed; a filtered output is its input's BVH with the filter applied at
+//! the stimulus's α (the paper's eq. 9, timing by the step ratio as in the
+//! paper). The page fetches the BVH and filter files and calls these in a
+//! Worker; errors carry the file names so a broken study link says which
+//! file is at fault.
+
+use super::StudyError;
+use crate::bvh;
+use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
+use crate::motion::Clip;
+use crate::Error;
+
+/// Parses an input stimulus's BVH text (warnings are dropped: a study shows
+/// the motion, it does not audit the file).
+pub fn input_clip(file_name: &str, bvh_text: &str) -> Result<Clip, Error> {
+    Ok(bvh::parse(file_name, bvh_text)?.clip)
+}
+
+/// The URL scheme naming a demo clip (`demo:demo_walk_neutral`): the page
+/// generates it instead of fetching, so a study can show the app's demo
+/// motions without hosting files.
+pub const DEMO_SCHEME: &str = "demo:";
+
+/// The BVH text of demo clip `name` (two cycles, as the app plays it), or
+/// `None` for a name the catalog lacks.
+pub fn demo_bvh(name: &str) -> Option<String> {
+    let name = name.strip_prefix(DEMO_SCHEME).unwrap_or(name);
+    let (content, style) = crate::demo::find_demo(name)?;
+    Some(bvh::write(&crate::demo::demo_clip(content, style, 2)))
+}
+
+/// Reads a filter file (the JSON `stylefilter train` and the app write).
+pub fn read_filter(file_name: &str, json: &str) -> Result<StyleFilter, Error> {
+    serde_json::from_str(json).map_err(|e| StudyError::json(file_name, &e).into())
+}
+
+/// The output stimulus: `filter` applied to the input at strength `alpha`,
+/// frame time scaled by the filter's step ratio (SpeedMode::FrameTime, the
+/// paper's `fps_out = fps_in · δθ_A`).
+pub fn filtered_clip(input: &Clip, filter: &StyleFilter, alpha: f64) -> Result<Clip, Error> {
+    filtered_clip_with(&FilterPredictor::new(filter)?, input, alpha)
+}
+
+/// [`filtered_clip`] with a predictor built once: a study applies each
+/// filter to every input, and factoring the model is the fixed cost.
+pub fn filtered_clip_with(
+    predictor: &FilterPredictor,
+    input: &Clip,
+    alpha: f64,
+) -> Result<Clip, Error> {
+    predictor.apply(
+        input,
+        &ApplyOptions {
+            alpha,
+            speed: SpeedMode::FrameTime,
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{demo_clip, DemoContent, DemoStyle};
+    use crate::filter::{LearnParams, Learner, Preset, TrainingClip};
+    use crate::roles::Role;
+
+    fn demo_filter() -> StyleFilter {
+        let clips = [
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Neutral,
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Neutral, 3),
+            },
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Styled {
+                    attribute: "old".into(),
+                },
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Old, 3),
+            },
+        ];
+        let mut learner = Learner::new(&clips, LearnParams::preset(Preset::Unified)).unwrap();
+        learner.run().unwrap();
+        learner.finish().unwrap()
+    }
+
+    #[test]
+    fn filtered_clip_keeps_the_layout_and_moves_poses_only_when_alpha_is_nonzero() {
+        let filter = demo_filter();
+        let json = serde_json::to_string(&filter).unwrap();
+        let filter = read_filter("old.json", &json).unwrap();
+        let bvh_text = bvh::write(&demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2));
+        let input = input_clip("walk.bvh", &bvh_text).unwrap();
+        let out = filtered_clip(&input, &filter, 1.5).unwrap();
+        assert_eq!(out.frame_count(), input.frame_count());
+        assert_eq!(out.channel_count(), input.channel_count());
+        assert!(out.values.iter().all(|v| v.is_finite()));
+        let moved = out
+            .values
+            .iter()
+            .zip(&input.values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            moved > 1e-3,
+            "alpha 1.5 changes the motion (max change {moved})"
+        );
+        // The paper's timing: fps_out = fps_in * step ratio.
+        let want = input.frame_time_secs / filter.step_ratio;
+        assert!((out.frame_time_secs - want).abs() < 1e-12);
+        let still = filtered_clip(&input, &filter, 0.0).unwrap();
+        let drift = still
+            .values
+            .iter()
+            .zip(&input.values)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        // Round trip through exp-map features and back: 1e-6 rad / cm.
+        assert!(drift < 1e-6, "alpha 0 reproduces the input (drift {drift})");
+    }
+
+    #[test]
+    fn demo_clips_come_as_bvh_text_the_parser_reads_back() {
+        let text = demo_bvh("demo:demo_walk_old").unwrap();
+        let clip = input_clip("demo_walk_old", &text).unwrap();
+        let direct = demo_clip(DemoContent::Walk, DemoStyle::Old, 2);
+        assert_eq!(clip.frame_count(), direct.frame_count());
+        assert_eq!(clip.channel_count(), direct.channel_count());
+        assert_eq!(
+            demo_bvh("demo_walk_old"),
+            Some(text),
+            "the scheme is optional"
+        );
+        assert_eq!(demo_bvh("demo:demo_fly_neutral"), None);
+    }
+
+    #[test]
+    fn broken_files_report_their_names_and_codes() {
+        let e = read_filter("fem.json", "{\"format_version\": 1,").unwrap_err();
+        assert_eq!(e.code(), "study.json");
+        assert!(e.to_string().starts_with("fem.json:1:"), "{e}");
+        let e = input_clip("walk.bvh", "HIERARCHY\nROOT").unwrap_err();
+        assert!(e.code().starts_with("bvh."), "{}", e.code());
+        assert!(e.to_string().contains("walk.bvh"), "{e}");
+    }
+}
