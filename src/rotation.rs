@@ -238,6 +238,34 @@ pub fn euler_from_quaternion(
     rotation_angle(&(euler_to_quaternion(axes, out).inverse() * q))
 }
 
+/// [`euler_from_quaternion`]'s angles without its residual, for callers
+/// that only write channels (the filter's output on every α change). Three
+/// distinct axes away from gimbal lock take every angle from the matrix in
+/// closed form (three `atan2`, no quaternion products):
+/// `c = atan2(-e R[i][j], R[i][i])`; that last angle loses about
+/// `eps / cos b`, so below `cos b = 1e-6` (and for every other sequence)
+/// this is `euler_from_quaternion`, whose angles it matches to rounding.
+pub fn euler_angles_from_quaternion(
+    axes: &[usize],
+    q: &UnitQuaternion<f64>,
+    angles_rad: &mut [f64],
+) {
+    if let [i, j, k] = *axes {
+        if i != j && j != k && i != k {
+            let m = q.to_rotation_matrix().into_inner();
+            let cos_b_sq = m[(i, i)] * m[(i, i)] + m[(i, j)] * m[(i, j)];
+            if cos_b_sq > 1e-12 {
+                let e = if is_cyclic(i, j, k) { 1.0 } else { -1.0 };
+                angles_rad[0] = (-e * m[(j, k)]).atan2(m[(k, k)]);
+                angles_rad[1] = (e * m[(i, k)]).atan2(cos_b_sq.sqrt());
+                angles_rad[2] = (-e * m[(i, j)]).atan2(m[(i, i)]);
+                return;
+            }
+        }
+    }
+    euler_from_quaternion(axes, q, angles_rad);
+}
+
 /// `R = Ri(a) Rj(b) Rk(c)`, `e = +1` for cyclic `(i, j, k)`, else `-1`:
 /// `R[i][k] = e sin b`, `(R[j][k], R[k][k]) = cos b (-e sin a, cos a)`;
 /// `c` is then the twist of `Rj(b)^-1 Ri(a)^-1 R` about `k`, which keeps the
@@ -376,6 +404,37 @@ mod tests {
         // Identity next to a vector near the 2 pi shell.
         let id = unwrap_near(&(axis * 6.0), &Vector3::zeros());
         assert!((id - axis * TAU).amax() < 1e-15);
+    }
+
+    #[test]
+    fn closed_form_angles_match_the_exact_ones_and_reproduce_q_near_gimbal_lock() {
+        let samples = [
+            [0.3, -0.7, 1.1],
+            [-2.9, 1.2, 3.0],
+            [1.0, std::f64::consts::FRAC_PI_2 - 1e-5, -0.4],
+            [1.0, std::f64::consts::FRAC_PI_2 - 1e-7, 2.0],
+            [-0.2, -std::f64::consts::FRAC_PI_2, 0.7],
+        ];
+        for axes in TAIT_BRYAN {
+            for angles in samples {
+                let q = euler_to_quaternion(&axes, &angles);
+                let (mut fast, mut exact) = ([0.0; 3], [0.0; 3]);
+                euler_angles_from_quaternion(&axes, &q, &mut fast);
+                euler_from_quaternion(&axes, &q, &mut exact);
+                let back = euler_to_quaternion(&axes, &fast);
+                let residual = rotation_angle(&(back.inverse() * q));
+                // eps / cos b at cos b = 1e-5, the closest the closed form runs.
+                assert!(residual < 1e-10, "{axes:?} {angles:?}: residual {residual}");
+                if angles[1].abs() < 1.5 {
+                    for (a, b) in fast.iter().zip(exact) {
+                        assert!(
+                            (a - b).abs() < 1e-12,
+                            "{axes:?} {angles:?}: {fast:?} vs {exact:?}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

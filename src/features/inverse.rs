@@ -2,7 +2,7 @@
 
 use super::{world_from_parent, FeatureError, Features};
 use crate::motion::Clip;
-use crate::rotation::{euler_from_quaternion, exp_to_quaternion};
+use crate::rotation::{euler_angles_from_quaternion, euler_from_quaternion, exp_to_quaternion};
 use crate::skeleton::Skeleton;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -15,8 +15,7 @@ impl Features {
     /// shorter; an empty template gives offsets). Euler angles come out on
     /// the principal branch (see `rotation::euler_from_quaternion`).
     pub fn to_clip(&self, poses: &[f64], template: &Clip) -> Result<Clip, FeatureError> {
-        self.to_clip_with_residual(poses, template)
-            .map(|(clip, _)| clip)
+        self.invert(poses, template, false).map(|(clip, _)| clip)
     }
 
     /// [`Features::to_clip`] and the largest Euler residual (radians): non-zero
@@ -26,6 +25,19 @@ impl Features {
         &self,
         poses: &[f64],
         template: &Clip,
+    ) -> Result<(Clip, f64), FeatureError> {
+        self.invert(poses, template, true)
+    }
+
+    /// The inverse; `with_residual: false` skips measuring the Euler
+    /// residual (a quaternion product and an angle per joint and frame) and
+    /// takes the closed-form angles, which `to_clip` on every α change
+    /// wants fast.
+    fn invert(
+        &self,
+        poses: &[f64],
+        template: &Clip,
+        with_residual: bool,
     ) -> Result<(Clip, f64), FeatureError> {
         let dim = self.layout.dim();
         let frames = self.frame_count;
@@ -48,10 +60,21 @@ impl Features {
         let width = skeleton.channel_count();
         let template_frames = template.frame_count();
         let up = nalgebra::Unit::new_unchecked(self.up_axis);
+        let root_channels = RotationChannels::of(skeleton, self.layout.motion_root);
+        let joint_channels: Vec<(usize, RotationChannels)> = self
+            .layout
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(slot, &j)| {
+                (
+                    self.layout.joint_offset(slot),
+                    RotationChannels::of(skeleton, j),
+                )
+            })
+            .collect();
         let mut values = vec![0.0; frames * width];
         let mut max_residual = 0.0f64;
-        let mut angles = [0.0; 6];
-        let mut axes = [0usize; 6];
         for f in 0..frames {
             let row = &mut values[f * width..(f + 1) * width];
             if template_frames > 0 {
@@ -80,20 +103,12 @@ impl Features {
                     row[root.first_channel + i] = parent_from_root.translation.vector[c.axis()];
                 }
             }
-            max_residual = max_residual.max(write_rotation(
-                skeleton,
-                self.layout.motion_root,
-                &parent_from_root.rotation,
-                row,
-                &mut axes,
-                &mut angles,
-            ));
+            let residual = root_channels.write(&parent_from_root.rotation, row, with_residual);
+            max_residual = max_residual.max(residual);
 
-            for (slot, &j) in self.layout.joints.iter().enumerate() {
-                let o = self.layout.joint_offset(slot);
-                let q = exp_to_quaternion(&Vector3::new(pose[o], pose[o + 1], pose[o + 2]));
-                max_residual =
-                    max_residual.max(write_rotation(skeleton, j, &q, row, &mut axes, &mut angles));
+            for (o, channels) in &joint_channels {
+                let q = exp_to_quaternion(&Vector3::new(pose[*o], pose[o + 1], pose[o + 2]));
+                max_residual = max_residual.max(channels.write(&q, row, with_residual));
             }
         }
         let clip = Clip {
@@ -135,31 +150,48 @@ impl Features {
     }
 }
 
-/// Writes `q` as `joint`'s rotation channels into a frame row; returns the
-/// Euler residual.
-fn write_rotation(
-    skeleton: &Skeleton,
-    joint: usize,
-    q: &UnitQuaternion<f64>,
-    row: &mut [f64],
-    axes: &mut [usize; 6],
-    angles: &mut [f64; 6],
-) -> f64 {
-    let j = &skeleton.joints[joint];
-    let mut n = 0;
-    for c in j.channels.iter().filter(|c| c.is_rotation()).take(6) {
-        axes[n] = c.axis();
-        n += 1;
-    }
-    let residual = euler_from_quaternion(&axes[..n], q, &mut angles[..]);
-    let mut k = 0;
-    for (i, c) in j.channels.iter().enumerate() {
-        if c.is_rotation() && k < n {
-            row[j.first_channel + i] = angles[k];
-            k += 1;
+/// Where a joint's rotation channels sit in a frame row, and their axes
+/// (the first six, as `kinematics::local_transform` reads them).
+struct RotationChannels {
+    at: [usize; 6],
+    axes: [usize; 6],
+    n: usize,
+}
+
+impl RotationChannels {
+    fn of(skeleton: &Skeleton, joint: usize) -> RotationChannels {
+        let j = &skeleton.joints[joint];
+        let mut plan = RotationChannels {
+            at: [0; 6],
+            axes: [0; 6],
+            n: 0,
+        };
+        for (i, c) in j.channels.iter().enumerate() {
+            if c.is_rotation() && plan.n < 6 {
+                plan.at[plan.n] = j.first_channel + i;
+                plan.axes[plan.n] = c.axis();
+                plan.n += 1;
+            }
         }
+        plan
     }
-    residual
+
+    /// Writes `q` as these channels into a frame row; returns the Euler
+    /// residual when asked for it (else 0).
+    fn write(&self, q: &UnitQuaternion<f64>, row: &mut [f64], with_residual: bool) -> f64 {
+        let mut angles = [0.0; 6];
+        let axes = &self.axes[..self.n];
+        let residual = if with_residual {
+            euler_from_quaternion(axes, q, &mut angles)
+        } else {
+            euler_angles_from_quaternion(axes, q, &mut angles);
+            0.0
+        };
+        for (&at, &angle) in self.at[..self.n].iter().zip(&angles) {
+            row[at] = angle;
+        }
+        residual
+    }
 }
 
 fn fill_offsets(skeleton: &Skeleton, row: &mut [f64]) {

@@ -4,9 +4,8 @@
 use super::model::ModelPredictor;
 use super::reference::{from_relative, to_relative};
 use super::{FilterError, StyleFilter};
-use crate::features::{FeatureOptions, Features};
+use crate::features::{unwrap_poses, FeatureOptions, Features};
 use crate::motion::Clip;
-use crate::rotation::unwrap_track;
 use crate::Error;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -91,11 +90,8 @@ impl FilterPredictor {
         }
         to_relative(&mut inputs, &filter.reference_rotations);
         let mut deltas = vec![0.0; frames * filter_dim];
-        for (q, delta) in inputs
-            .chunks_exact(filter_dim)
-            .zip(deltas.chunks_exact_mut(filter_dim))
-        {
-            self.model.delta_into(q, delta)?;
+        if filter_dim > 0 {
+            self.model.deltas_into(&inputs, &mut deltas)?;
         }
         Ok(Applied {
             features,
@@ -137,9 +133,18 @@ impl Applied {
     /// Filtered pose vectors (the clip's layout) for strength `alpha`,
     /// each joint track made continuous again (method.md §6, §3.4).
     pub fn poses(&self, alpha: f64) -> Vec<f64> {
+        let mut poses = self.filtered_poses(alpha);
+        unwrap_poses(&mut poses, self.features.layout.dim());
+        poses
+    }
+
+    /// The filtered poses as they come, tracks not unwrapped: an exp-map
+    /// vector and its unwrapped equivalent (`± 2π` along its axis) are the
+    /// same rotation, so channels written from either agree to rounding,
+    /// and `output` skips the unwrapping.
+    fn filtered_poses(&self, alpha: f64) -> Vec<f64> {
         let clip_dim = self.features.layout.dim();
         let filter_dim = self.dim_map.len();
-        let frames = self.features.frame_count;
         let mut filtered: Vec<f64> = self
             .inputs
             .iter()
@@ -148,23 +153,15 @@ impl Applied {
             .collect();
         from_relative(&mut filtered, &self.reference_rotations);
         let mut poses = self.features.poses.clone();
-        for f in 0..frames {
-            let out = &filtered[f * filter_dim..(f + 1) * filter_dim];
-            let pose = &mut poses[f * clip_dim..(f + 1) * clip_dim];
+        if filter_dim == 0 {
+            return poses;
+        }
+        for (pose, out) in poses
+            .chunks_exact_mut(clip_dim)
+            .zip(filtered.chunks_exact(filter_dim))
+        {
             for (&c, v) in self.dim_map.iter().zip(out) {
                 pose[c] = *v;
-            }
-        }
-        let mut track = vec![Vector3::zeros(); frames];
-        for joint in 0..clip_dim / 3 {
-            for (f, v) in track.iter_mut().enumerate() {
-                let i = f * clip_dim + 3 * joint;
-                *v = Vector3::new(poses[i], poses[i + 1], poses[i + 2]);
-            }
-            unwrap_track(&mut track);
-            for (f, v) in track.iter().enumerate() {
-                let i = f * clip_dim + 3 * joint;
-                poses[i..i + 3].copy_from_slice(v.as_slice());
             }
         }
         poses
@@ -174,7 +171,7 @@ impl Applied {
     /// heading and root path kept, timing per `options.speed`.
     pub fn output(&self, options: &ApplyOptions) -> Result<Clip, Error> {
         options.check()?;
-        let poses = self.poses(options.alpha);
+        let poses = self.filtered_poses(options.alpha);
         let mut clip = self.features.to_clip(&poses, &self.template)?;
         clip.name = self.template.name.clone();
         match options.speed {

@@ -6,7 +6,7 @@
 //! learn a constant offset (the mean pose difference) with GPs on the rest.
 
 use crate::gp::multi::MultiGpPredictor;
-use crate::gp::{GpError, MultiGpModel};
+use crate::gp::{BatchMeans, GpError, MultiGpModel};
 use serde::{Deserialize, Serialize};
 
 /// One GP block: reads `input_dims` of the pose, writes `output_dims` of
@@ -34,11 +34,14 @@ impl FilterModel {
             .parts
             .iter()
             .map(|p| {
-                Ok((
-                    p.input_dims.clone(),
-                    p.output_dims.clone(),
-                    p.gp.predictor()?,
-                ))
+                let gp = p.gp.predictor()?;
+                let batch = BatchMeans::from_multi(&gp)?;
+                Ok(PartPredictor {
+                    inputs: p.input_dims.clone(),
+                    outputs: p.output_dims.clone(),
+                    gp,
+                    batch,
+                })
             })
             .collect::<Result<Vec<_>, GpError>>()?;
         Ok(ModelPredictor {
@@ -54,7 +57,16 @@ impl FilterModel {
 pub struct ModelPredictor {
     dim: usize,
     offset: Vec<f64>,
-    parts: Vec<(Vec<usize>, Vec<usize>, MultiGpPredictor)>,
+    parts: Vec<PartPredictor>,
+}
+
+#[derive(Clone, Debug)]
+struct PartPredictor {
+    inputs: Vec<usize>,
+    outputs: Vec<usize>,
+    gp: MultiGpPredictor,
+    /// The same GPs laid out for many frames at once.
+    batch: BatchMeans,
 }
 
 impl ModelPredictor {
@@ -67,13 +79,53 @@ impl ModelPredictor {
         out.copy_from_slice(&self.offset);
         let mut x = Vec::new();
         let mut y = Vec::new();
-        for (inputs, outputs, gp) in &self.parts {
+        for part in &self.parts {
             x.clear();
-            x.extend(inputs.iter().map(|&i| q[i]));
-            y.resize(outputs.len(), 0.0);
-            gp.mean_into(&x, &mut y)?;
-            for (&o, v) in outputs.iter().zip(&y) {
+            x.extend(part.inputs.iter().map(|&i| q[i]));
+            y.resize(part.outputs.len(), 0.0);
+            part.gp.mean_into(&x, &mut y)?;
+            for (&o, v) in part.outputs.iter().zip(&y) {
                 out[o] += v;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`ModelPredictor::delta_into`] for every row of `q` (`rows × dim`,
+    /// row-major) into `out` (same shape), each part's GPs batched as
+    /// matrix products ([`BatchMeans`]); equal to the per-row form to
+    /// rounding.
+    pub fn deltas_into(&self, q: &[f64], out: &mut [f64]) -> Result<(), GpError> {
+        let dim = self.dim;
+        if dim == 0 {
+            return Ok(());
+        }
+        let rows = q.len() / dim;
+        if q.len() != rows * dim || out.len() != q.len() {
+            return Err(GpError::Shape {
+                what: "filter model rows (rows × dim, in and out alike)",
+                expected: q.len(),
+                found: out.len(),
+            });
+        }
+        for row in out.chunks_exact_mut(dim) {
+            row.copy_from_slice(&self.offset);
+        }
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        for part in &self.parts {
+            let (nin, nout) = (part.inputs.len(), part.outputs.len());
+            x.clear();
+            for row in q.chunks_exact(dim) {
+                x.extend(part.inputs.iter().map(|&i| row[i]));
+            }
+            y.clear();
+            y.resize(rows * nout, 0.0);
+            part.batch.means(&x[..rows * nin], rows, &mut y)?;
+            for (row, ys) in out.chunks_exact_mut(dim).zip(y.chunks_exact(nout.max(1))) {
+                for (&o, v) in part.outputs.iter().zip(ys) {
+                    row[o] += v;
+                }
             }
         }
         Ok(())

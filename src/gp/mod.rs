@@ -6,10 +6,12 @@
 //! - [`regression`]: error, gradient, [`GpModel`].
 //! - [`objective`]: the SCG objective with its cache and failure record.
 //! - [`predict`]: predictive mean and variance.
+//! - [`batch`]: many predictive means at once, as matrix products.
 //! - [`multi`]: many outputs, independent or with shared hyperparameters,
 //!   trained by a stepper.
 //! - [`cholesky`], [`scg`]: the numerical building blocks.
 
+pub mod batch;
 pub mod cholesky;
 pub mod error;
 pub mod multi;
@@ -20,6 +22,7 @@ pub mod regression;
 pub mod scg;
 pub mod sqexp;
 
+pub use batch::BatchMeans;
 pub use cholesky::{cholesky_with_jitter, Cholesky, JitterReport};
 pub use error::GpError;
 pub use multi::{MultiGpConfig, MultiGpModel, MultiGpTrainer, MultiProgress, OutputCoupling};

@@ -51,6 +51,21 @@ impl GpPredictor {
         self.alpha.ncols()
     }
 
+    /// Training inputs, `n × nin`.
+    pub(crate) fn x_train(&self) -> &DMatrix<f64> {
+        &self.x_train
+    }
+
+    /// The hyperparameters out of log space.
+    pub(crate) fn natural(&self) -> &Natural {
+        &self.nat
+    }
+
+    /// `C⁻¹ T`, `n × outputs`.
+    pub(crate) fn alpha(&self) -> &DMatrix<f64> {
+        &self.alpha
+    }
+
     /// The jitter the training covariance needed.
     pub fn jitter(&self) -> JitterReport {
         self.jitter

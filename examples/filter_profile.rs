@@ -1,0 +1,98 @@
+//! Runs one filter workload a fixed number of times, for profilers whose
+//! counts must not depend on the clock (`valgrind --tool=callgrind`,
+//! `perf record`), unlike `cargo bench`, which runs for a time:
+//!
+//! ```text
+//! cargo run --release --example filter_profile -- WHAT COUNT [paper|unified]
+//! ```
+//!
+//! `WHAT` is `phase` (phase matching of the four walks normal 001/002,
+//! old 001/002), `learn` (the whole training), `prepare` or `output`
+//! (applying the trained filter to 1,000 frames of walk_normal_001).
+
+use std::path::PathBuf;
+use stylefilter::bench::{repeat_to_frames, APPLY_FRAMES};
+use stylefilter::filter::{
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
+    TrainingClip,
+};
+use stylefilter::roles::Role;
+
+const WALKS: [&str; 4] = [
+    "dataset-1_walk_normal_001.bvh",
+    "dataset-1_walk_normal_002.bvh",
+    "dataset-1_walk_old_001.bvh",
+    "dataset-1_walk_old_002.bvh",
+];
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let what = args.first().map_or("output", String::as_str);
+    let count: usize = args.get(1).and_then(|c| c.parse().ok()).unwrap_or(1);
+    let preset = args
+        .get(2)
+        .and_then(|p| Preset::from_name(p))
+        .unwrap_or(Preset::Paper);
+    let data = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/bandai-namco-1/data"
+    ));
+    let clips: Vec<TrainingClip> = WALKS
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let bytes = std::fs::read(data.join(name)).expect("dataset walk");
+            let clip = stylefilter::bvh::parse_bytes(name, &bytes)
+                .expect("parses")
+                .clip;
+            let role = if i < 2 {
+                Role::Neutral
+            } else {
+                Role::Styled {
+                    attribute: "elderish".into(),
+                }
+            };
+            TrainingClip {
+                clip,
+                content: "walk".into(),
+                role,
+            }
+        })
+        .collect();
+    let params = LearnParams::preset(preset);
+    match what {
+        "phase" | "learn" => {
+            for _ in 0..count {
+                let mut learner = Learner::new(&clips, params.clone()).expect("learner");
+                if what == "phase" {
+                    while learner.progress().stage == LearnStage::PhaseMatching {
+                        learner.step(usize::MAX).expect("steps");
+                    }
+                } else {
+                    learner.run().expect("trains");
+                    std::hint::black_box(learner.finish().expect("finishes"));
+                }
+            }
+        }
+        "prepare" | "output" => {
+            let mut learner = Learner::new(&clips, params).expect("learner");
+            learner.run().expect("trains");
+            let filter = learner.finish().expect("finishes");
+            let predictor = FilterPredictor::new(&filter).expect("predictor");
+            let input = repeat_to_frames(&clips[0].clip, APPLY_FRAMES);
+            let applied = predictor.prepare(&input).expect("prepares");
+            let options = ApplyOptions {
+                alpha: 0.7,
+                speed: SpeedMode::Keep,
+            };
+            for _ in 0..count {
+                if what == "prepare" {
+                    std::hint::black_box(predictor.prepare(&input).expect("prepares"));
+                } else {
+                    std::hint::black_box(applied.output(&options).expect("outputs"));
+                }
+            }
+        }
+        other => panic!("unknown workload {other}: phase, learn, prepare or output"),
+    }
+}
