@@ -107,7 +107,8 @@ mod tests {
                 borrowed[0].name.as_str(),
                 borrowed[1].name.as_str(),
                 "kinematics_pose_into_2x1",
-                "features_from_clip_2x1"
+                "features_from_clip_2x1",
+                "preview_track_2x1"
             ]
         );
         assert_eq!(owned[0].bytes_per_iter, Some(TINY.len() as u64));

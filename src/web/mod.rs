@@ -8,15 +8,15 @@ mod kinematics;
 mod panic;
 mod paper;
 mod player;
-mod worker_api;
 mod study;
+mod worker_api;
 
 pub use bench::BenchSession;
 pub use kinematics::world_positions;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, Player};
-pub use worker_api::{next_step_budget, WorkerSession};
 pub use study::*;
+pub use worker_api::{next_step_budget, WorkerSession};
 
 use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use js_sys::{Float32Array, Object, Reflect};
