@@ -232,10 +232,23 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     }
     assert.equal(seen.size, 42, 'every stimulus shown once');
     assert.equal(await page.textContent('#completion-code'), 'PAPER-42');
-    const rows = parseCsv(await downloadText(page, '#download-csv'));
+    const csvText = await downloadText(page, '#download-csv');
+    const rows = parseCsv(csvText);
     assert.equal(rows.length, 42 * 3);
     assert.equal(rows.filter((r) => r.stimulus_id.includes('+')).length, 36 * 3, '36 filtered outputs');
     assert.deepEqual(errors, []);
+
+    // The page's own file analysed: 36 target tests, each undefined with one participant.
+    const { page: analysis, errors: analysisErrors } = await openPage(browser.context, `${base}study.html#analyse`);
+    await analysis.fill('#analysis-design', link.href);
+    await analysis.setInputFiles('#analysis-files', [{ name: 'p1.csv', mimeType: 'text/csv', buffer: Buffer.from(csvText) }]);
+    await analysis.waitForSelector('#analysis-tests tbody tr');
+    assert.equal(await analysis.locator('#analysis-tests tbody tr').count(), 36);
+    assert.equal(await analysis.locator('#analysis-tests tbody tr[data-undefined="tooFewObservations"]').count(), 36);
+    assert.equal(await analysis.getAttribute('#analysis-summary', 'data-tested'), '36');
+    assert.doesNotMatch(await analysis.textContent('#analysis-output'), /NaN/);
+    assert.deepEqual(analysisErrors, []);
+    await analysis.close();
     await page.close();
     await designer.close();
   });
