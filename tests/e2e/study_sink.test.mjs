@@ -67,7 +67,8 @@ function fakeJatos({ failAppends = 0 } = {}) {
     calls,
     workerId: 17,
     urlQueryParameters: { PROLIFIC_PID: 'abc' },
-    onLoad(cb) { loaded = cb; setTimeout(() => loaded(), 0); },
+    onLoads: 0,
+    onLoad(cb) { this.onLoads++; loaded = cb; setTimeout(() => loaded(), 0); },
     appendResultData(data) {
       calls.push(['append', data]);
       if (failAppends > 0) { failAppends--; return Promise.reject(new Error('network')); }
@@ -82,6 +83,8 @@ function fakeJatos({ failAppends = 0 } = {}) {
 test('inside JATOS each answer is appended as a JSON line, retried on failure, and the run ends after the full file is submitted', async () => {
   const jatos = fakeJatos({ failAppends: 1 });
   await jatosReady(jatos);
+  await jatosReady(jatos); // the page and the participant view both wait on it
+  assert.equal(jatos.onLoads, 1, 'jatos.onLoad registered once');
   const store = memoryStore([rows(1), rows(2)]);
   const waits = [];
   const sender = createSender({ studyId: 's1', participantId: 'jatos-17', endpointUrl: 'http://ignored.example/', store, jatos,

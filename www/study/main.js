@@ -3,7 +3,8 @@
 // the analysis view; #s=<study link> (or #study=…): the participant view.
 // Inside JATOS (window.jatos from the server's jatos.js) the participant
 // view runs with the design from the fragment or the study's JSON input
-// {"studyLink": "…"}. Query parameters: backend=auto|webgpu|webgl2; pi=N
+// {"studyLink": "…"}; jatos.js is loaded from beside the page under JATOS's
+// /publix/ paths or with ?jatos=1. Query parameters: backend=auto|webgpu|webgl2; pi=N
 // (participant index, for Latin-square order); seed=N (for pilots); any
 // recruitment-platform parameters (PROLIFIC_PID, workerId, …) are recorded.
 import init, * as wasm from '../../pkg/stylefilter.js';
@@ -32,11 +33,27 @@ function hashParts() {
   return { mode: parts[0] ?? '', link: link?.replace(/^(s|study)=/, '') ?? null };
 }
 
+/**
+ * JATOS serves jatos.js beside a component's page under /publix/…; load it
+ * there (or with ?jatos=1) unless the page already did.
+ */
+async function loadJatos() {
+  if (globalThis.jatos) return globalThis.jatos;
+  if (!(location.pathname.includes('/publix/') || params.get('jatos') === '1')) return null;
+  await new Promise((ok, fail) => {
+    const script = el('script', { src: 'jatos.js' });
+    script.onload = ok;
+    script.onerror = () => fail(Object.assign(new Error('jatos.js could not be loaded'), { code: 'study.jatos' }));
+    document.head.append(script);
+  });
+  return globalThis.jatos ?? null;
+}
+
 async function main() {
   await init();
   body.dataset.wasm = 'ready';
   const { mode, link } = hashParts();
-  const jatos = globalThis.jatos ?? null;
+  const jatos = mode === 'design' || mode.startsWith('analy') ? null : await loadJatos();
   if (mode === 'design') {
     body.dataset.mode = 'design';
     runDesigner({ wasm, root, datasetBase: new URL('dataset/', location.href).href });

@@ -34,9 +34,15 @@ function jatosError(e) {
   return Object.assign(new Error(`JATOS: ${e?.message ?? e ?? 'request failed'}`), { code: 'study.jatos' });
 }
 
-/** Waits for jatos.js to initialise (its IDs and parameters exist after). */
+const jatosLoads = new WeakMap();
+
+/**
+ * Waits for jatos.js to initialise (its IDs and parameters exist after).
+ * jatos.onLoad is called once per jatos object; later callers share it.
+ */
 export function jatosReady(jatos) {
-  return new Promise((ok) => jatos.onLoad(ok));
+  if (!jatosLoads.has(jatos)) jatosLoads.set(jatos, new Promise((ok) => jatos.onLoad(ok)));
+  return jatosLoads.get(jatos);
 }
 
 /**
