@@ -21,6 +21,9 @@ pub enum Error {
     Gp(#[from] crate::gp::GpError),
     #[error(transparent)]
     Filter(#[from] crate::filter::FilterError),
+    /// Share links and QR codes.
+    #[error(transparent)]
+    Codec(#[from] crate::codec::CodecError),
 }
 
 impl Error {
@@ -34,6 +37,7 @@ impl Error {
             Error::Mgpm(e) => e.code(),
             Error::Gp(e) => e.code(),
             Error::Filter(e) => e.code(),
+            Error::Codec(e) => e.code(),
         }
     }
 }

@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod bvh;
+pub mod codec;
 pub mod demo;
 pub mod dtw;
 pub mod error;

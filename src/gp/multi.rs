@@ -306,6 +306,12 @@ impl MultiGpModel {
         &self.t_train
     }
 
+    /// The hyperparameter prior it was trained with (the share codec only
+    /// carries prior-free models).
+    pub fn prior(&self) -> &Prior {
+        &self.prior
+    }
+
     /// The total objective: the sum of the per-run errors.
     pub fn error(&self) -> Result<f64, GpError> {
         let mut total = 0.0;

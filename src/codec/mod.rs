@@ -1,0 +1,209 @@
+//! Filters shared as links: `https://<app>/#f=<payload>` (issue 6).
+//!
+//! The payload is base64url (no padding) of `"SFf"`, a format version byte
+//! and a raw-deflate body ([`envelope`]). The body is the filter in a
+//! compact quantised form ([`v1`]): the joint layout it expects, the model
+//! as truncated DCT series of its training table plus hyperparameters
+//! (the GP weights are re-solved on decode), the step-size ratio, default
+//! α, label and provenance. It rides in the fragment, so no server sees it.
+//!
+//! Every link is hostile input: decoding checks each layer's size before
+//! the next allocates, every count against a ceiling ([`limits`]), every
+//! number for finiteness and range, every name for markup, and ends by
+//! factoring the rebuilt GPs, so a link that decodes is a filter that
+//! applies. Errors are [`CodecError`] values with stable `codec.*` codes.
+//!
+//! - [`recipe`]: `#r=` links that say how to retrain instead.
+//! - [`qr`]: the link as a QR code, drawn as SVG.
+//! - [`joint_map`]: mapping another skeleton's joint names onto the
+//!   filter's layout.
+//! - [`fidelity`]: how far the decoded filter's output is from the
+//!   original's (the size/fidelity table).
+
+mod compact;
+pub mod envelope;
+pub mod error;
+pub mod fidelity;
+pub mod joint_map;
+pub mod qr;
+pub mod recipe;
+mod v1;
+mod wire;
+
+pub use envelope::Kind;
+pub use error::CodecError;
+
+use crate::filter::StyleFilter;
+
+/// The largest QR code (version 40, low error correction) holds this many
+/// bytes: a link up to it can be printed.
+pub const QR_MAX_BYTES: usize = 2953;
+
+/// The format [`encode_filter`] writes. Readers keep every older version.
+pub const FORMAT_VERSION: u8 = 1;
+
+/// Ceilings on what a link may ask the decoder to allocate or compute.
+pub mod limits {
+    /// Inflated filter body.
+    pub const MAX_FILTER_BODY: usize = 1024 * 1024;
+    pub const MAX_JOINTS: usize = 256;
+    pub const MAX_DIM: usize = 3 * (MAX_JOINTS + 1);
+    pub const MAX_NAME_BYTES: usize = 64;
+    pub const MAX_LABEL_BYTES: usize = 64;
+    pub const MAX_CLIPS: usize = 64;
+    pub const MAX_PARTS: usize = 64;
+    /// The learner's own ceiling on GP rows (`LearnParams::max_gp_rows`).
+    pub const MAX_ROWS: usize = 400;
+    /// Pairwise squared differences the GP precomputes: rows²/2 × inputs.
+    pub const MAX_PAIR_WORK: usize = 8_000_000;
+    /// |log hyperparameter|: beyond it `exp` is absurd for a pose GP.
+    pub const MAX_LOG_PARAM: f64 = 100.0;
+    pub const MIN_STEP_RATIO: f64 = 0.05;
+    pub const MAX_STEP_RATIO: f64 = 20.0;
+}
+
+/// How coarsely the model is kept (`share table`, `tests/codec_fidelity.rs`
+/// measure each choice).
+///
+/// Measured on the dataset walks (see the report in `fidelity`): the
+/// trained GPs are near-interpolants (log noise −14 to −64), so their
+/// predictions on other contents hang on the training table's low-order
+/// digits. Every QR-sized representation moves the output by 3-12° RMS;
+/// 16-bit coefficients stay within 0.05° for the unified preset only; the
+/// paper preset needs the exact table. Links therefore carry the exact
+/// form ([`CompactOptions::exact`]) by default, and QR codes carry recipes
+/// or, when it fits, the exact filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompactOptions {
+    /// DCT coefficients kept per training-pose column.
+    pub pose_coefficients: usize,
+    pub pose_bits: u8,
+    /// DCT coefficients kept per delta column.
+    pub delta_coefficients: usize,
+    pub delta_bits: u8,
+    /// Bits per log-hyperparameter.
+    pub param_bits: u8,
+    pub offset_bits: u8,
+    pub rotation_bits: u8,
+}
+
+impl Default for CompactOptions {
+    fn default() -> Self {
+        CompactOptions {
+            pose_coefficients: 12,
+            pose_bits: 8,
+            delta_coefficients: 12,
+            delta_bits: 8,
+            param_bits: 8,
+            offset_bits: 12,
+            rotation_bits: 16,
+        }
+    }
+}
+
+impl CompactOptions {
+    /// Every coefficient, 16 bits: the long link's near-exact form.
+    pub fn fine() -> CompactOptions {
+        CompactOptions {
+            pose_coefficients: usize::MAX,
+            pose_bits: 16,
+            delta_coefficients: usize::MAX,
+            delta_bits: 16,
+            param_bits: 16,
+            offset_bits: 16,
+            rotation_bits: 16,
+        }
+    }
+
+    /// Raw f64 everywhere: the decoded filter is the original bit for bit.
+    pub fn exact() -> CompactOptions {
+        let e = compact::EXACT;
+        CompactOptions {
+            pose_coefficients: usize::MAX,
+            pose_bits: e,
+            delta_coefficients: usize::MAX,
+            delta_bits: e,
+            param_bits: e,
+            offset_bits: e,
+            rotation_bits: e,
+        }
+    }
+}
+
+/// The `f=` payload of `filter` (base64url text).
+pub fn encode_filter(filter: &StyleFilter, options: &CompactOptions) -> Result<String, CodecError> {
+    let body = v1::encode(filter, options)?;
+    Ok(envelope::seal(Kind::Filter, FORMAT_VERSION, &body))
+}
+
+/// A link to the app with a filter in its fragment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShareLink {
+    pub link: String,
+    /// Length of `link` in bytes.
+    pub bytes: usize,
+    /// Whether it fits a QR code ([`QR_MAX_BYTES`]).
+    pub fits_qr: bool,
+}
+
+impl ShareLink {
+    /// `origin` (any fragment of it dropped) + `#<key>=` + `payload`.
+    pub fn new(origin: &str, kind: Kind, payload: &str) -> ShareLink {
+        let base = origin.split('#').next().unwrap_or("");
+        let link = format!("{base}#{}={payload}", kind.key());
+        ShareLink {
+            bytes: link.len(),
+            fits_qr: link.len() <= QR_MAX_BYTES,
+            link,
+        }
+    }
+}
+
+/// The share link of `filter` at `origin`: the exact form, which gives
+/// the sender's filter back bit for bit.
+pub fn filter_link(origin: &str, filter: &StyleFilter) -> Result<ShareLink, CodecError> {
+    filter_link_with(origin, filter, &CompactOptions::exact())
+}
+
+pub fn filter_link_with(
+    origin: &str,
+    filter: &StyleFilter,
+    options: &CompactOptions,
+) -> Result<ShareLink, CodecError> {
+    let payload = encode_filter(filter, options)?;
+    Ok(ShareLink::new(origin, Kind::Filter, &payload))
+}
+
+/// Decodes an `f=` payload, dispatching on its format version, and checks
+/// that the rebuilt model factors.
+pub fn decode_filter(payload: &str) -> Result<StyleFilter, CodecError> {
+    let (version, body) = envelope::open(Kind::Filter, payload, limits::MAX_FILTER_BODY)?;
+    let filter = match version {
+        1 => v1::decode(&body)?,
+        found => {
+            return Err(CodecError::Version {
+                found,
+                supported: FORMAT_VERSION,
+            })
+        }
+    };
+    filter.model.predictor().map_err(|e| CodecError::Model {
+        reason: e.to_string(),
+    })?;
+    Ok(filter)
+}
+
+/// What a link carries, decoded.
+#[derive(Clone, Debug)]
+pub enum Shared {
+    Filter(Box<StyleFilter>),
+    Recipe(recipe::Recipe),
+}
+
+/// Decodes a whole link, a fragment or a bare `f=`/`r=` value.
+pub fn decode_link(link: &str) -> Result<Shared, CodecError> {
+    match envelope::split_fragment(link)? {
+        (Kind::Filter, payload) => Ok(Shared::Filter(Box::new(decode_filter(payload)?))),
+        (Kind::Recipe, payload) => Ok(Shared::Recipe(recipe::decode(payload)?)),
+    }
+}
