@@ -35,6 +35,26 @@ pub fn read_filter(file_name: &str, json: &str) -> Result<StyleFilter, Error> {
     serde_json::from_str(json).map_err(|e| StudyError::json(file_name, &e).into())
 }
 
+/// True when a stimulus's filter reference is a share link (`…#f=…` or a
+/// bare `f=…`) rather than a filter file URL.
+pub fn is_filter_link(reference: &str) -> bool {
+    reference.starts_with("f=") || reference.contains("#f=")
+}
+
+/// The filter a `#f=` share link carries (the codec's format, issue 6). A
+/// `#r=` recipe link names training, not a filter, so it is refused here.
+pub fn filter_from_link(link: &str) -> Result<StyleFilter, Error> {
+    match crate::codec::decode_link(link)? {
+        crate::codec::Shared::Filter(filter) => Ok(*filter),
+        crate::codec::Shared::Recipe(_) => Err(StudyError::Design {
+            reason: "a recipe link (#r=) says how to train a filter; a study needs the filter \
+                itself (#f=) or a filter file URL"
+                .into(),
+        }
+        .into()),
+    }
+}
+
 /// The output stimulus: `filter` applied to the input at strength `alpha`,
 /// frame time scaled by the filter's step ratio (SpeedMode::FrameTime, the
 /// paper's `fps_out = fps_in · δθ_A`).
@@ -133,6 +153,27 @@ mod tests {
             "the scheme is optional"
         );
         assert_eq!(demo_bvh("demo:demo_fly_neutral"), None);
+    }
+
+    #[test]
+    fn a_filter_share_link_gives_the_same_output_as_the_filter_file() {
+        let filter = demo_filter();
+        let link = crate::codec::filter_link("https://example.org/app/", &filter)
+            .unwrap()
+            .link;
+        assert!(is_filter_link(&link));
+        assert!(!is_filter_link("https://example.org/old.json"));
+        let decoded = filter_from_link(&link).unwrap();
+        let input = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2);
+        let want = filtered_clip(&input, &filter, 1.5).unwrap();
+        let got = filtered_clip(&input, &decoded, 1.5).unwrap();
+        // The exact link form round-trips the filter bit for bit.
+        assert_eq!(got.values, want.values);
+        assert_eq!(got.frame_time_secs, want.frame_time_secs);
+        let bare = &link[link.find("#f=").unwrap() + 1..];
+        assert!(filter_from_link(bare).is_ok(), "a bare f= value reads too");
+        let e = filter_from_link("https://example.org/#f=AAAA").unwrap_err();
+        assert!(e.code().starts_with("codec."), "{}", e.code());
     }
 
     #[test]

@@ -8,7 +8,9 @@ use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
 use crate::study::share::{design_from_fragment, design_to_fragment, fragment_len};
-use crate::study::stimulus::{demo_bvh, filtered_clip_with, input_clip, read_filter};
+use crate::study::stimulus::{
+    demo_bvh, filter_from_link, filtered_clip_with, input_clip, is_filter_link, read_filter,
+};
 use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
     ParticipantSession, Rating, Response, StudyError,
@@ -122,6 +124,20 @@ pub fn study_analyse(
 #[wasm_bindgen(js_name = studyDemoBvh)]
 pub fn study_demo_bvh(name: &str) -> Result<String, JsValue> {
     demo_bvh(name).ok_or_else(|| js_error("param.invalid", &format!("no demo clip named {name:?}")))
+}
+
+/// The `#f=` share link (the codec's exact form) of a filter file, so a
+/// study can carry a filter in its stimulus instead of a file URL.
+#[wasm_bindgen(js_name = studyFilterShareLink)]
+pub fn study_filter_share_link(
+    file_name: &str,
+    filter_json: &str,
+    origin: &str,
+) -> Result<String, JsValue> {
+    let filter = read_filter(file_name, filter_json).map_err(core_error)?;
+    crate::codec::filter_link(origin, &filter)
+        .map(|l| l.link)
+        .map_err(|e| js_error(e.code(), &e.to_string()))
 }
 
 /// One participant's session; the page stores every row `answer` returns.
@@ -246,14 +262,36 @@ impl StimulusFilters {
         self.predictors.contains_key(name)
     }
 
-    /// Reads a filter file (JSON text) under `name` (its URL or link).
+    /// Whether `reference` is a `#f=` share link (else a filter file URL).
+    #[wasm_bindgen(js_name = isLink)]
+    pub fn is_link(reference: &str) -> bool {
+        is_filter_link(reference)
+    }
+
+    /// Reads a filter file (JSON text) under `name` (its URL).
     pub fn add(&mut self, name: &str, filter_json: &str) -> Result<(), JsValue> {
         let filter = read_filter(name, filter_json).map_err(core_error)?;
-        let predictor = FilterPredictor::new(&filter).map_err(core_error)?;
+        self.insert(name, &filter)
+    }
+
+    /// Decodes a `#f=` share link; it is its own name.
+    #[wasm_bindgen(js_name = addLink)]
+    pub fn add_link(&mut self, link: &str) -> Result<(), JsValue> {
+        let filter = filter_from_link(link).map_err(core_error)?;
+        self.insert(link, &filter)
+    }
+}
+
+impl StimulusFilters {
+    fn insert(&mut self, name: &str, filter: &crate::filter::StyleFilter) -> Result<(), JsValue> {
+        let predictor = FilterPredictor::new(filter).map_err(core_error)?;
         self.predictors.insert(name.to_string(), predictor);
         Ok(())
     }
+}
 
+#[wasm_bindgen]
+impl StimulusFilters {
     /// A filtered stimulus: the input BVH with filter `name` applied at
     /// `alpha`, as a Player-ready clip object.
     pub fn apply(

@@ -5,6 +5,7 @@
 // paper study runs through in the participant view.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
 import {
   SHARED_OK, PAPER_STYLES, trainedFilters, sideServer, studyFragment, baseDesign, inputStimulus, filteredStimulus,
@@ -15,11 +16,11 @@ const BACKEND = 'webgl2'; // the study logic is backend-independent; page.test.m
 const CI = process.env.CI === 'true';
 
 describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing; study e2e skipped' : false }, () => {
-  let browser, server, base, side;
+  let browser, server, base, side, filters;
 
   before(async () => {
     if (!SHARED_OK) throw new Error('../shared/data is missing (CI=true requires it)');
-    const filters = trainedFilters();
+    filters = trainedFilters();
     side = await sideServer(Object.fromEntries(PAPER_STYLES.map((s) => [`${s}.json`, filters[s]])));
     ({ server, url: base } = await startServer());
     browser = await launch(BACKEND);
@@ -37,14 +38,24 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
   test('a participant finishes across a reload with every answer kept, in a tidy CSV', async () => {
     const check = { ...inputStimulus('check', dataset('dataset-1_run_normal_001.bvh')), attentionCheck: { instruction: 'For this motion, choose Happy-looking.', scaleId: 'emotion', expectedLevel: 4 } };
     const practice = { ...inputStimulus('practice', 'demo:demo_walk_neutral'), practice: true }; // generated in the page
+    // One output names its filter by file URL, one carries it as a #f= share link (made by the page's wasm).
+    const { page: maker } = await openPage(browser.context, `${base}study.html`);
+    await maker.waitForFunction(() => document.body.dataset.wasm === 'ready');
+    const sadLink = await maker.evaluate(async (json) => {
+      const wasm = await import('./pkg/stylefilter.js');
+      return wasm.studyFilterShareLink('sad.json', json, location.href);
+    }, readFileSync(filters.sad, 'utf8'));
+    await maker.close();
+    assert.match(sadLink, /#f=/);
     const design = baseDesign({
       id: 'e2e-reload', completionCode: 'CODE-7731',
       stimuli: [practice, inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),
-        filteredStimulus('walk', 'old', 'old', `${side.url}filters/old.json`), check],
+        filteredStimulus('walk', 'old', 'old', `${side.url}filters/old.json`), filteredStimulus('walk', 'sad', 'sad', sadLink), check],
     });
     // A level per (stimulus, scale) that differs between stimuli, so a lost or swapped answer shows.
+    const code = (id) => [...id].reduce((a, c) => a + c.charCodeAt(0), 0);
     const levelsFor = (id) => (id === 'check' ? { gender: 1, age: 2, emotion: 4 }
-      : { gender: id.length % 5, age: (id.length + 1) % 5, emotion: (id.length + 2) % 5 });
+      : { gender: code(id) % 5, age: (code(id) + 1) % 5, emotion: (code(id) + 2) % 5 });
     const { page, errors } = await openPage(browser.context, studyUrl(design, '&PROLIFIC_PID=pp%2042&STUDY_ID=st1&SESSION_ID=se1&seed=99'));
     await page.setViewportSize({ width: 390, height: 844 }); // a phone
     await page.click('#consent');
@@ -65,12 +76,13 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.equal(await page.evaluate(() => document.body.dataset.trial), '2', 'resumes at the first unanswered trial');
     seen.push(await rateTrial(page, 2, levelsFor));
     seen.push(await rateTrial(page, 3, levelsFor));
+    seen.push(await rateTrial(page, 4, levelsFor));
     await page.waitForSelector('#completion-code');
     assert.equal(await page.textContent('#completion-code'), 'CODE-7731');
-    assert.deepEqual([...seen].sort(), ['check', 'practice', 'walk', 'walk+old'].sort());
+    assert.deepEqual([...seen].sort(), ['check', 'practice', 'walk', 'walk+old', 'walk+sad'].sort());
 
     const rows = parseCsv(await downloadText(page, '#download-csv'));
-    assert.equal(rows.length, 4 * 3, 'one row per stimulus x scale');
+    assert.equal(rows.length, 5 * 3, 'one row per stimulus x scale');
     const columns = Object.keys(rows[0]);
     for (const c of ['participant_id', 'participant_index', 'study_id', 'trial_index', 'stimulus_id', 'practice', 'scale', 'score',
       'level_index', 'response_time_ms', 'seed', 'attention_check', 'url.PROLIFIC_PID', 'url.STUDY_ID', 'url.SESSION_ID']) {

@@ -35,18 +35,6 @@ async function clipText(clip, base) {
   return fetchText(new URL(clip.url, base).href);
 }
 
-/** The filter JSON a stimulus names: a filter file URL, or a share link when this build reads them. */
-async function filterText(link, base) {
-  const shareLink = /(^|#)f=/.test(link) ? link.slice(link.indexOf('f=') + 2) : null;
-  if (shareLink !== null) {
-    if (typeof wasm.filterFromLink !== 'function') {
-      throw Object.assign(new Error('this build cannot read filter share links (#f=); use a filter file URL'), { code: 'study.filter_link' });
-    }
-    return wasm.filterFromLink(shareLink);
-  }
-  return fetchText(new URL(link, base).href);
-}
-
 async function stimulusClip({ stimulus, input, base }) {
   const kind = stimulus.kind;
   const clipRef = kind.type === 'input' ? kind.clip : input;
@@ -54,7 +42,12 @@ async function stimulusClip({ stimulus, input, base }) {
   if (kind.type === 'input') return wasm.stimulusInputClip(clipRef.name, bvh);
   if (!kind.filterLink) throw Object.assign(new Error(`stimulus ${stimulus.id}: no filter file or link`), { code: 'study.stimulus' });
   filters ??= new wasm.StimulusFilters();
-  if (!filters.has(kind.filterLink)) filters.add(kind.filterLink, await filterText(kind.filterLink, base));
+  const ref = kind.filterLink;
+  if (!filters.has(ref)) {
+    // A #f= share link carries the filter itself; anything else is a filter file URL.
+    if (wasm.StimulusFilters.isLink(ref)) filters.addLink(ref);
+    else filters.add(ref, await fetchText(new URL(ref, base).href));
+  }
   return filters.apply(kind.filterLink, clipRef.name, bvh, kind.alpha);
 }
 
