@@ -24,6 +24,9 @@ pub enum Error {
     /// The app session: unknown ids, unreadable filter files.
     #[error(transparent)]
     Workspace(#[from] crate::workspace::WorkspaceError),
+    /// Share links and QR codes.
+    #[error(transparent)]
+    Codec(#[from] crate::codec::CodecError),
 }
 
 impl Error {
@@ -38,6 +41,7 @@ impl Error {
             Error::Gp(e) => e.code(),
             Error::Filter(e) => e.code(),
             Error::Workspace(e) => e.code(),
+            Error::Codec(e) => e.code(),
         }
     }
 }

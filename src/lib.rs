@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod bench_suite;
 pub mod bvh;
+pub mod codec;
 pub mod dataset;
 pub mod demo;
 pub mod dtw;
