@@ -245,5 +245,62 @@ for (const backend of BACKENDS) {
       assert.equal((await dataset({ page })).outputAlpha, '0.5', 'the restarted Worker got the clip and filter again');
       assert.deepEqual(errors, []);
     });
+
+    test('two attributes train as two filters at once, on different Workers', async () => {
+      // A role edit makes a second attribute: one job per styled attribute.
+      await row('dataset-1_walk_old_002.bvh').locator('.attribute').fill('second');
+      const before = await page.locator('#jobs li').count();
+      await page.locator('#train').click();
+      await page.waitForFunction((n) => document.querySelectorAll('#jobs li').length === n + 2, before);
+      const jobs = page.locator('#jobs li');
+      const slots = [await jobs.nth(before).getAttribute('data-slot'), await jobs.nth(before + 1).getAttribute('data-slot')];
+      assert.notEqual(slots[0], slots[1], `both jobs on Worker ${slots[0]}`);
+      await page.waitForFunction(
+        (n) => [...document.querySelectorAll('#jobs li')].slice(n).every((li) => li.dataset.state === 'running' && Number(li.dataset.progressCount) >= 2)
+          || [...document.querySelectorAll('#jobs li')].slice(n).every((li) => li.dataset.state === 'done'),
+        before,
+        { timeout: 20_000 },
+      );
+      await page.waitForFunction(
+        (n) => [...document.querySelectorAll('#jobs li')].slice(n).every((li) => ['done', 'failed'].includes(li.dataset.state)),
+        before,
+        { timeout: 30_000 },
+      );
+      for (const i of [before, before + 1]) assert.equal(await jobs.nth(i).getAttribute('data-state'), 'done');
+      assert.deepEqual(errors, []);
+    });
   });
 }
+
+// The dataset button feeds the clip list exactly as dropped files do. The
+// GPU backend plays no part here, so one run suffices.
+describe('app dataset button', { skip }, () => {
+  let browser, server, base;
+
+  before(async () => {
+    ({ server, url: base } = await startServer());
+    browser = await launch('webgl2');
+  });
+
+  after(async () => {
+    await browser?.close();
+    server?.close();
+  });
+
+  test('loads the walks and the neutral test clips with their roles and shows the licence', async () => {
+    const { page, errors } = await openPage(browser.context, `${base}?backend=webgl2&nodemo=1&dataset=${base}dataset/`);
+    await page.waitForFunction(() => document.body.dataset.worker === 'ready');
+    assert.match(await page.locator('#dataset-licence').textContent(), /CC BY-NC 4\.0.*github\.com\/BandaiNamcoResearchInc/s);
+    await page.locator('#dataset-load').click();
+    await page.waitForFunction(() => /clips loaded|HTTP|failed/.test(document.getElementById('dataset-status').textContent), null, { timeout: 25_000 });
+    assert.match(await page.locator('#dataset-status').textContent(), /^\d+ clips loaded$/);
+    const total = Number((await page.locator('#dataset-status').textContent()).split(' ')[0]);
+    assert.ok(total >= 20, `${total} clips`);
+    await page.waitForFunction((n) => Number(document.body.dataset.clipsLoaded) === n, total, { timeout: 25_000 });
+    const role = (name) => page.locator(`#clip-rows tr:has(td.name:text-is("${name}")) .role-select`).inputValue();
+    assert.equal(await role('dataset-1_walk_normal_001.bvh'), 'neutral');
+    assert.equal(await role('dataset-1_walk_happy_002.bvh'), 'styled');
+    assert.equal(await role('dataset-1_run_normal_001.bvh'), 'test');
+    assert.deepEqual(errors, []);
+  });
+});

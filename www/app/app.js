@@ -4,6 +4,11 @@
 // filter bytes; Workers only cache parsed forms (see pool.js).
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
+import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
+
+// The dataset button's files: every walk (neutral and styled, the training
+// set) and the neutral take of each test content.
+const DATASET_NAMES = PAPER_CLIP_NAMES.filter((n) => n.startsWith('dataset-1_walk_') || n.includes('_normal_'));
 
 const $ = (id) => document.getElementById(id);
 
@@ -89,9 +94,9 @@ export function startApp({ pool, player, params, setStatus }) {
     return loaded;
   }
 
-  /** Files from the picker, a drop or the dataset loader: [{name, bytes}]. */
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?}]. */
   async function addFiles(files) {
-    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }));
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }, f.role));
     return Promise.all(added);
   }
 
@@ -319,7 +324,34 @@ export function startApp({ pool, player, params, setStatus }) {
     download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
   }
 
+  // --- the dataset button: the same path as dropped files ---
+  async function loadDatasetClips() {
+    const button = $('dataset-load');
+    const status = $('dataset-status');
+    button.disabled = true;
+    status.dataset.code = '';
+    try {
+      const files = await loadDataset({
+        baseUrl: $('dataset-url').value,
+        names: DATASET_NAMES,
+        onProgress: ({ done, total }) => { status.textContent = `fetched ${done} / ${total}`; },
+      });
+      // Walks train; the other contents are what the filters are for.
+      const withRoles = files.map((f) => (f.name.startsWith('dataset-1_walk_') ? f : { ...f, role: { role: 'test' } }));
+      await addFiles(withRoles);
+      status.textContent = `${files.length} clips loaded`;
+    } catch (e) {
+      status.textContent = e.message;
+      status.dataset.code = e.code ?? 'dataset';
+    } finally {
+      button.disabled = false;
+    }
+  }
+
   // --- wiring ---
+  $('dataset-url').value = params.get('dataset') ?? DEFAULT_BASE_URL;
+  $('dataset-licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
+  $('dataset-load').addEventListener('click', loadDatasetClips);
   $('file-input').addEventListener('change', (e) => {
     addFileList(e.target.files);
     e.target.value = '';
