@@ -150,6 +150,9 @@ for (const backend of BACKENDS) {
     });
 
     test('training shows progress, cancels within 200 ms, and retrains', async () => {
+      // The paper preset at full length runs long enough to cancel midway.
+      await page.locator('#preset').selectOption('paper');
+      await page.locator('#gp-cycles').fill('');
       await page.locator('#train').click();
       const job = page.locator('#jobs li').first();
       await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 3, null, { timeout: 20_000 });
@@ -161,6 +164,8 @@ for (const backend of BACKENDS) {
       const ackMs = Number(await job.getAttribute('data-cancel-ack-ms'));
       assert.ok(ackMs < 200, `the Worker confirmed the cancel after ${ackMs} ms`);
 
+      await page.locator('#preset').selectOption('unified');
+      await page.locator('#gp-cycles').fill('15');
       await job.locator('.job-retrain').click();
       assert.equal(await job.getAttribute('data-state'), 'running');
       await page.waitForFunction(() => ['done', 'failed'].includes(document.querySelector('#jobs li').dataset.state), null, { timeout: 30_000 });
@@ -237,7 +242,7 @@ for (const backend of BACKENDS) {
       const rows = await page.locator('#clip-rows tr').count();
       await page.evaluate(() => globalThis.stylefilterApp.pool.post(0, 'debugPanic'));
       await page.waitForFunction(() => document.body.dataset.workerRestarts === '1' && document.body.dataset.worker === 'ready', null, { timeout: 20_000 });
-      assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/);
+      assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/s);
       assert.equal(await page.locator('#clip-rows tr').count(), rows);
       const applied = Number((await dataset({ page })).applied);
       await page.locator('#alpha').fill('0.5');

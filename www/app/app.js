@@ -54,7 +54,8 @@ export function startApp({ pool, player, params, setStatus }) {
   }
 
   function showInput(clip) {
-    if (view.input?.id === clip.id) return;
+    // The paper grid may have put its own clip in the player meanwhile.
+    if (view.input?.id === clip.id && player.inputName === clip.name) return;
     view.input = { id: clip.id, name: clip.name };
     view.output = null;
     player.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
@@ -138,9 +139,9 @@ export function startApp({ pool, player, params, setStatus }) {
 
   function trainParams() {
     const params = { preset: $('preset').value };
-    // ?gpCycles=N caps the GP optimiser (quick runs in tests).
-    const cycles = Number(new URLSearchParams(location.search).get('gpCycles'));
-    if (cycles > 0) params.gpCycles = cycles;
+    // Empty: the preset's GP optimiser cycles; a number caps them (quick runs).
+    const cycles = Number($('gp-cycles').value);
+    if (cycles > 0) params.gpCycles = Math.round(cycles);
     return params;
   }
 
@@ -350,6 +351,7 @@ export function startApp({ pool, player, params, setStatus }) {
 
   // --- wiring ---
   $('dataset-url').value = params.get('dataset') ?? DEFAULT_BASE_URL;
+  $('gp-cycles').value = params.get('gpCycles') ?? '';
   $('dataset-licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
   $('dataset-load').addEventListener('click', loadDatasetClips);
   $('file-input').addEventListener('change', (e) => {

@@ -60,7 +60,8 @@ export function showSummary(row, summary, role) {
   row.dataset.state = 'ok';
   const set = (c, text) => { row.querySelector(`.${c}`).textContent = text; };
   set('frames', String(summary.frameCount));
-  set('fps', summary.fps.toFixed(summary.fps % 1 ? 2 : 0));
+  // 1 / 0.0333333 s is 30.00003 fps: two decimals at most, trailing zeros dropped.
+  set('fps', String(Math.round(summary.fps * 100) / 100));
   set('duration', `${summary.durationSecs.toFixed(2)} s`);
   set('skeleton', summary.skeletonText);
   const status = row.querySelector('.status');
