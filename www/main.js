@@ -12,7 +12,7 @@
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG } from './protocol.js';
 import { WorkerPool } from './app/pool.js';
-import { startApp } from './app/app.js';
+import { prefetchDemo, startApp } from './app/app.js';
 import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
 
@@ -80,11 +80,13 @@ async function main() {
 
   const hello = await workerReady;
   body.dataset.worker = 'ready';
+  prefetchDemo(pool, params);
 
   fitCanvas();
   const player = await wasm.createPlayer(canvas, params.get('backend') ?? 'auto');
   const backend = player.backend();
   body.dataset.backend = backend;
+  body.dataset.playerReadyMs = performance.now().toFixed(0);
   backendLabel.textContent = backend === 'webgpu' ? 'WebGPU' : backend === 'webgl2' ? 'WebGL2' : backend;
   if (params.get('nodraw') === '1') player.setDrawSkeleton(false);
 

@@ -98,11 +98,13 @@ for (const backend of BACKENDS) {
       await opened.page.waitForFunction(() => document.body.dataset.demo === 'input' || document.body.dataset.error, null, { timeout: 20_000 });
       const state = await opened.page.evaluate(() => ({ ...document.body.dataset }));
       assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
+      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (GPU ready at ${state.playerReadyMs} ms)`);
       assert.ok(Number(state.demoInputMs) < 3000, `demo input playing after ${state.demoInputMs} ms`);
       assert.equal(state.clip, 'demo_walk_neutral');
       const drawn = Number(state.framesDrawn);
       await opened.page.waitForFunction((n) => Number(document.body.dataset.framesDrawn) > n + 2, drawn);
       await opened.page.waitForFunction(() => document.body.dataset.demo === 'output', null, { timeout: 25_000 });
+      console.log(`# ${backend}: demo output playing ${await opened.page.evaluate(() => document.body.dataset.demoOutputMs)} ms after navigation`);
       assert.equal(await opened.page.evaluate(() => document.body.dataset.view), 'output');
       assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the demo input is drawn');
       const out = await outputPixels(opened.page);

@@ -20,6 +20,19 @@ const DEMO_CLIPS = [
   { name: 'demo_wave_neutral', role: { role: 'test' } },
 ];
 
+const demoSource = (d) => ({ kind: 'demo', name: d.name, cycles: 3 });
+
+/**
+ * Starts generating the first demo clip on Worker 0 while the page still
+ * opens the GPU (the demo must play within 3 s); `startApp` then finds it
+ * loaded. Does nothing when the page will not play the demo.
+ */
+export function prefetchDemo(pool, params) {
+  if (params.get('demo') || params.get('output') || params.get('nodemo') === '1') return;
+  const first = DEMO_CLIPS[0];
+  pool.ensureClip(0, { id: first.name, name: first.name, source: demoSource(first) }).catch(() => {});
+}
+
 /** An order-sensitive sum of the frames: tests compare outputs with it. */
 function checksum(frames) {
   let sum = 0;
@@ -385,14 +398,14 @@ export function startApp({ pool, player, params, setStatus }) {
   async function startDemo() {
     body.dataset.demo = 'loading';
     const [first, ...rest] = DEMO_CLIPS;
-    const walk = await addClip(first.name, { kind: 'demo', name: first.name, cycles: 3 }, first.role);
+    const walk = await addClip(first.name, demoSource(first), first.role);
     if (walk) {
       showInput(walk);
       body.dataset.demo = 'input';
       // Since navigation started: the 3 s goal for a playing demo.
       body.dataset.demoInputMs = performance.now().toFixed(0);
     }
-    const others = await Promise.all(rest.map((d) => addClip(d.name, { kind: 'demo', name: d.name, cycles: 3 }, d.role)));
+    const others = await Promise.all(rest.map((d) => addClip(d.name, demoSource(d), d.role)));
     refreshSelects();
     $('apply-clip').value = first.name;
     const [jobId] = startTraining();
