@@ -98,11 +98,13 @@ for (const backend of BACKENDS) {
       await opened.page.waitForFunction(() => document.body.dataset.demo === 'input' || document.body.dataset.error, null, { timeout: 20_000 });
       const state = await opened.page.evaluate(() => ({ ...document.body.dataset }));
       assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
+      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (GPU ready at ${state.playerReadyMs} ms)`);
       assert.ok(Number(state.demoInputMs) < 3000, `demo input playing after ${state.demoInputMs} ms`);
       assert.equal(state.clip, 'demo_walk_neutral');
       const drawn = Number(state.framesDrawn);
       await opened.page.waitForFunction((n) => Number(document.body.dataset.framesDrawn) > n + 2, drawn);
       await opened.page.waitForFunction(() => document.body.dataset.demo === 'output', null, { timeout: 25_000 });
+      console.log(`# ${backend}: demo output playing ${await opened.page.evaluate(() => document.body.dataset.demoOutputMs)} ms after navigation`);
       assert.equal(await opened.page.evaluate(() => document.body.dataset.view), 'output');
       assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the demo input is drawn');
       const out = await outputPixels(opened.page);
@@ -150,6 +152,9 @@ for (const backend of BACKENDS) {
     });
 
     test('training shows progress, cancels within 200 ms, and retrains', async () => {
+      // The paper preset at full length runs long enough to cancel midway.
+      await page.locator('#preset').selectOption('paper');
+      await page.locator('#gp-cycles').fill('');
       await page.locator('#train').click();
       const job = page.locator('#jobs li').first();
       await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 3, null, { timeout: 20_000 });
@@ -161,6 +166,8 @@ for (const backend of BACKENDS) {
       const ackMs = Number(await job.getAttribute('data-cancel-ack-ms'));
       assert.ok(ackMs < 200, `the Worker confirmed the cancel after ${ackMs} ms`);
 
+      await page.locator('#preset').selectOption('unified');
+      await page.locator('#gp-cycles').fill('15');
       await job.locator('.job-retrain').click();
       assert.equal(await job.getAttribute('data-state'), 'running');
       await page.waitForFunction(() => ['done', 'failed'].includes(document.querySelector('#jobs li').dataset.state), null, { timeout: 30_000 });
@@ -237,7 +244,7 @@ for (const backend of BACKENDS) {
       const rows = await page.locator('#clip-rows tr').count();
       await page.evaluate(() => globalThis.stylefilterApp.pool.post(0, 'debugPanic'));
       await page.waitForFunction(() => document.body.dataset.workerRestarts === '1' && document.body.dataset.worker === 'ready', null, { timeout: 20_000 });
-      assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/);
+      assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/s);
       assert.equal(await page.locator('#clip-rows tr').count(), rows);
       const applied = Number((await dataset({ page })).applied);
       await page.locator('#alpha').fill('0.5');
@@ -245,5 +252,62 @@ for (const backend of BACKENDS) {
       assert.equal((await dataset({ page })).outputAlpha, '0.5', 'the restarted Worker got the clip and filter again');
       assert.deepEqual(errors, []);
     });
+
+    test('two attributes train as two filters at once, on different Workers', async () => {
+      // A role edit makes a second attribute: one job per styled attribute.
+      await row('dataset-1_walk_old_002.bvh').locator('.attribute').fill('second');
+      const before = await page.locator('#jobs li').count();
+      await page.locator('#train').click();
+      await page.waitForFunction((n) => document.querySelectorAll('#jobs li').length === n + 2, before);
+      const jobs = page.locator('#jobs li');
+      const slots = [await jobs.nth(before).getAttribute('data-slot'), await jobs.nth(before + 1).getAttribute('data-slot')];
+      assert.notEqual(slots[0], slots[1], `both jobs on Worker ${slots[0]}`);
+      await page.waitForFunction(
+        (n) => [...document.querySelectorAll('#jobs li')].slice(n).every((li) => li.dataset.state === 'running' && Number(li.dataset.progressCount) >= 2)
+          || [...document.querySelectorAll('#jobs li')].slice(n).every((li) => li.dataset.state === 'done'),
+        before,
+        { timeout: 20_000 },
+      );
+      await page.waitForFunction(
+        (n) => [...document.querySelectorAll('#jobs li')].slice(n).every((li) => ['done', 'failed'].includes(li.dataset.state)),
+        before,
+        { timeout: 30_000 },
+      );
+      for (const i of [before, before + 1]) assert.equal(await jobs.nth(i).getAttribute('data-state'), 'done');
+      assert.deepEqual(errors, []);
+    });
   });
 }
+
+// The dataset button feeds the clip list exactly as dropped files do. The
+// GPU backend plays no part here, so one run suffices.
+describe('app dataset button', { skip }, () => {
+  let browser, server, base;
+
+  before(async () => {
+    ({ server, url: base } = await startServer());
+    browser = await launch('webgl2');
+  });
+
+  after(async () => {
+    await browser?.close();
+    server?.close();
+  });
+
+  test('loads the walks and the neutral test clips with their roles and shows the licence', async () => {
+    const { page, errors } = await openPage(browser.context, `${base}?backend=webgl2&nodemo=1&dataset=${base}dataset/`);
+    await page.waitForFunction(() => document.body.dataset.worker === 'ready');
+    assert.match(await page.locator('#dataset-licence').textContent(), /CC BY-NC 4\.0.*github\.com\/BandaiNamcoResearchInc/s);
+    await page.locator('#dataset-load').click();
+    await page.waitForFunction(() => /clips loaded|HTTP|failed/.test(document.getElementById('dataset-status').textContent), null, { timeout: 25_000 });
+    assert.match(await page.locator('#dataset-status').textContent(), /^\d+ clips loaded$/);
+    const total = Number((await page.locator('#dataset-status').textContent()).split(' ')[0]);
+    assert.ok(total >= 20, `${total} clips`);
+    await page.waitForFunction((n) => Number(document.body.dataset.clipsLoaded) === n, total, { timeout: 25_000 });
+    const role = (name) => page.locator(`#clip-rows tr:has(td.name:text-is("${name}")) .role-select`).inputValue();
+    assert.equal(await role('dataset-1_walk_normal_001.bvh'), 'neutral');
+    assert.equal(await role('dataset-1_walk_happy_002.bvh'), 'styled');
+    assert.equal(await role('dataset-1_run_normal_001.bvh'), 'test');
+    assert.deepEqual(errors, []);
+  });
+});

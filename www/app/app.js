@@ -4,6 +4,11 @@
 // filter bytes; Workers only cache parsed forms (see pool.js).
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
+import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
+
+// The dataset button's files: every walk (neutral and styled, the training
+// set) and the neutral take of each test content.
+const DATASET_NAMES = PAPER_CLIP_NAMES.filter((n) => n.startsWith('dataset-1_walk_') || n.includes('_normal_'));
 
 const $ = (id) => document.getElementById(id);
 
@@ -14,6 +19,19 @@ const DEMO_CLIPS = [
   { name: 'demo_run_neutral', role: { role: 'test' } },
   { name: 'demo_wave_neutral', role: { role: 'test' } },
 ];
+
+const demoSource = (d) => ({ kind: 'demo', name: d.name, cycles: 3 });
+
+/**
+ * Starts generating the first demo clip on Worker 0 while the page still
+ * opens the GPU (the demo must play within 3 s); `startApp` then finds it
+ * loaded. Does nothing when the page will not play the demo.
+ */
+export function prefetchDemo(pool, params) {
+  if (params.get('demo') || params.get('output') || params.get('nodemo') === '1') return;
+  const first = DEMO_CLIPS[0];
+  pool.ensureClip(0, { id: first.name, name: first.name, source: demoSource(first) }).catch(() => {});
+}
 
 /** An order-sensitive sum of the frames: tests compare outputs with it. */
 function checksum(frames) {
@@ -49,7 +67,8 @@ export function startApp({ pool, player, params, setStatus }) {
   }
 
   function showInput(clip) {
-    if (view.input?.id === clip.id) return;
+    // The paper grid may have put its own clip in the player meanwhile.
+    if (view.input?.id === clip.id && player.inputName === clip.name) return;
     view.input = { id: clip.id, name: clip.name };
     view.output = null;
     player.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
@@ -89,9 +108,9 @@ export function startApp({ pool, player, params, setStatus }) {
     return loaded;
   }
 
-  /** Files from the picker, a drop or the dataset loader: [{name, bytes}]. */
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?}]. */
   async function addFiles(files) {
-    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }));
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }, f.role));
     return Promise.all(added);
   }
 
@@ -133,9 +152,9 @@ export function startApp({ pool, player, params, setStatus }) {
 
   function trainParams() {
     const params = { preset: $('preset').value };
-    // ?gpCycles=N caps the GP optimiser (quick runs in tests).
-    const cycles = Number(new URLSearchParams(location.search).get('gpCycles'));
-    if (cycles > 0) params.gpCycles = cycles;
+    // Empty: the preset's GP optimiser cycles; a number caps them (quick runs).
+    const cycles = Number($('gp-cycles').value);
+    if (cycles > 0) params.gpCycles = Math.round(cycles);
     return params;
   }
 
@@ -319,7 +338,35 @@ export function startApp({ pool, player, params, setStatus }) {
     download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
   }
 
+  // --- the dataset button: the same path as dropped files ---
+  async function loadDatasetClips() {
+    const button = $('dataset-load');
+    const status = $('dataset-status');
+    button.disabled = true;
+    status.dataset.code = '';
+    try {
+      const files = await loadDataset({
+        baseUrl: $('dataset-url').value,
+        names: DATASET_NAMES,
+        onProgress: ({ done, total }) => { status.textContent = `fetched ${done} / ${total}`; },
+      });
+      // Walks train; the other contents are what the filters are for.
+      const withRoles = files.map((f) => (f.name.startsWith('dataset-1_walk_') ? f : { ...f, role: { role: 'test' } }));
+      await addFiles(withRoles);
+      status.textContent = `${files.length} clips loaded`;
+    } catch (e) {
+      status.textContent = e.message;
+      status.dataset.code = e.code ?? 'dataset';
+    } finally {
+      button.disabled = false;
+    }
+  }
+
   // --- wiring ---
+  $('dataset-url').value = params.get('dataset') ?? DEFAULT_BASE_URL;
+  $('gp-cycles').value = params.get('gpCycles') ?? '';
+  $('dataset-licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
+  $('dataset-load').addEventListener('click', loadDatasetClips);
   $('file-input').addEventListener('change', (e) => {
     addFileList(e.target.files);
     e.target.value = '';
@@ -351,14 +398,14 @@ export function startApp({ pool, player, params, setStatus }) {
   async function startDemo() {
     body.dataset.demo = 'loading';
     const [first, ...rest] = DEMO_CLIPS;
-    const walk = await addClip(first.name, { kind: 'demo', name: first.name, cycles: 3 }, first.role);
+    const walk = await addClip(first.name, demoSource(first), first.role);
     if (walk) {
       showInput(walk);
       body.dataset.demo = 'input';
       // Since navigation started: the 3 s goal for a playing demo.
       body.dataset.demoInputMs = performance.now().toFixed(0);
     }
-    const others = await Promise.all(rest.map((d) => addClip(d.name, { kind: 'demo', name: d.name, cycles: 3 }, d.role)));
+    const others = await Promise.all(rest.map((d) => addClip(d.name, demoSource(d), d.role)));
     refreshSelects();
     $('apply-clip').value = first.name;
     const [jobId] = startTraining();
