@@ -16,11 +16,12 @@ echo "build-web: $wasm before wasm-opt: $(sizes "$wasm")"
 if [ "${WASM_OPT:-1}" != 0 ]; then
   # The features rustc enables for wasm32 by default plus simd128; wasm-opt
   # refuses (or miscompiles) instructions of features not enabled here.
+  opt_start=$SECONDS
   ./node_modules/.bin/wasm-opt -O3 \
     --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int \
     --enable-sign-ext --enable-mutable-globals --enable-multivalue \
     --enable-reference-types \
     "$wasm" -o "$wasm.opt"
   mv "$wasm.opt" "$wasm"
-  echo "build-web: $wasm after wasm-opt -O3: $(sizes "$wasm")"
+  echo "build-web: $wasm after wasm-opt -O3 ($((SECONDS - opt_start)) s): $(sizes "$wasm")"
 fi

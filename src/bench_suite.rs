@@ -10,7 +10,7 @@
 //! workload owns its inputs (`'static`), so a wasm object can hold them
 //! between messages.
 
-use crate::bench::{self, Workload};
+use crate::bench::{self, BenchConfig, BenchResult, Workload};
 use crate::bvh;
 use crate::filter::{Preset, TrainingClip};
 use crate::motion::Clip;
@@ -89,6 +89,35 @@ pub fn filter_suite(walks: Vec<Clip>) -> Result<Vec<Workload<'static>>, Error> {
     bench::filter_workloads(training, Preset::Paper, &apply_to)
 }
 
+/// Times `workload` as [`bench::run_one`] does, or, when `cold`, exactly one
+/// call with no warm-up: the quick mode CI uses, where each training
+/// workload (seconds per call) would otherwise run twice on each side.
+/// A failing call is reported in `error`, untimed.
+pub fn time_workload(
+    workload: &mut Workload<'_>,
+    config: &BenchConfig,
+    cold: bool,
+    now_secs: &mut dyn FnMut() -> f64,
+) -> BenchResult {
+    if !cold {
+        return bench::run_one(workload, config, now_secs);
+    }
+    let start = now_secs();
+    let outcome = (workload.body)();
+    let secs = now_secs() - start;
+    let ok = outcome.is_ok();
+    BenchResult {
+        name: workload.name.clone(),
+        iterations: u64::from(ok),
+        secs_per_iter: if ok { secs } else { f64::NAN },
+        throughput_mb_per_s: workload
+            .bytes_per_iter
+            .filter(|_| ok && secs > 0.0)
+            .map(|b| b as f64 / 1e6 / secs),
+        error: outcome.err(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,6 +148,34 @@ mod tests {
             let r = run_one(w, &config, &mut || 0.0);
             assert_eq!((r.iterations, r.error), (1, None), "{}", r.name);
         }
+    }
+
+    #[test]
+    fn cold_timing_calls_once_without_warm_up() {
+        let calls = std::cell::Cell::new(0);
+        let clock = std::cell::Cell::new(0.0);
+        let mut workload = Workload {
+            name: "tick".into(),
+            bytes_per_iter: Some(2_000_000),
+            body: Box::new(|| {
+                calls.set(calls.get() + 1);
+                clock.set(clock.get() + 0.5);
+                Ok(())
+            }),
+        };
+        let r = time_workload(&mut workload, &BenchConfig::default(), true, &mut || {
+            clock.get()
+        });
+        assert_eq!((calls.get(), r.iterations), (1, 1));
+        assert!((r.secs_per_iter - 0.5).abs() < 1e-12);
+        assert!((r.throughput_mb_per_s.unwrap() - 4.0).abs() < 1e-9);
+        let mut failing = Workload {
+            name: "bad".into(),
+            bytes_per_iter: None,
+            body: Box::new(|| Err("broken".into())),
+        };
+        let r = time_workload(&mut failing, &BenchConfig::default(), true, &mut || 0.0);
+        assert_eq!((r.iterations, r.error.as_deref()), (0, Some("broken")));
     }
 
     #[test]

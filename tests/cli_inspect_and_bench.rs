@@ -77,3 +77,24 @@ fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
     assert!(json["results"][0]["throughput_mb_per_s"].as_f64().unwrap() > 0.0);
     assert_eq!(json["results"][1]["name"], "bvh_write_2x12");
 }
+
+#[test]
+fn bench_cold_times_every_workload_exactly_once() {
+    let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
+    let out = Command::new(BIN)
+        .args(["bench", "--json", "--cold", "--data", seeds])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let results = json["results"].as_array().unwrap();
+    assert!(results.len() >= 4, "{results:?}");
+    for r in results {
+        assert_eq!(r["iterations"], 1, "{r}");
+        assert!(r["secs_per_iter"].as_f64().unwrap() >= 0.0, "{r}");
+    }
+}

@@ -2,7 +2,7 @@
 // (www/bench-worker.js), spelled once; envelopes come from protocol.js.
 export const BENCH_MSG = Object.freeze({
   // page -> worker
-  run: 'bench.run', // {baseUrl, largest, walks, minSecs}
+  run: 'bench.run', // {baseUrl, largest, walks, minSecs, cold}
   // worker -> page
   stage: 'bench.stage', // {stage, detail}
   result: 'bench.result', // {result: {name, iterations, secs_per_iter, throughput_mb_per_s, error}}

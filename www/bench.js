@@ -2,7 +2,8 @@
 // same workloads `stylefilter bench` runs natively) inside a Worker and
 // prints each figure as it arrives. Query parameters: dataset=<folder URL>
 // (default: the public copy), min_secs=<seconds timed per workload,
-// default 1>. When finished, body[data-bench="done"] is set and
+// default 1>, cold=1 (each workload timed once, no warm-up: quick runs).
+// When finished, body[data-bench="done"] is set and
 // window.benchFigures holds {setupSecs, results} for tests/e2e/bench.test.mjs.
 import { message, checkEnvelope } from './protocol.js';
 import { BENCH_MSG, BENCH_LARGEST } from './bench-protocol.js';
@@ -11,6 +12,7 @@ import { BENCH_WALKS, DEFAULT_BASE_URL, ATTRIBUTION, SOURCE_URL } from './app/da
 const params = new URLSearchParams(location.search);
 const baseUrl = params.get('dataset') ?? DEFAULT_BASE_URL;
 const minSecs = Number(params.get('min_secs') ?? 1);
+const cold = params.get('cold') === '1';
 const body = document.body;
 const statusLine = document.getElementById('status');
 const banner = document.getElementById('banner');
@@ -18,8 +20,9 @@ const rows = document.querySelector('#figures tbody');
 
 document.getElementById('about').textContent =
   `Inputs from ${baseUrl}: ${BENCH_LARGEST} (parse, write, kinematics, features) and the walks ` +
-  `${BENCH_WALKS.join(', ')} (one elderish filter, paper preset). Each workload: one untimed warm-up, ` +
-  `then at least ${minSecs} s timed; figures are time per iteration inside a Worker.`;
+  `${BENCH_WALKS.join(', ')} (one elderish filter, paper preset). ` +
+  (cold ? 'Each workload timed once, cold (no warm-up)' : `Each workload: one untimed warm-up, then at least ${minSecs} s timed`) +
+  '; figures are time per iteration inside a Worker.';
 document.getElementById('licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
 
 function showError(code, text) {
@@ -86,4 +89,4 @@ worker.onmessage = (event) => {
       showError('protocol.unknown_type', `unknown message type ${msg.type}`);
   }
 };
-worker.postMessage(message(BENCH_MSG.run, 1, { baseUrl, largest: BENCH_LARGEST, walks: [...BENCH_WALKS], minSecs }));
+worker.postMessage(message(BENCH_MSG.run, 1, { baseUrl, largest: BENCH_LARGEST, walks: [...BENCH_WALKS], minSecs, cold }));

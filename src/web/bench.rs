@@ -4,7 +4,7 @@
 //! injected clock, so the Worker can post each figure as it comes.
 
 use super::js_error;
-use crate::bench::{self, BenchConfig, Workload};
+use crate::bench::{BenchConfig, Workload};
 use crate::bench_suite;
 // gloo-utils' serde bridge turns a `BenchResult` into a plain object through
 // JSON, so the page's figures have exactly the shape of the CLI's `--json`
@@ -37,6 +37,7 @@ pub struct BenchSession {
     workloads: Vec<Workload<'static>>,
     next: usize,
     config: BenchConfig,
+    cold: bool,
     performance: web_sys::Performance,
 }
 
@@ -47,7 +48,8 @@ impl BenchSession {
     /// Uint8Arrays, the walks of `BENCH_WALKS` in order (`walkNames` names
     /// them for errors). Training the filter the apply workloads use happens
     /// here, untimed, so this call takes one training's time. Each workload
-    /// is timed for at least `minSecs` (after one untimed warm-up call).
+    /// is timed for at least `minSecs` (after one untimed warm-up call), or,
+    /// when `cold`, exactly once with no warm-up (as `stylefilter bench --cold`).
     #[wasm_bindgen(constructor)]
     pub fn new(
         largest_name: String,
@@ -55,6 +57,7 @@ impl BenchSession {
         walk_names: Vec<String>,
         walks: Array,
         min_secs: f64,
+        cold: bool,
     ) -> Result<BenchSession, JsValue> {
         if walks.length() as usize != walk_names.len() {
             return Err(js_error(
@@ -87,6 +90,7 @@ impl BenchSession {
                 min_secs,
                 ..BenchConfig::default()
             },
+            cold,
             performance: performance()?,
         })
     }
@@ -107,7 +111,7 @@ impl BenchSession {
         self.next += 1;
         let performance = &self.performance;
         let mut now_secs = || performance.now() / 1e3;
-        let result = bench::run_one(workload, &self.config, &mut now_secs);
+        let result = bench_suite::time_workload(workload, &self.config, self.cold, &mut now_secs);
         JsValue::from_serde(&result).map_err(|e| js_error("web.json", &e.to_string()))
     }
 }

@@ -13,8 +13,10 @@ import { launch, openPage, startServer } from './harness.mjs';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
-// Seconds each workload is timed on both sides (after one warm-up call):
-// short, to keep the suite lean; the CLI and page accept longer runs.
+// CI default: each workload timed once, cold, on both sides (training takes
+// seconds per call; a warm-up would double it). BENCH_COLD=0 with
+// BENCH_MIN_SECS=<s> gives warmed, repeated figures instead.
+const COLD = process.env.BENCH_COLD !== '0';
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
 // The release CLI (scripts/test.sh builds it before this suite):
@@ -59,7 +61,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   await access(NATIVE_BIN).catch(() => {
     throw new Error(`${NATIVE_BIN} missing: build it with cargo build --release --bin stylefilter (scripts/test.sh does)`);
   });
-  const { page, errors } = await openPage(browser.context, `${base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}`);
+  const { page, errors } = await openPage(browser.context, `${base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? '&cold=1' : ''}`);
   await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
     timeout: 240_000,
   });
@@ -76,7 +78,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   assert.ok(state.figures.setupSecs > 0);
 
   // Same folder as the page's /dataset/ route: same largest file, same walks.
-  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS)], {
+  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS), ...(COLD ? ['--cold'] : [])], {
     maxBuffer: 1 << 20,
   });
   const nativeReport = JSON.parse(stdout);
@@ -85,7 +87,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   checkFigures('native', native);
   assert.deepEqual(wasm.map((r) => r.name), native.map((r) => r.name));
 
-  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, min ${MIN_SECS} s each:`];
+  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, ${COLD ? 'each timed once, cold' : `warm-up then min ${MIN_SECS} s each`}:`];
   lines.push(`${'workload'.padEnd(30)} ${'wasm ms'.padStart(12)} ${'native ms'.padStart(12)} ${'wasm/native'.padStart(12)}`);
   for (let i = 0; i < wasm.length; i++) {
     const w = wasm[i].secs_per_iter * 1e3;

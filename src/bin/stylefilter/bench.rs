@@ -18,6 +18,10 @@ pub struct BenchArgs {
     /// Minimum timed seconds per workload.
     #[arg(long, default_value_t = 1.0)]
     min_secs: f64,
+    /// Time each workload once, with no warm-up call (quick CI runs; the
+    /// browser bench page's `cold=1`).
+    #[arg(long)]
+    cold: bool,
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
@@ -43,7 +47,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let mut now = || start.elapsed().as_secs_f64();
     let results: Vec<BenchResult> = workloads
         .iter_mut()
-        .map(|w| bench::run_one(w, &config, &mut now))
+        .map(|w| bench_suite::time_workload(w, &config, args.cold, &mut now))
         .collect();
     if args.json {
         let report = serde_json::json!({ "input": name, "results": results });
