@@ -3,8 +3,11 @@
 //! `perf record`), unlike `cargo bench`, which runs for a time:
 //!
 //! ```text
-//! cargo run --release --example filter_profile -- WHAT COUNT [paper|unified]
+//! cargo run --release --example filter_profile -- WHAT COUNT [paper|unified] [FILTER.stf]
 //! ```
+//!
+//! With `FILTER.stf`, `prepare` and `output` read the filter from it if it
+//! exists (else train and write it), so a profiler need not run training.
 //!
 //! `WHAT` is `phase` (phase matching of the four walks normal 001/002,
 //! old 001/002), `learn` (the whole training), `prepare` or `output`
@@ -14,7 +17,7 @@ use std::path::PathBuf;
 use stylefilter::bench::{repeat_to_frames, APPLY_FRAMES};
 use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
-    TrainingClip,
+    StyleFilter, TrainingClip,
 };
 use stylefilter::roles::Role;
 
@@ -75,9 +78,22 @@ fn main() {
             }
         }
         "prepare" | "output" => {
-            let mut learner = Learner::new(&clips, params).expect("learner");
-            learner.run().expect("trains");
-            let filter = learner.finish().expect("finishes");
+            let saved = args.get(3).map(PathBuf::from);
+            let filter: StyleFilter = match saved.as_ref().filter(|p| p.is_file()) {
+                Some(path) => {
+                    serde_json::from_slice(&std::fs::read(path).expect("reads")).expect("filter")
+                }
+                None => {
+                    let mut learner = Learner::new(&clips, params).expect("learner");
+                    learner.run().expect("trains");
+                    let filter = learner.finish().expect("finishes");
+                    if let Some(path) = &saved {
+                        std::fs::write(path, serde_json::to_vec(&filter).expect("json"))
+                            .expect("writes");
+                    }
+                    filter
+                }
+            };
             let predictor = FilterPredictor::new(&filter).expect("predictor");
             let input = repeat_to_frames(&clips[0].clip, APPLY_FRAMES);
             let applied = predictor.prepare(&input).expect("prepares");

@@ -181,24 +181,87 @@ impl BatchMeans {
         let cross = &centred * &self.b;
         let own = centred.component_mul(&centred) * &self.scales;
         let mut k = vec![0.0; rows];
-        out.iter_mut().for_each(|v| *v = 0.0);
+        // Per GP, its outputs' means for the block, column by column.
+        let mut acc = Vec::new();
         for (pi, part) in self.parts.iter().enumerate() {
+            let outs = part.alpha.ncols();
+            acc.clear();
+            acc.resize(rows * outs, 0.0);
             let own = own.column(pi);
+            let own = own.as_slice();
             for n in 0..part.n {
                 let cross = cross.column(part.col + n);
                 let sq = part.sq_norms[n];
-                for ((k, &o), &c) in k.iter_mut().zip(own.iter()).zip(cross.iter()) {
-                    let z = (o - 2.0 * c + sq).max(0.0);
-                    *k = (part.ln_fpar - 0.5 * z).exp() + part.bias;
+                // Separate simple loops so each one vectorises.
+                for ((k, &o), &c) in k.iter_mut().zip(own).zip(cross.as_slice()) {
+                    *k = part.ln_fpar - 0.5 * (o - 2.0 * c + sq).max(0.0);
                 }
-                for (d, &a) in part.alpha.row(n).iter().enumerate() {
-                    let column = part.out + d;
-                    for (f, &kf) in k.iter().enumerate() {
-                        out[f * self.outputs + column] += a * kf;
+                for k in k.iter_mut() {
+                    *k = exp_vectorisable(*k) + part.bias;
+                }
+                for (d, column) in acc.chunks_exact_mut(rows).enumerate() {
+                    let a = part.alpha[(n, d)];
+                    for (m, &kf) in column.iter_mut().zip(&k) {
+                        *m += a * kf;
                     }
                 }
             }
+            for (d, column) in acc.chunks_exact(rows).enumerate() {
+                for (f, &m) in column.iter().enumerate() {
+                    out[f * self.outputs + part.out + d] = m;
+                }
+            }
         }
+    }
+}
+
+/// `exp(x)` for the kernel's arguments `ln_fpar − z/2`, as a loop the
+/// compiler can vectorise (libm's `exp` is a call per value and was half
+/// the cost of `prepare`): `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, with `k`
+/// rounded by the 1.5·2^52 shifter, `ln 2` split in two (Cody-Waite) so
+/// `r` is exact to rounding (the high part ends in 21 zero bits, so
+/// `k · LN2_HI` is exact), `exp(r)` by its Taylor series to `r^13/13!`
+/// (truncation below 2e-17 relative), and `2^k` built in the exponent
+/// bits. Within 4 ulp of `f64::exp` (tested); below −708 it returns 0 (the
+/// kernel is then far below the bias it is added to), above 709 +inf.
+#[inline(always)]
+pub(crate) fn exp_vectorisable(x: f64) -> f64 {
+    const LOG2_E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    let clamped = x.clamp(-708.0, 709.0);
+    let shifted = clamped * LOG2_E + SHIFTER;
+    let k = shifted - SHIFTER;
+    let r = (clamped - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 6_227_020_800.0;
+    for c in [
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + c;
+    }
+    // The shifter's low mantissa bits hold k (two's complement).
+    let k_bits = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
+    let scale = f64::from_bits(k_bits.wrapping_add(1023) << 52);
+    let y = p * scale;
+    if x < -708.0 {
+        0.0
+    } else if x > 709.0 {
+        f64::INFINITY
+    } else {
+        y
     }
 }
 
@@ -272,6 +335,24 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn vectorisable_exp_is_within_4_ulp_of_libm() {
+        let mut worst = 0.0f64;
+        let mut x = -707.9;
+        while x < 709.0 {
+            for v in [x, x * 1e-3, x * 1e-9, -x * 1e-3] {
+                let (got, want) = (exp_vectorisable(v), v.exp());
+                worst = worst.max((got - want).abs() / (want * f64::EPSILON));
+            }
+            x += 0.0137;
+        }
+        assert!(worst <= 4.0, "worst {worst} ulp");
+        assert_eq!(exp_vectorisable(0.0), 1.0);
+        assert_eq!(exp_vectorisable(-800.0), 0.0);
+        assert_eq!(exp_vectorisable(f64::NEG_INFINITY), 0.0);
+        assert_eq!(exp_vectorisable(710.0), f64::INFINITY);
     }
 
     #[test]

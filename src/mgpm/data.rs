@@ -21,7 +21,12 @@ pub struct MgpmData {
     pub frames_per_motion: Vec<usize>,
     /// Group label per motion; the lowest label is the neutral group B.
     pub groups: Vec<usize>,
+    /// The largest of `strides`.
     pub stride: usize,
+    /// Every how many frames each motion was sampled (empty in data
+    /// stored before per-motion strides: then `stride` for all).
+    #[serde(default)]
+    pub strides: Vec<usize>,
 }
 
 impl MgpmData {
@@ -32,8 +37,25 @@ impl MgpmData {
         groups: &[usize],
         stride: usize,
     ) -> Result<MgpmData, MgpmError> {
+        MgpmData::with_strides(motions, groups, &vec![stride; motions.len()])
+    }
+
+    /// [`MgpmData::new`] with a stride per motion, so a short clip can keep
+    /// every frame while long ones are thinned.
+    pub fn with_strides(
+        motions: &[DMatrix<f64>],
+        groups: &[usize],
+        strides: &[usize],
+    ) -> Result<MgpmData, MgpmError> {
         validate_motions(motions, groups)?;
-        if stride == 0 {
+        if strides.len() != motions.len() {
+            return Err(MgpmError::Shape(format!(
+                "{} strides for {} motions",
+                strides.len(),
+                motions.len()
+            )));
+        }
+        if strides.contains(&0) {
             return Err(MgpmError::Option {
                 name: "stride",
                 reason: "must be at least 1".into(),
@@ -53,7 +75,7 @@ impl MgpmData {
         let mut motion_of_row = Vec::new();
         let mut frame_of_row = Vec::new();
         for (m, motion) in motions.iter().enumerate() {
-            for t in (0..motion.nrows()).step_by(stride) {
+            for t in (0..motion.nrows()).step_by(strides[m]) {
                 motion_of_row.push(m);
                 frame_of_row.push(t);
             }
@@ -68,7 +90,8 @@ impl MgpmData {
             frame_of_row,
             frames_per_motion: motions.iter().map(|m| m.nrows()).collect(),
             groups: groups.to_vec(),
-            stride,
+            stride: strides.iter().copied().max().unwrap_or(1),
+            strides: strides.to_vec(),
         })
     }
 
@@ -218,5 +241,18 @@ mod tests {
             .map(|n| data.frame_of_row[n])
             .collect();
         assert_eq!(first, vec![0, 4, 8, 12, 16]);
+        let motions = [17usize, 15].map(|frames| DMatrix::from_element(frames, 2, 0.5));
+        let mixed = MgpmData::with_strides(&motions, &[0, 1], &[5, 1]).unwrap();
+        let frames_of = |m: usize| -> Vec<usize> {
+            (0..mixed.rows())
+                .filter(|&n| mixed.motion_of_row[n] == m)
+                .map(|n| mixed.frame_of_row[n])
+                .collect()
+        };
+        assert_eq!(frames_of(0), vec![0, 5, 10, 15]);
+        assert_eq!(frames_of(1), (0..15).collect::<Vec<_>>());
+        assert_eq!((mixed.stride, mixed.strides.clone()), (5, vec![5, 1]));
+        let err = MgpmData::with_strides(&motions, &[0, 1], &[1]).unwrap_err();
+        assert_eq!(err.code(), "mgpm.shape");
     }
 }

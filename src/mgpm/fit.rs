@@ -17,7 +17,7 @@ use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames};
 use super::data::validate_motions;
 use super::data::MgpmData;
 use super::model::{Layout, MgpmModel, MgpmObjective};
-use super::options::{MgpmOptions, StyleInit};
+use super::options::{MgpmOptions, StyleInit, Subsample};
 use super::MgpmError;
 use crate::gp::{Objective, Scg, ScgOptions};
 use nalgebra::DMatrix;
@@ -75,14 +75,32 @@ impl MgpmFitter {
             None => cycle_lengths_frames(motions)?,
         };
         let total: usize = motions.iter().map(|m| m.nrows()).sum();
-        let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
-        let stride = subsample_stride(
-            total,
-            options.max_frames,
-            shortest_cycle,
-            options.min_samples_per_cycle,
-        );
-        let data = MgpmData::new(motions, groups, stride)?;
+        let strides: Vec<usize> = match options.subsample {
+            Subsample::Shared => {
+                let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
+                let stride = subsample_stride(
+                    total,
+                    options.max_frames,
+                    shortest_cycle,
+                    options.min_samples_per_cycle,
+                );
+                vec![stride; motions.len()]
+            }
+            Subsample::PerMotion if options.max_frames == 0 || total <= options.max_frames => {
+                vec![1; motions.len()]
+            }
+            Subsample::PerMotion => {
+                let share = (options.max_frames / motions.len()).max(1);
+                motions
+                    .iter()
+                    .zip(&cycle_lengths)
+                    .map(|(m, &cycle)| {
+                        subsample_stride(m.nrows(), share, cycle, options.min_samples_per_cycle)
+                    })
+                    .collect()
+            }
+        };
+        let data = MgpmData::with_strides(motions, groups, &strides)?;
 
         let labels = distinct_labels(groups);
         let style_dim = match options.style_init {

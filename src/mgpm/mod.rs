@@ -30,7 +30,7 @@ pub use data::MgpmData;
 pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
 pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
 pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
-pub use options::{MgpmOptions, StyleInit};
+pub use options::{MgpmOptions, StyleInit, Subsample};
 pub use synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };

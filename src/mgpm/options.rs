@@ -12,6 +12,25 @@ pub enum StyleInit {
     OneHot,
 }
 
+/// How training rows are thinned when there are more than `max_frames`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Subsample {
+    /// One stride for every motion (`ceil(N / max_frames)`, alias-capped
+    /// by the shortest cycle): a short clip is thinned as much as a long
+    /// one and keeps only a handful of rows.
+    Shared,
+    /// Each motion gets an equal share `max_frames / M` of the rows: its
+    /// own stride `ceil(T_m / share)`, capped so its own cycle keeps
+    /// `min_samples_per_cycle` rows. A short clip keeps every frame (its
+    /// Δθ and θ0 are as much parameters as a long clip's), long clips lose
+    /// redundant repeats of their cycle, and N (the cubic cost) drops.
+    PerMotion,
+}
+
+fn shared_subsample() -> Subsample {
+    Subsample::Shared
+}
+
 /// Fit settings. Check them with [`MgpmOptions::check`] (the fitter does).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MgpmOptions {
@@ -21,6 +40,9 @@ pub struct MgpmOptions {
     pub max_frames: usize,
     /// The stride never leaves fewer samples than this per cycle.
     pub min_samples_per_cycle: usize,
+    /// How rows are thinned (options stored before this field: `Shared`).
+    #[serde(default = "shared_subsample")]
+    pub subsample: Subsample,
     /// SCG cycles with Δθ held at its start (0 skips the stage).
     pub stage1_cycles: usize,
     /// SCG cycles of the full fit.
@@ -42,6 +64,7 @@ impl Default for MgpmOptions {
             style_init: StyleInit::Shared,
             max_frames: 150,
             min_samples_per_cycle: 6,
+            subsample: Subsample::PerMotion,
             stage1_cycles: 15,
             cycles: 60,
             restarts: 0,
