@@ -41,6 +41,8 @@ pub struct MgpmOptions {
     /// The stride never leaves fewer samples than this per cycle.
     pub min_samples_per_cycle: usize,
     /// How rows are thinned (options stored before this field: `Shared`).
+    /// Default `Shared` (the old behaviour) until `PerMotion` has been run
+    /// through the filter and real-walk tests.
     #[serde(default = "shared_subsample")]
     pub subsample: Subsample,
     /// SCG cycles with Δθ held at its start (0 skips the stage).
@@ -64,7 +66,7 @@ impl Default for MgpmOptions {
             style_init: StyleInit::Shared,
             max_frames: 150,
             min_samples_per_cycle: 6,
-            subsample: Subsample::PerMotion,
+            subsample: Subsample::Shared,
             stage1_cycles: 15,
             cycles: 60,
             restarts: 0,
