@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
 # Release wasm (simd128 comes from .cargo/config.toml) + wasm-bindgen into pkg/,
-# then wasm-opt -O3 (npm binaryen, a devDependency: Debian's is too old for
-# this binary's features). Prints raw and gzip sizes before and after.
+# without the name section: measured, that alone takes gzip from 1.26 MB to
+# 1.11 MB, while wasm-opt -O3 reached 1.11 MB too at minutes of CPU. WASM_OPT=1
+# adds the -O3 pass (npm binaryen, a devDependency: Debian's is too old for
+# this binary's features). Prints raw and gzip sizes.
 # Assumes scripts/setup.sh has run (serve.sh and test.sh run it first).
-# WASM_OPT=0 skips the wasm-opt pass (for a quick look at the raw output).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target_dir="${CARGO_TARGET_DIR:-target}"
 cargo build --release --lib --target wasm32-unknown-unknown
-wasm-bindgen --target web --out-dir pkg --no-typescript \
+wasm-bindgen --target web --out-dir pkg --no-typescript --remove-name-section \
   "$target_dir/wasm32-unknown-unknown/release/stylefilter.wasm"
 wasm=pkg/stylefilter_bg.wasm
 sizes() { echo "$(wc -c < "$1") bytes raw, $(gzip -9 -c "$1" | wc -c) bytes gzip -9"; }
-echo "build-web: $wasm before wasm-opt: $(sizes "$wasm")"
-if [ "${WASM_OPT:-1}" != 0 ]; then
+echo "build-web: $wasm from wasm-bindgen: $(sizes "$wasm")"
+if [ "${WASM_OPT:-0}" = 1 ]; then
   # The features rustc enables for wasm32 by default plus simd128; wasm-opt
   # refuses (or miscompiles) instructions of features not enabled here.
   opt_start=$SECONDS
