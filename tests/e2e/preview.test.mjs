@@ -81,7 +81,8 @@ for (const backend of BACKENDS) {
 
     async function pause(page) {
       if ((await page.locator('#play').textContent()) === 'Pause') await page.locator('#play').click();
-      assert.equal(await page.locator('#play').textContent(), 'Play');
+      // The label follows the Player on the next animation frame.
+      await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 10_000 });
       await settle(page);
     }
 
@@ -145,6 +146,32 @@ for (const backend of BACKENDS) {
       await page.locator('#step-forward').click();
       await settle(page);
       assert.equal(await page.locator('#frame-counter').getAttribute('data-frame'), '38');
+      assert.deepEqual(errors, []);
+    });
+
+    test('setOutput of a 1,000-frame clip (FK of every frame) is timed and reported', async () => {
+      const { page, errors } = await open();
+      const result = await page.evaluate(async (backend) => {
+        const wasm = await import('/pkg/stylefilter.js'); // the page's instance, already started
+        const canvas = Object.assign(document.createElement('canvas'), { width: 64, height: 64 });
+        const player = await wasm.createPlayer(canvas, backend);
+        const clip = wasm.demoClip('demo_walk_old', 1);
+        const frames = new Float32Array(1000 * clip.channelCount);
+        for (let i = 0; i < frames.length; i++) frames[i] = clip.frames[i % clip.frames.length];
+        player.setInput('walk', clip.skeletonJson, clip.frameTimeSecs, frames);
+        const times = [];
+        let count = 0;
+        for (let k = 0; k < 20; k++) {
+          const t0 = performance.now();
+          count = player.setOutput(clip.skeletonJson, clip.frameTimeSecs, frames);
+          times.push(performance.now() - t0);
+        }
+        times.sort((a, b) => a - b);
+        player.free();
+        return { count, joints: JSON.parse(clip.skeletonJson).joints.length, medianMs: times[10], minMs: times[0] };
+      }, backend);
+      console.log(`setOutput 1000 frames x ${result.joints} joints (${backend}): median ${result.medianMs.toFixed(2)} ms, min ${result.minMs.toFixed(2)} ms`);
+      assert.equal(result.count, 1000);
       assert.deepEqual(errors, []);
     });
 

@@ -209,7 +209,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
           case PAPER_MSG.paperProgress: {
             progressOf.set(index, msg.progress);
             const parts = [...progressOf.values()].filter((p) => !p.done).map((p) => {
-              const learn = p.learn ? ` ${p.learn.stage} ${Math.round(100 * p.learn.fractionDone)}%` : ' applying';
+              const learn = p.learn ? ` ${p.learn.stage} ${Math.round(100 * p.learn.fraction_done)}%` : ' applying';
               return `${p.attribute}:${learn}`;
             });
             setStatus(`${cellsDone} / 36 cells · ${parts.join(' · ') || 'finishing'}`);
