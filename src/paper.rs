@@ -126,11 +126,13 @@ pub struct GridCell {
     pub evaluation: Option<Evaluation>,
 }
 
-/// Applies `filter` (α = 1, timing kept) to the neutral take of `content`
-/// and, where styled takes of it exist, measures the closure.
+/// Applies the filter (α = 1, timing kept) to the neutral take of
+/// `content` and, where styled takes of it exist, measures the closure.
+/// `predictor` is the filter factored once ([`FilterPredictor::new`]): a row
+/// shares it over its six cells.
 pub fn grid_cell(
     library: &Library,
-    filter: &StyleFilter,
+    predictor: &FilterPredictor,
     style: &str,
     content: &str,
     params: &LearnParams,
@@ -143,7 +145,6 @@ pub fn grid_cell(
             name: "library",
             reason: format!("no neutral take of {content}"),
         })?;
-    let predictor = FilterPredictor::new(filter)?;
     let output = predictor.apply(
         input,
         &ApplyOptions {
@@ -201,7 +202,7 @@ pub struct PaperProgress {
 enum RowState {
     Training(Box<Learner>),
     Applying {
-        filter: Box<StyleFilter>,
+        predictor: Box<FilterPredictor>,
         next: usize,
     },
 }
@@ -267,12 +268,17 @@ impl PaperRun {
                 Ok(p) if p.stage == LearnStage::Done => match learner.finish() {
                     Ok(filter) => {
                         self.last_learn = None;
+                        match FilterPredictor::new(&filter) {
+                            Ok(predictor) => {
+                                self.state = Some(RowState::Applying {
+                                    predictor: Box::new(predictor),
+                                    next: 0,
+                                })
+                            }
+                            Err(e) => self.fail_row(style, &e),
+                        }
                         self.filters
-                            .push((crate::roles::attribute_for_style(style), filter.clone()));
-                        self.state = Some(RowState::Applying {
-                            filter: Box::new(filter),
-                            next: 0,
-                        });
+                            .push((crate::roles::attribute_for_style(style), filter));
                     }
                     Err(e) => self.fail_row(style, &e),
                 },
@@ -282,14 +288,14 @@ impl PaperRun {
                 }
                 Err(e) => self.fail_row(style, &e),
             },
-            Some(RowState::Applying { filter, next }) => {
+            Some(RowState::Applying { predictor, next }) => {
                 let content = GRID_CONTENTS[next].content;
-                let outcome = grid_cell(&self.library, &filter, style, content, &self.params)
+                let outcome = grid_cell(&self.library, &predictor, style, content, &self.params)
                     .map_err(|e| failure(style, content, &e));
                 self.push(outcome);
                 if next + 1 < GRID_CONTENTS.len() {
                     self.state = Some(RowState::Applying {
-                        filter,
+                        predictor,
                         next: next + 1,
                     });
                 } else {

@@ -45,7 +45,7 @@ describe('paper grid on webgl2 (full run)', () => {
     );
     const state = await page.evaluate(() => ({ ...document.body.dataset, banner: document.getElementById('banner').textContent }));
     assert.equal(state.error, undefined, `banner: ${state.banner}`);
-    console.log(`paper grid: ${state.paperCells} cells in ${state.paperSecs} s (${await page.locator('#paper-status').textContent()})`);
+    console.log(`paper grid: ${state.paperCells} cells in ${state.paperSecs} s; slowest worker ${state.paperTiming} (${await page.locator('#paper-status').textContent()})`);
     assert.equal(await page.locator('#paper-file-errors li').count(), 0);
 
     const cells = await page.locator('#paper-grid td.cell').evaluateAll((tds) => tds.map((td) => ({

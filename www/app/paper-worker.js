@@ -50,10 +50,18 @@ async function run(wasm, msg, post) {
   }
   const loadedMs = performance.now();
   let progress = null;
+  // Wall time split by what a step did: a step that finished a cell was
+  // applying and measuring closure, any other one was training.
+  let trainMs = 0, applyMs = 0, cellsBefore = 0;
   while (!cancelled) {
     const batchStart = performance.now();
     do {
+      const t0 = performance.now();
       progress = JSON.parse(session.step(CYCLES_PER_STEP));
+      const dt = performance.now() - t0;
+      if (progress.cellsDone > cellsBefore) applyMs += dt;
+      else trainMs += dt;
+      cellsBefore = progress.cellsDone;
     } while (!progress.done && performance.now() - batchStart < STEP_BUDGET_MS);
     for (const cell of session.takeCells()) {
       const transfer = cell.ok ? [cell.inputFrames.buffer, cell.outputFrames.buffer] : [];
@@ -72,6 +80,8 @@ async function run(wasm, msg, post) {
     rows: msg.rows,
     fetchSecs: (loadedMs - startMs) / 1000,
     computeSecs: (endMs - loadedMs) / 1000,
+    trainSecs: trainMs / 1000,
+    applySecs: applyMs / 1000,
   }));
 }
 

@@ -182,6 +182,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     const shares = shareRows(rows, poolSize);
     const startMs = performance.now();
     const progressOf = new Map();
+    const timing = {};
     let done = 0, cellsDone = 0;
     body.dataset.paper = 'running';
     body.dataset.paperCells = '0';
@@ -217,10 +218,15 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
           }
           case PAPER_MSG.paperDone:
             done++;
+            for (const key of ['fetchSecs', 'trainSecs', 'applySecs']) {
+              timing[key] = Math.max(timing[key] ?? 0, msg[key]);
+            }
             if (done === shares.length) {
               const secs = (performance.now() - startMs) / 1000;
               body.dataset.paper = 'done';
               body.dataset.paperSecs = secs.toFixed(2);
+              // The slowest worker's fetch, training and apply+closure times.
+              body.dataset.paperTiming = JSON.stringify(timing);
               setStatus(`${cellsDone} / 36 cells in ${secs.toFixed(1)} s on ${shares.length} worker(s)`);
               runButton.disabled = false;
               cancelButton.disabled = true;
