@@ -10,7 +10,9 @@
 //! the caller drives. `web` (wasm only) and `src/bin` are the two doors.
 
 pub mod bench;
+pub mod bench_suite;
 pub mod bvh;
+pub mod dataset;
 pub mod demo;
 pub mod dtw;
 pub mod error;
@@ -25,6 +27,7 @@ pub mod metadata;
 pub mod mgpm;
 pub mod motion;
 pub mod paper;
+pub mod protocol;
 pub mod render;
 pub mod retime;
 pub mod roles;
@@ -33,6 +36,7 @@ pub mod skeleton;
 pub mod study;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod workspace;
 
 pub use error::{Error, Result};
 pub use motion::Clip;
