@@ -6,7 +6,8 @@
 // output=<demo name> (a second clip shown as the output, e.g. the preview
 // tests' styled walk beside the neutral one; no demo training then),
 // layout=overlay|side, dataset=<base URL of the dataset's BVH files>
-// (default: the /dataset/ route of scripts/serve.mjs), paper=run (start the
+// (default: the public GitHub copy, app/dataset.js; tests use the /dataset/
+// route of scripts/serve.mjs), paper=run (start the
 // paper grid at once), nodemo=1 (no demo training), gpCycles=N (cap GP
 // cycles: quick tests).
 import init, * as wasm from '../pkg/stylefilter.js';
@@ -15,6 +16,7 @@ import { WorkerPool } from './app/pool.js';
 import { startApp } from './app/app.js';
 import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
+import { DEFAULT_BASE_URL } from './app/dataset.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -98,7 +100,8 @@ async function main() {
     container: document.getElementById('paper'),
     wasm,
     player,
-    baseUrl: params.get('dataset') ?? new URL('dataset/', location.href).href,
+    // The same folder the app's dataset button fetches from.
+    baseUrl: params.get('dataset') ?? DEFAULT_BASE_URL,
     showError: showBanner,
     onOpen: () => canvas.scrollIntoView({ block: 'nearest' }),
   });

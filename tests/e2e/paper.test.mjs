@@ -17,9 +17,10 @@ function datasetPresent() {
   return false;
 }
 
-// Measured on the 2-core CI-class machine: see the report in the commit
-// log; the run is real training, so allow for a loaded machine.
-const RUN_TIMEOUT_MS = 240_000;
+// The run is the paper's method in full (six filters, 36 cells). Measured
+// on this 2-core machine while five other builds ran (load average 15-20):
+// 91 s to 204 s; the timeout leaves room for such a loaded machine.
+const RUN_TIMEOUT_MS = 420_000;
 
 describe('paper grid on webgl2 (full run)', () => {
   let browser, server, base;

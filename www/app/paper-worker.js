@@ -5,6 +5,7 @@
 // (a step is bounded to STEP_BUDGET_MS of work).
 import { MSG, message } from '../protocol.js';
 import { PAPER_MSG } from './paper-protocol.js';
+import { loadDataset } from './dataset.js';
 
 // One batch of steps runs this long before posting progress and yielding.
 const STEP_BUDGET_MS = 40;
@@ -16,11 +17,11 @@ let cancelled = false;
 
 const yieldToEvents = () => new Promise((resolve) => setTimeout(resolve, 0));
 
+// One file per call to the app's loader (name checks, size cap, errors
+// with URL and status): a missing file then fails only its own cells.
 async function fetchFile(baseUrl, name) {
-  const url = new URL(name, baseUrl);
-  const response = await fetch(url);
-  if (!response.ok) throw Object.assign(new Error(`${url}: HTTP ${response.status}`), { code: 'fetch.status' });
-  return new Uint8Array(await response.arrayBuffer());
+  const [{ bytes }] = await loadDataset({ baseUrl, names: [name], concurrency: 1 });
+  return new Uint8Array(bytes);
 }
 
 async function run(wasm, msg, post) {

@@ -7,9 +7,9 @@
 // row's filter as JSON. Everything shown from data is set as text.
 import { MSG, message, checkEnvelope } from '../protocol.js';
 import { PAPER_MSG } from './paper-protocol.js';
+import { ATTRIBUTION, SOURCE_URL } from './dataset.js';
+import { poolSize } from './pool.js';
 
-const LICENCE = 'Bandai Namco Research Motion Dataset 1 · CC BY-NC 4.0 · © 2022 Bandai Namco Research Inc. · '
-  + 'github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset';
 
 function el(tag, attrs = {}, text = '') {
   const node = document.createElement(tag);
@@ -44,7 +44,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
   const axes = wasm.paperGridAxes();
   container.replaceChildren();
   const heading = el('h2', {}, 'Reproduce the paper');
-  const licence = el('p', { class: 'licence' }, LICENCE);
+  const licence = el('p', { class: 'licence' }, `${ATTRIBUTION} Source: ${SOURCE_URL}`);
   const baseInput = el('input', { id: 'paper-base', type: 'url', size: '48', 'aria-label': 'dataset base URL' });
   baseInput.value = baseUrl;
   const runButton = el('button', { type: 'button', id: 'paper-run' }, 'Train and apply the six filters');
@@ -178,8 +178,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     fileErrors.replaceChildren();
     for (const b of rowExports.values()) b.disabled = true;
     const rows = axes.attributes.map((_, i) => i);
-    const poolSize = Math.max(1, Math.min(navigator.hardwareConcurrency || 2, rows.length));
-    const shares = shareRows(rows, poolSize);
+    // The app's pool size (every core, 2 to 8), at most one Worker a row.
+    // These Workers are the paper run's own: the app's pool routes training
+    // jobs of its session protocol, and a grid run must not queue behind
+    // (or starve) the user's own training.
+    const shares = shareRows(rows, Math.min(poolSize(), rows.length));
     const startMs = performance.now();
     const progressOf = new Map();
     const timing = {};
