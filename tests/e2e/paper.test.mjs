@@ -17,9 +17,10 @@ function datasetPresent() {
   return false;
 }
 
-// Measured on the 2-core CI-class machine: see the report in the commit
-// log; the run is real training, so allow for a loaded machine.
-const RUN_TIMEOUT_MS = 240_000;
+// The run is the paper's method in full (six filters, 36 cells). Measured
+// on this 2-core machine while five other builds ran (load average 15-20):
+// 91 s to 204 s; the timeout leaves room for such a loaded machine.
+const RUN_TIMEOUT_MS = 420_000;
 
 describe('paper grid on webgl2 (full run)', () => {
   let browser, server, base;
@@ -45,7 +46,7 @@ describe('paper grid on webgl2 (full run)', () => {
     );
     const state = await page.evaluate(() => ({ ...document.body.dataset, banner: document.getElementById('banner').textContent }));
     assert.equal(state.error, undefined, `banner: ${state.banner}`);
-    console.log(`paper grid: ${state.paperCells} cells in ${state.paperSecs} s (${await page.locator('#paper-status').textContent()})`);
+    console.log(`paper grid: ${state.paperCells} cells in ${state.paperSecs} s; slowest worker ${state.paperTiming} (${await page.locator('#paper-status').textContent()})`);
     assert.equal(await page.locator('#paper-file-errors li').count(), 0);
 
     const cells = await page.locator('#paper-grid td.cell').evaluateAll((tds) => tds.map((td) => ({

@@ -5,6 +5,7 @@
 // (a step is bounded to STEP_BUDGET_MS of work).
 import { MSG, message } from '../protocol.js';
 import { PAPER_MSG } from './paper-protocol.js';
+import { loadDataset } from './dataset.js';
 
 // One batch of steps runs this long before posting progress and yielding.
 const STEP_BUDGET_MS = 40;
@@ -16,11 +17,11 @@ let cancelled = false;
 
 const yieldToEvents = () => new Promise((resolve) => setTimeout(resolve, 0));
 
+// One file per call to the app's loader (name checks, size cap, errors
+// with URL and status): a missing file then fails only its own cells.
 async function fetchFile(baseUrl, name) {
-  const url = new URL(name, baseUrl);
-  const response = await fetch(url);
-  if (!response.ok) throw Object.assign(new Error(`${url}: HTTP ${response.status}`), { code: 'fetch.status' });
-  return new Uint8Array(await response.arrayBuffer());
+  const [{ bytes }] = await loadDataset({ baseUrl, names: [name], concurrency: 1 });
+  return new Uint8Array(bytes);
 }
 
 async function run(wasm, msg, post) {
@@ -50,10 +51,18 @@ async function run(wasm, msg, post) {
   }
   const loadedMs = performance.now();
   let progress = null;
+  // Wall time split by what a step did: a step that finished a cell was
+  // applying and measuring closure, any other one was training.
+  let trainMs = 0, applyMs = 0, cellsBefore = 0;
   while (!cancelled) {
     const batchStart = performance.now();
     do {
+      const t0 = performance.now();
       progress = JSON.parse(session.step(CYCLES_PER_STEP));
+      const dt = performance.now() - t0;
+      if (progress.cellsDone > cellsBefore) applyMs += dt;
+      else trainMs += dt;
+      cellsBefore = progress.cellsDone;
     } while (!progress.done && performance.now() - batchStart < STEP_BUDGET_MS);
     for (const cell of session.takeCells()) {
       const transfer = cell.ok ? [cell.inputFrames.buffer, cell.outputFrames.buffer] : [];
@@ -72,6 +81,8 @@ async function run(wasm, msg, post) {
     rows: msg.rows,
     fetchSecs: (loadedMs - startMs) / 1000,
     computeSecs: (endMs - loadedMs) / 1000,
+    trainSecs: trainMs / 1000,
+    applySecs: applyMs / 1000,
   }));
 }
 
