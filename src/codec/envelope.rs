@@ -90,10 +90,7 @@ pub fn open(kind: Kind, text: &str, max_body: usize) -> Result<(u8, Vec<u8>), Co
     }
     let version = bytes[3];
     let body = decompress_to_vec_with_limit(&bytes[4..], max_body).map_err(|e| match e.status {
-        TINFLStatus::HasMoreOutput => CodecError::Oversized {
-            bytes: max_body + 1,
-            max: max_body,
-        },
+        TINFLStatus::HasMoreOutput => CodecError::InflatesTooLarge { max: max_body },
         TINFLStatus::FailedCannotMakeProgress => CodecError::Truncated {
             field: "compressed body",
             offset: bytes.len(),

@@ -15,6 +15,10 @@ pub enum CodecError {
     Version { found: u8, supported: u8 },
     #[error("the link's data is {bytes} bytes; at most {max} are read")]
     Oversized { bytes: usize, max: usize },
+    #[error(
+        "the link's data inflates to more than {max} bytes (a decompression bomb or not a filter)"
+    )]
+    InflatesTooLarge { max: usize },
     #[error("the link's data does not inflate: {reason}")]
     Inflate { reason: String },
     #[error("the link's data is cut short while reading {field} (at byte {offset})")]
@@ -51,6 +55,7 @@ impl CodecError {
             CodecError::Magic => "codec.magic",
             CodecError::Version { .. } => "codec.version",
             CodecError::Oversized { .. } => "codec.oversized",
+            CodecError::InflatesTooLarge { .. } => "codec.oversized",
             CodecError::Inflate { .. } => "codec.inflate",
             CodecError::Truncated { .. } => "codec.truncated",
             CodecError::TooLarge { .. } => "codec.too_large",

@@ -87,6 +87,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Filters as links and QR codes: encode, decode, qr, table, recipe.
+    Share {
+        #[command(subcommand)]
+        command: crate::share_cmd::ShareCommand,
+    },
     /// Questionnaire: write the paper's design, analyse result files.
     Study {
         #[command(subcommand)]
@@ -108,6 +113,7 @@ pub fn main() -> ExitCode {
         },
         Command::Bench(args) => crate::bench::run(&args),
         Command::Study { command } => crate::study_cmd::run(command),
+        Command::Share { command } => crate::share_cmd::run(command),
         Command::Train {
             neutral,
             styled,

@@ -10,6 +10,8 @@ mod inspect;
 #[cfg(not(target_arch = "wasm32"))]
 mod learning;
 #[cfg(not(target_arch = "wasm32"))]
+mod share_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod study_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]

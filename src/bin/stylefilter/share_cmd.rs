@@ -1,0 +1,198 @@
+//! `stylefilter share`: filters as links and QR codes (the core's `codec`).
+//! Files are read here; encoding, decoding and drawing are the core's.
+
+use crate::learning::{read_clip, read_filter};
+use anyhow::{bail, Context, Result};
+use clap::Subcommand;
+use std::path::{Path, PathBuf};
+use stylefilter::codec::fidelity::{candidate_options, format_table, measure};
+use stylefilter::codec::qr::qr_svg;
+use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
+use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
+use stylefilter::experiment::TEST_CONTENTS;
+use stylefilter::filter::{FilterPredictor, Preset};
+
+/// The origin links are written for when none is given.
+const DEFAULT_ORIGIN: &str = "https://example.org/stylefilter/";
+
+#[derive(Subcommand)]
+pub enum ShareCommand {
+    /// Print the share link of a filter file and its length.
+    Encode {
+        filter: PathBuf,
+        #[arg(long, default_value = DEFAULT_ORIGIN)]
+        origin: String,
+        /// exact (default: the same filter bit for bit), fine (16-bit) or
+        /// compact (QR-sized, approximate: see `share table`).
+        #[arg(long, default_value = "exact")]
+        form: String,
+    },
+    /// Print what a link (filter or recipe) holds.
+    Decode { link: String },
+    /// Write the QR code of a link as SVG to stdout.
+    Qr {
+        link: String,
+        #[arg(long, default_value_t = 4)]
+        module_px: usize,
+    },
+    /// Size/fidelity table of the link forms on the dataset's test contents.
+    Table {
+        /// The dataset's data folder (bandai-namco-1/data).
+        data: PathBuf,
+        /// A filter file (trained on the walks); its forms are compared.
+        #[arg(long)]
+        filter: PathBuf,
+        #[arg(long, default_value_t = DEFAULT_ORIGIN.len())]
+        origin_bytes: usize,
+    },
+    /// Print a recipe link: clips under a base URL, then how to train.
+    Recipe {
+        #[arg(long)]
+        base_url: String,
+        /// Neutral clip paths under the base URL.
+        #[arg(long, num_args = 1.., required = true)]
+        neutral: Vec<String>,
+        #[arg(long, num_args = 1.., required = true)]
+        styled: Vec<String>,
+        #[arg(long)]
+        attribute: String,
+        #[arg(long, default_value = "walk")]
+        content: String,
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        #[arg(long, default_value = DEFAULT_ORIGIN)]
+        origin: String,
+    },
+}
+
+fn form(name: &str) -> Result<CompactOptions> {
+    Ok(match name {
+        "exact" => CompactOptions::exact(),
+        "fine" => CompactOptions::fine(),
+        "compact" => CompactOptions::default(),
+        other => bail!("unknown form {other:?} (exact, fine, compact)"),
+    })
+}
+
+fn print_link(link: &ShareLink) {
+    println!("{}", link.link);
+    eprintln!(
+        "{} bytes; {}",
+        link.bytes,
+        if link.fits_qr {
+            "fits a QR code".to_string()
+        } else {
+            format!(
+                "too long for a QR code ({} max): share the link or the file",
+                stylefilter::codec::QR_MAX_BYTES
+            )
+        }
+    );
+}
+
+pub fn run(command: ShareCommand) -> Result<()> {
+    match command {
+        ShareCommand::Encode {
+            filter,
+            origin,
+            form: name,
+        } => {
+            let f = read_filter(&filter)?;
+            print_link(&filter_link_with(&origin, &f, &form(&name)?)?);
+        }
+        ShareCommand::Decode { link } => match decode_link(&link)? {
+            Shared::Filter(f) => {
+                FilterPredictor::new(&f)?;
+                println!("filter: {}", f.attribute);
+                println!("preset: {}", f.provenance.preset);
+                for (clip, role) in &f.provenance.clips {
+                    println!("  trained on {clip} ({role})");
+                }
+                println!(
+                    "expects: motion root {}, {} joints{}: {}",
+                    f.motion_root,
+                    f.joints.len(),
+                    if f.include_root_tilt {
+                        " + root tilt"
+                    } else {
+                        ""
+                    },
+                    f.joints.join(", ")
+                );
+                println!(
+                    "step-size ratio {:.4}, default alpha {}",
+                    f.step_ratio, f.default_alpha
+                );
+                println!(
+                    "model: {} dims, {} GP parts",
+                    f.model.dim,
+                    f.model.parts.len()
+                );
+            }
+            Shared::Recipe(r) => {
+                println!("recipe: {} ({})", r.attribute, r.preset.name());
+                for (i, c) in r.clips.iter().enumerate() {
+                    println!(
+                        "  {:?} {} {}",
+                        c.role,
+                        c.content,
+                        r.url(i).unwrap_or_default()
+                    );
+                }
+            }
+        },
+        ShareCommand::Qr { link, module_px } => println!("{}", qr_svg(&link, module_px)?),
+        ShareCommand::Table {
+            data,
+            filter,
+            origin_bytes,
+        } => table(&data, &filter, origin_bytes)?,
+        ShareCommand::Recipe {
+            base_url,
+            neutral,
+            styled,
+            attribute,
+            content,
+            preset,
+            origin,
+        } => {
+            let preset = Preset::from_name(&preset).context("unknown preset (paper, unified)")?;
+            let clip = |path: &String, role| RecipeClip {
+                path: path.clone(),
+                content: content.clone(),
+                role,
+            };
+            let mut clips: Vec<RecipeClip> = neutral
+                .iter()
+                .map(|p| clip(p, RecipeRole::Neutral))
+                .collect();
+            clips.extend(styled.iter().map(|p| clip(p, RecipeRole::Styled)));
+            let r = Recipe {
+                attribute,
+                preset,
+                gp_cycles: None,
+                base_url,
+                clips,
+            };
+            print_link(&ShareLink::new(&origin, Kind::Recipe, &recipe::encode(&r)?));
+        }
+    }
+    Ok(())
+}
+
+fn table(data: &Path, filter: &Path, origin_bytes: usize) -> Result<()> {
+    let f = read_filter(filter)?;
+    let clips = TEST_CONTENTS
+        .iter()
+        .map(|c| read_clip(&data.join(format!("dataset-1_{c}_normal_001.bvh"))))
+        .collect::<Result<Vec<_>>>()?;
+    let mut rows = Vec::new();
+    for (label, options) in candidate_options() {
+        rows.push(measure(&label, &f, &options, &clips)?);
+    }
+    print!(
+        "{}",
+        format_table(&filter.display().to_string(), origin_bytes, &rows)
+    );
+    Ok(())
+}
