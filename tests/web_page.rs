@@ -122,8 +122,10 @@ async fn player_shows_an_output_side_by_side_and_keeps_it_until_a_new_input() {
     assert_eq!(player.layout(), "side");
     assert!(player.set_layout("diagonal").is_err());
     player.set_trails(true);
-    assert!(player.tick(0.0) && player.tick(0.5));
-    assert_eq!(player.frame(), 15, "half a second at 30 fps");
+    // One tick advances at most 0.25 s (a stalled tab must not jump), so
+    // half a second takes several; 0.51 s keeps the frame off a boundary.
+    assert!(player.tick(0.0) && player.tick(0.2) && player.tick(0.4) && player.tick(0.51));
+    assert_eq!(player.frame(), 15, "0.51 s at 30 fps");
     player.pause();
     player.step_frames(-1);
     assert_eq!(player.frame(), 14);
