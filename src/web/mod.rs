@@ -63,6 +63,13 @@ pub fn demo_clip(name: &str, cycles: u32) -> Result<Object, JsValue> {
     let (content, style) = find_demo(name)
         .ok_or_else(|| js_error("param.invalid", &format!("no demo clip named {name:?}")))?;
     let clip = make_demo_clip(content, style, cycles.clamp(1, 64) as usize);
+    clip_object(&clip)
+}
+
+/// A clip as JS sees it: `{name, skeletonJson, frameTimeSecs, channelCount,
+/// frameCount, frames}`, `frames` a fresh Float32Array the Worker can
+/// transfer; the page's Player loads this shape wherever it comes from.
+pub(crate) fn clip_object(clip: &crate::motion::Clip) -> Result<Object, JsValue> {
     let skeleton_json =
         serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
     let values: Vec<f32> = clip.values.iter().map(|&v| v as f32).collect();

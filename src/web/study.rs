@@ -3,7 +3,7 @@
 //! these on the main thread (cheap: designs, sessions, tables) and the
 //! stimulus exports in its Worker (BVH parsing and filter application).
 
-use super::{js_error, set};
+use super::{clip_object, js_error, set};
 use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
@@ -15,8 +15,7 @@ use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
     ParticipantSession, Rating, Response, StudyError,
 };
-use crate::Clip;
-use js_sys::{Float32Array, Object};
+use js_sys::Object;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
@@ -205,25 +204,6 @@ impl StudySession {
             .map(|rows| to_json(&rows))
             .map_err(study_error)
     }
-}
-
-/// The shape `demoClip` returns, so the page's Player loads either.
-fn clip_object(clip: &Clip) -> Result<Object, JsValue> {
-    let skeleton_json =
-        serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
-    let values: Vec<f32> = clip.values.iter().map(|&v| v as f32).collect();
-    let out = Object::new();
-    set(&out, "name", &clip.name.as_str().into());
-    set(&out, "skeletonJson", &skeleton_json.into());
-    set(&out, "frameTimeSecs", &clip.frame_time_secs.into());
-    set(&out, "channelCount", &(clip.channel_count() as u32).into());
-    set(&out, "frameCount", &(clip.frame_count() as u32).into());
-    set(
-        &out,
-        "frames",
-        &Float32Array::from(values.as_slice()).into(),
-    );
-    Ok(out)
 }
 
 fn core_error(e: crate::Error) -> JsValue {
