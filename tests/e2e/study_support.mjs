@@ -138,6 +138,10 @@ export async function rateTrial(page, position, levels, timeout = 20_000) {
     await page.click(`button.level[data-scale="${scaleId}"][data-level="${level}"]`);
   }
   await page.click('#next:not([disabled])');
+  // The page shows the next trial (or the end) only once the answer is in
+  // IndexedDB, so waiting for that makes a following reload lose nothing.
+  await page.waitForFunction((p) => document.body.dataset.phase !== 'trial' || document.body.dataset.trial !== String(p),
+    position, { timeout });
   return stimulus;
 }
 
