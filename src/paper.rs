@@ -21,6 +21,10 @@ use crate::filter::{
     StyleFilter,
 };
 use crate::motion::Clip;
+use crate::study::design::{
+    paper_design, ClipRef, FilterSpec, InputSpec, StudyDesign, PAPER_ALPHA,
+};
+use crate::study::StudyError;
 use crate::Error;
 use serde::{Deserialize, Serialize};
 
@@ -110,6 +114,47 @@ pub fn grid_file_names(styles: &[&str]) -> Vec<String> {
         }
     }
     names
+}
+
+/// The paper's questionnaire over this grid: the neutral take of every
+/// grid content (fetched from `base_url`, the folder the grid read) and its
+/// output through every filter at the paper's α, 6 + 36 = 42 stimuli.
+/// `filter_links` pairs each attribute with its filter's `#f=` share link,
+/// so the study page rebuilds the very filters the grid trained.
+pub fn grid_study_design(
+    base_url: &str,
+    filter_links: &[(String, String)],
+) -> Result<StudyDesign, StudyError> {
+    let folder = if base_url.ends_with('/') {
+        base_url.to_string()
+    } else {
+        format!("{base_url}/")
+    };
+    let inputs: Vec<InputSpec> = GRID_CONTENTS
+        .iter()
+        .map(|c| {
+            let name = dataset_file_name(c.content, NEUTRAL, 1);
+            InputSpec {
+                id: c.content.to_string(),
+                label: format!("{} ({})", c.content, c.paper_motion),
+                clip: ClipRef {
+                    url: Some(format!("{folder}{name}")),
+                    name,
+                    embedded_bvh: None,
+                },
+            }
+        })
+        .collect();
+    let filters: Vec<FilterSpec> = filter_links
+        .iter()
+        .map(|(attribute, link)| FilterSpec {
+            id: attribute.clone(),
+            attribute: attribute.clone(),
+            alpha: PAPER_ALPHA,
+            link: Some(link.clone()),
+        })
+        .collect();
+    paper_design(&inputs, &filters)
 }
 
 /// One finished cell.

@@ -185,3 +185,49 @@ fn rows_outside_the_six_attributes_are_rejected() {
         .unwrap();
     assert_eq!(err.code(), "param.invalid");
 }
+
+#[test]
+fn the_grid_study_has_the_papers_42_stimuli_with_dataset_urls_and_links() {
+    let links: Vec<(String, String)> = PAPER_ATTRIBUTES
+        .iter()
+        .map(|(_, a)| {
+            (
+                a.to_string(),
+                format!("http://127.0.0.1:8000/#f=link-of-{a}"),
+            )
+        })
+        .collect();
+    let design = grid_study_design("http://127.0.0.1:8000/dataset", &links).unwrap();
+    assert_eq!(design.stimuli.len(), 42);
+    let first = &design.stimuli[0];
+    assert_eq!(first.id, "walk-left");
+    match &first.kind {
+        crate::study::design::StimulusKind::Input { clip } => assert_eq!(
+            clip.url.as_deref(),
+            Some("http://127.0.0.1:8000/dataset/dataset-1_walk-left_normal_001.bvh")
+        ),
+        other => panic!("first stimulus is an input, got {other:?}"),
+    }
+    let out = design.stimulus("dance-short+sad-looking").unwrap();
+    match &out.kind {
+        crate::study::design::StimulusKind::Filtered {
+            filter_link,
+            alpha,
+            attribute,
+            ..
+        } => {
+            assert_eq!(
+                filter_link.as_deref(),
+                Some("http://127.0.0.1:8000/#f=link-of-sad-looking")
+            );
+            assert_eq!(*alpha, 1.5, "the paper's alpha");
+            assert_eq!(attribute, "sad-looking");
+        }
+        other => panic!("a filtered stimulus, got {other:?}"),
+    }
+    // Every attribute lies at one end of one of the paper's scales, so the
+    // analysis knows which direction each one-tailed test looks.
+    for (_, a) in PAPER_ATTRIBUTES {
+        assert!(design.scales.iter().any(|s| s.end_for(a).is_some()), "{a}");
+    }
+}

@@ -46,13 +46,24 @@ pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<Strin
         .map_err(study_error)
 }
 
+/// The paper's 42-stimulus study over the "Reproduce the paper" grid:
+/// `filter_links_json` is `[[attribute, link], ...]`, `base_url` the
+/// dataset folder the grid read. Returns the design JSON.
+#[wasm_bindgen(js_name = studyPaperGridDesign)]
+pub fn study_paper_grid_design(base_url: &str, filter_links_json: &str) -> Result<String, JsValue> {
+    let links: Vec<(String, String)> = from_json("filter links", filter_links_json)?;
+    crate::paper::grid_study_design(base_url, &links)
+        .map(|d| to_json(&d))
+        .map_err(study_error)
+}
+
 /// Validates a design; returns it normalised (defaults filled in).
 #[wasm_bindgen(js_name = studyCheckDesign)]
 pub fn study_check_design(design_json: &str) -> Result<String, JsValue> {
     design(design_json).map(|d| to_json(&d))
 }
 
-/// `{fragment, length, recommendedMax}`: the link fragment (`sfs1.…`).
+/// `{fragment, length, recommendedMax}`: the link fragment (`sfs2.…`).
 #[wasm_bindgen(js_name = studyLink)]
 pub fn study_link(design_json: &str) -> Result<Object, JsValue> {
     let d = design(design_json)?;

@@ -94,6 +94,22 @@ describe('paper grid on webgl2 (full run)', () => {
     const text = await (await download.createReadStream()).toArray().then((chunks) => Buffer.concat(chunks).toString('utf8'));
     assert.match(text, /^HIERARCHY\n/);
     assert.match(text, /\nMOTION\nFrames: \d+\nFrame Time: /);
+
+    // The grid becomes the paper's questionnaire: the designer opens with
+    // its 42 stimuli, filters carried as share links, inputs as dataset URLs.
+    await page.click('#paper-study:not([disabled])');
+    await page.waitForFunction(() => document.body.dataset.paperStudy === 'ready' || document.body.dataset.error);
+    const href = await page.getAttribute('#paper-study-link', 'href');
+    assert.match(href, /study\.html#design&s=sfs2\./);
+    const { page: designer, errors: designerErrors } = await openPage(browser.context, href);
+    await designer.waitForFunction(() => document.body.dataset.designFrom === 'link' || document.body.dataset.error);
+    assert.equal(await designer.evaluate(() => document.body.dataset.stimuli), '42');
+    const rows = await designer.locator('#design-stimuli tbody tr').count();
+    assert.equal(rows, 42, 'every stimulus is listed for editing');
+    await designer.click('#make-link');
+    await designer.waitForFunction(() => document.body.dataset.link === 'ready');
+    assert.match(await designer.inputValue('#study-link'), /study\.html#s=sfs2\./);
+    assert.deepEqual(designerErrors, []);
     assert.deepEqual(errors, []);
   });
 });

@@ -6,6 +6,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
+import { inflateRawSync } from 'node:zlib';
 import { checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
 import {
   SHARED_OK, PAPER_STYLES, trainedFilters, sideServer, studyFragment, baseDesign, inputStimulus, filteredStimulus,
@@ -285,7 +286,8 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     await page.click('#make-link');
     await page.waitForFunction(() => document.body.dataset.link === 'ready');
     const link = await page.inputValue('#study-link');
-    const design = JSON.parse(Buffer.from(link.split('#s=sfs1.')[1], 'base64url').toString('utf8'));
+    // sfs2: base64url of raw-deflated {design, filterLinks}, read here with node's own zlib.
+    const design = JSON.parse(inflateRawSync(Buffer.from(link.split('#s=sfs2.')[1], 'base64url')).toString('utf8')).design;
     assert.deepEqual(design.scales[1].levels, ['Old', 'Neither', 'Young']);
     assert.deepEqual(design.scales[1].scores, [-1, 0, 1]);
     assert.equal(design.stimuli.length, 3);

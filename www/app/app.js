@@ -5,6 +5,7 @@
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
+import { sessionStudyLink } from './to-study.js';
 
 // The dataset button's files: every walk (neutral and styled, the training
 // set) and the neutral take of each test content.
@@ -40,7 +41,7 @@ function checksum(frames) {
   return sum.toPrecision(12);
 }
 
-export function startApp({ pool, player, params, setStatus }) {
+export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
   const clips = new Map(); // id -> {id, name, source, row, summary, role, frames}
   const filters = new Map(); // id -> {id, attribute, bytes}
@@ -108,9 +109,10 @@ export function startApp({ pool, player, params, setStatus }) {
     return loaded;
   }
 
-  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?}]. */
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?, url?}]
+   *  (`url`: where a public file came from, so a study can point at it). */
   async function addFiles(files) {
-    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }, f.role));
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes, url: f.url ?? null }, f.role));
     return Promise.all(added);
   }
 
@@ -338,6 +340,21 @@ export function startApp({ pool, player, params, setStatus }) {
     download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
   }
 
+  // --- this session as a perception study (www/app/to-study.js) ---
+  function designStudy() {
+    try {
+      const out = sessionStudyLink(wasm, { clips, filters, alpha: Number($('alpha').value), appUrl: `${location.origin}${location.pathname}` });
+      const a = $('design-study-link');
+      a.href = out.href;
+      a.textContent = `Open the study designer: ${out.inputs} inputs and ${out.outputs} filtered outputs (link of ${out.length} characters)`
+        + (out.skipped.length ? `; left out, too large to embed: ${out.skipped.join(', ')}` : '');
+      a.hidden = false;
+      body.dataset.sessionStudy = 'ready';
+    } catch (e) {
+      note(e.message, e.code ?? 'app.study');
+    }
+  }
+
   // --- the dataset button: the same path as dropped files ---
   async function loadDatasetClips() {
     const button = $('dataset-load');
@@ -392,6 +409,7 @@ export function startApp({ pool, player, params, setStatus }) {
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
   $('export-filter').addEventListener('click', exportFilter);
+  $('design-study').addEventListener('click', designStudy);
   $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
 
   // --- the embedded default: demo clips, a demo filter, input then output ---

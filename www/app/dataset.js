@@ -213,7 +213,7 @@ export async function loadDataset({
       const name = names[index];
       const url = new URL(encodeURIComponent(name), folder).href;
       const bytes = await fetchOne(url, controller.signal, fetchImpl);
-      results[index] = { name, bytes };
+      results[index] = { name, bytes, url };
       done += 1;
       onProgress({ done, total: names.length, name, byteLength: bytes.byteLength });
     }

@@ -80,9 +80,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     }
     table.append(tr);
   });
+  const studyButton = el('button', { type: 'button', id: 'paper-study', disabled: '' }, 'Design a study from this grid');
+  const studyLink = el('a', { id: 'paper-study-link', target: '_blank', rel: 'noopener', hidden: '' }, '');
   const controls = el('div', { class: 'controls' });
-  controls.append(baseInput, runButton, cancelButton);
-  container.append(heading, licence, controls, status, fileErrors, table);
+  controls.append(baseInput, runButton, cancelButton, studyButton);
+  container.append(heading, licence, controls, status, studyLink, fileErrors, table);
 
   let workers = [];
   const workerOf = new Map(); // attribute -> worker
@@ -168,6 +170,37 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     button.addEventListener('click', () => exportFrom(attribute, 'filter'));
   }
 
+  // The paper's questionnaire over this grid (42 stimuli), handed to the
+  // study designer as a link: each filter travels as its #f= share link,
+  // each input as its dataset URL, so the study page rebuilds these very
+  // outputs.
+  async function designStudy() {
+    studyButton.disabled = true;
+    try {
+      const appUrl = `${location.origin}${location.pathname}`;
+      const links = [];
+      for (const a of axes.attributes) {
+        const worker = workerOf.get(a.attribute);
+        if (!worker) throw Object.assign(new Error(`the ${a.attribute} filter is not trained yet`), { code: 'paper.study' });
+        const reply = await request(worker, PAPER_MSG.paperExport, { what: 'filter', attribute: a.attribute });
+        const text = new TextDecoder().decode(reply.bytes);
+        links.push([a.attribute, wasm.studyFilterShareLink(`${a.attribute}.stfilter.json`, text, appUrl)]);
+      }
+      const base = new URL(baseInput.value, location.href).href;
+      const design = wasm.studyPaperGridDesign(base, JSON.stringify(links));
+      const link = wasm.studyLink(design);
+      studyLink.href = new URL(`study.html#design&s=${link.fragment}`, location.href).href;
+      studyLink.textContent = `Open the study designer with this grid's 42 stimuli (link of ${link.length} characters)`;
+      studyLink.hidden = false;
+      body.dataset.paperStudy = 'ready';
+    } catch (e) {
+      showError(e?.code ?? 'paper.study', String(e?.message ?? e));
+    } finally {
+      studyButton.disabled = false;
+    }
+  }
+  studyButton.addEventListener('click', designStudy);
+
   function start() {
     stopWorkers();
     const thisRun = ++runId;
@@ -191,6 +224,8 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     body.dataset.paperCells = '0';
     runButton.disabled = true;
     cancelButton.disabled = false;
+    studyButton.disabled = true;
+    studyLink.hidden = true;
     shares.forEach((share, index) => {
       const worker = new Worker(new URL('../worker.js', import.meta.url), { type: 'module' });
       workers.push(worker);
@@ -235,6 +270,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
               cancelButton.disabled = true;
             }
             for (const r of msg.rows) rowExports.get(axes.attributes[r].attribute).disabled = false;
+            studyButton.disabled = axes.attributes.some((a) => !workerOf.has(a.attribute)) || done !== shares.length;
             break;
           case PAPER_MSG.paperExported:
             pending.delete(msg.id);

@@ -13,8 +13,8 @@ function designFrom(wasm, text) {
   const t = text.trim();
   if (t.startsWith('{')) return wasm.studyCheckDesign(t);
   const hash = t.includes('#') ? t.slice(t.indexOf('#') + 1) : t;
-  const link = hash.split('&').find((p) => p.startsWith('sfs1.') || p.startsWith('study=') || p.startsWith('s='));
-  if (!link) throw Object.assign(new Error('paste a study link (…#s=sfs1.…) or a design JSON'), { code: 'study.link' });
+  const link = hash.split('&').find((p) => /^sfs\d+\./.test(p) || p.startsWith('study=') || p.startsWith('s='));
+  if (!link) throw Object.assign(new Error('paste a study link (…#s=sfs2.…) or a design JSON'), { code: 'study.link' });
   return wasm.studyFromLink(link.replace(/^s=/, ''));
 }
 
@@ -29,7 +29,7 @@ const looksLikeDesign = (text) => {
 
 export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
   const files = new Map(); // name -> text; adding files keeps the earlier ones
-  const designBox = el('textarea', { id: 'analysis-design', rows: 3, placeholder: 'Study link (…#s=sfs1.…) or design JSON' });
+  const designBox = el('textarea', { id: 'analysis-design', rows: 3, placeholder: 'Study link (…#s=sfs2.…) or design JSON' });
   designBox.value = initialDesignLink;
   const fileInput = el('input', { id: 'analysis-files', type: 'file', multiple: true, accept: '.csv,.json,text/csv,application/json' });
   const alphaInput = el('input', { id: 'analysis-alpha', type: 'number', min: '0.0001', max: '0.5', step: '0.01', value: '0.05' });

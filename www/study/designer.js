@@ -1,6 +1,6 @@
 // Designer mode (study.html#design): builds a StudyDesign (the core's JSON
 // shape) from a form, checks it with the core, and shares it as a study
-// link (the core's `sfs1.` fragment). One click gives the paper's design:
+// link (the core's `sfs2.` fragment). One click gives the paper's design:
 // every input and every input x filter output (6 x 6 = 42 stimuli).
 import { el, download, showError, clearError, describe } from './dom.js';
 
@@ -44,7 +44,7 @@ export function parseFilterLines(text) {
   });
 }
 
-export function runDesigner({ wasm, root, datasetBase }) {
+export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
   let design = null; // the last design the core accepted or built
   const field = (id, label, input) => el('label', { class: 'field' }, label, input);
   const text = (id, value = '', rows = 3) => el('textarea', { id, rows }, value);
@@ -263,5 +263,11 @@ export function runDesigner({ wasm, root, datasetBase }) {
       el('p', {}, el('a', { id: 'open-link', href: '#', onclick: (e) => { e.preventDefault(); if (linkOut.value) window.open(linkOut.value, '_blank', 'noopener'); } }, 'Open the participant view'))),
   );
   renderEditor();
+  if (initialLink) {
+    attempt(() => {
+      setDesign(wasm.studyFromLink(initialLink));
+      document.body.dataset.designFrom = 'link';
+    });
+  }
   return { paperDesign, makeLink };
 }

@@ -29,7 +29,7 @@ window.addEventListener('unhandledrejection', (e) => { if (!panicked) showError(
 function hashParts() {
   const hash = location.hash.slice(1);
   const parts = hash.split('&').filter(Boolean);
-  const link = parts.find((p) => p.startsWith('s=') || p.startsWith('study=') || p.startsWith('sfs1.'));
+  const link = parts.find((p) => p.startsWith('s=') || p.startsWith('study=') || /^sfs\d+\./.test(p));
   return { mode: parts[0] ?? '', link: link?.replace(/^(s|study)=/, '') ?? null };
 }
 
@@ -56,12 +56,13 @@ async function main() {
   const jatos = mode === 'design' || mode.startsWith('analy') ? null : await loadJatos();
   if (mode === 'design') {
     body.dataset.mode = 'design';
-    runDesigner({ wasm, root, datasetBase: new URL('dataset/', location.href).href });
+    // #design&s=<link>: the app or the paper grid hands over a design to edit.
+    runDesigner({ wasm, root, datasetBase: new URL('dataset/', location.href).href, initialLink: link });
     return;
   }
   if (mode === 'analyse' || mode === 'analyze') {
     body.dataset.mode = 'analyse';
-    runAnalysis({ wasm, root, initialDesignLink: link ? `sfs1.${link.replace(/^sfs1\./, '')}` : '' });
+    runAnalysis({ wasm, root, initialDesignLink: link ?? '' });
     return;
   }
   let studyLink = link;
