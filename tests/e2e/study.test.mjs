@@ -71,10 +71,19 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.ok(pixels.hasSkeleton, `no skeleton drawn: ${JSON.stringify(pixels)}`);
     assert.ok(await page.evaluate(() => document.documentElement.scrollWidth <= 390), 'no horizontal overflow at 390 px');
     seen.push(await rateTrial(page, 1, levelsFor));
+    // One rating given on the third trial before the reload comes back with it.
+    await page.waitForFunction(() => document.body.dataset.trial === '2' && document.querySelector('button.level:not([disabled])') !== null);
+    const third = await page.evaluate(() => document.body.dataset.stimulus);
+    const partial = levelsFor(third).gender;
+    await page.click(`button.level[data-scale="gender"][data-level="${partial}"]`);
+    await page.waitForFunction(() => document.body.dataset.draftSaved === '1');
 
-    await page.reload(); // mid-study: two trials answered
+    await page.reload(); // mid-study: two trials answered, one rating of the third given
     await page.waitForFunction(() => document.body.dataset.phase === 'trial');
     assert.equal(await page.evaluate(() => document.body.dataset.trial), '2', 'resumes at the first unanswered trial');
+    assert.equal(await page.evaluate(() => document.body.dataset.stimulus), third);
+    assert.equal(await page.getAttribute(`button.level[data-scale="gender"][data-level="${partial}"]`, 'aria-pressed'), 'true',
+      'the rating given before the reload is shown again');
     seen.push(await rateTrial(page, 2, levelsFor));
     seen.push(await rateTrial(page, 3, levelsFor));
     seen.push(await rateTrial(page, 4, levelsFor));

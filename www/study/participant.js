@@ -132,6 +132,8 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     clipStartMs = null;
     await ensurePlayer();
     const ratings = new Map();
+    // Ratings clicked before a reload come back (Next still waits for the watch time).
+    const draft = await store.draft(design.id, stimulus.id);
     const next = el('button', { id: 'next', disabled: true }, 'Next');
     const wait = el('p', { class: 'watch-hint', role: 'status' }, 'Loading the motion…');
     const scales = design.scales.map((scale) => {
@@ -142,8 +144,16 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
           ratings.set(scale.id, level);
           for (const b of e.currentTarget.parentElement.children) b.setAttribute('aria-pressed', String(b === e.currentTarget));
           update();
+          store.putDraft(design.id, stimulus.id, [...ratings]).then(() => { body.dataset.draftSaved = String(ratings.size); },
+            (err) => { const { code, message } = describe(err); showError(code, message); });
         },
       }, label));
+      for (const [scaleId, level] of draft) {
+        if (scaleId === scale.id && buttons[level]) {
+          ratings.set(scale.id, level);
+          buttons[level].setAttribute('aria-pressed', 'true');
+        }
+      }
       return el('fieldset', { class: 'scale', dataset: { scale: scale.id } },
         el('legend', {}, `${scale.leftLabel} – ${scale.rightLabel}`), el('div', { class: 'levels' }, buttons));
     });

@@ -11,9 +11,12 @@
 //  - outbox    (auto key): answers not yet acknowledged by the endpoint;
 //    written in the same transaction as the responses, so an answer is
 //    never stored without being queued for sending.
+//  - drafts    (key studyId): the ratings clicked on the current trial
+//    before Next, so a reload mid-trial shows them again; removed in the
+//    transaction that stores the trial's rows.
 
 const DB_NAME = 'stylefilter-study';
-const DB_VERSION = 1;
+const DB_VERSION = 2; // 2 added drafts
 
 function request(req) {
   return new Promise((ok, fail) => {
@@ -37,11 +40,14 @@ function done(tx) {
 export async function openStore(indexedDB = globalThis.indexedDB) {
   if (!indexedDB) throw storeError('IndexedDB is not available in this browser');
   const open = indexedDB.open(DB_NAME, DB_VERSION);
-  open.onupgradeneeded = () => {
+  open.onupgradeneeded = (e) => {
     const db = open.result;
-    db.createObjectStore('sessions', { keyPath: 'studyId' });
-    db.createObjectStore('responses', { keyPath: 'key' }).createIndex('byStudy', 'studyId');
-    db.createObjectStore('outbox', { keyPath: 'seq', autoIncrement: true }).createIndex('byStudy', 'studyId');
+    if (e.oldVersion < 1) {
+      db.createObjectStore('sessions', { keyPath: 'studyId' });
+      db.createObjectStore('responses', { keyPath: 'key' }).createIndex('byStudy', 'studyId');
+      db.createObjectStore('outbox', { keyPath: 'seq', autoIncrement: true }).createIndex('byStudy', 'studyId');
+    }
+    if (e.oldVersion < 2) db.createObjectStore('drafts', { keyPath: 'studyId' });
   };
   const db = await request(open);
   return new Store(db);
@@ -70,11 +76,25 @@ class Store {
 
   /** Stores one trial's rows and, with `queue`, queues them for sending. */
   async saveAnswer(studyId, rows, queue) {
-    const tx = this.tx(['responses', 'outbox'], 'readwrite');
+    const tx = this.tx(['responses', 'outbox', 'drafts'], 'readwrite');
     const responses = tx.objectStore('responses');
     for (const row of rows) responses.put({ key: rowKey(row), studyId, row });
     if (queue) tx.objectStore('outbox').add({ studyId, rows });
+    tx.objectStore('drafts').delete(studyId);
     await done(tx);
+  }
+
+  /** The ratings clicked so far on trial `stimulusId`: [[scaleId, level]]. */
+  async putDraft(studyId, stimulusId, ratings) {
+    const tx = this.tx(['drafts'], 'readwrite');
+    tx.objectStore('drafts').put({ studyId, stimulusId, ratings });
+    await done(tx);
+  }
+
+  /** The stored draft ratings of `stimulusId`, or [] (a draft of another trial is stale). */
+  async draft(studyId, stimulusId) {
+    const d = await request(this.tx(['drafts']).objectStore('drafts').get(studyId));
+    return d && d.stimulusId === stimulusId && Array.isArray(d.ratings) ? d.ratings : [];
   }
 
   /** Every stored row of the study, in trial order. */
