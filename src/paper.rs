@@ -14,6 +14,7 @@
 //! a pool of Workers): train one filter with [`Learner::step`], then one
 //! cell per step, so a Worker can post progress and each cell as it lands.
 
+use crate::dataset::{clip_file_name, NEUTRAL_STYLE, WALK_TAKES};
 use crate::evaluate::{evaluate, EvalOptions, Evaluation};
 use crate::experiment::{Library, PAPER_ATTRIBUTES};
 use crate::filter::{
@@ -76,15 +77,8 @@ pub const GRID_CONTENTS: [GridContent; 6] = [
     },
 ];
 
-const NEUTRAL: &str = "normal";
+const NEUTRAL: &str = NEUTRAL_STYLE;
 const TRAINING_CONTENT: &str = "walk";
-/// Training walk takes per style in the dataset.
-const WALK_TAKES: [u32; 2] = [1, 2];
-
-/// The dataset file name of `content` in `style`, take `take`.
-pub fn dataset_file_name(content: &str, style: &str, take: u32) -> String {
-    format!("dataset-1_{content}_{style}_{take:03}.bvh")
-}
 
 /// Every file the rows `styles` (dataset style words) need: neutral and
 /// styled walks, each content's neutral take, and the styled take of each
@@ -97,20 +91,20 @@ pub fn grid_file_names(styles: &[&str]) -> Vec<String> {
             names.push(name);
         }
     };
-    for take in WALK_TAKES {
-        push(dataset_file_name(TRAINING_CONTENT, NEUTRAL, take));
+    for take in 1..=WALK_TAKES {
+        push(clip_file_name(TRAINING_CONTENT, NEUTRAL, take));
     }
     for style in styles {
-        for take in WALK_TAKES {
-            push(dataset_file_name(TRAINING_CONTENT, style, take));
+        for take in 1..=WALK_TAKES {
+            push(clip_file_name(TRAINING_CONTENT, style, take));
         }
     }
     for c in GRID_CONTENTS {
-        push(dataset_file_name(c.content, NEUTRAL, 1));
+        push(clip_file_name(c.content, NEUTRAL, 1));
     }
     for style in styles {
         for c in GRID_CONTENTS.iter().filter(|c| c.has_styled_takes) {
-            push(dataset_file_name(c.content, style, 1));
+            push(clip_file_name(c.content, style, 1));
         }
     }
     names
@@ -133,7 +127,7 @@ pub fn grid_study_design(
     let inputs: Vec<InputSpec> = GRID_CONTENTS
         .iter()
         .map(|c| {
-            let name = dataset_file_name(c.content, NEUTRAL, 1);
+            let name = clip_file_name(c.content, NEUTRAL, 1);
             InputSpec {
                 id: c.content.to_string(),
                 label: format!("{} ({})", c.content, c.paper_motion),

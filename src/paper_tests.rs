@@ -46,7 +46,7 @@ fn every_grid_file_is_in_the_dataset() {
     // The contents said to lack styled takes really do (else the grid would
     // hide closures it could show).
     for c in GRID_CONTENTS.iter().filter(|c| !c.has_styled_takes) {
-        let styled = dataset_file_name(c.content, "old", 1);
+        let styled = clip_file_name(c.content, "old", 1);
         assert!(!std::path::Path::new(dir).join(styled).exists());
     }
 }
