@@ -1,15 +1,17 @@
 //! The share codec's size/fidelity table on the dataset (issue 6): a filter
-//! learned from the 4 walk clips of one attribute (`normal` and `old`, the
-//! paper's "elderish"), encoded with each candidate representation,
-//! decoded, and applied next to the full-precision filter to the neutral
-//! clip of every test content (`experiment::TEST_CONTENTS`), α = default,
-//! timing kept. The table is printed (`--nocapture`); pinned: the exact
-//! representation (the links' default) reproduces the full-precision
-//! output (within 1e-9°), and for the unified preset 16-bit coefficients
-//! stay within 0.5° RMS joint rotation on every test content. The
-//! QR-sized representations do NOT meet 0.5° (measured 3-12° RMS): the
-//! trained GPs are near-interpolants whose predictions on other contents
-//! hang on the training table's low digits; the table shows it.
+//! learned from the 4 walk clips of one attribute (`normal` and the style,
+//! both takes), encoded with each candidate representation, decoded, and
+//! applied next to the full-precision filter to the neutral clip of every
+//! test content (`experiment::TEST_CONTENTS`), α = default, timing kept.
+//! The tables are printed (`--nocapture`); pinned, for each of the six
+//! attributes (unified preset): the exact representation (the links'
+//! default) reproduces the full-precision output (within 1e-9°), and
+//! 16-bit coefficients stay within 0.5° RMS joint rotation on every test
+//! content. The QR-sized representations do NOT meet 0.5° (measured 4-13°
+//! RMS worst, unified; 30-80°, paper): the trained GPs are
+//! near-interpolants whose predictions on other contents hang on the
+//! training table's low digits. The conditioning rows show it: moving the
+//! training poses by ±1e-4 rad moves the filter's own output about as far.
 //!
 //! `STYLEFILTER_SHARE_FILTER=path.json` measures a filter file instead of
 //! training one (the paper preset trains for minutes unoptimised).
@@ -17,9 +19,11 @@
 mod common;
 
 use std::path::Path;
-use stylefilter::codec::fidelity::{candidate_options, format_table, measure};
+use stylefilter::codec::fidelity::{
+    candidate_options, format_summary, format_table, measure, AttributeSummary,
+};
 use stylefilter::codec::{CompactOptions, QR_MAX_BYTES};
-use stylefilter::experiment::TEST_CONTENTS;
+use stylefilter::experiment::{PAPER_ATTRIBUTES, TEST_CONTENTS};
 use stylefilter::filter::{LearnParams, Learner, Preset, StyleFilter, TrainingClip};
 use stylefilter::roles::Role;
 use stylefilter::{bvh, Clip};
@@ -35,14 +39,14 @@ fn read(dir: &Path, name: &str) -> Clip {
         .clip
 }
 
-fn train(dir: &Path, preset: Preset) -> StyleFilter {
+fn train(dir: &Path, style: &str, attribute: &str, preset: Preset) -> StyleFilter {
     let mut clips = Vec::new();
     for (style, role) in [
         ("normal", Role::Neutral),
         (
-            "old",
+            style,
             Role::Styled {
-                attribute: "elderish".into(),
+                attribute: attribute.into(),
             },
         ),
     ] {
@@ -110,8 +114,54 @@ fn share_links_of_a_walk_filter_reproduce_its_output_table_printed() {
             );
         }
         None => {
-            let filter = train(&dir, Preset::Unified);
+            let filter = train(&dir, "old", "elderish", Preset::Unified);
             table_for("walk normal+old, unified", &filter, &clips, true);
         }
+    }
+}
+
+#[test]
+fn every_attributes_walk_filter_shares_exactly_and_16_bit_within_half_a_degree() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let dir = shared.join("data/bandai-namco-1/data");
+    let clips = test_clips(&dir);
+    let mut summaries = Vec::new();
+    for (style, attribute) in PAPER_ATTRIBUTES {
+        let filter = train(&dir, style, attribute, Preset::Unified);
+        let summary = AttributeSummary::measure(&filter, &clips).expect("measure");
+        let form = |name: &str| {
+            summary
+                .forms
+                .iter()
+                .find(|r| r.representation == name)
+                .unwrap_or_else(|| panic!("no form {name}"))
+        };
+        let exact = form("exact f64");
+        assert!(
+            exact.gaps.iter().all(|(_, g)| g.max_deg <= 1e-9),
+            "{attribute}: exact link is not lossless: {:?}",
+            exact.gaps
+        );
+        let fine = form("all coefficients 16b");
+        assert!(
+            fine.within(0.5),
+            "{attribute}: 16-bit form off by {:.3}° RMS",
+            fine.worst_rms_deg()
+        );
+        summaries.push(summary);
+    }
+    println!("{}", format_summary(ORIGIN_BYTES, &summaries));
+    for s in &summaries {
+        let (qr, faithful) = s.best(ORIGIN_BYTES, 0.5);
+        println!(
+            "{}: smallest QR-sized form {:?} ({:?}° worst RMS); smallest within 0.5°: {:?} ({:?} link bytes)",
+            s.attribute,
+            qr.map(|r| &r.representation),
+            qr.map(|r| r.worst_rms_deg()),
+            faithful.map(|r| &r.representation),
+            faithful.map(|r| ORIGIN_BYTES + 3 + r.payload_bytes)
+        );
     }
 }

@@ -2,6 +2,15 @@
 //! the geodesic angle between the two outputs' local rotations, RMS over
 //! joints and frames (and the largest), in degrees. The size/fidelity
 //! table (`share table`, `tests/codec_fidelity.rs`) is built from it.
+//!
+//! [`conditioning`] says why no QR-sized form reproduces a trained filter:
+//! it moves every training pose by a tiny, fixed pattern, re-solves the
+//! GP weights, and measures how far the filter's OWN output moves. Measured
+//! on the dataset walks (issue 6's report): ±1e-4 rad moves the paper
+//! preset's output on the test contents by ~30° RMS and the unified
+//! preset's by ~0.3°, while its style closure stays the same to 0.003 —
+//! the trained GPs (log noise −64 to −11) are near-interpolants whose
+//! output off the training walk hangs on digits no compact table keeps.
 
 use super::{encode_filter, CodecError, CompactOptions};
 use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
@@ -67,6 +76,17 @@ impl FidelityRow {
     pub fn worst_rms_deg(&self) -> f64 {
         self.gaps.iter().fold(0.0, |a, (_, g)| a.max(g.rms_deg))
     }
+
+    /// Mean over the test clips of each clip's RMS gap.
+    pub fn mean_rms_deg(&self) -> f64 {
+        let sum: f64 = self.gaps.iter().map(|(_, g)| g.rms_deg).sum();
+        sum / self.gaps.len().max(1) as f64
+    }
+
+    /// Whether every clip stays within `max_rms_deg`.
+    pub fn within(&self, max_rms_deg: f64) -> bool {
+        self.gaps.iter().all(|(_, g)| g.rms_deg <= max_rms_deg)
+    }
 }
 
 /// Encodes `filter` with `options`, decodes it, applies both to every clip
@@ -79,25 +99,166 @@ pub fn measure(
 ) -> Result<FidelityRow, Error> {
     let payload = encode_filter(filter, options).map_err(codec_param)?;
     let decoded = super::decode_filter(&payload).map_err(codec_param)?;
-    let original = FilterPredictor::new(filter)?;
-    let shared = FilterPredictor::new(&decoded)?;
-    let apply = ApplyOptions {
-        alpha: filter.default_alpha,
-        speed: SpeedMode::Keep,
-    };
-    let gaps = clips
-        .iter()
-        .map(|clip| {
-            let a = original.apply(clip, &apply)?;
-            let b = shared.apply(clip, &apply)?;
-            Ok((clip.name.clone(), rotation_gap(&a, &b)?))
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
+    let gaps = gaps_between(filter, &decoded, clips)?;
     Ok(FidelityRow {
         representation: representation.to_string(),
         payload_bytes: payload.len(),
         gaps,
     })
+}
+
+/// Gaps between two filters' outputs on every clip (α = `a`'s default,
+/// timing kept).
+fn gaps_between(
+    a: &StyleFilter,
+    b: &StyleFilter,
+    clips: &[Clip],
+) -> Result<Vec<(String, RotationGap)>, Error> {
+    let (pa, pb) = (FilterPredictor::new(a)?, FilterPredictor::new(b)?);
+    let apply = ApplyOptions {
+        alpha: a.default_alpha,
+        speed: SpeedMode::Keep,
+    };
+    clips
+        .iter()
+        .map(|clip| {
+            let (x, y) = (pa.apply(clip, &apply)?, pb.apply(clip, &apply)?);
+            Ok((clip.name.clone(), rotation_gap(&x, &y)?))
+        })
+        .collect()
+}
+
+/// `filter` with every training pose of every GP part moved by `±eps_rad`
+/// (a fixed pseudo-random sign pattern, so the result is reproducible),
+/// the weights re-solved from the same targets and hyperparameters.
+pub fn perturbed_training_poses(filter: &StyleFilter, eps_rad: f64) -> Result<StyleFilter, Error> {
+    let mut out = filter.clone();
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    for part in &mut out.model.parts {
+        let gp = &part.gp;
+        let x = gp.x_train().map(|v| {
+            // SplitMix64 step: a sign per value, the same on every platform.
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            let sign = if (z ^ (z >> 31)) & 1 == 0 { 1.0 } else { -1.0 };
+            v + sign * eps_rad
+        });
+        part.gp = crate::gp::MultiGpModel::new(
+            x,
+            gp.t_train().clone(),
+            gp.coupling(),
+            gp.params().to_vec(),
+            gp.prior().clone(),
+        )?;
+    }
+    Ok(out)
+}
+
+/// How far `filter`'s own output moves when its training poses move by
+/// `±eps_rad` ([`perturbed_training_poses`]): a lower bound on what any
+/// lossy training table costs. `payload_bytes` is 0 (nothing is encoded).
+pub fn conditioning(
+    filter: &StyleFilter,
+    eps_rad: f64,
+    clips: &[Clip],
+) -> Result<FidelityRow, Error> {
+    let moved = perturbed_training_poses(filter, eps_rad)?;
+    Ok(FidelityRow {
+        representation: format!("poses ±{eps_rad:e} rad"),
+        payload_bytes: 0,
+        gaps: gaps_between(filter, &moved, clips)?,
+    })
+}
+
+/// One filter's rows of the per-attribute table.
+#[derive(Clone, Debug, Serialize)]
+pub struct AttributeSummary {
+    pub attribute: String,
+    pub preset: String,
+    /// Every [`candidate_options`] form, coarse to fine.
+    pub forms: Vec<FidelityRow>,
+    /// [`conditioning`] at 1e-6 and 1e-4 rad.
+    pub conditioning: Vec<FidelityRow>,
+}
+
+impl AttributeSummary {
+    /// Measures every candidate form and the filter's conditioning.
+    pub fn measure(filter: &StyleFilter, clips: &[Clip]) -> Result<AttributeSummary, Error> {
+        let forms = candidate_options()
+            .iter()
+            .map(|(label, options)| measure(label, filter, options, clips))
+            .collect::<Result<Vec<_>, Error>>()?;
+        let conditioning = [1e-6, 1e-4]
+            .iter()
+            .map(|&eps| conditioning(filter, eps, clips))
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(AttributeSummary {
+            attribute: filter.attribute.clone(),
+            preset: filter.provenance.preset.clone(),
+            forms,
+            conditioning,
+        })
+    }
+
+    /// The smallest form whose link (`origin_bytes` + `#f=` + payload)
+    /// fits a QR code, and the smallest within `max_rms_deg` everywhere.
+    pub fn best(
+        &self,
+        origin_bytes: usize,
+        max_rms_deg: f64,
+    ) -> (Option<&FidelityRow>, Option<&FidelityRow>) {
+        let smallest = |keep: &dyn Fn(&FidelityRow) -> bool| {
+            self.forms
+                .iter()
+                .filter(|r| keep(r))
+                .min_by_key(|r| r.payload_bytes)
+        };
+        (
+            smallest(&|r| origin_bytes + 3 + r.payload_bytes <= super::QR_MAX_BYTES),
+            smallest(&|r| r.within(max_rms_deg)),
+        )
+    }
+}
+
+/// The size/fidelity table per attribute: link bytes, QR fit, worst and
+/// mean RMS over the test clips for every form, then the filter's own
+/// conditioning rows.
+pub fn format_summary(origin_bytes: usize, summaries: &[AttributeSummary]) -> String {
+    let mut s = format!(
+        "link = {origin_bytes}-byte origin + \"#f=\" + payload; RMS: decoded vs full-precision output, per test clip\n{:<14} {:<8} {:<26} {:>6} {:>4} {:>9} {:>9}\n",
+        "attribute", "preset", "form", "link", "QR", "worst RMS", "mean RMS"
+    );
+    for a in summaries {
+        let rows = a.forms.iter().chain(&a.conditioning);
+        for r in rows {
+            let (link, fits) = if r.payload_bytes == 0 {
+                ("-".to_string(), "-")
+            } else {
+                let link = origin_bytes + 3 + r.payload_bytes;
+                (
+                    link.to_string(),
+                    if link <= super::QR_MAX_BYTES {
+                        "yes"
+                    } else {
+                        "no"
+                    },
+                )
+            };
+            s.push_str(&format!(
+                "{:<14} {:<8} {:<26} {:>6} {:>4} {:>9.3} {:>9.3}\n",
+                a.attribute,
+                a.preset,
+                r.representation,
+                link,
+                fits,
+                r.worst_rms_deg(),
+                r.mean_rms_deg()
+            ));
+        }
+    }
+    s
 }
 
 fn codec_param(e: CodecError) -> Error {
@@ -162,4 +323,82 @@ pub fn format_table(filter_name: &str, origin_bytes: usize, rows: &[FidelityRow]
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo::{demo_clip, DemoContent, DemoStyle};
+    use crate::filter::{LearnParams, Learner, Preset, TrainingClip};
+    use crate::roles::Role;
+
+    fn demo_filter() -> StyleFilter {
+        let clips = [
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Neutral,
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Neutral, 3),
+            },
+            TrainingClip {
+                content: "walk".into(),
+                role: Role::Styled {
+                    attribute: "old".into(),
+                },
+                clip: demo_clip(DemoContent::Walk, DemoStyle::Old, 3),
+            },
+        ];
+        let mut learner = Learner::new(&clips, LearnParams::preset(Preset::Unified)).unwrap();
+        learner.run().unwrap();
+        learner.finish().unwrap()
+    }
+
+    #[test]
+    fn perturbation_moves_every_training_pose_by_eps_both_ways_and_keeps_the_rest() {
+        let filter = demo_filter();
+        let eps = 1e-3;
+        let moved = perturbed_training_poses(&filter, eps).unwrap();
+        let (mut up, mut down) = (0, 0);
+        for (a, b) in filter.model.parts.iter().zip(&moved.model.parts) {
+            assert_eq!(a.gp.t_train(), b.gp.t_train());
+            assert_eq!(a.gp.params(), b.gp.params());
+            for (x, y) in a.gp.x_train().iter().zip(b.gp.x_train().iter()) {
+                let d = y - x;
+                assert!((d.abs() - eps).abs() < 1e-12, "moved by {d}");
+                if d > 0.0 {
+                    up += 1;
+                } else {
+                    down += 1;
+                }
+            }
+        }
+        // A sign pattern, not a shift: both signs in fair shares.
+        let n = (up + down) as f64;
+        assert!(
+            up as f64 > 0.4 * n && down as f64 > 0.4 * n,
+            "{up} up, {down} down"
+        );
+        assert_eq!(
+            perturbed_training_poses(&filter, eps).unwrap().model.parts[0]
+                .gp
+                .x_train(),
+            moved.model.parts[0].gp.x_train(),
+            "the pattern is deterministic"
+        );
+    }
+
+    #[test]
+    fn conditioning_is_zero_without_perturbation_and_grows_with_it() {
+        let filter = demo_filter();
+        let clips = [demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2)];
+        let none = conditioning(&filter, 0.0, &clips).unwrap();
+        assert!(none.worst_rms_deg() <= 1e-12, "{:?}", none.gaps);
+        let small = conditioning(&filter, 1e-6, &clips).unwrap();
+        let large = conditioning(&filter, 1e-2, &clips).unwrap();
+        assert!(
+            large.worst_rms_deg() > small.worst_rms_deg(),
+            "{small:?} {large:?}"
+        );
+        assert_eq!(large.payload_bytes, 0);
+        assert!((large.mean_rms_deg() - large.gaps[0].1.rms_deg).abs() < 1e-15);
+    }
 }

@@ -65,12 +65,16 @@ pub mod limits {
 /// How coarsely the model is kept (`share table`, `tests/codec_fidelity.rs`
 /// measure each choice).
 ///
-/// Measured on the dataset walks (see the report in `fidelity`): the
-/// trained GPs are near-interpolants (log noise −14 to −64), so their
+/// Measured on the dataset walks (six attributes, `share table`): the
+/// trained GPs are near-interpolants (log noise −11 to −64), so their
 /// predictions on other contents hang on the training table's low-order
-/// digits. Every QR-sized representation moves the output by 3-12° RMS;
-/// 16-bit coefficients stay within 0.05° for the unified preset only; the
-/// paper preset needs the exact table. Links therefore carry the exact
+/// digits ([`fidelity::conditioning`]: moving the training poses by
+/// ±1e-4 rad moves the unified filters' own output by 0.7-1.1° worst RMS,
+/// the paper's by ~30°). The QR-sized forms (dct6 6b, links of 2,954-2,979
+/// bytes from a 40-byte origin) are 6-13° RMS off (unified) and 38-80°
+/// (paper); 16-bit coefficients stay within 0.07° for the unified preset
+/// (11.6 KB links) but not the paper's (2-18°); the paper preset needs
+/// the exact table. Links therefore carry the exact
 /// form ([`CompactOptions::exact`]) by default, and QR codes carry recipes
 /// or, when it fits, the exact filter.
 #[derive(Clone, Copy, Debug, PartialEq)]

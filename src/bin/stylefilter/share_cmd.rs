@@ -5,12 +5,14 @@ use crate::learning::{read_clip, read_filter};
 use anyhow::{bail, Context, Result};
 use clap::Subcommand;
 use std::path::{Path, PathBuf};
-use stylefilter::codec::fidelity::{candidate_options, format_table, measure};
+use stylefilter::codec::fidelity::{
+    candidate_options, format_summary, format_table, measure, AttributeSummary,
+};
 use stylefilter::codec::qr::qr_svg;
 use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
-use stylefilter::experiment::TEST_CONTENTS;
-use stylefilter::filter::{FilterPredictor, Preset};
+use stylefilter::experiment::{train, PAPER_ATTRIBUTES, TEST_CONTENTS};
+use stylefilter::filter::{FilterPredictor, LearnParams, Preset};
 
 /// The origin links are written for when none is given.
 const DEFAULT_ORIGIN: &str = "https://example.org/stylefilter/";
@@ -35,13 +37,18 @@ pub enum ShareCommand {
         #[arg(long, default_value_t = 4)]
         module_px: usize,
     },
-    /// Size/fidelity table of the link forms on the dataset's test contents.
+    /// Size/fidelity table of the link forms on the dataset's test contents:
+    /// of one filter file (per clip), or, without --filter, of the six
+    /// attributes' walk filters trained here (per attribute).
     Table {
         /// The dataset's data folder (bandai-namco-1/data).
         data: PathBuf,
         /// A filter file (trained on the walks); its forms are compared.
         #[arg(long)]
-        filter: PathBuf,
+        filter: Option<PathBuf>,
+        /// Presets to train when no --filter is given.
+        #[arg(long, value_delimiter = ',', default_value = "paper,unified")]
+        preset: Vec<String>,
         #[arg(long, default_value_t = DEFAULT_ORIGIN.len())]
         origin_bytes: usize,
     },
@@ -144,9 +151,16 @@ pub fn run(command: ShareCommand) -> Result<()> {
         ShareCommand::Qr { link, module_px } => println!("{}", qr_svg(&link, module_px)?),
         ShareCommand::Table {
             data,
-            filter,
+            filter: Some(filter),
             origin_bytes,
+            ..
         } => table(&data, &filter, origin_bytes)?,
+        ShareCommand::Table {
+            data,
+            filter: None,
+            preset,
+            origin_bytes,
+        } => attribute_table(&data, &preset, origin_bytes)?,
         ShareCommand::Recipe {
             base_url,
             neutral,
@@ -180,12 +194,64 @@ pub fn run(command: ShareCommand) -> Result<()> {
     Ok(())
 }
 
-fn table(data: &Path, filter: &Path, origin_bytes: usize) -> Result<()> {
-    let f = read_filter(filter)?;
-    let clips = TEST_CONTENTS
+fn test_clips(data: &Path) -> Result<Vec<stylefilter::Clip>> {
+    TEST_CONTENTS
         .iter()
         .map(|c| read_clip(&data.join(format!("dataset-1_{c}_normal_001.bvh"))))
+        .collect()
+}
+
+/// Trains each attribute's walk filter (both takes of normal and the
+/// style) per preset, then prints the per-attribute table.
+fn attribute_table(data: &Path, presets: &[String], origin_bytes: usize) -> Result<()> {
+    let presets = presets
+        .iter()
+        .map(|p| {
+            Preset::from_name(p).with_context(|| format!("unknown preset {p:?} (paper, unified)"))
+        })
         .collect::<Result<Vec<_>>>()?;
+    let library = crate::learning::read_library(data)?;
+    let clips = test_clips(data)?;
+    let mut summaries = Vec::new();
+    for preset in presets {
+        for (style, attribute) in PAPER_ATTRIBUTES {
+            let set = library.training_set(style, &["walk"]);
+            if set.is_empty() {
+                eprintln!("{attribute}: no walk clips of style {style}; skipped");
+                continue;
+            }
+            eprintln!("training {attribute} ({})", preset.name());
+            let filter = train(&set, LearnParams::preset(preset))?;
+            summaries.push(AttributeSummary::measure(&filter, &clips)?);
+        }
+    }
+    print!("{}", format_summary(origin_bytes, &summaries));
+    for s in &summaries {
+        let (qr, faithful) = s.best(origin_bytes, 0.5);
+        let describe = |r: Option<&stylefilter::codec::fidelity::FidelityRow>| {
+            r.map_or("none".to_string(), |r| {
+                format!(
+                    "{} ({} bytes, worst {:.3} deg)",
+                    r.representation,
+                    origin_bytes + 3 + r.payload_bytes,
+                    r.worst_rms_deg()
+                )
+            })
+        };
+        println!(
+            "{} {}: smallest QR-sized form {}; smallest within 0.5 deg {}",
+            s.attribute,
+            s.preset,
+            describe(qr),
+            describe(faithful)
+        );
+    }
+    Ok(())
+}
+
+fn table(data: &Path, filter: &Path, origin_bytes: usize) -> Result<()> {
+    let f = read_filter(filter)?;
+    let clips = test_clips(data)?;
     let mut rows = Vec::new();
     for (label, options) in candidate_options() {
         rows.push(measure(&label, &f, &options, &clips)?);
