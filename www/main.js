@@ -96,7 +96,7 @@ async function main() {
   if (params.get('layout')) player.setLayout(params.get('layout'));
   setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
   // The tests reach the app through this handle (e.g. to make a Worker panic).
-  const app = startApp({ pool, player, params, setStatus });
+  const app = startApp({ pool, player, params, setStatus, wasm });
   globalThis.stylefilterApp = app;
   const paper = attachPaper({
     container: document.getElementById('paper'),

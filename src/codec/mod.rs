@@ -25,6 +25,7 @@ pub mod envelope;
 pub mod error;
 pub mod fidelity;
 pub mod joint_map;
+pub mod page;
 pub mod qr;
 pub mod recipe;
 mod v1;

@@ -8,6 +8,7 @@ mod kinematics;
 mod panic;
 mod paper;
 mod player;
+mod share;
 mod study;
 mod worker_api;
 
@@ -15,6 +16,7 @@ pub use bench::BenchSession;
 pub use kinematics::world_positions;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, Player};
+pub use share::*;
 pub use study::*;
 pub use worker_api::{next_step_budget, WorkerSession};
 

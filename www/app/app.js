@@ -5,6 +5,8 @@
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
+import { offerShare } from './share.js';
+import { attachShareOpen, linkInLocation } from './share-open.js';
 
 // The dataset button's files: every walk (neutral and styled, the training
 // set) and the neutral take of each test content.
@@ -28,7 +30,7 @@ const demoSource = (d) => ({ kind: 'demo', name: d.name, cycles: 3 });
  * loaded. Does nothing when the page will not play the demo.
  */
 export function prefetchDemo(pool, params) {
-  if (params.get('demo') || params.get('output') || params.get('nodemo') === '1') return;
+  if (params.get('demo') || params.get('output') || params.get('nodemo') === '1' || linkInLocation()) return;
   const first = DEMO_CLIPS[0];
   pool.ensureClip(0, { id: first.name, name: first.name, source: demoSource(first) }).catch(() => {});
 }
@@ -40,10 +42,10 @@ function checksum(frames) {
   return sum.toPrecision(12);
 }
 
-export function startApp({ pool, player, params, setStatus }) {
+export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
   const clips = new Map(); // id -> {id, name, source, row, summary, role, frames}
-  const filters = new Map(); // id -> {id, attribute, bytes}
+  const filters = new Map(); // id -> {id, attribute, bytes, params?, specs?}
   const jobs = new Map(); // jobId -> {attribute, specs, row}
   let nextClip = 1;
   let nextJob = 1;
@@ -99,6 +101,7 @@ export function startApp({ pool, player, params, setStatus }) {
       showSummary(clip.row, msg.summary, clip.role);
       refreshSelects();
       body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
+      shareOpen.clipLoaded(clip).catch((e) => note(e.message, e.code ?? 'share'));
       return clip;
     }, (e) => {
       showClipError(clip.row, e);
@@ -108,9 +111,10 @@ export function startApp({ pool, player, params, setStatus }) {
     return loaded;
   }
 
-  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?}]. */
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?, url?}];
+   *  `url` (where a public clip came from) lets its filters share a recipe link. */
   async function addFiles(files) {
-    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes }, f.role));
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes, url: f.url }, f.role));
     return Promise.all(added);
   }
 
@@ -202,12 +206,21 @@ export function startApp({ pool, player, params, setStatus }) {
       note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
       return [];
     }
-    return sets.map(({ attribute, specs }) => {
-      const jobId = `j${nextJob++}`;
-      jobs.set(jobId, { attribute, specs, row: jobRow(jobId, attribute) });
-      runJob(jobId);
-      return jobId;
-    });
+    return sets.map(({ attribute, specs }) => newJob(attribute, specs));
+  }
+
+  /** A job row for `specs`; `params` fixes its training parameters (a
+   *  recipe's), else each run reads the preset and cycles fields. */
+  function newJob(attribute, specs, params = null) {
+    const jobId = `j${nextJob++}`;
+    jobs.set(jobId, { attribute, specs, params, row: jobRow(jobId, attribute) });
+    runJob(jobId);
+    return jobId;
+  }
+
+  /** Trains one job with fixed params; resolves with its filter or null. */
+  function trainJob(attribute, specs, params) {
+    return jobs.get(newJob(attribute, specs, params)).done;
   }
 
   /** Runs (or reruns) a job under a fresh run id, so a late message from a
@@ -221,7 +234,8 @@ export function startApp({ pool, player, params, setStatus }) {
     job.row.querySelector('progress').value = 0;
     job.row.querySelector('.job-text').textContent = 'starting…';
     const startedMs = performance.now();
-    const done = pool.train(runId, job.specs, trainParams(), (p) => {
+    const params = job.params ?? trainParams();
+    const done = pool.train(runId, job.specs, params, (p) => {
       if (job.row.dataset.runId === runId) showProgress(job.row, p);
     });
     job.row.dataset.slot = String(pool.jobSlot(runId) ?? '');
@@ -232,7 +246,9 @@ export function startApp({ pool, player, params, setStatus }) {
       job.row.dataset.state = 'done';
       job.row.dataset.trainSecs = secs.toFixed(3);
       job.row.querySelector('.job-text').textContent = `trained in ${secs.toFixed(2)} s · step ratio ${msg.stepRatio.toFixed(3)}${msg.notes.length ? ` · ${msg.notes.join('; ')}` : ''}`;
-      return addFilter(jobId, msg.attribute, msg.bytes);
+      const filter = addFilterEntry(`f-${jobId}`, msg.attribute, msg.bytes, `${msg.attribute} (${jobId})`, { params, specs: job.specs });
+      offerShare(job.row, wasm, filter, download);
+      return filter;
     }, (e) => {
       if (job.row.dataset.runId !== runId) return null;
       job.row.dataset.state = e.code === 'filter.cancelled' ? 'cancelled' : 'failed';
@@ -245,11 +261,11 @@ export function startApp({ pool, player, params, setStatus }) {
     return result;
   }
 
-  function addFilter(jobId, attribute, bytes) {
-    const id = `f-${jobId}`;
+  /** Lists a filter (trained, or opened from a share link) under `id`. */
+  function addFilterEntry(id, attribute, bytes, label, meta = {}) {
     // A retrained job replaces its filter; Workers reload it on next use.
     for (const slot of pool.slots) slot?.filters.delete(id);
-    filters.set(id, { id, attribute, bytes });
+    filters.set(id, { id, attribute, bytes, ...meta });
     const select = $('filter');
     let option = [...select.options].find((o) => o.value === id);
     if (!option) {
@@ -257,13 +273,20 @@ export function startApp({ pool, player, params, setStatus }) {
       option.value = id;
       select.append(option);
     }
-    option.textContent = `${attribute} (${jobId})`;
+    option.textContent = label;
     select.value = id;
     body.dataset.filters = String(filters.size);
     return filters.get(id);
   }
 
   // --- apply, live α ---
+  /** Selects a filter and a clip and applies (a shared link's clips). */
+  function applyTo(filterId, clipId) {
+    $('filter').value = filterId;
+    $('apply-clip').value = clipId;
+    return applyNow();
+  }
+
   function applyRequest() {
     const filter = filters.get($('filter').value);
     const clip = clips.get($('apply-clip').value);
@@ -422,16 +445,34 @@ export function startApp({ pool, player, params, setStatus }) {
     return others;
   }
 
+  // --- share links: #f= / #r= in the URL replace the demo ---
+  const shareOpen = attachShareOpen({
+    wasm,
+    app: { addFiles, addFilterEntry, applyTo, trainJob, filters, offerShareOn: (row, f) => offerShare(row, wasm, f, download) },
+  });
+  const startDefault = () => {
+    if (params.get('nodemo') !== '1') startDemo().catch((e) => note(e.message, e.code ?? 'app.demo'));
+  };
+  // A link pasted into the address bar of the open page.
+  window.addEventListener('hashchange', () => {
+    const link = linkInLocation();
+    if (link) shareOpen.open(link);
+  });
+
   // ?output= (the preview tests) shows a fixed pair: no demo training.
   const demo = params.get('demo') ?? (params.get('output') ? 'demo_walk_neutral' : null);
-  if (demo) {
+  const link = linkInLocation();
+  if (link) {
+    // A broken link shows its message; the page then starts as without one.
+    shareOpen.open(link).then((ok) => { if (!ok) startDefault(); });
+  } else if (demo) {
     addClip(demo, { kind: 'demo', name: demo, cycles: 2 }).then((clip) => {
       if (clip) showInput(clip);
       else setStatus(`no demo clip ${demo}`);
     });
-  } else if (params.get('nodemo') !== '1') {
-    startDemo().catch((e) => note(e.message, e.code ?? 'app.demo'));
+  } else {
+    startDefault();
   }
 
-  return { pool, addFiles, clips, filters, jobs, startTraining, applyNow, show, inputShown: inputPromise };
+  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, inputShown: inputPromise };
 }

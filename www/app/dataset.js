@@ -181,9 +181,19 @@ async function fetchOne(url, signal, fetchImpl) {
 }
 
 /**
+ * Fetches one file by full URL (a share recipe's clip) with the same
+ * checks and DatasetError codes as loadDataset; resolves to an ArrayBuffer.
+ */
+export async function fetchFile(url, { signal = null, fetchImpl = globalThis.fetch.bind(globalThis) } = {}) {
+  const controller = new AbortController();
+  signal?.addEventListener('abort', () => controller.abort(), { once: true });
+  return fetchOne(url, controller.signal, fetchImpl);
+}
+
+/**
  * Fetches `names` (default: PAPER_CLIP_NAMES) from the folder `baseUrl`
  * (default: the public GitHub copy; relative URLs resolve against the page).
- * Resolves to [{name, bytes: ArrayBuffer}] in the order of `names`.
+ * Resolves to [{name, bytes: ArrayBuffer, url}] in the order of `names`.
  * `onProgress({done, total, name, byteLength})` runs after each file.
  * The first failure rejects with a DatasetError naming the URL and HTTP
  * status and cancels the fetches still running; `signal` cancels too.
@@ -213,7 +223,7 @@ export async function loadDataset({
       const name = names[index];
       const url = new URL(encodeURIComponent(name), folder).href;
       const bytes = await fetchOne(url, controller.signal, fetchImpl);
-      results[index] = { name, bytes };
+      results[index] = { name, bytes, url };
       done += 1;
       onProgress({ done, total: names.length, name, byteLength: bytes.byteLength });
     }

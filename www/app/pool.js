@@ -173,7 +173,13 @@ export class WorkerPool {
       return done;
     }
     if (!this.jobs.has(jobId)) return done; // cancelled while loading
-    const specs = clips.map((c) => ({ clipId: c.clip.id, role: c.role, ...(c.attribute ? { attribute: c.attribute } : {}) }));
+    const specs = clips.map((c) => ({
+      clipId: c.clip.id,
+      role: c.role,
+      ...(c.attribute ? { attribute: c.attribute } : {}),
+      // A share recipe names each clip's content; else the Worker guesses it.
+      ...(c.content ? { content: c.content } : {}),
+    }));
     slot.worker.postMessage(message(MSG.train, this.nextId++, { jobId, clips: specs, params }));
     return done;
   }

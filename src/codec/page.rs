@@ -1,0 +1,235 @@
+//! What the app page's share panel asks of the codec (issue 6, the browser
+//! half): the links of a filter file and of a training job, what an opened
+//! link holds in the shape the page lists, and fitting a clip with another
+//! skeleton to a shared filter's joints. `src/web/share.rs` only converts
+//! these to JS values, so every decision here is tested natively.
+
+use super::joint_map::{map_joints, rename_for_filter, JointMapping};
+use super::qr::qr_svg;
+use super::recipe::{self, Recipe, RecipeClip, RecipeRole};
+use super::{decode_link, filter_link, CodecError, Kind, ShareLink, Shared};
+use crate::filter::{Preset, StyleFilter};
+use crate::motion::Clip;
+use crate::skeleton::{Channel, Joint};
+use crate::workspace::files::{content_of, filter_file_bytes, read_filter_file};
+use crate::Error;
+
+/// Screen pixels per QR module: a version-40 code (177 modules + the quiet
+/// zone) is 740 px, which a phone reads off a laptop screen.
+pub const QR_MODULE_PX: usize = 4;
+
+/// A link with its QR code when it fits one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkShare {
+    pub link: ShareLink,
+    /// The QR code as an SVG document; `None` when the link is too long.
+    pub qr_svg: Option<String>,
+}
+
+impl LinkShare {
+    fn new(link: ShareLink) -> Result<LinkShare, CodecError> {
+        let qr_svg = if link.fits_qr {
+            Some(qr_svg(&link.link, QR_MODULE_PX)?)
+        } else {
+            None
+        };
+        Ok(LinkShare { link, qr_svg })
+    }
+}
+
+/// The app's URL without query or fragment: a link opens the plain page
+/// (the sender's test knobs such as `?gpCycles=` are not part of a filter).
+pub fn app_origin(page_url: &str) -> &str {
+    let end = page_url.find(['?', '#']).unwrap_or(page_url.len());
+    &page_url[..end]
+}
+
+/// The `#f=` link of a filter file (the bytes the app and `stylefilter
+/// train` write), in the codec's exact form, with its QR code if it fits.
+pub fn filter_file_share(
+    file_name: &str,
+    bytes: &[u8],
+    page_url: &str,
+) -> Result<LinkShare, Error> {
+    let filter = read_filter_file(file_name, bytes)?;
+    Ok(LinkShare::new(filter_link(app_origin(page_url), &filter)?)?)
+}
+
+/// One training clip of a job, as the page knows it: where it was fetched
+/// from and its role.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobClip {
+    pub url: String,
+    pub role: RecipeRole,
+}
+
+/// The recipe of a training job whose clips all came from public URLs:
+/// `clips` in the job's order (that order is part of training), contents
+/// guessed from the file names exactly as the Worker guesses them, so the
+/// receiver's training sees what the sender's did.
+pub fn job_recipe(
+    attribute: &str,
+    preset: Preset,
+    gp_cycles: Option<usize>,
+    clips: &[JobClip],
+) -> Result<Recipe, CodecError> {
+    let first = clips.first().ok_or_else(|| CodecError::Invalid {
+        field: "recipe clips",
+        reason: "the job has no clips".into(),
+    })?;
+    // The folder every clip URL shares: the recipe names paths below it.
+    let mut base = match first.url.rfind('/') {
+        Some(i) => first.url[..=i].to_string(),
+        None => String::new(),
+    };
+    for c in clips {
+        while !c.url.starts_with(&base) {
+            base.pop();
+            match base.rfind('/') {
+                Some(i) => base.truncate(i + 1),
+                None => base.clear(),
+            }
+        }
+    }
+    // Never below the scheme's `//`: a recipe names one origin.
+    if base.matches('/').count() < 3 {
+        return Err(CodecError::Invalid {
+            field: "recipe base URL",
+            reason: "the clips do not come from one site".into(),
+        });
+    }
+    let clips = clips
+        .iter()
+        .map(|c| {
+            let path = c.url[base.len()..].to_string();
+            RecipeClip {
+                content: content_of(&path),
+                path,
+                role: c.role,
+            }
+        })
+        .collect();
+    Ok(Recipe {
+        attribute: attribute.to_string(),
+        preset,
+        gp_cycles,
+        base_url: base,
+        clips,
+    })
+}
+
+/// The `#r=` link of a training job, with its QR code.
+pub fn job_recipe_share(recipe: &Recipe, page_url: &str) -> Result<LinkShare, CodecError> {
+    let payload = recipe::encode(recipe)?;
+    LinkShare::new(ShareLink::new(app_origin(page_url), Kind::Recipe, &payload))
+}
+
+/// A shared filter as the page lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpenedFilter {
+    pub attribute: String,
+    pub preset: String,
+    /// Training clip names with their roles (`neutral`, `styled:elderish`).
+    pub clips: Vec<(String, String)>,
+    /// The joints a clip needs: the motion root, then the layout.
+    pub expected_joints: Vec<String>,
+    /// The filter as a filter file, for the Workers (`loadFilter`).
+    pub file_bytes: Vec<u8>,
+}
+
+/// What an opened link holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Opened {
+    Filter(OpenedFilter),
+    /// The clips' full URLs come from [`Recipe::url`].
+    Recipe(Recipe),
+}
+
+/// The joints a clip needs for `filter`: its motion root, then its layout.
+pub fn expected_joints(filter: &StyleFilter) -> Vec<String> {
+    let mut names = vec![filter.motion_root.clone()];
+    names.extend(
+        filter
+            .joints
+            .iter()
+            .filter(|j| **j != filter.motion_root)
+            .cloned(),
+    );
+    names
+}
+
+/// Decodes a link (the whole URL, its fragment or a bare `f=`/`r=` value).
+pub fn open_link(link: &str) -> Result<Opened, Error> {
+    Ok(match decode_link(link)? {
+        Shared::Filter(filter) => Opened::Filter(OpenedFilter {
+            attribute: filter.attribute.clone(),
+            preset: filter.provenance.preset.clone(),
+            clips: filter.provenance.clips.clone(),
+            expected_joints: expected_joints(&filter),
+            file_bytes: filter_file_bytes(&filter)?,
+        }),
+        Shared::Recipe(recipe) => Opened::Recipe(recipe),
+    })
+}
+
+/// A clip fitted to a filter's joints: mapped joints renamed to the
+/// filter's names, and every unmapped filter joint added as a still leaf
+/// under the clip's first root (zero offset, zero rotation), so the filter
+/// reads the rest pose there and its output for it moves nothing visible.
+/// The user chooses this ("Go on") after seeing the unmapped list.
+pub fn fit_clip(clip: &Clip, mapping: &JointMapping) -> Clip {
+    let mut out = rename_for_filter(clip, mapping);
+    let Some(root) = out.skeleton.roots().next() else {
+        return out;
+    };
+    let old_channels = out.channel_count();
+    let frames = out.frame_count();
+    let order = [Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
+    let mut first_channel = old_channels;
+    for name in &mapping.unmapped {
+        out.skeleton.joints.push(Joint {
+            name: name.clone(),
+            parent: Some(root),
+            offset: [0.0; 3],
+            channels: order.to_vec(),
+            first_channel,
+            end_site: Some([0.0; 3]),
+        });
+        first_channel += order.len();
+    }
+    let added = first_channel - old_channels;
+    if added > 0 {
+        let mut values = Vec::with_capacity(frames * first_channel);
+        for f in 0..frames {
+            values.extend_from_slice(&clip.values[f * old_channels..(f + 1) * old_channels]);
+            values.extend(std::iter::repeat_n(0.0, added));
+        }
+        out.values = values;
+    }
+    out.name = fitted_name(&clip.name);
+    out
+}
+
+/// `walk.bvh` fitted to a filter is listed as `walk.mapped.bvh`.
+pub fn fitted_name(clip_name: &str) -> String {
+    let stem = clip_name
+        .strip_suffix(".bvh")
+        .or_else(|| clip_name.strip_suffix(".BVH"))
+        .unwrap_or(clip_name);
+    format!("{stem}.mapped.bvh")
+}
+
+/// Maps `clip`'s joints onto `expected` (see [`expected_joints`]).
+pub fn map_clip_joints(expected: &[String], clip: &Clip) -> JointMapping {
+    let names: Vec<String> = clip
+        .skeleton
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
+    map_joints(expected, &names)
+}
+
+#[cfg(test)]
+#[path = "page_tests.rs"]
+mod tests;

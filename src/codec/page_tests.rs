@@ -1,0 +1,246 @@
+use super::*;
+use crate::demo::{demo_clip, DemoContent, DemoStyle};
+use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, Learner, SpeedMode, TrainingClip};
+use crate::roles::Role;
+use std::sync::OnceLock;
+
+const PAGE: &str = "http://127.0.0.1:8080/index.html?nodemo=1&gpCycles=15#f=old";
+
+/// A demo filter, trained once for the module (5 SCG cycles: quick, and
+/// sharing does not depend on how well it is trained).
+fn demo_filter() -> &'static StyleFilter {
+    static FILTER: OnceLock<StyleFilter> = OnceLock::new();
+    FILTER.get_or_init(|| {
+        let clip = |style, role| TrainingClip {
+            content: "walk".into(),
+            role,
+            clip: demo_clip(DemoContent::Walk, style, 3),
+        };
+        let clips = [
+            clip(DemoStyle::Neutral, Role::Neutral),
+            clip(
+                DemoStyle::Old,
+                Role::Styled {
+                    attribute: "elderish".into(),
+                },
+            ),
+        ];
+        let mut params = LearnParams::preset(Preset::Unified);
+        params.gp_cycles = 5;
+        let mut learner = Learner::new(&clips, params).unwrap();
+        learner.run().unwrap();
+        learner.finish().unwrap()
+    })
+}
+
+fn apply(filter: &StyleFilter, clip: &Clip) -> Result<Clip, Error> {
+    FilterPredictor::new(filter)?.apply(
+        clip,
+        &ApplyOptions {
+            alpha: 1.0,
+            speed: SpeedMode::Keep,
+        },
+    )
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn links_open_the_plain_app_page() {
+    assert_eq!(app_origin(PAGE), "http://127.0.0.1:8080/index.html");
+    assert_eq!(
+        app_origin("https://a.example/x/#r=1"),
+        "https://a.example/x/"
+    );
+    assert_eq!(app_origin("https://a.example/"), "https://a.example/");
+}
+
+#[test]
+fn a_filter_file_link_opens_as_the_same_filter_with_its_listing() {
+    let filter = demo_filter();
+    let bytes = filter_file_bytes(filter).unwrap();
+    let share = filter_file_share("elderish.filter.json", &bytes, PAGE).unwrap();
+    assert!(share
+        .link
+        .link
+        .starts_with("http://127.0.0.1:8080/index.html#f="));
+    assert_eq!(share.link.bytes, share.link.link.len());
+    assert_eq!(share.qr_svg.is_some(), share.link.fits_qr);
+    let Opened::Filter(opened) = open_link(&share.link.link).unwrap() else {
+        panic!("a filter link opens as a filter");
+    };
+    assert_eq!(opened.attribute, "elderish");
+    assert_eq!(opened.preset, "unified");
+    assert_eq!(opened.clips, filter.provenance.clips);
+    assert_eq!(opened.expected_joints[0], filter.motion_root);
+    assert_eq!(opened.expected_joints.len(), filter.joints.len() + 1);
+    // The opened filter file gives the sender's output: the exact form
+    // re-solves the same weights from the same table (1e-9 rad / cm).
+    let received = read_filter_file("link", &opened.file_bytes).unwrap();
+    let input = demo_clip(DemoContent::Run, DemoStyle::Neutral, 2);
+    let sent = apply(filter, &input).unwrap();
+    let got = apply(&received, &input).unwrap();
+    let worst = max_abs_diff(&sent.values, &got.values);
+    assert!(worst < 1e-9, "largest output difference {worst}");
+}
+
+#[test]
+fn a_link_too_long_for_a_qr_code_has_no_qr_code() {
+    let filter = demo_filter();
+    let bytes = filter_file_bytes(filter).unwrap();
+    let long_page = format!("https://example.org/{}/", "a".repeat(3000));
+    let share = filter_file_share("f.json", &bytes, &long_page).unwrap();
+    assert!(!share.link.fits_qr && share.link.bytes > super::super::QR_MAX_BYTES);
+    assert_eq!(share.qr_svg, None);
+}
+
+#[test]
+fn a_broken_filter_file_or_link_is_an_error_value_with_its_code() {
+    let e = filter_file_share("x.json", b"{not json", PAGE).unwrap_err();
+    assert_eq!(e.code(), "filter.file");
+    for (link, code) in [
+        ("https://a.example/", "codec.no_fragment"),
+        ("https://a.example/#f=%%%", "codec.base64"),
+        ("https://a.example/#f=AAAAAAAA", "codec.magic"),
+        ("https://a.example/#r=AAAAAAAA", "codec.magic"),
+    ] {
+        let e = open_link(link).unwrap_err();
+        assert_eq!(e.code(), code, "{link}: {e}");
+    }
+}
+
+fn job(urls: &[&str]) -> Vec<JobClip> {
+    urls.iter()
+        .enumerate()
+        .map(|(i, u)| JobClip {
+            url: u.to_string(),
+            role: if i < urls.len() / 2 {
+                RecipeRole::Neutral
+            } else {
+                RecipeRole::Styled
+            },
+        })
+        .collect()
+}
+
+#[test]
+fn a_job_from_one_folder_becomes_a_recipe_of_paths_below_it() {
+    let d = "http://127.0.0.1:8080/dataset/";
+    let clips = job(&[
+        &format!("{d}dataset-1_walk_normal_001.bvh"),
+        &format!("{d}dataset-1_walk_normal_002.bvh"),
+        &format!("{d}dataset-1_walk_old_001.bvh"),
+        &format!("{d}dataset-1_walk_old_002.bvh"),
+    ]);
+    let recipe = job_recipe("elderish", Preset::Unified, Some(15), &clips).unwrap();
+    assert_eq!(recipe.base_url, d);
+    assert_eq!(recipe.clips[2].path, "dataset-1_walk_old_001.bvh");
+    assert_eq!(recipe.clips[2].content, "walk");
+    assert_eq!(recipe.clips[2].role, RecipeRole::Styled);
+    assert_eq!(recipe.url(3).unwrap(), clips[3].url);
+    let share = job_recipe_share(&recipe, PAGE).unwrap();
+    assert!(share
+        .link
+        .link
+        .starts_with("http://127.0.0.1:8080/index.html#r="));
+    assert!(share.link.bytes < 400, "{} bytes", share.link.bytes);
+    assert!(share.qr_svg.is_some());
+    assert_eq!(open_link(&share.link.link).unwrap(), Opened::Recipe(recipe));
+}
+
+#[test]
+fn job_clips_in_sibling_folders_share_their_parent_and_other_sites_are_refused() {
+    let clips = job(&[
+        "https://a.example/d/x/walk_normal_1.bvh",
+        "https://a.example/d/y/walk_old_1.bvh",
+    ]);
+    let recipe = job_recipe("old", Preset::Paper, None, &clips).unwrap();
+    assert_eq!(recipe.base_url, "https://a.example/d/");
+    assert_eq!(recipe.clips[1].path, "y/walk_old_1.bvh");
+    let clips = job(&[
+        "https://a.example/walk_normal_1.bvh",
+        "https://b.example/walk_old_1.bvh",
+    ]);
+    let e = job_recipe("old", Preset::Paper, None, &clips).unwrap_err();
+    assert_eq!(e.code(), "codec.invalid");
+    // A URL the recipe format refuses (markup) fails on encoding.
+    let clips = job(&["https://a.example/\"x.bvh", "https://a.example/y.bvh"]);
+    let recipe = job_recipe("old", Preset::Paper, None, &clips).unwrap();
+    assert_eq!(
+        job_recipe_share(&recipe, PAGE).unwrap_err().code(),
+        "codec.bad_text"
+    );
+}
+
+/// The demo walk with three joints renamed: two to aliases the mapper
+/// knows, one to a name it cannot read.
+fn dialect_walk() -> Clip {
+    let mut clip = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2);
+    for (from, to) in [
+        ("Hips", "pelvis"),
+        ("LeftUpLeg", "l_thigh"),
+        ("Spine", "XSpineX"),
+    ] {
+        let i = clip.skeleton.find(from).unwrap();
+        clip.skeleton.joints[i].name = to.into();
+    }
+    clip.name = "dialect.bvh".into();
+    clip
+}
+
+#[test]
+fn a_clip_with_other_names_is_mapped_and_fitted_so_the_filter_applies() {
+    let filter = demo_filter();
+    let expected = expected_joints(filter);
+    let clip = dialect_walk();
+    let mapping = map_clip_joints(&expected, &clip);
+    assert!(!mapping.is_identity());
+    assert_eq!(mapping.unmapped, vec!["Spine".to_string()]);
+    assert!(mapping.pairs.contains(&("Hips".into(), "pelvis".into())));
+    assert!(mapping
+        .pairs
+        .contains(&("LeftUpLeg".into(), "l_thigh".into())));
+    assert_eq!(
+        apply(filter, &clip).unwrap_err().code(),
+        "filter.skeleton_mismatch"
+    );
+
+    let fitted = fit_clip(&clip, &mapping);
+    assert_eq!(fitted.name, "dialect.mapped.bvh");
+    assert_eq!(fitted.skeleton.joints.len(), clip.skeleton.joints.len() + 1);
+    assert_eq!(fitted.channel_count(), clip.channel_count() + 3);
+    assert_eq!(fitted.frame_count(), clip.frame_count());
+    // The clip's own channels are untouched; the added leaf is still.
+    let (old, new) = (clip.channel_count(), fitted.channel_count());
+    for f in 0..clip.frame_count() {
+        assert_eq!(&fitted.values[f * new..f * new + old], clip.frame(f));
+        assert_eq!(&fitted.values[f * new + old..(f + 1) * new], &[0.0; 3]);
+    }
+    // It survives the BVH round trip the page sends it through.
+    let reparsed = crate::bvh::parse("fitted.bvh", &crate::bvh::write(&fitted))
+        .unwrap()
+        .clip;
+    assert_eq!(
+        map_clip_joints(&expected, &reparsed).unmapped,
+        Vec::<String>::new()
+    );
+    let out = apply(filter, &reparsed).unwrap();
+    assert!(out.values.iter().all(|v| v.is_finite()));
+    let moved = max_abs_diff(&out.values, &reparsed.values);
+    assert!(moved > 1e-3, "the filter moves the fitted clip ({moved})");
+}
+
+#[test]
+fn a_clip_with_the_filters_own_names_needs_no_fitting() {
+    let filter = demo_filter();
+    let clip = demo_clip(DemoContent::Run, DemoStyle::Neutral, 1);
+    let mapping = map_clip_joints(&expected_joints(filter), &clip);
+    assert!(mapping.is_identity());
+    assert_eq!(fit_clip(&clip, &mapping).values, clip.values);
+}

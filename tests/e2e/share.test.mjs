@@ -1,0 +1,259 @@
+// Share links in the page (issue 6): a filter trained from the dataset in
+// one browser profile is shared as a #f= link and a #r= recipe link; a
+// fresh profile opening the filter link filters the same dropped clip to
+// the same output; the recipe's QR code decodes (jsQR) back to the link;
+// a fresh profile opening the recipe retrains to bit-identical filter
+// bytes from the local dataset (scripts/serve.mjs /dataset/); a clip with
+// another skeleton is mapped by alias with Stop and Go on; a hostile link
+// shows its message as text and the page keeps working. The steps share
+// the sender's state, in order. WebGL2: the GPU plays no part in sharing.
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { createHash } from 'node:crypto';
+import { existsSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import jsQR from 'jsqr';
+import { checkSkeletonPixels, decodePng, launch, openPage, startServer } from './harness.mjs';
+import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
+
+const DIALECTS = join(REPO_ROOT, '..', 'shared', 'data', 'bvh-dialects');
+const DIALECT = 'bvh-python_test_mocapbank.bvh'; // Collar/Hip/Knee names, no spine or toes
+const TEST_CLIP = 'dataset-1_run_normal_001.bvh';
+// The dataset button loads every walk; one attribute trains (the others
+// become test clips) so the step stays short. 15 GP cycles: quick, and
+// sharing does not depend on how well the filter is trained.
+const OTHER_STYLES = ['masculinity', 'feminine', 'childish', 'sad', 'happy'];
+const GP_CYCLES = 15;
+// The exact link re-solves the same GP weights from the same table: the
+// outputs agree to rounding (measured: identical f32 frames); 1e-6 rad / cm.
+const OUTPUT_TOLERANCE = 1e-6;
+const OUTPUT_COLORS = [[120, 219, 89], [230, 79, 199]]; // src/render/scene.rs OUTPUT_COLORS
+const MIN_OUTPUT_PIXELS = 150;
+
+function sharedMissing() {
+  if (existsSync(DATASET_DIR) && existsSync(DIALECTS)) return false;
+  if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} or ${DIALECTS} is missing: CI must provide ../shared`);
+  console.log('note: ../shared is missing; skipping the share suite');
+  return true;
+}
+
+async function outputPixels(page) {
+  const { width, height, rgba } = decodePng(await page.locator('#view').screenshot());
+  let n = 0;
+  for (let i = 0; i < width * height * 4; i += 4) {
+    if (OUTPUT_COLORS.some((c) => [0, 1, 2].every((k) => Math.abs(rgba[i + k] - c[k]) <= 40))) n++;
+  }
+  return n;
+}
+
+async function settle(page, n = 3) {
+  const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
+  await page.waitForFunction((m) => Number(document.body.dataset.framesDrawn) >= m, drawn + n);
+}
+
+/** A synthetic drop of files fetched by the page, as a drag from the desktop. */
+async function drop(page, files) {
+  await page.evaluate(async (list) => {
+    const transfer = new DataTransfer();
+    for (const { name, url, text } of list) {
+      const bytes = text !== undefined ? new TextEncoder().encode(text) : await (await fetch(url)).arrayBuffer();
+      transfer.items.add(new File([bytes], name));
+    }
+    document.getElementById('drop').dispatchEvent(new DragEvent('drop', { dataTransfer: transfer, bubbles: true, cancelable: true }));
+  }, files);
+}
+
+const outputFrames = (page) => page.evaluate(() => Array.from(globalThis.stylefilterApp.view.output.frames));
+const filterSha = (page, id) => page.evaluate(async (filterId) => {
+  const filter = globalThis.stylefilterApp.filters.get(filterId);
+  const digest = await crypto.subtle.digest('SHA-256', filter.bytes);
+  return [...new Uint8Array(digest)].map((b) => b.toString(16).padStart(2, '0')).join('');
+}, id);
+const sha = (buffer) => createHash('sha256').update(buffer).digest('hex');
+/** The link opened on WebGL2: the backend knob goes before the fragment. */
+const onWebgl2 = (link) => link.replace('#', '?backend=webgl2#');
+
+const skip = sharedMissing();
+
+describe('share links', { skip }, () => {
+  let server, base, sender, page, errors;
+  const sent = {};
+
+  before(async () => {
+    ({ server, url: base } = await startServer());
+    sender = await launch('webgl2');
+  });
+
+  after(async () => {
+    await sender?.close();
+    server?.close();
+  });
+
+  const row = (p, name) => p.locator(`#clip-rows tr:has(td.name:text-is("${name}"))`);
+
+  test('a filter trained from the dataset offers its link, length, copy, file and a recipe link with a QR code', async () => {
+    ({ page, errors } = await openPage(sender.context, `${base}?backend=webgl2&nodemo=1&gpCycles=${GP_CYCLES}&dataset=${base}dataset/`));
+    await sender.context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: base });
+    await page.waitForFunction(() => document.body.dataset.worker === 'ready');
+    await page.locator('#dataset-load').click();
+    await page.waitForFunction(() => /clips loaded|HTTP|failed/.test(document.getElementById('dataset-status').textContent), null, { timeout: 20_000 });
+    const total = Number((await page.locator('#dataset-status').textContent()).split(' ')[0]);
+    await page.waitForFunction((n) => Number(document.body.dataset.clipsLoaded) === n, total, { timeout: 20_000 });
+    for (const style of OTHER_STYLES) {
+      for (const take of ['001', '002']) await row(page, `dataset-1_walk_${style}_${take}.bvh`).locator('.role-select').selectOption('test');
+    }
+    await page.locator('#train').click();
+    const job = page.locator('#jobs li').first();
+    await page.waitForFunction(() => ['done', 'failed'].includes(document.querySelector('#jobs li')?.dataset.state), null, { timeout: 30_000 });
+    assert.equal(await job.getAttribute('data-state'), 'done', await job.locator('.job-text').textContent());
+    assert.equal(await page.locator('#jobs li').count(), 1, 'one attribute, one job');
+
+    await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+    await page.locator('#apply').click();
+    await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 15_000 });
+    sent.frames = await outputFrames(page);
+    sent.sha = await filterSha(page, 'f-j1');
+
+    await job.locator('.share-open').click();
+    const filterBlock = job.locator('.share-filter');
+    sent.link = await filterBlock.locator('.share-text').inputValue();
+    assert.match(sent.link, new RegExp(`^${base.replace(/[.]/g, '\\.')}#f=[A-Za-z0-9_-]+$`));
+    const bytes = Number(await filterBlock.getAttribute('data-bytes'));
+    assert.equal(bytes, Buffer.byteLength(sent.link));
+    assert.match(await filterBlock.locator('.share-head').textContent(), new RegExp(`Filter link: ${bytes.toLocaleString('en')} bytes`));
+    // The exact filter of four dataset walks does not fit a QR code (2,953 bytes).
+    assert.ok(bytes > 2953, `${bytes} bytes`);
+    assert.equal(await filterBlock.locator('.share-qr').count(), 0);
+    assert.match(await filterBlock.locator('.share-too-long').textContent(), /Too long for a QR code \(at most 2,953 bytes\)/);
+    const [download] = await Promise.all([page.waitForEvent('download'), filterBlock.locator('.share-download').click()]);
+    assert.equal(download.suggestedFilename(), 'elderish.filter.json');
+    assert.equal(sha(readFileSync(await download.path())), sent.sha, 'the offered file is the filter');
+
+    await filterBlock.locator('.share-copy').click();
+    await page.waitForFunction(() => document.querySelector('.share-filter .share-copied').dataset.copied);
+    assert.equal(await filterBlock.locator('.share-copied').getAttribute('data-copied'), 'clipboard');
+    assert.equal(await page.evaluate(() => navigator.clipboard.readText()), sent.link);
+
+    const recipeBlock = job.locator('.share-recipe');
+    sent.recipe = await recipeBlock.locator('.share-text').inputValue();
+    const recipeBytes = Number(await recipeBlock.getAttribute('data-bytes'));
+    assert.ok(recipeBytes < 500, `recipe link ${recipeBytes} bytes`);
+    console.log(`# filter link ${bytes} bytes, recipe link ${recipeBytes} bytes`);
+    assert.deepEqual(errors, []);
+  });
+
+  test('the recipe link\'s QR code, drawn from the page\'s SVG, decodes back to the link', async () => {
+    const image = await page.evaluate(async () => {
+      const img = document.querySelector('.share-recipe .share-qr');
+      await img.decode();
+      const canvas = document.createElement('canvas');
+      canvas.width = img.naturalWidth;
+      canvas.height = img.naturalHeight;
+      const ctx = canvas.getContext('2d');
+      ctx.drawImage(img, 0, 0);
+      const { data, width, height } = ctx.getImageData(0, 0, canvas.width, canvas.height);
+      return { data: Array.from(data), width, height };
+    });
+    assert.ok(image.width >= 100, `${image.width} px`);
+    const code = jsQR(new Uint8ClampedArray(image.data), image.width, image.height);
+    assert.ok(code, 'jsQR finds a QR code');
+    assert.equal(code.data, sent.recipe);
+  });
+
+  describe('opened in a fresh profile', () => {
+    let receiver, rpage, rerrors;
+
+    before(async () => {
+      receiver = await launch('webgl2');
+    });
+
+    after(async () => {
+      await receiver?.close();
+    });
+
+    test('the filter link lists the filter, and the same dropped clip gives the same output', async () => {
+      ({ page: rpage, errors: rerrors } = await openPage(receiver.context, onWebgl2(sent.link)));
+      await rpage.waitForFunction(() => document.body.dataset.sharedFilter || document.querySelector('#share-status').dataset.code, null, { timeout: 20_000 });
+      assert.equal(await rpage.evaluate(() => document.body.dataset.sharedFilter), 'elderish', await rpage.locator('#share-status').textContent());
+      const listing = await rpage.locator('#shared-filter').textContent();
+      assert.match(listing, /Shared filter: elderish/);
+      assert.match(listing, /preset unified; trained on 4 clips/);
+      assert.match(listing, /dataset-1_walk_old_001\.bvh \(styled:elderish\)/);
+      assert.match(listing, /motion root Hips and 20 joints: Spine, Chest, .*Toes_R/);
+      assert.equal(await rpage.evaluate(() => document.body.dataset.demo), undefined, 'no demo training');
+      await drop(rpage, [{ name: TEST_CLIP, url: `${base}dataset/${TEST_CLIP}` }]);
+      await rpage.waitForFunction(() => document.body.dataset.view === 'output' || document.querySelector('#app-status').dataset.code, null, { timeout: 20_000 });
+      assert.equal(await rpage.evaluate(() => document.body.dataset.view), 'output', await rpage.locator('#app-status').textContent());
+      const got = await outputFrames(rpage);
+      assert.equal(got.length, sent.frames.length);
+      let worst = 0;
+      for (let i = 0; i < got.length; i++) worst = Math.max(worst, Math.abs(got[i] - sent.frames[i]));
+      console.log(`# received filter: largest output difference ${worst}`);
+      assert.ok(worst <= OUTPUT_TOLERANCE, `largest output difference ${worst}`);
+      await settle(rpage);
+      assert.ok((await checkSkeletonPixels(rpage)).hasSkeleton, 'input drawn');
+      assert.ok(await outputPixels(rpage) > MIN_OUTPUT_PIXELS, 'output drawn');
+      assert.deepEqual(rerrors, []);
+    });
+
+    test('a clip with another skeleton is mapped by alias; Stop leaves it, Go on filters it', async () => {
+      const text = readFileSync(join(DIALECTS, DIALECT), 'utf8');
+      const applied = Number(await rpage.evaluate(() => document.body.dataset.applied));
+      await drop(rpage, [{ name: DIALECT, text }]);
+      await rpage.waitForFunction((n) => document.body.dataset.mappingPrompt === n, DIALECT, { timeout: 15_000 });
+      const prompt = rpage.locator('#share-mapping');
+      assert.equal(await prompt.isVisible(), true);
+      assert.equal(await prompt.locator('.mapping-unmapped').getAttribute('data-count'), '3');
+      assert.match(await prompt.locator('.mapping-unmapped').textContent(), /Spine, Toes_L, Toes_R/);
+      assert.match(await prompt.locator('.mapping-pairs').textContent(), /Shoulder_L ← LeftCollar, .*UpperLeg_L ← LeftHip/);
+      await prompt.locator('.mapping-stop').click();
+      await rpage.waitForFunction(() => document.querySelector('#share-status').dataset.code === 'share.mapping_stopped');
+      assert.equal(await prompt.isVisible(), false);
+      assert.equal(Number(await rpage.evaluate(() => document.body.dataset.applied)), applied, 'Stop applies nothing');
+
+      await rpage.evaluate(() => { delete document.body.dataset.mappingPrompt; });
+      await drop(rpage, [{ name: DIALECT, text }]);
+      await rpage.waitForFunction((n) => document.body.dataset.mappingPrompt === n, DIALECT, { timeout: 15_000 });
+      await prompt.locator('.mapping-go').click();
+      const fitted = 'bvh-python_test_mocapbank.mapped.bvh';
+      await rpage.waitForFunction((n) => document.body.dataset.clip === n && document.body.dataset.view === 'output', fitted, { timeout: 20_000 });
+      assert.equal(Number(await rpage.evaluate(() => document.body.dataset.applied)), applied + 1);
+      assert.match(await row(rpage, fitted).locator('td.skeleton').textContent(), /^22 joints/, '19 joints + 3 still leaves');
+      await settle(rpage);
+      assert.ok(await outputPixels(rpage) > MIN_OUTPUT_PIXELS, 'the mapped clip\'s output is drawn');
+      assert.deepEqual(rerrors, []);
+    });
+
+    test('the recipe link downloads the clips and retrains to bit-identical filter bytes', async () => {
+      const opened = await openPage(receiver.context, onWebgl2(sent.recipe));
+      const p = opened.page;
+      await p.waitForFunction(() => ['done', 'failed'].includes(document.body.dataset.recipe), null, { timeout: 30_000 });
+      assert.equal(await p.evaluate(() => document.body.dataset.recipe), 'done', await p.locator('#share-status').textContent());
+      assert.equal(await p.locator('#share-progress').evaluate((bar) => `${bar.value}/${bar.max}`), '4/4');
+      const job = p.locator('#jobs li').first();
+      assert.ok(Number(await job.getAttribute('data-progress-count')) >= 2, 'training reported progress');
+      assert.equal(await filterSha(p, 'f-j1'), sent.sha, 'the same filter bytes as the sender\'s');
+      assert.deepEqual(opened.errors, []);
+      await p.close();
+    });
+  });
+
+  test('a hostile link shows its message as text and the page keeps working', async () => {
+    for (const [fragment, code, message] of [
+      ['#f=AAAAAAAAAAAA', 'codec.magic', /not a style filter link/],
+      ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url/],
+    ]) {
+      const opened = await openPage(sender.context, `${base}?backend=webgl2${fragment}`);
+      const p = opened.page;
+      await p.waitForFunction(() => document.body.dataset.shareError, null, { timeout: 15_000 });
+      const status = p.locator('#share-status');
+      assert.equal(await status.getAttribute('data-code'), code);
+      assert.match(await status.textContent(), message);
+      assert.equal(await status.locator('*').count(), 0, 'the message is text, not markup');
+      // The page carries on as without a link: the demo plays.
+      await p.waitForFunction(() => ['input', 'output'].includes(document.body.dataset.demo), null, { timeout: 20_000 });
+      assert.deepEqual(opened.errors, []);
+      await p.close();
+    }
+  });
+});

@@ -1,0 +1,182 @@
+// Opening a share link (issue 6): `#f=` lists the filter (label,
+// provenance, expected skeleton) and filters every clip dropped after it;
+// a clip with another skeleton is mapped by joint name and the user sees
+// the unmapped joints and chooses "Go on" or "Stop". `#r=` downloads the
+// recipe's clips and retrains in a Worker. A broken link shows its message
+// as text; the caller then carries on as if there were no link.
+import { fetchFile } from './dataset.js';
+
+const $ = (id) => document.getElementById(id);
+
+function el(tag, className, text = '') {
+  const node = document.createElement(tag);
+  if (className) node.className = className;
+  if (text) node.textContent = text;
+  return node;
+}
+
+/** The link in the page's URL, or null (`#f=…` / `#r=…` only). */
+export function linkInLocation(hash = location.hash) {
+  return /^#[fr]=/.test(hash) ? hash : null;
+}
+
+function status(text, code = '') {
+  const line = $('share-status');
+  line.textContent = text;
+  line.dataset.code = code;
+}
+
+/** The clip's joint names from its summary's skeleton JSON. */
+function jointNames(clip) {
+  return JSON.parse(clip.summary.skeletonJson).joints.map((j) => j.name);
+}
+
+export function attachShareOpen({ wasm, app }) {
+  const body = document.body;
+  let shared = null; // {filter, expectedJoints} of the opened #f= link
+  let nextShared = 1;
+  const decided = new Set(); // clip ids already mapped, stopped or fitted
+
+  function listFilter(opened, filterId) {
+    const box = $('shared-filter');
+    box.replaceChildren();
+    box.dataset.filterId = filterId;
+    box.append(el('h2', 'shared-title', `Shared filter: ${opened.attribute}`));
+    const provenance = el('p', 'shared-provenance', `preset ${opened.preset}; trained on ${opened.clips.length} clips:`);
+    const list = el('ul', 'shared-clips');
+    for (const c of opened.clips) list.append(el('li', '', `${c.name} (${c.role})`));
+    const root = opened.expectedJoints[0];
+    const skeleton = el('p', 'shared-skeleton',
+      `expects a skeleton with motion root ${root} and ${opened.expectedJoints.length - 1} joints: ${opened.expectedJoints.slice(1).join(', ')}`);
+    const hint = el('p', 'shared-hint', 'Drop or choose a BVH clip to filter it.');
+    box.append(provenance, list, skeleton, hint);
+    box.hidden = false;
+  }
+
+  function openFilter(opened) {
+    const id = `shared-${nextShared++}`;
+    const filter = app.addFilterEntry(id, opened.attribute, opened.fileBytes.buffer, `${opened.attribute} (shared link)`);
+    shared = { filter, expectedJoints: opened.expectedJoints };
+    listFilter(opened, id);
+    app.offerShareOn($('shared-filter'), filter);
+    body.dataset.sharedFilter = opened.attribute;
+    status(`Opened a shared filter: ${opened.attribute}`);
+  }
+
+  async function openRecipe(recipe) {
+    body.dataset.recipe = 'downloading';
+    const total = recipe.clips.length;
+    const bar = $('share-progress');
+    bar.hidden = false;
+    bar.max = total;
+    bar.value = 0;
+    status(`Recipe for ${recipe.attribute} (${recipe.preset}): downloading ${total} clips from ${recipe.baseUrl}`);
+    let done = 0;
+    const files = await Promise.all(recipe.clips.map(async (c) => {
+      const bytes = await fetchFile(c.url);
+      done += 1;
+      bar.value = done;
+      status(`Recipe for ${recipe.attribute}: downloaded ${done} / ${total} clips`);
+      // The sender's clip names: the file names it trained on.
+      const name = c.path.split('/').pop();
+      const role = c.role === 'styled' ? { role: 'styled', attribute: recipe.attribute } : { role: 'neutral' };
+      return { name, bytes, url: c.url, role, content: c.content };
+    }));
+    const clips = await app.addFiles(files);
+    const failed = clips.findIndex((c) => !c);
+    if (failed >= 0) throw Object.assign(new Error(`clip ${files[failed].name} of the recipe did not load`), { code: 'share.recipe_clip' });
+    body.dataset.recipe = 'training';
+    status(`Recipe for ${recipe.attribute}: retraining in a Worker (${recipe.preset})`);
+    const specs = clips.map((clip, i) => ({ clip, role: recipe.clips[i].role, attribute: recipe.attribute, content: recipe.clips[i].content }));
+    const params = { preset: recipe.preset, ...(recipe.gpCycles ? { gpCycles: recipe.gpCycles } : {}) };
+    const filter = await app.trainJob(recipe.attribute, specs, params);
+    if (!filter) throw Object.assign(new Error('retraining from the recipe failed (see the job row)'), { code: 'share.recipe_training' });
+    body.dataset.recipe = 'done';
+    status(`Retrained ${recipe.attribute} from the recipe`);
+    return filter;
+  }
+
+  /** Opens `link`; resolves true when it held a filter or recipe. */
+  async function open(link) {
+    let opened;
+    try {
+      opened = wasm.shareOpenLink(link);
+    } catch (e) {
+      status(`This share link cannot be opened: ${e.message}`, e.code ?? 'share.link');
+      body.dataset.shareError = e.code ?? 'share.link';
+      return false;
+    }
+    if (opened.kind === 'filter') {
+      openFilter(opened);
+      return true;
+    }
+    openRecipe(opened).catch((e) => {
+      body.dataset.recipe = 'failed';
+      status(e.message, e.code ?? 'share.recipe');
+    });
+    return true;
+  }
+
+  function clearPrompt() {
+    $('share-mapping').replaceChildren();
+    $('share-mapping').hidden = true;
+  }
+
+  /** Asks whether to filter `clip` through `mapping`; resolves 'go' | 'stop'. */
+  function ask(clip, mapping) {
+    const box = $('share-mapping');
+    box.replaceChildren();
+    box.dataset.clipId = clip.id;
+    const mappedBy = mapping.pairs.filter(([f, c]) => f !== c);
+    box.append(el('p', 'mapping-head', `${clip.name} has another skeleton than the shared filter expects.`));
+    box.append(el('p', 'mapping-pairs', mappedBy.length
+      ? `Mapped by name: ${mappedBy.map(([f, c]) => `${f} ← ${c}`).join(', ')}`
+      : 'No joint needed another name.'));
+    const unmapped = el('p', 'mapping-unmapped', mapping.unmapped.length
+      ? `Unmapped (held still at their rest pose): ${mapping.unmapped.join(', ')}`
+      : 'Every joint the filter needs was found.');
+    unmapped.dataset.count = String(mapping.unmapped.length);
+    const go = el('button', 'mapping-go', 'Go on');
+    const stop = el('button', 'mapping-stop', 'Stop');
+    box.append(unmapped, go, stop);
+    box.hidden = false;
+    return new Promise((resolve) => {
+      go.addEventListener('click', () => resolve('go'), { once: true });
+      stop.addEventListener('click', () => resolve('stop'), { once: true });
+    });
+  }
+
+  /** After a clip loads with a shared filter open: map, ask, then apply. */
+  async function clipLoaded(clip) {
+    if (!shared || decided.has(clip.id) || !app.filters.has(shared.filter.id)) return;
+    decided.add(clip.id);
+    const mapping = wasm.shareMapJoints(shared.expectedJoints, jointNames(clip));
+    if (mapping.identity) {
+      await app.applyTo(shared.filter.id, clip.id);
+      return;
+    }
+    body.dataset.mappingPrompt = clip.name;
+    const choice = await ask(clip, mapping);
+    clearPrompt();
+    body.dataset.mappingChoice = choice;
+    if (choice === 'stop') {
+      status(`Stopped: ${clip.name} was not filtered`, 'share.mapping_stopped');
+      return;
+    }
+    let fitted;
+    try {
+      if (!clip.source.bytes) throw Object.assign(new Error(`${clip.name} has no file to map`), { code: 'share.fit' });
+      fitted = wasm.shareFitClip(clip.name, new Uint8Array(clip.source.bytes), shared.expectedJoints);
+    } catch (e) {
+      status(e.message, e.code ?? 'share.fit');
+      return;
+    }
+    // The fitted clip loads like a dropped file; its names are the
+    // filter's now, so clipLoaded applies it without asking again.
+    const bytes = new TextEncoder().encode(fitted.bvh).buffer;
+    const [loaded] = await app.addFiles([{ name: fitted.name, bytes, role: { role: 'test' } }]);
+    if (loaded) status(`${clip.name} goes through the joint mapping as ${fitted.name}`);
+  }
+
+  return { open, clipLoaded };
+}

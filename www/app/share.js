@@ -1,0 +1,140 @@
+// The "Share" panel of a trained filter (issue 6): the #f= link with its
+// length, a Copy button and the QR code the Rust core draws as SVG; a link
+// too long for a QR code says so and offers the filter file; a filter
+// trained from public URLs (the dataset button) also offers its #r= recipe
+// link. Links and labels are set as text; the SVG is shown as an <img>
+// from a Blob URL, never parsed into the page.
+
+function el(tag, className, text = '') {
+  const node = document.createElement(tag);
+  if (className) node.className = className;
+  if (text) node.textContent = text;
+  return node;
+}
+
+/** The recipe job of a filter whose every training clip came from a URL. */
+export function recipeJob(filter) {
+  const specs = filter.specs ?? [];
+  if (!specs.length || !specs.every((s) => s.clip.source?.url)) return null;
+  return {
+    attribute: filter.attribute,
+    preset: filter.params.preset,
+    ...(filter.params.gpCycles ? { gpCycles: filter.params.gpCycles } : {}),
+    clips: specs.map((s) => ({ url: s.clip.source.url, role: s.role })),
+  };
+}
+
+/** Copies `text`; where the clipboard is refused, selects it for Ctrl+C. */
+async function copy(text, field, note) {
+  try {
+    await navigator.clipboard.writeText(text);
+    note.textContent = 'copied';
+    note.dataset.copied = 'clipboard';
+  } catch {
+    field.focus();
+    field.select();
+    note.textContent = 'selected: press Ctrl+C (or ⌘C) to copy';
+    note.dataset.copied = 'selected';
+  }
+}
+
+/** One link block: heading, read-only text, length, Copy, QR or a note. */
+function linkBlock(kind, share, { onDownload } = {}) {
+  const block = el('div', `share-link-block share-${kind}`);
+  block.dataset.kind = kind;
+  block.dataset.bytes = String(share.bytes);
+  const title = kind === 'filter' ? 'Filter link' : 'Recipe link (retrains from the public clips)';
+  const head = el('p', 'share-head', `${title}: ${share.bytes.toLocaleString('en')} bytes`);
+  const field = el('textarea', 'share-text');
+  field.readOnly = true;
+  field.rows = 3;
+  field.value = share.link;
+  field.setAttribute('aria-label', title);
+  const copyButton = el('button', 'share-copy', 'Copy');
+  copyButton.type = 'button';
+  const copied = el('span', 'share-copied');
+  copyButton.addEventListener('click', () => copy(share.link, field, copied));
+  block.append(head, field, copyButton, copied);
+  if (share.qrSvg) {
+    const img = el('img', 'share-qr');
+    img.alt = `QR code of the ${kind} link`;
+    const url = URL.createObjectURL(new Blob([share.qrSvg], { type: 'image/svg+xml' }));
+    img.src = url;
+    block.dataset.qrUrl = url;
+    block.append(img);
+  } else {
+    const tooLong = el('p', 'share-too-long',
+      `Too long for a QR code (at most ${share.qrMaxBytes.toLocaleString('en')} bytes): share the link itself${onDownload ? ' or the filter file' : ''}.`);
+    block.append(tooLong);
+    if (onDownload) {
+      const file = el('button', 'share-download', 'Download filter file');
+      file.type = 'button';
+      file.addEventListener('click', onDownload);
+      block.append(file);
+    }
+  }
+  return block;
+}
+
+/** Frees the QR codes' Blob URLs of a panel being replaced. */
+function release(panel) {
+  for (const block of panel?.querySelectorAll('.share-link-block') ?? []) {
+    if (block.dataset.qrUrl) URL.revokeObjectURL(block.dataset.qrUrl);
+  }
+}
+
+/**
+ * The panel for `filter` ({id, attribute, bytes, params?, specs?}), built
+ * from the page's URL `pageUrl`; errors are shown in it as text.
+ */
+export function sharePanel(wasm, filter, pageUrl, download) {
+  const panel = el('div', 'share-panel');
+  panel.dataset.filterId = filter.id;
+  const onDownload = () => download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
+  const fail = (what, e) => {
+    const p = el('p', 'share-error', `${what}: ${e.message}`);
+    p.dataset.code = e.code ?? '';
+    panel.append(p);
+  };
+  try {
+    const share = wasm.shareFilterLink(`${filter.attribute}.filter.json`, new Uint8Array(filter.bytes), pageUrl);
+    panel.append(linkBlock('filter', share, { onDownload }));
+  } catch (e) {
+    fail('This filter cannot be shared as a link', e);
+    const file = el('button', 'share-download', 'Download filter file');
+    file.addEventListener('click', onDownload);
+    panel.append(file);
+  }
+  const job = recipeJob(filter);
+  if (job) {
+    try {
+      panel.append(linkBlock('recipe', wasm.shareRecipeLink(JSON.stringify(job), pageUrl)));
+    } catch (e) {
+      fail('No recipe link', e);
+    }
+  }
+  return panel;
+}
+
+/** Adds a "Share" button to `row` that opens (or closes) the panel. */
+export function offerShare(row, wasm, filter, download) {
+  let button = row.querySelector(':scope > .share-open');
+  if (!button) {
+    button = el('button', 'share-open', 'Share');
+    button.type = 'button';
+    row.append(button);
+  }
+  // A retrained job shares its new filter: drop the old panel.
+  const old = row.querySelector(':scope > .share-panel');
+  release(old);
+  old?.remove();
+  button.onclick = () => {
+    const open = row.querySelector(':scope > .share-panel');
+    if (open) {
+      release(open);
+      open.remove();
+      return;
+    }
+    row.append(sharePanel(wasm, filter, location.href, download));
+  };
+}
