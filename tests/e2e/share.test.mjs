@@ -238,6 +238,29 @@ describe('share links', { skip }, () => {
     });
   });
 
+  // One smoke check on WebGPU (swiftshader): the link opens and filters
+  // the dropped clip there too. SHARE_WEBGPU=0 skips it.
+  test('on WebGPU too, the filter link filters a dropped clip', { skip: process.env.SHARE_WEBGPU === '0' }, async () => {
+    const gpu = await launch('webgpu');
+    try {
+      const opened = await openPage(gpu.context, sent.link.replace('#', '?backend=webgpu#'));
+      const p = opened.page;
+      await p.waitForFunction(() => document.body.dataset.sharedFilter && document.body.dataset.backend, null, { timeout: 20_000 });
+      assert.equal(await p.evaluate(() => document.body.dataset.backend), 'webgpu');
+      await drop(p, [{ name: TEST_CLIP, url: `${base}dataset/${TEST_CLIP}` }]);
+      await p.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
+      const got = await outputFrames(p);
+      let worst = 0;
+      for (let i = 0; i < got.length; i++) worst = Math.max(worst, Math.abs(got[i] - sent.frames[i]));
+      assert.ok(got.length === sent.frames.length && worst <= OUTPUT_TOLERANCE, `largest output difference ${worst}`);
+      await settle(p);
+      assert.ok(await outputPixels(p) > MIN_OUTPUT_PIXELS, 'output drawn on WebGPU');
+      assert.deepEqual(opened.errors, []);
+    } finally {
+      await gpu.close();
+    }
+  });
+
   test('a hostile link shows its message as text and the page keeps working', async () => {
     for (const [fragment, code, message] of [
       ['#f=AAAAAAAAAAAA', 'codec.magic', /not a style filter link/],
