@@ -9,7 +9,8 @@
 // (default: the public GitHub copy, app/dataset.js; tests use the /dataset/
 // route of scripts/serve.mjs), paper=run (start the
 // paper grid at once), nodemo=1 (no demo training), gpCycles=N (cap GP
-// cycles: quick tests).
+// cycles: quick tests). A #f= or #r= fragment is a share link
+// (www/app/share-open.js): it replaces the demo.
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG } from './protocol.js';
 import { WorkerPool } from './app/pool.js';

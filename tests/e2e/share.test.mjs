@@ -4,7 +4,7 @@
 // the same output; the recipe's QR code decodes (jsQR) back to the link;
 // a fresh profile opening the recipe retrains to bit-identical filter
 // bytes from the local dataset (scripts/serve.mjs /dataset/); a clip with
-// another skeleton is mapped by alias with Stop and Go on; a hostile link
+// another skeleton is mapped by alias (Stop and Go on, prompts in turn); a hostile link
 // shows its message as text and the page keeps working. The steps share
 // the sender's state, in order. WebGL2: the GPU plays no part in sharing.
 import { after, before, describe, test } from 'node:test';
@@ -196,10 +196,12 @@ describe('share links', { skip }, () => {
       assert.deepEqual(rerrors, []);
     });
 
-    test('a clip with another skeleton is mapped by alias; Stop leaves it, Go on filters it', async () => {
+    test('clips with another skeleton are mapped by alias and asked in turn: Stop leaves one, Go on filters the other', async () => {
       const text = readFileSync(join(DIALECTS, DIALECT), 'utf8');
+      const copy = DIALECT.replace('.bvh', '_copy.bvh');
       const applied = Number(await rpage.evaluate(() => document.body.dataset.applied));
-      await drop(rpage, [{ name: DIALECT, text }]);
+      // Dropped together: the second prompt waits for the first answer.
+      await drop(rpage, [{ name: DIALECT, text }, { name: copy, text }]);
       await rpage.waitForFunction((n) => document.body.dataset.mappingPrompt === n, DIALECT, { timeout: 15_000 });
       const prompt = rpage.locator('#share-mapping');
       assert.equal(await prompt.isVisible(), true);
@@ -208,15 +210,14 @@ describe('share links', { skip }, () => {
       assert.match(await prompt.locator('.mapping-pairs').textContent(), /Shoulder_L ← LeftCollar, .*UpperLeg_L ← LeftHip/);
       await prompt.locator('.mapping-stop').click();
       await rpage.waitForFunction(() => document.querySelector('#share-status').dataset.code === 'share.mapping_stopped');
-      assert.equal(await prompt.isVisible(), false);
       assert.equal(Number(await rpage.evaluate(() => document.body.dataset.applied)), applied, 'Stop applies nothing');
 
-      await rpage.evaluate(() => { delete document.body.dataset.mappingPrompt; });
-      await drop(rpage, [{ name: DIALECT, text }]);
-      await rpage.waitForFunction((n) => document.body.dataset.mappingPrompt === n, DIALECT, { timeout: 15_000 });
+      await rpage.waitForFunction((n) => document.body.dataset.mappingPrompt === n, copy, { timeout: 15_000 });
+      assert.equal(await prompt.isVisible(), true, 'the second clip is asked about next');
       await prompt.locator('.mapping-go').click();
-      const fitted = 'bvh-python_test_mocapbank.mapped.bvh';
+      const fitted = copy.replace('.bvh', '.mapped.bvh');
       await rpage.waitForFunction((n) => document.body.dataset.clip === n && document.body.dataset.view === 'output', fitted, { timeout: 20_000 });
+      assert.equal(await prompt.isVisible(), false);
       assert.equal(Number(await rpage.evaluate(() => document.body.dataset.applied)), applied + 1);
       assert.match(await row(rpage, fitted).locator('td.skeleton').textContent(), /^22 joints/, '19 joints + 3 still leaves');
       await settle(rpage);

@@ -36,6 +36,7 @@ export function attachShareOpen({ wasm, app }) {
   let shared = null; // {filter, expectedJoints} of the opened #f= link
   let nextShared = 1;
   const decided = new Set(); // clip ids already mapped, stopped or fitted
+  let prompts = Promise.resolve(); // the mapping prompts, in turn
 
   function listFilter(opened, filterId) {
     const box = $('shared-filter');
@@ -155,6 +156,13 @@ export function attachShareOpen({ wasm, app }) {
       await app.applyTo(shared.filter.id, clip.id);
       return;
     }
+    // One prompt at a time: clips dropped together are asked in turn.
+    const turn = prompts.then(() => decide(clip, mapping));
+    prompts = turn.catch(() => {});
+    return turn;
+  }
+
+  async function decide(clip, mapping) {
     body.dataset.mappingPrompt = clip.name;
     const choice = await ask(clip, mapping);
     clearPrompt();
