@@ -6,7 +6,8 @@
 // bytes from the local dataset (scripts/serve.mjs /dataset/); a clip with
 // another skeleton is mapped by alias (Stop and Go on, prompts in turn); a hostile link
 // shows its message as text and the page keeps working. The steps share
-// the sender's state, in order. WebGL2: the GPU plays no part in sharing.
+// the sender's state, in order. WebGL2 (the GPU plays no part in sharing)
+// plus one WebGPU smoke check.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createHash } from 'node:crypto';
