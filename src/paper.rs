@@ -14,6 +14,7 @@
 //! a pool of Workers): train one filter with [`Learner::step`], then one
 //! cell per step, so a Worker can post progress and each cell as it lands.
 
+use crate::dataset::{clip_file_name, NEUTRAL_STYLE, WALK_TAKES};
 use crate::evaluate::{evaluate, EvalOptions, Evaluation};
 use crate::experiment::{Library, PAPER_ATTRIBUTES};
 use crate::filter::{
@@ -21,6 +22,10 @@ use crate::filter::{
     StyleFilter,
 };
 use crate::motion::Clip;
+use crate::study::design::{
+    paper_design, ClipRef, FilterSpec, InputSpec, StudyDesign, PAPER_ALPHA,
+};
+use crate::study::StudyError;
 use crate::Error;
 use serde::{Deserialize, Serialize};
 
@@ -72,15 +77,8 @@ pub const GRID_CONTENTS: [GridContent; 6] = [
     },
 ];
 
-const NEUTRAL: &str = "normal";
+const NEUTRAL: &str = NEUTRAL_STYLE;
 const TRAINING_CONTENT: &str = "walk";
-/// Training walk takes per style in the dataset.
-const WALK_TAKES: [u32; 2] = [1, 2];
-
-/// The dataset file name of `content` in `style`, take `take`.
-pub fn dataset_file_name(content: &str, style: &str, take: u32) -> String {
-    format!("dataset-1_{content}_{style}_{take:03}.bvh")
-}
 
 /// Every file the rows `styles` (dataset style words) need: neutral and
 /// styled walks, each content's neutral take, and the styled take of each
@@ -93,23 +91,64 @@ pub fn grid_file_names(styles: &[&str]) -> Vec<String> {
             names.push(name);
         }
     };
-    for take in WALK_TAKES {
-        push(dataset_file_name(TRAINING_CONTENT, NEUTRAL, take));
+    for take in 1..=WALK_TAKES {
+        push(clip_file_name(TRAINING_CONTENT, NEUTRAL, take));
     }
     for style in styles {
-        for take in WALK_TAKES {
-            push(dataset_file_name(TRAINING_CONTENT, style, take));
+        for take in 1..=WALK_TAKES {
+            push(clip_file_name(TRAINING_CONTENT, style, take));
         }
     }
     for c in GRID_CONTENTS {
-        push(dataset_file_name(c.content, NEUTRAL, 1));
+        push(clip_file_name(c.content, NEUTRAL, 1));
     }
     for style in styles {
         for c in GRID_CONTENTS.iter().filter(|c| c.has_styled_takes) {
-            push(dataset_file_name(c.content, style, 1));
+            push(clip_file_name(c.content, style, 1));
         }
     }
     names
+}
+
+/// The paper's questionnaire over this grid: the neutral take of every
+/// grid content (fetched from `base_url`, the folder the grid read) and its
+/// output through every filter at the paper's α, 6 + 36 = 42 stimuli.
+/// `filter_links` pairs each attribute with its filter's `#f=` share link,
+/// so the study page rebuilds the very filters the grid trained.
+pub fn grid_study_design(
+    base_url: &str,
+    filter_links: &[(String, String)],
+) -> Result<StudyDesign, StudyError> {
+    let folder = if base_url.ends_with('/') {
+        base_url.to_string()
+    } else {
+        format!("{base_url}/")
+    };
+    let inputs: Vec<InputSpec> = GRID_CONTENTS
+        .iter()
+        .map(|c| {
+            let name = clip_file_name(c.content, NEUTRAL, 1);
+            InputSpec {
+                id: c.content.to_string(),
+                label: format!("{} ({})", c.content, c.paper_motion),
+                clip: ClipRef {
+                    url: Some(format!("{folder}{name}")),
+                    name,
+                    embedded_bvh: None,
+                },
+            }
+        })
+        .collect();
+    let filters: Vec<FilterSpec> = filter_links
+        .iter()
+        .map(|(attribute, link)| FilterSpec {
+            id: attribute.clone(),
+            attribute: attribute.clone(),
+            alpha: PAPER_ALPHA,
+            link: Some(link.clone()),
+        })
+        .collect();
+    paper_design(&inputs, &filters)
 }
 
 /// One finished cell.

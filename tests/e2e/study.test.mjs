@@ -6,6 +6,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
+import { inflateRawSync } from 'node:zlib';
 import { checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
 import {
   SHARED_OK, PAPER_STYLES, trainedFilters, sideServer, studyFragment, baseDesign, inputStimulus, filteredStimulus,
@@ -70,10 +71,19 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.ok(pixels.hasSkeleton, `no skeleton drawn: ${JSON.stringify(pixels)}`);
     assert.ok(await page.evaluate(() => document.documentElement.scrollWidth <= 390), 'no horizontal overflow at 390 px');
     seen.push(await rateTrial(page, 1, levelsFor));
+    // One rating given on the third trial before the reload comes back with it.
+    await page.waitForFunction(() => document.body.dataset.trial === '2' && document.querySelector('button.level:not([disabled])') !== null);
+    const third = await page.evaluate(() => document.body.dataset.stimulus);
+    const partial = levelsFor(third).gender;
+    await page.click(`button.level[data-scale="gender"][data-level="${partial}"]`);
+    await page.waitForFunction(() => document.body.dataset.draftSaved === '1');
 
-    await page.reload(); // mid-study: two trials answered
+    await page.reload(); // mid-study: two trials answered, one rating of the third given
     await page.waitForFunction(() => document.body.dataset.phase === 'trial');
     assert.equal(await page.evaluate(() => document.body.dataset.trial), '2', 'resumes at the first unanswered trial');
+    assert.equal(await page.evaluate(() => document.body.dataset.stimulus), third);
+    assert.equal(await page.getAttribute(`button.level[data-scale="gender"][data-level="${partial}"]`, 'aria-pressed'), 'true',
+      'the rating given before the reload is shown again');
     seen.push(await rateTrial(page, 2, levelsFor));
     seen.push(await rateTrial(page, 3, levelsFor));
     seen.push(await rateTrial(page, 4, levelsFor));
@@ -285,7 +295,8 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     await page.click('#make-link');
     await page.waitForFunction(() => document.body.dataset.link === 'ready');
     const link = await page.inputValue('#study-link');
-    const design = JSON.parse(Buffer.from(link.split('#s=sfs1.')[1], 'base64url').toString('utf8'));
+    // sfs2: base64url of raw-deflated {design, filterLinks}, read here with node's own zlib.
+    const design = JSON.parse(inflateRawSync(Buffer.from(link.split('#s=sfs2.')[1], 'base64url')).toString('utf8')).design;
     assert.deepEqual(design.scales[1].levels, ['Old', 'Neither', 'Young']);
     assert.deepEqual(design.scales[1].scores, [-1, 0, 1]);
     assert.equal(design.stimuli.length, 3);

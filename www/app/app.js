@@ -7,6 +7,7 @@ import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.j
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
+import { sessionStudyLink } from './to-study.js';
 
 // The dataset button's files: every walk (neutral and styled, the training
 // set) and the neutral take of each test content.
@@ -111,10 +112,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return loaded;
   }
 
-  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?, url?}];
-   *  `url` (where a public clip came from) lets its filters share a recipe link. */
+  /** Files from the picker, a drop or the dataset loader: [{name, bytes, role?, url?}]
+   *  (`url`: where a public file came from, so a study can point at it and
+   *  its filters can share a recipe link). */
   async function addFiles(files) {
-    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes, url: f.url }, f.role));
+    const added = files.map((f) => addClip(f.name, { kind: 'bytes', bytes: f.bytes, url: f.url ?? null }, f.role));
     return Promise.all(added);
   }
 
@@ -361,6 +363,21 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
   }
 
+  // --- this session as a perception study (www/app/to-study.js) ---
+  function designStudy() {
+    try {
+      const out = sessionStudyLink(wasm, { clips, filters, alpha: Number($('alpha').value), appUrl: `${location.origin}${location.pathname}` });
+      const a = $('design-study-link');
+      a.href = out.href;
+      a.textContent = `Open the study designer: ${out.inputs} inputs and ${out.outputs} filtered outputs (link of ${out.length} characters)`
+        + (out.skipped.length ? `; left out, too large to embed: ${out.skipped.join(', ')}` : '');
+      a.hidden = false;
+      body.dataset.sessionStudy = 'ready';
+    } catch (e) {
+      note(e.message, e.code ?? 'app.study');
+    }
+  }
+
   // --- the dataset button: the same path as dropped files ---
   async function loadDatasetClips() {
     const button = $('dataset-load');
@@ -415,6 +432,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
   $('export-filter').addEventListener('click', exportFilter);
+  $('design-study').addEventListener('click', designStudy);
   $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
 
   // --- the embedded default: demo clips, a demo filter, input then output ---
