@@ -14,6 +14,9 @@
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
+mod atan2;
+pub use atan2::atan2_rad;
+
 /// `eps^(1/4) = 2^-13`: below it the series `sin(t/2)/t = 1/2 - t^2/48` is
 /// exact to working precision (the next term, `t^4/3840`, is below rounding).
 pub const SERIES_THRESHOLD: f64 = 1.220_703_125e-4;
@@ -241,7 +244,8 @@ pub fn euler_from_quaternion(
 /// [`euler_from_quaternion`]'s angles without its residual, for callers
 /// that only write channels (the filter's output on every α change). Three
 /// distinct axes away from gimbal lock take every angle from the matrix in
-/// closed form (three `atan2`, no quaternion products):
+/// closed form (three [`atan2_rad`], within 4e-15 rad of libm's, no
+/// quaternion products):
 /// `c = atan2(-e R[i][j], R[i][i])`; that last angle loses about
 /// `eps / cos b`, so below `cos b = 1e-6` (and for every other sequence)
 /// this is `euler_from_quaternion`, whose angles it matches to rounding.
@@ -256,9 +260,9 @@ pub fn euler_angles_from_quaternion(
             let cos_b_sq = m[(i, i)] * m[(i, i)] + m[(i, j)] * m[(i, j)];
             if cos_b_sq > 1e-12 {
                 let e = if is_cyclic(i, j, k) { 1.0 } else { -1.0 };
-                angles_rad[0] = (-e * m[(j, k)]).atan2(m[(k, k)]);
-                angles_rad[1] = (e * m[(i, k)]).atan2(cos_b_sq.sqrt());
-                angles_rad[2] = (-e * m[(i, j)]).atan2(m[(i, i)]);
+                angles_rad[0] = atan2_rad(-e * m[(j, k)], m[(k, k)]);
+                angles_rad[1] = atan2_rad(e * m[(i, k)], cos_b_sq.sqrt());
+                angles_rad[2] = atan2_rad(-e * m[(i, j)], m[(i, i)]);
                 return;
             }
         }

@@ -1,9 +1,9 @@
 //! The phase steps the filter's phase matcher (the MGPM, method.md §1)
 //! fits on the real training walks of the paper's six attribute filters
 //! agree with each clip's gait cycle measured independently: from the
-//! world height of the toes (forward kinematics), left and right toe-lift
-//! peaks alternate every half cycle, so the cycle length is twice the slope
-//! of peak time against peak index. Tolerance: 5 % on the cycle length.
+//! world height of the toes (forward kinematics): the left toe's trace
+//! matches the right one's half a cycle later and earlier, so the distance
+//! between those two lags is the cycle. Tolerance: 5 % on the cycle length.
 
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -37,41 +37,54 @@ fn read(dir: &std::path::Path, name: &str) -> Clip {
         .clip
 }
 
-/// Frame times (sub-frame, by a parabola) of the toe-lift peaks of one
-/// foot: local maxima in the upper half of the height range, at least 8
-/// frames (a quarter of a typical 30 fps stride) from a higher one.
-fn lift_peaks(height: &[f64]) -> Vec<f64> {
-    let (lo, hi) = height
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let threshold = lo + 0.5 * (hi - lo);
-    let n = height.len();
-    let mut peaks: Vec<f64> = Vec::new();
-    for t in 1..n.saturating_sub(1) {
-        let v = height[t];
-        if v < threshold || v < height[t - 1] || v <= height[t + 1] {
-            continue;
-        }
-        let window = t.saturating_sub(8)..(t + 9).min(n);
-        if window.clone().any(|u| height[u] > v) {
-            continue;
-        }
-        let (a, b, c) = (height[t - 1], v, height[t + 1]);
-        let denom = a - 2.0 * b + c;
-        let shift = if denom.abs() > 1e-12 {
-            0.5 * (a - c) / denom
-        } else {
-            0.0
-        };
-        peaks.push(t as f64 + shift.clamp(-0.5, 0.5));
+/// Mean squared difference between the left toe's height at `t` and the
+/// right toe's at `t + lag`, over the frames where both exist.
+fn left_right_mismatch(left: &[f64], right: &[f64], lag: isize) -> f64 {
+    let n = left.len() as isize;
+    let (mut sum, mut count) = (0.0, 0usize);
+    for t in 0.max(-lag)..n.min(n - lag) {
+        let d = left[t as usize] - right[(t + lag) as usize];
+        sum += d * d;
+        count += 1;
     }
-    peaks
+    sum / count.max(1) as f64
 }
 
-/// Gait cycle in frames from both feet's toe heights, or None with fewer
-/// than two peaks.
+/// The lag (sub-frame, by a parabola) of the first dip of `mismatch` on
+/// one side of 0: the first local minimum at least 4 frames out that is
+/// within 1.5 × the side's deepest one (later dips are its multiples).
+fn first_dip(mismatch: impl Fn(isize) -> f64, sign: isize, max_lag: isize) -> Option<f64> {
+    let values: Vec<f64> = (0..=max_lag + 1).map(|k| mismatch(sign * k)).collect();
+    let dips: Vec<usize> = (4..=max_lag as usize)
+        .filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1])
+        .collect();
+    let deepest = dips
+        .iter()
+        .map(|&k| values[k])
+        .fold(f64::INFINITY, f64::min);
+    let &k = dips.iter().find(|&&k| values[k] <= 1.5 * deepest)?;
+    let (a, b, c) = (values[k - 1], values[k], values[k + 1]);
+    let curvature = a - 2.0 * b + c;
+    let shift = if curvature > 1e-12 {
+        (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    Some(sign as f64 * (k as f64 + shift))
+}
+
+/// Gait cycle in frames from both feet's toe heights (forward
+/// kinematics): the left toe's trace matches the right one's half a cycle
+/// later and half a cycle earlier, so the cycle is the distance between
+/// the first dips of their mismatch on either side of lag 0. This holds
+/// for an asymmetric gait too (the two dips move together), and needs only
+/// half a cycle of overlap, so it measures a 31-frame clip holding about
+/// one cycle. Peak picking on the toe heights does not work here: the
+/// trace is double-humped (a bump at toe-off, the swing peak about 10
+/// frames later), and counting both humps shortened the cycle of walks
+/// like masculinity_002 (24.7 for 36.6 frames) and sad_001 (28.5 for 49.7).
+/// None when a side has no dip (overlaps of at least 12 frames, lags up
+/// to 90 frames).
 fn cycle_from_toe_heights(clip: &Clip) -> Option<f64> {
     let joints = clip.skeleton.joints.len();
     let positions = clip_joint_positions(clip);
@@ -81,25 +94,15 @@ fn cycle_from_toe_heights(clip: &Clip) -> Option<f64> {
             .map(|f| positions[f * joints + j].y)
             .collect()
     };
-    let mut peaks: Vec<(f64, char)> = lift_peaks(&height("Toes_L"))
-        .into_iter()
-        .map(|t| (t, 'L'))
-        .chain(lift_peaks(&height("Toes_R")).into_iter().map(|t| (t, 'R')))
-        .collect();
-    peaks.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if peaks.len() < 2 {
+    let (left, right) = (height("Toes_L"), height("Toes_R"));
+    let max_lag = (left.len() as isize - 13).min(90);
+    if max_lag < 5 {
         return None;
     }
-    // Least-squares slope of peak time on peak index: half a cycle.
-    let n = peaks.len() as f64;
-    let mean_k = (n - 1.0) / 2.0;
-    let mean_t = peaks.iter().map(|p| p.0).sum::<f64>() / n;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (k, (t, _)) in peaks.iter().enumerate() {
-        sxy += (k as f64 - mean_k) * (t - mean_t);
-        sxx += (k as f64 - mean_k).powi(2);
-    }
-    Some(2.0 * sxy / sxx)
+    let mismatch = |lag: isize| left_right_mismatch(&left, &right, lag);
+    let later = first_dip(mismatch, 1, max_lag)?;
+    let earlier = first_dip(mismatch, -1, max_lag)?;
+    Some(later - earlier)
 }
 
 fn pose_matrix(clip: &Clip) -> DMatrix<f64> {
@@ -112,13 +115,16 @@ fn pose_matrix(clip: &Clip) -> DMatrix<f64> {
     DMatrix::from_fn(f.frame_count, dim, |r, c| f.poses[r * dim + c])
 }
 
-/// Measured 2026-12-13 (see the report): 15 of 24 clip fits agree within
-/// 5 %; normal_002 (31 frames, about one cycle) disagrees in every filter
-/// and its MGPM cycle swings from 25 to 437 frames between filters;
-/// masculinity_002 (36.6 vs 24.7) and sad_001 (49.6 vs 28.5) disagree too.
+/// Measured 2026-12-13 with `Subsample::PerMotion` (now the default: the
+/// 31-frame normal_002 keeps every frame; under `Shared` it kept 6 and its
+/// MGPM cycle swung from 25 to 437 frames between filters): 20 of 24 clip
+/// fits agree within 5 %. Failing: old_002 (34.11 vs 36.58; YIN init
+/// 36.55, the full-stage SCG drifts it), sad_002 (51.13 vs 55.80),
+/// normal_002 in the childish filter (33.08 vs 30.36), and childish_002,
+/// where this measure finds 90.8 (three cycles) against MGPM 30.29.
 #[test]
-#[ignore = "fails: MGPM cycle of walk_normal_002 ranges 25-437 frames across filters \
-            (toe 22.4); masculinity_002 36.6 vs 24.7; sad_001 49.6 vs 28.5; old_001 35.5 vs 33.5"]
+#[ignore = "20 of 24 within 5 %: old_002 34.11 vs 36.58, sad_002 51.13 vs 55.80, \
+            normal_002 (childish) 33.08 vs 30.36, childish_002 toe measure 90.8 vs 30.29"]
 fn mgpm_phase_steps_match_toe_height_cycles_on_the_six_filters_walks() {
     let Some(dir) = data_dir() else { return };
     let neutral = [
@@ -162,4 +168,32 @@ fn mgpm_phase_steps_match_toe_height_cycles_on_the_six_filters_walks() {
         "cycles differ by more than 5 %:\n{}",
         failures.join("\n")
     );
+}
+
+/// The two independent cycle measures agree on walks whose toe traces are
+/// double-humped (masculinity_002, sad_001) or hold about one cycle
+/// (normal_002, 31 frames): the toe-height lag measure above and the YIN
+/// estimate on the pose vectors that initialises the MGPM's Δθ. Measured
+/// gaps are at most 1.2 % (normal_002: 30.36 vs 30.00); tolerance 2 %.
+#[test]
+fn toe_height_and_pose_yin_cycle_measures_agree_within_two_percent() {
+    let Some(dir) = data_dir() else { return };
+    for style in [
+        "normal_001",
+        "normal_002",
+        "masculinity_001",
+        "masculinity_002",
+        "sad_001",
+        "sad_002",
+        "old_001",
+        "old_002",
+    ] {
+        let clip = read(&dir, &format!("dataset-1_walk_{style}.bvh"));
+        let toe = cycle_from_toe_heights(&clip).expect("toe cycle");
+        let yin = stylefilter::mgpm::cycle_length_frames(&pose_matrix(&clip)).expect("yin");
+        assert!(
+            (toe / yin - 1.0).abs() <= 0.02,
+            "{style}: toe {toe:.2} vs pose YIN {yin:.2}"
+        );
+    }
 }

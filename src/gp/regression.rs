@@ -100,6 +100,8 @@ impl DataFit {
         let tied = self.nat.scales.len() == 1;
         let mut acc = vec![0.0; self.nat.scales.len()];
         let (mut sum_off, mut sum_off_cf) = (0.0, 0.0);
+        // w_p = R_ij c_ij per pair, then one dot product per input (ARD).
+        let mut weights = Vec::with_capacity(self.cf_pairs.len());
         let mut p = 0;
         for j in 0..n {
             for i in j + 1..n {
@@ -110,11 +112,14 @@ impl DataFit {
                 if tied {
                     acc[0] += w * inputs.pair_sq_dist(p);
                 } else {
-                    for (a, d) in acc.iter_mut().zip(inputs.pair_sq_diffs(p)) {
-                        *a += w * d;
-                    }
+                    weights.push(w);
                 }
                 p += 1;
+            }
+        }
+        if !tied {
+            for (l, a) in acc.iter_mut().enumerate() {
+                *a = dot(&weights, inputs.input_sq_diffs(l));
             }
         }
         let last = out.len() - 1;

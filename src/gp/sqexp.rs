@@ -184,11 +184,16 @@ pub(crate) struct Natural {
 /// once, so each evaluation of `C` and of its derivatives is a weighted sum.
 ///
 /// Pairs `(i, j)`, `i > j`, run column by column of the lower triangle;
-/// each pair's `nin` differences are contiguous.
+/// each pair's `nin` differences are contiguous (`sq_diffs`, read by the
+/// covariance as one dot product per pair), and each input's differences
+/// over all pairs are contiguous too (`sq_diffs_by_input`, read by the ARD
+/// gradient as one dot product per input: accumulating per pair instead
+/// reloads and stores all `nin` sums for every pair).
 #[derive(Clone, Debug)]
 pub struct TrainingInputs {
     x: DMatrix<f64>,
     sq_diffs: Vec<f64>,
+    sq_diffs_by_input: Vec<f64>,
     sq_dists: Vec<f64>,
 }
 
@@ -215,9 +220,16 @@ impl TrainingInputs {
                 sq_dists.push(total);
             }
         }
+        let mut sq_diffs_by_input = vec![0.0; pairs * nin];
+        for (p, diffs) in sq_diffs.chunks_exact(nin.max(1)).enumerate() {
+            for (l, d) in diffs.iter().enumerate() {
+                sq_diffs_by_input[l * pairs + p] = *d;
+            }
+        }
         Ok(TrainingInputs {
             x,
             sq_diffs,
+            sq_diffs_by_input,
             sq_dists,
         })
     }
@@ -238,6 +250,12 @@ impl TrainingInputs {
     pub(crate) fn pair_sq_diffs(&self, p: usize) -> &[f64] {
         let nin = self.nin();
         &self.sq_diffs[p * nin..(p + 1) * nin]
+    }
+
+    /// Squared differences of input `l` over every pair, in pair order.
+    pub(crate) fn input_sq_diffs(&self, l: usize) -> &[f64] {
+        let pairs = self.sq_dists.len();
+        &self.sq_diffs_by_input[l * pairs..(l + 1) * pairs]
     }
 
     /// `Σ_l (x_il − x_jl)²` of pair `p`.

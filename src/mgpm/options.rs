@@ -41,8 +41,9 @@ pub struct MgpmOptions {
     /// The stride never leaves fewer samples than this per cycle.
     pub min_samples_per_cycle: usize,
     /// How rows are thinned (options stored before this field: `Shared`).
-    /// Default `Shared` (the old behaviour) until `PerMotion` has been run
-    /// through the filter and real-walk tests.
+    /// Default `PerMotion`: under `Shared` the 31-frame walk_normal_002
+    /// kept 6 rows and its fitted cycle swung from 25 to 437 frames between
+    /// filters; whole, it fits 30-33 frames (toe-height measure 30.4).
     #[serde(default = "shared_subsample")]
     pub subsample: Subsample,
     /// SCG cycles with Δθ held at its start (0 skips the stage).
@@ -66,7 +67,7 @@ impl Default for MgpmOptions {
             style_init: StyleInit::Shared,
             max_frames: 150,
             min_samples_per_cycle: 6,
-            subsample: Subsample::Shared,
+            subsample: Subsample::PerMotion,
             stage1_cycles: 15,
             cycles: 60,
             restarts: 0,
