@@ -8,15 +8,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 use stylefilter::bench;
-use stylefilter::filter::{Preset, TrainingClip};
-use stylefilter::roles::Role;
-
-const WALKS: [&str; 4] = [
-    "dataset-1_walk_normal_001.bvh",
-    "dataset-1_walk_normal_002.bvh",
-    "dataset-1_walk_old_001.bvh",
-    "dataset-1_walk_old_002.bvh",
-];
+use stylefilter::bench_suite::walk_training_clips;
+use stylefilter::dataset::BENCH_WALKS;
+use stylefilter::filter::Preset;
 
 fn main() {
     let data = PathBuf::from(concat!(
@@ -30,29 +24,17 @@ fn main() {
         eprintln!("note: {} missing; nothing to bench", data.display());
         return;
     }
-    let clips: Vec<TrainingClip> = WALKS
+    let walks: Vec<_> = BENCH_WALKS
         .iter()
-        .enumerate()
-        .map(|(i, name)| {
+        .map(|name| {
             let path = data.join(name);
             let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let clip = stylefilter::bvh::parse_bytes(name, &bytes)
+            stylefilter::bvh::parse_bytes(name, &bytes)
                 .unwrap_or_else(|e| panic!("{name}: {e}"))
-                .clip;
-            let role = if i < 2 {
-                Role::Neutral
-            } else {
-                Role::Styled {
-                    attribute: "elderish".into(),
-                }
-            };
-            TrainingClip {
-                clip,
-                content: "walk".into(),
-                role,
-            }
+                .clip
         })
         .collect();
+    let clips = walk_training_clips(walks).expect("four walks");
     let apply_to = clips[0].clip.clone();
     let mut workloads =
         bench::filter_workloads(clips, Preset::Paper, &apply_to).expect("the filter trains");

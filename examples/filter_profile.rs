@@ -15,18 +15,11 @@
 
 use std::path::PathBuf;
 use stylefilter::bench::{repeat_to_frames, APPLY_FRAMES};
+use stylefilter::bench_suite::walk_training_clips;
+use stylefilter::dataset::BENCH_WALKS;
 use stylefilter::filter::{
-    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
-    StyleFilter, TrainingClip,
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
 };
-use stylefilter::roles::Role;
-
-const WALKS: [&str; 4] = [
-    "dataset-1_walk_normal_001.bvh",
-    "dataset-1_walk_normal_002.bvh",
-    "dataset-1_walk_old_001.bvh",
-    "dataset-1_walk_old_002.bvh",
-];
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -40,28 +33,16 @@ fn main() {
         env!("CARGO_MANIFEST_DIR"),
         "/../shared/data/bandai-namco-1/data"
     ));
-    let clips: Vec<TrainingClip> = WALKS
+    let walks: Vec<_> = BENCH_WALKS
         .iter()
-        .enumerate()
-        .map(|(i, name)| {
+        .map(|name| {
             let bytes = std::fs::read(data.join(name)).expect("dataset walk");
-            let clip = stylefilter::bvh::parse_bytes(name, &bytes)
+            stylefilter::bvh::parse_bytes(name, &bytes)
                 .expect("parses")
-                .clip;
-            let role = if i < 2 {
-                Role::Neutral
-            } else {
-                Role::Styled {
-                    attribute: "elderish".into(),
-                }
-            };
-            TrainingClip {
-                clip,
-                content: "walk".into(),
-                role,
-            }
+                .clip
         })
         .collect();
+    let clips = walk_training_clips(walks).expect("four walks");
     let params = LearnParams::preset(preset);
     match what {
         "phase" | "learn" => {
