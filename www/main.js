@@ -73,19 +73,43 @@ function fitCanvas() {
   return [width, height];
 }
 
+/**
+ * `auto` becomes WebGPU when the adapter index.html asked for at once
+ * exists, else WebGL2: wgpu's own detection would ask for one more adapter,
+ * which costs up to seconds under swiftshader.
+ */
+async function chooseBackend(requested) {
+  if (requested !== 'auto') return requested;
+  const adapter = await (globalThis.stylefilterAdapter ?? null);
+  return adapter ? 'webgpu' : 'webgl2';
+}
+
 async function main() {
   setStatus('loading wasm…');
   // The Worker compiles its wasm while the page compiles its own.
   const workerReady = pool.start(0);
+  prefetchDemo(pool, params);
   await init();
   body.dataset.wasm = 'ready';
+  // Marks of the way to the first frame: tests/e2e/load.test.mjs prints them.
+  performance.mark('stylefilter:wasm-ready');
 
-  const hello = await workerReady;
-  body.dataset.worker = 'ready';
-  prefetchDemo(pool, params);
-
+  // Nothing but the preview waits for the GPU: opening it takes seconds on
+  // WebGPU under swiftshader, and the clip list, drops and training work
+  // meanwhile (the app shows its input once the player exists). Wiring
+  // the app only after the GPU opened lost files picked in that window.
   fitCanvas();
-  const player = await wasm.createPlayer(canvas, params.get('backend') ?? 'auto');
+  const playerReady = chooseBackend(params.get('backend') ?? 'auto').then((b) => wasm.createPlayer(canvas, b));
+  // The tests reach the app through this handle (e.g. to make a Worker panic).
+  const app = startApp({ pool, player: playerReady, params, setStatus });
+  globalThis.stylefilterApp = app;
+  workerReady.then((hello) => {
+    body.dataset.worker = 'ready';
+    setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
+  }, (e) => showBanner(e?.code ?? 'worker', String(e?.message ?? e)));
+
+  const player = await playerReady;
+  performance.mark('stylefilter:gpu-ready');
   const backend = player.backend();
   body.dataset.backend = backend;
   body.dataset.playerReadyMs = performance.now().toFixed(0);
@@ -94,10 +118,6 @@ async function main() {
 
   const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
   if (params.get('layout')) player.setLayout(params.get('layout'));
-  setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
-  // The tests reach the app through this handle (e.g. to make a Worker panic).
-  const app = startApp({ pool, player, params, setStatus });
-  globalThis.stylefilterApp = app;
   const paper = attachPaper({
     container: document.getElementById('paper'),
     wasm,
@@ -120,6 +140,7 @@ async function main() {
     // first presented frame: tests/e2e/load.test.mjs reads and prints it.
     if (body.dataset.firstFrameMs === undefined && player.framesDrawn > 0) {
       body.dataset.firstFrameMs = performance.now().toFixed(1);
+      performance.mark('stylefilter:first-frame');
     }
     requestAnimationFrame(tick);
   };

@@ -110,8 +110,16 @@ impl Renderer {
     ) -> Result<Renderer, GpuError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = instance_backends(choice);
-        // `navigator.gpu` can exist without a usable adapter; this asks for one.
-        let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
+        let instance = match choice {
+            // `navigator.gpu` can exist without a usable adapter; this asks
+            // for one (a round trip to the GPU process).
+            BackendChoice::Auto => wgpu::util::new_instance_with_webgpu_detection(desc).await,
+            // The caller already knows: the page asks for an adapter as it
+            // starts (index.html) and names the backend, which saves the
+            // detection's extra adapter request (up to seconds under
+            // swiftshader, measured with a fresh profile).
+            BackendChoice::WebGpu | BackendChoice::WebGl2 => wgpu::Instance::new(desc),
+        };
         let surface = instance
             .create_surface(target)
             .map_err(|e| GpuError::Surface(e.to_string()))?;

@@ -54,7 +54,9 @@ pub struct Player {
     frames_drawn: u32,
 }
 
-/// Opens the GPU on `canvas`. `backend` is `"auto"`, `"webgpu"` or `"webgl2"`.
+/// Opens the GPU on `canvas`. `backend` is `"auto"`, `"webgpu"` or `"webgl2"`;
+/// `"auto"` asks the browser for one more adapter to detect WebGPU, so a
+/// page that already asked for one (www/main.js) names the backend instead.
 #[wasm_bindgen(js_name = createPlayer)]
 pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result<Player, JsValue> {
     let choice = BackendChoice::parse(&backend).ok_or_else(|| {

@@ -75,11 +75,8 @@ async function dataset(state) {
 
 const skip = sharedMissing();
 
-// KNOWN FAILURE, left open on issue 5: on WebGPU (swiftshader) this flow
-// timed out in the last CI run (demo input at 4.4 s, file rows past 20 s)
-// while the page, preview and load suites pass there. Until that is fixed
-// the full app flow runs on WebGL2 only; APP_BACKENDS=webgl2,webgpu runs both.
-const APP_BACKENDS = (process.env.APP_BACKENDS ?? 'webgl2').split(',').filter((b) => BACKENDS.includes(b));
+// Both backends by default; APP_BACKENDS=webgl2 (or webgpu) runs one.
+const APP_BACKENDS = (process.env.APP_BACKENDS ?? BACKENDS.join(',')).split(',').filter((b) => BACKENDS.includes(b));
 
 for (const backend of APP_BACKENDS) {
   describe(`app on ${backend}`, { skip }, () => {

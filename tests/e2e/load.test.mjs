@@ -30,11 +30,14 @@ for (const backend of BACKENDS) {
         const nav = await page.evaluate(() => {
           const n = performance.getEntriesByType('navigation')[0];
           const wasm = performance.getEntriesByType('resource').find((r) => r.name.endsWith('.wasm'));
-          return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null };
+          // main.js and index.html mark the way there (wasm, adapter, GPU open).
+          const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
+            .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`);
+          return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null, marks };
         });
         assert.ok(Number.isFinite(firstFrameMs) && firstFrameMs > nav.responseEnd, `first frame ${state.firstFrameMs} ms`);
         times.push(`${label}: first frame ${firstFrameMs.toFixed(0)} ms (document ${nav.responseEnd.toFixed(0)} ms, ` +
-          `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms)`);
+          `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms; ${nav.marks.join(', ')})`);
       }
       console.log(`navigation to first drawn frame on ${backend}, 127.0.0.1: ${times.join('; ')}`);
       assert.deepEqual(errors, []);

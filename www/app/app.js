@@ -54,26 +54,38 @@ export function startApp({ pool, player, params, setStatus }) {
   let inputShown;
   const inputPromise = new Promise((resolve) => { inputShown = resolve; });
 
+  // `player` may still be a promise: the GPU opens in parallel (seconds on
+  // WebGPU under swiftshader) while clips, drops and training already work.
+  // Until it opens, `view` holds what to show, and it is shown on opening.
+  let gpuPlayer = null;
+  Promise.resolve(player).then((p) => {
+    gpuPlayer = p;
+    if (view.input) showInput(view.input.clip, true);
+    show(view.mode);
+  }, () => {}); // main.js reports a GPU that fails to open
+
   function show(mode) {
     view.mode = mode;
     $('view-mode').value = mode;
-    if (mode === 'output' && view.output) {
-      player.setOutput(view.output.skeletonJson, view.output.frameTimeSecs, view.output.frames);
-      body.dataset.view = 'output';
-    } else {
-      player.clearOutput();
-      body.dataset.view = 'input';
-    }
+    const output = mode === 'output' && view.output;
+    body.dataset.view = output ? 'output' : 'input';
+    if (!gpuPlayer) return;
+    if (output) gpuPlayer.setOutput(view.output.skeletonJson, view.output.frameTimeSecs, view.output.frames);
+    else gpuPlayer.clearOutput();
   }
 
-  function showInput(clip) {
+  /** `opened`: the player just opened and gets the input it missed. */
+  function showInput(clip, opened = false) {
     // The paper grid may have put its own clip in the player meanwhile.
-    if (view.input?.id === clip.id && player.inputName === clip.name) return;
-    view.input = { id: clip.id, name: clip.name };
-    view.output = null;
-    player.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
-    body.dataset.clip = clip.name;
-    body.dataset.view = 'input';
+    if (!opened && view.input?.id === clip.id && (!gpuPlayer || gpuPlayer.inputName === clip.name)) return;
+    if (!opened) {
+      view.input = { id: clip.id, name: clip.name, clip };
+      view.output = null;
+      body.dataset.clip = clip.name;
+      body.dataset.view = 'input';
+    }
+    if (!gpuPlayer) return;
+    gpuPlayer.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
     inputShown();
   }
 
@@ -401,9 +413,13 @@ export function startApp({ pool, player, params, setStatus }) {
     const walk = await addClip(first.name, demoSource(first), first.role);
     if (walk) {
       showInput(walk);
-      body.dataset.demo = 'input';
-      // Since navigation started: the 3 s goal for a playing demo.
-      body.dataset.demoInputMs = performance.now().toFixed(0);
+      // Playing once the player has it (the GPU may still be opening);
+      // stamped since navigation started: the 3 s goal for a playing demo.
+      inputPromise.then(() => {
+        if (body.dataset.demo !== 'loading') return;
+        body.dataset.demo = 'input';
+        body.dataset.demoInputMs = performance.now().toFixed(0);
+      });
     }
     const others = await Promise.all(rest.map((d) => addClip(d.name, demoSource(d), d.role)));
     refreshSelects();
@@ -415,6 +431,7 @@ export function startApp({ pool, player, params, setStatus }) {
       $('apply-clip').value = first.name;
       const msg = await applyNow();
       if (msg) {
+        await inputPromise;
         body.dataset.demo = 'output';
         body.dataset.demoOutputMs = performance.now().toFixed(0);
       }
