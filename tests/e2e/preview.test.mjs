@@ -72,7 +72,13 @@ for (const backend of BACKENDS) {
 
     async function open(query = '') {
       const { page, errors } = await openPage(browser.context, `${base}?backend=${backend}&output=demo_walk_old${query}`);
-      const state = await waitForFrames(page, 5);
+      // The output clip comes from the Worker, which may answer after the
+      // GPU opened and the first frames were drawn: wait for it, then for
+      // frames that show it.
+      await page.waitForFunction(() => document.body.dataset.output || document.body.dataset.error, null, { timeout: 30_000 });
+      await waitForFrames(page, 5);
+      await settle(page);
+      const state = await waitForFrames(page, 0);
       assert.equal(state.error, undefined, `banner: ${state.banner}`);
       assert.equal(state.backend, backend);
       assert.equal(state.output, 'demo_walk_old');
