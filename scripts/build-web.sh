@@ -4,6 +4,9 @@
 # 1.11 MB, while wasm-opt -O3 reached 1.11 MB too at minutes of CPU. WASM_OPT=1
 # adds the -O3 pass (npm binaryen, a devDependency: Debian's is too old for
 # this binary's features). Prints raw and gzip sizes.
+# Size now comes from Cargo.toml's per-package opt-level "z" for the GPU
+# stack (gzip 1,388,273 -> 1,174,349 B); wasm-opt -Oz on top was measured
+# worse: 3,009,674 B raw but 1,197,734 B gzip, after 8.5 min of wall time.
 # Assumes scripts/setup.sh has run (serve.sh and test.sh run it first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
