@@ -154,7 +154,7 @@ for (const backend of APP_BACKENDS) {
       assert.deepEqual(errors, []);
     });
 
-    test('training shows progress, cancels (time to its confirmation time printed), and retrains', async () => {
+    test('training shows progress, cancels (its confirmation time printed), and retrains', async () => {
       // The paper preset at full length runs long enough to cancel midway.
       await page.locator('#preset').selectOption('paper');
       await page.locator('#gp-cycles').fill('');
