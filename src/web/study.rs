@@ -7,7 +7,7 @@ use super::{clip_object, js_error, set};
 use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
-use crate::study::share::{design_from_fragment, design_to_fragment, fragment_len};
+use crate::study::share::{design_from_fragment, design_to_fragment};
 use crate::study::stimulus::{
     demo_bvh, filter_from_link, filtered_clip_with, input_clip, is_filter_link, read_filter,
 };
@@ -68,8 +68,10 @@ pub fn study_check_design(design_json: &str) -> Result<String, JsValue> {
 pub fn study_link(design_json: &str) -> Result<Object, JsValue> {
     let d = design(design_json)?;
     let out = Object::new();
-    set(&out, "fragment", &design_to_fragment(&d).into());
-    set(&out, "length", &(fragment_len(&d) as u32).into());
+    // One deflate: the length is the fragment's own.
+    let fragment = design_to_fragment(&d);
+    set(&out, "length", &(fragment.len() as u32).into());
+    set(&out, "fragment", &fragment.into());
     set(
         &out,
         "recommendedMax",
