@@ -491,6 +491,34 @@ fn wave_pose(g: &Gait, style: DemoStyle, phase_rad: f64) -> FramePose {
     }
 }
 
+/// A filter trained on the neutral and old demo walks (3 cycles each), the
+/// styled one labelled `attribute`: the unit tests' small real filter.
+#[cfg(test)]
+pub(crate) fn demo_walk_filter(
+    attribute: &str,
+    params: crate::filter::LearnParams,
+) -> crate::filter::StyleFilter {
+    use crate::filter::{Learner, TrainingClip};
+    use crate::roles::Role;
+    let clip = |style, role| TrainingClip {
+        content: "walk".into(),
+        role,
+        clip: demo_clip(DemoContent::Walk, style, 3),
+    };
+    let clips = [
+        clip(DemoStyle::Neutral, Role::Neutral),
+        clip(
+            DemoStyle::Old,
+            Role::Styled {
+                attribute: attribute.into(),
+            },
+        ),
+    ];
+    let mut learner = Learner::new(&clips, params).expect("the demo walks train");
+    learner.run().expect("the demo walks train");
+    learner.finish().expect("the demo walks train")
+}
+
 #[cfg(test)]
 #[path = "demo_tests.rs"]
 mod tests;

@@ -1,7 +1,6 @@
 use super::*;
-use crate::demo::{demo_clip, DemoContent, DemoStyle};
-use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, Learner, SpeedMode, TrainingClip};
-use crate::roles::Role;
+use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, SpeedMode};
 use std::sync::OnceLock;
 
 const PAGE: &str = "http://127.0.0.1:8080/index.html?nodemo=1&gpCycles=15#f=old";
@@ -11,25 +10,9 @@ const PAGE: &str = "http://127.0.0.1:8080/index.html?nodemo=1&gpCycles=15#f=old"
 fn demo_filter() -> &'static StyleFilter {
     static FILTER: OnceLock<StyleFilter> = OnceLock::new();
     FILTER.get_or_init(|| {
-        let clip = |style, role| TrainingClip {
-            content: "walk".into(),
-            role,
-            clip: demo_clip(DemoContent::Walk, style, 3),
-        };
-        let clips = [
-            clip(DemoStyle::Neutral, Role::Neutral),
-            clip(
-                DemoStyle::Old,
-                Role::Styled {
-                    attribute: "elderish".into(),
-                },
-            ),
-        ];
         let mut params = LearnParams::preset(Preset::Unified);
         params.gp_cycles = 5;
-        let mut learner = Learner::new(&clips, params).unwrap();
-        learner.run().unwrap();
-        learner.finish().unwrap()
+        demo_walk_filter("elderish", params)
     })
 }
 

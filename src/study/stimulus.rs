@@ -81,28 +81,11 @@ pub fn filtered_clip_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{demo_clip, DemoContent, DemoStyle};
-    use crate::filter::{LearnParams, Learner, Preset, TrainingClip};
-    use crate::roles::Role;
+    use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+    use crate::filter::{LearnParams, Preset};
 
     fn demo_filter() -> StyleFilter {
-        let clips = [
-            TrainingClip {
-                content: "walk".into(),
-                role: Role::Neutral,
-                clip: demo_clip(DemoContent::Walk, DemoStyle::Neutral, 3),
-            },
-            TrainingClip {
-                content: "walk".into(),
-                role: Role::Styled {
-                    attribute: "old".into(),
-                },
-                clip: demo_clip(DemoContent::Walk, DemoStyle::Old, 3),
-            },
-        ];
-        let mut learner = Learner::new(&clips, LearnParams::preset(Preset::Unified)).unwrap();
-        learner.run().unwrap();
-        learner.finish().unwrap()
+        demo_walk_filter("old", LearnParams::preset(Preset::Unified))
     }
 
     #[test]
