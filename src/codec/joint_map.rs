@@ -10,7 +10,6 @@
 //! skeleton has wins, so `LeftCollar` + `LeftShoulder` read as clavicle +
 //! upper arm while Mixamo's `LeftShoulder` + `LeftArm` read the same way.
 
-use crate::filter::StyleFilter;
 use crate::motion::Clip;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -154,18 +153,16 @@ pub fn map_joints(filter_joints: &[String], clip_joints: &[String]) -> JointMapp
     JointMapping { pairs, unmapped }
 }
 
-/// [`map_joints`] for a filter (its motion root first, then its layout)
-/// and a clip's skeleton.
-pub fn map_clip(filter: &StyleFilter, clip: &Clip) -> JointMapping {
-    let mut expected = vec![filter.motion_root.clone()];
-    expected.extend(filter.joints.iter().cloned());
+/// [`map_joints`] for a clip's skeleton onto `expected` (a filter's motion
+/// root first, then its layout: `codec::page::expected_joints`).
+pub fn map_clip_joints(expected: &[String], clip: &Clip) -> JointMapping {
     let names: Vec<String> = clip
         .skeleton
         .joints
         .iter()
         .map(|j| j.name.clone())
         .collect();
-    map_joints(&expected, &names)
+    map_joints(expected, &names)
 }
 
 /// A copy of `clip` whose mapped joints carry the filter's names, so the

@@ -4,7 +4,8 @@
 //! skeleton to a shared filter's joints. `src/web/share.rs` only converts
 //! these to JS values, so every decision here is tested natively.
 
-use super::joint_map::{map_joints, rename_for_filter, JointMapping};
+pub use super::joint_map::map_clip_joints;
+use super::joint_map::{rename_for_filter, JointMapping};
 use super::qr::qr_svg;
 use super::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use super::{decode_link, filter_link, CodecError, Kind, ShareLink, Shared};
@@ -217,17 +218,6 @@ pub fn fitted_name(clip_name: &str) -> String {
         .or_else(|| clip_name.strip_suffix(".BVH"))
         .unwrap_or(clip_name);
     format!("{stem}.mapped.bvh")
-}
-
-/// Maps `clip`'s joints onto `expected` (see [`expected_joints`]).
-pub fn map_clip_joints(expected: &[String], clip: &Clip) -> JointMapping {
-    let names: Vec<String> = clip
-        .skeleton
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
-    map_joints(expected, &names)
 }
 
 #[cfg(test)]

@@ -73,17 +73,7 @@ pub fn atan2_rad(y: f64, x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Seeded values in [-1, 1).
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-        }
-    }
+    use crate::gp::regression::tests::lcg;
 
     fn assert_close(y: f64, x: f64) {
         let (ours, libm) = (atan2_rad(y, x), y.atan2(x));
