@@ -56,8 +56,7 @@ export function sessionStudyLink(wasm, { clips, filters, alpha, appUrl }) {
   const design = JSON.parse(wasm.studyPaperDesign(JSON.stringify(inputs), JSON.stringify(specs)));
   design.id = 'session-study';
   design.title = 'How do these motions look?';
-  const checked = wasm.studyCheckDesign(JSON.stringify(design));
-  const link = wasm.studyLink(checked);
+  const link = wasm.studyLink(JSON.stringify(design)); // checks the design too
   return {
     href: new URL(`study.html#design&s=${link.fragment}`, appUrl).href,
     length: link.length,
