@@ -3,13 +3,13 @@
 // prints both and the wasm/native ratio of each workload. No timed
 // assertions (figures depend on the machine); only that every figure is a
 // finite positive number and both sides ran the same workloads.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { access } from 'node:fs/promises';
 import { execFile } from 'node:child_process';
 import { promisify } from 'node:util';
 import { join } from 'node:path';
-import { launch, openPage, startServer } from './harness.mjs';
+import { openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
@@ -24,25 +24,8 @@ const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
 const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'release', 'stylefilter');
 
-let server, base, browser, haveData = true;
-
-before(async () => {
-  try {
-    await access(DATASET_DIR);
-  } catch {
-    if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} is missing: CI must provide the dataset`);
-    console.log(`note: ${DATASET_DIR} missing; bench test skipped`);
-    haveData = false;
-    return;
-  }
-  ({ server, url: base } = await startServer());
-  browser = await launch('webgl2');
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
+const skip = skipWithoutShared('the bench comparison', DATASET_DIR);
+const live = useServedBrowser('webgl2');
 
 function checkFigures(side, results) {
   assert.ok(results.length >= 8, `${side}: only ${results.length} workloads`);
@@ -56,12 +39,11 @@ function checkFigures(side, results) {
   }
 }
 
-test('bench page and native CLI time the same workloads; prints wasm/native ratios', async (t) => {
-  if (!haveData) return t.skip('no dataset');
+test('bench page and native CLI time the same workloads; prints wasm/native ratios', { skip }, async () => {
   await access(NATIVE_BIN).catch(() => {
     throw new Error(`${NATIVE_BIN} missing: build it with cargo build --release --bin stylefilter (scripts/test.sh does)`);
   });
-  const { page, errors } = await openPage(browser.context, `${base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? '&cold=1' : ''}`);
+  const { page, errors } = await openPage(live.browser.context, `${live.base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? '&cold=1' : ''}`);
   await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
     timeout: 240_000,
   });

@@ -4,31 +4,24 @@
 // test exercises the same module inside a browser Worker.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFile, access } from 'node:fs/promises';
+import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
 import { startServer, DATASET_DIR } from '../../scripts/serve.mjs';
+import { skipWithoutShared } from './harness.mjs';
 import { loadDataset, BENCH_WALKS, PAPER_CLIP_NAMES, DatasetError } from '../../www/app/dataset.js';
 
+const skip = skipWithoutShared('the dataset loader tests', DATASET_DIR);
 let server;
 let url;
-let haveData = true;
 
 before(async () => {
-  try {
-    await access(DATASET_DIR);
-  } catch {
-    if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} is missing: CI must provide the dataset`);
-    console.log(`note: ${DATASET_DIR} missing; dataset tests skipped`);
-    haveData = false;
-    return;
-  }
+  if (skip) return;
   ({ server, url } = await startServer());
 });
 
 after(() => server?.close());
 
-test('loadDataset returns every paper clip byte for byte, in order, with progress', async (t) => {
-  if (!haveData) return t.skip('no dataset');
+test('loadDataset returns every paper clip byte for byte, in order, with progress', { skip }, async () => {
   const seen = [];
   const files = await loadDataset({
     baseUrl: `${url}dataset`, // no trailing slash: the loader adds it
@@ -45,8 +38,7 @@ test('loadDataset returns every paper clip byte for byte, in order, with progres
   }
 });
 
-test('a missing file rejects with its URL and HTTP status', async (t) => {
-  if (!haveData) return t.skip('no dataset');
+test('a missing file rejects with its URL and HTTP status', { skip }, async () => {
   const names = [BENCH_WALKS[0], 'dataset-1_walk_nosuchstyle_001.bvh'];
   await assert.rejects(loadDataset({ baseUrl: `${url}dataset/`, names }), (e) => {
     assert.ok(e instanceof DatasetError);
@@ -80,8 +72,7 @@ test('names with a path are refused before anything is fetched', async () => {
   assert.equal(fetched, 0);
 });
 
-test('an aborted signal cancels the load', async (t) => {
-  if (!haveData) return t.skip('no dataset');
+test('an aborted signal cancels the load', { skip }, async () => {
   const controller = new AbortController();
   const pending = loadDataset({
     baseUrl: `${url}dataset/`,

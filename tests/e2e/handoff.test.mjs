@@ -3,26 +3,16 @@
 // alone and through the filter (filters as #f= links, demo clips by name),
 // and a participant rates every trial of the resulting study in a tidy CSV.
 // No dataset needed: the demo motions are the project's own.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { launch, openPage, startServer } from './harness.mjs';
+import { openPage, useServedBrowser } from './harness.mjs';
 import { rateTrial, parseCsv, downloadText } from './study_support.mjs';
 
 describe('app session to study', () => {
-  let browser, server, base;
-
-  before(async () => {
-    ({ server, url: base } = await startServer());
-    browser = await launch('webgl2');
-  });
-
-  after(async () => {
-    await browser?.close();
-    server?.close();
-  });
+  const live = useServedBrowser('webgl2');
 
   test('Design a study carries the session\'s test clips and filter into the designer and a participant run', async () => {
-    const { page, errors } = await openPage(browser.context, `${base}?backend=webgl2`);
+    const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgl2`);
     await page.waitForFunction(() => document.body.dataset.demo === 'output' || document.body.dataset.error, null, { timeout: 60_000 });
     await page.click('#design-study');
     await page.waitForFunction(() => document.body.dataset.sessionStudy === 'ready' || document.getElementById('app-status').dataset.code);
@@ -31,7 +21,7 @@ describe('app session to study', () => {
     // The demo's test clips: demo_run_neutral and demo_wave_neutral, one filter.
     assert.match(await page.textContent('#design-study-link'), /2 inputs and 2 filtered outputs/);
 
-    const { page: designer, errors: designerErrors } = await openPage(browser.context, href);
+    const { page: designer, errors: designerErrors } = await openPage(live.browser.context, href);
     await designer.waitForFunction(() => document.body.dataset.designFrom === 'link' || document.body.dataset.error);
     assert.equal(await designer.evaluate(() => document.body.dataset.stimuli), '4');
     await designer.fill('#design-minWatchSecs', '0.3');
@@ -39,7 +29,7 @@ describe('app session to study', () => {
     await designer.waitForFunction(() => document.body.dataset.link === 'ready');
     const studyHref = await designer.inputValue('#study-link');
 
-    const { page: participant, errors: participantErrors } = await openPage(browser.context, `${studyHref.replace('study.html#', 'study.html?backend=webgl2#')}`);
+    const { page: participant, errors: participantErrors } = await openPage(live.browser.context, `${studyHref.replace('study.html#', 'study.html?backend=webgl2#')}`);
     await participant.click('#consent');
     await participant.click('#start');
     const seen = [];

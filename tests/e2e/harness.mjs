@@ -1,12 +1,47 @@
 // Shared e2e helpers: a fresh Debian chromium per backend, the repo served
 // on a free port, error collection, and the canvas pixel check.
 import { chromium } from 'playwright-core';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { after, before } from 'node:test';
+import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { join } from 'node:path';
 import { inflateSync } from 'node:zlib';
 import { REPO_ROOT, startServer } from '../../scripts/serve.mjs';
 
 export { startServer };
+
+/**
+ * For the enclosing `describe` (or the file): serves the repository on a
+ * free port and opens a fresh browser on `backend` before its tests, and
+ * closes both after them. The returned object's `server`, `base` (the
+ * served URL) and `browser` are filled when the before hook has run.
+ */
+export function useServedBrowser(backend) {
+  const live = { server: undefined, base: undefined, browser: undefined };
+  before(async () => {
+    const { server, url } = await startServer();
+    live.server = server;
+    live.base = url;
+    live.browser = await launch(backend);
+  });
+  after(async () => {
+    await live.browser?.close();
+    live.server?.close();
+  });
+  return live;
+}
+
+/**
+ * `describe`'s skip option for a suite that reads files from ../shared:
+ * false when every path exists. A missing path fails loudly under CI=true
+ * (CI must provide ../shared) and elsewhere skips the suite with a note.
+ */
+export function skipWithoutShared(suite, ...paths) {
+  const missing = paths.filter((p) => !existsSync(p));
+  if (missing.length === 0) return false;
+  const what = `${missing.join(', ')} missing`;
+  if (process.env.CI === 'true') throw new Error(`${what}: CI must provide ../shared (${suite})`);
+  return `note: ${what}; ${suite} skipped`;
+}
 
 export const CHROMIUM = process.env.CHROMIUM_PATH ?? '/usr/bin/chromium';
 
@@ -140,6 +175,8 @@ export const SKELETON_COLORS = [
   [242, 140, 41], // bone
   [89, 199, 242], // joint
 ];
+// The filtered output's colours (src/render/scene.rs OUTPUT_COLORS, sRGB).
+export const OUTPUT_COLORS = [[120, 219, 89], [230, 79, 199]];
 const MATCH_TOLERANCE = 40; // per channel: absorbs colour management, not hue changes
 const BACKGROUND_TOLERANCE = 12;
 /** Fewer skeleton-coloured pixels than this means no skeleton is shown. */
@@ -159,6 +196,20 @@ export function countPixels({ width, height, rgba }) {
     if (SKELETON_COLORS.some((c) => near(rgba, i, c, MATCH_TOLERANCE))) skeleton++;
   }
   return { width, height, nonBackground, skeleton };
+}
+
+/** Pixels of a decoded image within the match tolerance of any of `colors`. */
+export function countColors({ width, height, rgba }, colors) {
+  let n = 0;
+  for (let i = 0; i < width * height * 4; i += 4) {
+    if (colors.some((c) => near(rgba, i, c, MATCH_TOLERANCE))) n++;
+  }
+  return n;
+}
+
+/** Output-coloured pixels on the canvas `selector` (a screenshot). */
+export async function outputPixels(page, selector = '#view') {
+  return countColors(decodePng(await page.locator(selector).screenshot()), OUTPUT_COLORS);
 }
 
 /**

@@ -3,24 +3,16 @@
 // the navigation's time origin) into body[data-first-frame-ms] at the first
 // drawn frame. Printed, not asserted against a goal (machine-dependent);
 // asserted only to be a finite positive time after the document arrived.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { BACKENDS, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+import { BACKENDS, openPage, useServedBrowser, waitForFrames } from './harness.mjs';
 
 for (const backend of BACKENDS) {
   describe(`load time on ${backend}`, () => {
-    let browser, server, base;
-    before(async () => {
-      ({ server, url: base } = await startServer());
-      browser = await launch(backend);
-    });
-    after(async () => {
-      await browser?.close();
-      server?.close();
-    });
+    const live = useServedBrowser(backend);
 
     test('first frame time is stamped and printed (fresh profile, then a reload)', async () => {
-      const { page, errors } = await openPage(browser.context, `${base}?backend=${backend}`);
+      const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=${backend}`);
       const times = [];
       for (const label of ['first load', 'reload']) {
         if (label === 'reload') await page.reload();

@@ -1,25 +1,15 @@
 // The first page, on both GPU backends: it draws a skeleton, says which
 // backend runs, and turns a Rust panic on either thread into a banner.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { BACKENDS, checkSkeletonPixels, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, openPage, useServedBrowser, waitForFrames } from './harness.mjs';
 
 for (const backend of BACKENDS) {
   describe(`page on ${backend}`, () => {
-    let browser, server, base;
-
-    before(async () => {
-      ({ server, url: base } = await startServer());
-      browser = await launch(backend);
-    });
-
-    after(async () => {
-      await browser?.close();
-      server?.close();
-    });
+    const live = useServedBrowser(backend);
 
     async function open(query) {
-      return openPage(browser.context, `${base}?backend=${backend}${query}`);
+      return openPage(live.browser.context, `${live.base}?backend=${backend}${query}`);
     }
 
     test('draws the demo skeleton and reports the backend it got', async () => {

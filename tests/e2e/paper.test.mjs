@@ -2,42 +2,21 @@
 // on the real dataset walks (served by scripts/serve.mjs under /dataset/),
 // applied to six test contents. The long run goes on WebGL2; WebGPU checks
 // that the view opens. No console errors on either.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync } from 'node:fs';
 import { DATASET_DIR } from '../../scripts/serve.mjs';
-import { checkSkeletonPixels, decodePng, launch, openPage, startServer, waitForFrames } from './harness.mjs';
-
-const OUTPUT = [[120, 219, 89], [230, 79, 199]]; // src/render/scene.rs OUTPUT_COLORS
-
-function datasetPresent() {
-  if (existsSync(DATASET_DIR)) return true;
-  if (process.env.CI === 'true') throw new Error(`the dataset is missing at ${DATASET_DIR}`);
-  console.log(`note: ${DATASET_DIR} missing; skipping the paper grid run`);
-  return false;
-}
+import { checkSkeletonPixels, countColors, decodePng, OUTPUT_COLORS, openPage, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // The run is the paper's method in full (six filters, 36 cells). Measured
 // on this 2-core machine while five other builds ran (load average 15-20):
 // 91 s to 204 s; the timeout leaves room for such a loaded machine.
 const RUN_TIMEOUT_MS = 420_000;
 
-describe('paper grid on webgl2 (full run)', () => {
-  let browser, server, base;
+describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper grid run', DATASET_DIR) }, () => {
+  const live = useServedBrowser('webgl2');
 
-  before(async () => {
-    ({ server, url: base } = await startServer());
-    browser = await launch('webgl2');
-  });
-
-  after(async () => {
-    await browser?.close();
-    server?.close();
-  });
-
-  test('the grid fills: 36 pictures, closures where a styled take exists, open and export work', async (t) => {
-    if (!datasetPresent()) return t.skip('dataset missing');
-    const { page, errors } = await openPage(browser.context, `${base}?backend=webgl2&paper=run&dataset=${base}dataset/`);
+  test('the grid fills: 36 pictures, closures where a styled take exists, open and export work', async () => {
+    const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgl2&paper=run&dataset=${live.base}dataset/`);
     await waitForFrames(page, 3);
     await page.waitForFunction(
       () => document.body.dataset.paper === 'done' || document.body.dataset.error,
@@ -72,11 +51,7 @@ describe('paper grid on webgl2 (full run)', () => {
     }
     // The thumbnails are drawn: output-coloured strokes in the grid.
     const grid = decodePng(await page.locator('#paper-grid').screenshot());
-    let outputPixels = 0;
-    for (let i = 0; i < grid.rgba.length; i += 4) {
-      if (OUTPUT.some((c) => Math.abs(grid.rgba[i] - c[0]) <= 40 && Math.abs(grid.rgba[i + 1] - c[1]) <= 40
-        && Math.abs(grid.rgba[i + 2] - c[2]) <= 40)) outputPixels++;
-    }
+    const outputPixels = countColors(grid, OUTPUT_COLORS);
     assert.ok(outputPixels > 36 * 20, `output strokes in the grid: ${outputPixels}`);
 
     // Open one cell in the main preview: input and output both drawn.
@@ -101,7 +76,7 @@ describe('paper grid on webgl2 (full run)', () => {
     await page.waitForFunction(() => document.body.dataset.paperStudy === 'ready' || document.body.dataset.error);
     const href = await page.getAttribute('#paper-study-link', 'href');
     assert.match(href, /study\.html#design&s=sfs2\./);
-    const { page: designer, errors: designerErrors } = await openPage(browser.context, href);
+    const { page: designer, errors: designerErrors } = await openPage(live.browser.context, href);
     await designer.waitForFunction(() => document.body.dataset.designFrom === 'link' || document.body.dataset.error);
     assert.equal(await designer.evaluate(() => document.body.dataset.stimuli), '42');
     const rows = await designer.locator('#design-stimuli tbody tr').count();
@@ -115,20 +90,10 @@ describe('paper grid on webgl2 (full run)', () => {
 });
 
 describe('paper grid on webgpu (the view opens)', () => {
-  let browser, server, base;
-
-  before(async () => {
-    ({ server, url: base } = await startServer());
-    browser = await launch('webgpu');
-  });
-
-  after(async () => {
-    await browser?.close();
-    server?.close();
-  });
+  const live = useServedBrowser('webgpu');
 
   test('the grid shows six filters by six test motions, waiting to run', async () => {
-    const { page, errors } = await openPage(browser.context, `${base}?backend=webgpu`);
+    const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgpu`);
     const state = await waitForFrames(page, 3);
     assert.equal(state.error, undefined, `banner: ${state.banner}`);
     assert.equal(state.paper, 'idle');

@@ -3,13 +3,13 @@
 // output here is the demo's old-style walk beside the neutral one
 // (?output=demo_walk_old): two different real clips through the same
 // Player path the app uses for a filtered clip.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { BACKENDS, decodePng, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+import { BACKENDS, decodePng, openPage, OUTPUT_COLORS, SKELETON_COLORS, useServedBrowser, waitForFrames } from './harness.mjs';
 
-// src/render/scene.rs INPUT_COLORS / OUTPUT_COLORS as sRGB bytes.
-const INPUT = [[242, 140, 41], [89, 199, 242]];
-const OUTPUT = [[120, 219, 89], [230, 79, 199]];
+// The input is drawn in the skeleton palette, the output in OUTPUT_COLORS.
+const INPUT = SKELETON_COLORS;
+const OUTPUT = OUTPUT_COLORS;
 const TOLERANCE = 40; // as harness.mjs: absorbs colour management, not hue changes
 const MIN_PIXELS = 150; // a 22-joint skeleton at this size covers thousands
 
@@ -58,20 +58,10 @@ async function settle(page, n = 3) {
 
 for (const backend of BACKENDS) {
   describe(`preview on ${backend}`, () => {
-    let browser, server, base;
-
-    before(async () => {
-      ({ server, url: base } = await startServer());
-      browser = await launch(backend);
-    });
-
-    after(async () => {
-      await browser?.close();
-      server?.close();
-    });
+    const live = useServedBrowser(backend);
 
     async function open(query = '') {
-      const { page, errors } = await openPage(browser.context, `${base}?backend=${backend}&output=demo_walk_old${query}`);
+      const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=${backend}&output=demo_walk_old${query}`);
       // The output clip comes from the Worker, which may answer after the
       // GPU opened and the first frames were drawn: wait for it, then for
       // frames that show it.

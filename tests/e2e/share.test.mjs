@@ -11,10 +11,10 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createHash } from 'node:crypto';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import jsQR from 'jsqr';
-import { checkSkeletonPixels, decodePng, launch, openPage, startServer } from './harness.mjs';
+import { checkSkeletonPixels, launch, openPage, outputPixels, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const DIALECTS = join(REPO_ROOT, '..', 'shared', 'data', 'bvh-dialects');
@@ -28,24 +28,7 @@ const GP_CYCLES = 15;
 // The exact link re-solves the same GP weights from the same table: the
 // outputs agree to rounding (measured: identical f32 frames); 1e-6 rad / cm.
 const OUTPUT_TOLERANCE = 1e-6;
-const OUTPUT_COLORS = [[120, 219, 89], [230, 79, 199]]; // src/render/scene.rs OUTPUT_COLORS
 const MIN_OUTPUT_PIXELS = 150;
-
-function sharedMissing() {
-  if (existsSync(DATASET_DIR) && existsSync(DIALECTS)) return false;
-  if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} or ${DIALECTS} is missing: CI must provide ../shared`);
-  console.log('note: ../shared is missing; skipping the share suite');
-  return true;
-}
-
-async function outputPixels(page) {
-  const { width, height, rgba } = decodePng(await page.locator('#view').screenshot());
-  let n = 0;
-  for (let i = 0; i < width * height * 4; i += 4) {
-    if (OUTPUT_COLORS.some((c) => [0, 1, 2].every((k) => Math.abs(rgba[i + k] - c[k]) <= 40))) n++;
-  }
-  return n;
-}
 
 async function settle(page, n = 3) {
   const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
@@ -74,27 +57,18 @@ const sha = (buffer) => createHash('sha256').update(buffer).digest('hex');
 /** The link opened on WebGL2: the backend knob goes before the fragment. */
 const onWebgl2 = (link) => link.replace('#', '?backend=webgl2#');
 
-const skip = sharedMissing();
+const skip = skipWithoutShared('the share suite', DATASET_DIR, DIALECTS);
 
 describe('share links', { skip }, () => {
-  let server, base, sender, page, errors;
+  const live = useServedBrowser('webgl2');
+  let page, errors;
   const sent = {};
-
-  before(async () => {
-    ({ server, url: base } = await startServer());
-    sender = await launch('webgl2');
-  });
-
-  after(async () => {
-    await sender?.close();
-    server?.close();
-  });
 
   const row = (p, name) => p.locator(`#clip-rows tr:has(td.name:text-is("${name}"))`);
 
   test('a filter trained from the dataset offers its link, length, copy, file and a recipe link with a QR code', async () => {
-    ({ page, errors } = await openPage(sender.context, `${base}?backend=webgl2&nodemo=1&gpCycles=${GP_CYCLES}&dataset=${base}dataset/`));
-    await sender.context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: base });
+    ({ page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgl2&nodemo=1&gpCycles=${GP_CYCLES}&dataset=${live.base}dataset/`));
+    await live.browser.context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: live.base });
     await page.waitForFunction(() => document.body.dataset.worker === 'ready');
     await page.locator('#dataset-load').click();
     await page.waitForFunction(() => /clips loaded|HTTP|failed/.test(document.getElementById('dataset-status').textContent), null, { timeout: 20_000 });
@@ -118,7 +92,7 @@ describe('share links', { skip }, () => {
     await job.locator('.share-open').click();
     const filterBlock = job.locator('.share-filter');
     sent.link = await filterBlock.locator('.share-text').inputValue();
-    assert.match(sent.link, new RegExp(`^${base.replace(/[.]/g, '\\.')}#f=[A-Za-z0-9_-]+$`));
+    assert.match(sent.link, new RegExp(`^${live.base.replace(/[.]/g, '\\.')}#f=[A-Za-z0-9_-]+$`));
     const bytes = Number(await filterBlock.getAttribute('data-bytes'));
     assert.equal(bytes, Buffer.byteLength(sent.link));
     assert.match(await filterBlock.locator('.share-head').textContent(), new RegExp(`Filter link: ${bytes.toLocaleString('en')} bytes`));
@@ -182,7 +156,7 @@ describe('share links', { skip }, () => {
       assert.match(listing, /dataset-1_walk_old_001\.bvh \(styled:elderish\)/);
       assert.match(listing, /motion root Hips and 20 joints: Spine, Chest, .*Toes_R/);
       assert.equal(await rpage.evaluate(() => document.body.dataset.demo), undefined, 'no demo training');
-      await drop(rpage, [{ name: TEST_CLIP, url: `${base}dataset/${TEST_CLIP}` }]);
+      await drop(rpage, [{ name: TEST_CLIP, url: `${live.base}dataset/${TEST_CLIP}` }]);
       await rpage.waitForFunction(() => document.body.dataset.view === 'output' || document.querySelector('#app-status').dataset.code, null, { timeout: 20_000 });
       assert.equal(await rpage.evaluate(() => document.body.dataset.view), 'output', await rpage.locator('#app-status').textContent());
       const got = await outputFrames(rpage);
@@ -249,7 +223,7 @@ describe('share links', { skip }, () => {
       const p = opened.page;
       await p.waitForFunction(() => document.body.dataset.sharedFilter && document.body.dataset.backend, null, { timeout: 20_000 });
       assert.equal(await p.evaluate(() => document.body.dataset.backend), 'webgpu');
-      await drop(p, [{ name: TEST_CLIP, url: `${base}dataset/${TEST_CLIP}` }]);
+      await drop(p, [{ name: TEST_CLIP, url: `${live.base}dataset/${TEST_CLIP}` }]);
       await p.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
       const got = await outputFrames(p);
       let worst = 0;
@@ -268,7 +242,7 @@ describe('share links', { skip }, () => {
       ['#f=AAAAAAAAAAAA', 'codec.magic', /not a style filter link/],
       ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url/],
     ]) {
-      const opened = await openPage(sender.context, `${base}?backend=webgl2${fragment}`);
+      const opened = await openPage(live.browser.context, `${live.base}?backend=webgl2${fragment}`);
       const p = opened.page;
       await p.waitForFunction(() => document.body.dataset.shareError, null, { timeout: 15_000 });
       const status = p.locator('#share-status');

@@ -5,30 +5,21 @@
 // "app on webgpu" flow's file rows never appeared). Here the GPU is held
 // closed on purpose (the page's requestAdapter waits on a gate the test
 // opens), so the window is as long as the test needs, not a race.
-import { after, before, describe, test } from 'node:test';
+import { before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { checkSkeletonPixels, launch, openPage, startServer, waitForFrames } from './harness.mjs';
+import { checkSkeletonPixels, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
 import { DATASET_DIR } from '../../scripts/serve.mjs';
 
 const PICKED = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_old_001.bvh'];
 
-function sharedMissing() {
-  if (existsSync(DATASET_DIR)) return false;
-  if (process.env.CI === 'true') throw new Error(`${DATASET_DIR} is missing: CI must provide ../shared`);
-  console.log(`note: ${DATASET_DIR} is missing; skipping the startup suite`);
-  return true;
-}
-
-describe('startup while the GPU opens (webgpu)', { skip: sharedMissing() }, () => {
-  let browser, server, base;
+describe('startup while the GPU opens (webgpu)', { skip: skipWithoutShared('the startup suite', DATASET_DIR) }, () => {
+  const live = useServedBrowser('webgpu');
 
   before(async () => {
-    ({ server, url: base } = await startServer());
-    browser = await launch('webgpu');
     // Every adapter request waits until the test calls releaseGpu().
-    await browser.context.addInitScript(() => {
+    await live.browser.context.addInitScript(() => {
       const request = GPU.prototype.requestAdapter;
       let release;
       const gate = new Promise((resolve) => { release = resolve; });
@@ -39,13 +30,8 @@ describe('startup while the GPU opens (webgpu)', { skip: sharedMissing() }, () =
     });
   });
 
-  after(async () => {
-    await browser?.close();
-    server?.close();
-  });
-
   test('files picked before the GPU opens load, and the demo clip shows once it opens', async () => {
-    const { page, errors } = await openPage(browser.context, `${base}?backend=webgpu&demo=demo_walk_neutral`);
+    const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgpu&demo=demo_walk_neutral`);
     await page.waitForFunction(() => document.body.dataset.worker === 'ready', null, { timeout: 20_000 });
     await page.locator('#file-input').setInputFiles(
       PICKED.map((name) => ({ name, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, name)) })),

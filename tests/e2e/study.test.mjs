@@ -6,41 +6,37 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
+import { DATASET_DIR } from '../../scripts/serve.mjs';
 import { inflateRawSync } from 'node:zlib';
-import { checkSkeletonPixels, launch, openPage, startServer } from './harness.mjs';
+import { checkSkeletonPixels, openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import {
-  SHARED_OK, PAPER_STYLES, trainedFilters, sideServer, studyFragment, baseDesign, inputStimulus, filteredStimulus,
+  PAPER_STYLES, trainedFilters, sideServer, studyFragment, baseDesign, inputStimulus, filteredStimulus,
   rateTrial, parseCsv, downloadText,
 } from './study_support.mjs';
 
 const BACKEND = 'webgl2'; // the study logic is backend-independent; page.test.mjs covers both
-const CI = process.env.CI === 'true';
 
-describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing; study e2e skipped' : false }, () => {
-  let browser, server, base, side, filters;
+describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR) }, () => {
+  const live = useServedBrowser(BACKEND);
+  let side, filters;
 
   before(async () => {
-    if (!SHARED_OK) throw new Error('../shared/data is missing (CI=true requires it)');
     filters = trainedFilters();
     side = await sideServer(Object.fromEntries(PAPER_STYLES.map((s) => [`${s}.json`, filters[s]])));
-    ({ server, url: base } = await startServer());
-    browser = await launch(BACKEND);
   });
 
   after(async () => {
-    await browser?.close();
-    server?.close();
     await side?.stop();
   });
 
-  const dataset = (name) => `${base}dataset/${name}`;
-  const studyUrl = (design, query = '') => `${base}study.html?backend=${BACKEND}${query}#s=${studyFragment(design)}`;
+  const dataset = (name) => `${live.base}dataset/${name}`;
+  const studyUrl = (design, query = '') => `${live.base}study.html?backend=${BACKEND}${query}#s=${studyFragment(design)}`;
 
   test('a participant finishes across a reload with every answer kept, in a tidy CSV', async () => {
     const check = { ...inputStimulus('check', dataset('dataset-1_run_normal_001.bvh')), attentionCheck: { instruction: 'For this motion, choose Happy-looking.', scaleId: 'emotion', expectedLevel: 4 } };
     const practice = { ...inputStimulus('practice', 'demo:demo_walk_neutral'), practice: true }; // generated in the page
     // One output names its filter by file URL, one carries it as a #f= share link (made by the page's wasm).
-    const { page: maker } = await openPage(browser.context, `${base}study.html`);
+    const { page: maker } = await openPage(live.browser.context, `${live.base}study.html`);
     await maker.waitForFunction(() => document.body.dataset.wasm === 'ready');
     const sadLink = await maker.evaluate(async (json) => {
       const wasm = await import('./pkg/stylefilter.js');
@@ -57,7 +53,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     const code = (id) => [...id].reduce((a, c) => a + c.charCodeAt(0), 0);
     const levelsFor = (id) => (id === 'check' ? { gender: 1, age: 2, emotion: 4 }
       : { gender: code(id) % 5, age: (code(id) + 1) % 5, emotion: (code(id) + 2) % 5 });
-    const { page, errors } = await openPage(browser.context, studyUrl(design, '&PROLIFIC_PID=pp%2042&STUDY_ID=st1&SESSION_ID=se1&seed=99'));
+    const { page, errors } = await openPage(live.browser.context, studyUrl(design, '&PROLIFIC_PID=pp%2042&STUDY_ID=st1&SESSION_ID=se1&seed=99'));
     await page.setViewportSize({ width: 390, height: 844 }); // a phone
     await page.click('#consent');
     await page.click('#start');
@@ -125,7 +121,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
       id: 'e2e-endpoint', completionCode: 'ACK-5150', endpointUrl: `${endpoint.url}answers`, minWatchSecs: 0.2,
       stimuli: [inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')), inputStimulus('run', dataset('dataset-1_run_normal_001.bvh'))],
     });
-    const { page, errors } = await openPage(browser.context, studyUrl(design, '&workerId=W1&assignmentId=A1&hitId=H1'));
+    const { page, errors } = await openPage(live.browser.context, studyUrl(design, '&workerId=W1&assignmentId=A1&hitId=H1'));
     await page.click('#consent');
     await page.click('#start');
     await rateTrial(page, 0, () => ({ gender: 0, age: 1, emotion: 2 }));
@@ -189,8 +185,8 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     };
     const want = { 'walk+old': paired('walk+old', 'age', 'less'), 'walk+happy': paired('walk+happy', 'emotion', 'greater') };
 
-    const { page, errors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#analyse`);
-    await page.fill('#analysis-design', `${base}study.html#s=${studyFragment(design)}`);
+    const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#analyse`);
+    await page.fill('#analysis-design', `${live.base}study.html#s=${studyFragment(design)}`);
     await page.setInputFiles('#analysis-files', files);
     await page.waitForSelector('#analysis-tests tbody tr');
     const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b)), `${what}: page ${a}, test ${b}`);
@@ -230,7 +226,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
   });
 
   test('the designer’s 42-stimulus paper study runs through in the participant view without a stall', async () => {
-    const { page: designer, errors: designErrors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#design`);
+    const { page: designer, errors: designErrors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#design`);
     await designer.waitForSelector('#paper-design');
     await designer.fill('#paper-filters', PAPER_STYLES.map((s) => `${s} ${s} ${side.url}filters/${s}.json 1.5`).join('\n'));
     await designer.click('#paper-design');
@@ -244,7 +240,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     link.searchParams.set('backend', BACKEND);
     assert.deepEqual(designErrors, []);
 
-    const { page, errors } = await openPage(browser.context, link.href);
+    const { page, errors } = await openPage(live.browser.context, link.href);
     await page.click('#consent');
     await page.click('#start');
     const seen = new Set();
@@ -261,7 +257,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.deepEqual(errors, []);
 
     // The page's own file analysed: 36 target tests, each undefined with one participant.
-    const { page: analysis, errors: analysisErrors } = await openPage(browser.context, `${base}study.html#analyse`);
+    const { page: analysis, errors: analysisErrors } = await openPage(live.browser.context, `${live.base}study.html#analyse`);
     await analysis.fill('#analysis-design', link.href);
     await analysis.setInputFiles('#analysis-files', [{ name: 'p1.csv', mimeType: 'text/csv', buffer: Buffer.from(csvText) }]);
     await analysis.waitForSelector('#analysis-tests tbody tr');
@@ -276,8 +272,8 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
   });
 
   test('the designer edits scales, practice, attention checks and demo clips, and the link carries them', async () => {
-    const { page, errors } = await openPage(browser.context, `${base}study.html?backend=${BACKEND}#design`);
-    await page.fill('#paper-inputs', `walk ${base}dataset/dataset-1_walk_normal_002.bvh`);
+    const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#design`);
+    await page.fill('#paper-inputs', `walk ${live.base}dataset/dataset-1_walk_normal_002.bvh`);
     await page.fill('#paper-filters', `old old ${side.url}filters/old.json 2`);
     await page.click('#paper-design');
     await page.waitForFunction(() => document.body.dataset.stimuli === '2');
@@ -312,7 +308,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
     assert.match(await page.textContent('#banner'), /strictly monotone/);
     assert.equal(await page.locator('#design-stimuli tbody tr').count(), 3);
     // The participant view shows the consent as text, the practice demo first.
-    const { page: p, errors: pErrors } = await openPage(browser.context, link.replace('study.html#', `study.html?backend=${BACKEND}&pi=1#`));
+    const { page: p, errors: pErrors } = await openPage(live.browser.context, link.replace('study.html#', `study.html?backend=${BACKEND}&pi=1#`));
     await p.waitForSelector('#consent');
     assert.match(await p.textContent('.prose'), /Custom consent <b>not markup<\/b>/);
     assert.equal(await p.locator('.prose b').count(), 0);
@@ -332,7 +328,7 @@ describe('study page', { skip: !SHARED_OK && !CI ? 'note: ../shared data missing
       stimuli: [inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),
         filteredStimulus('walk', 'gone', 'old', `${side.url}filters/missing.json`)],
     });
-    const { page, errors } = await openPage(browser.context, studyUrl(design));
+    const { page, errors } = await openPage(live.browser.context, studyUrl(design));
     await page.click('#consent');
     await page.click('#start');
     await rateTrial(page, 0, () => ({ gender: 2, age: 2, emotion: 2 }));

@@ -8,8 +8,6 @@ import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
-export const SHARED_OK = existsSync(DATASET_DIR);
-
 /** The paper's six attributes as the dataset names them (file style names). */
 export const PAPER_STYLES = ['masculinity', 'feminine', 'old', 'childish', 'sad', 'happy'];
 

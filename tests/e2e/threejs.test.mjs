@@ -2,11 +2,11 @@
 // implementation: three.js BVHLoader (tests/e2e/pages/threejs.js explains
 // the conventions), frame by frame, for every file of
 // ../shared/data/bvh-dialects and a sample of bandai-namco-1.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readdir, readFile, access } from 'node:fs/promises';
+import { readdir, readFile } from 'node:fs/promises';
 import { join } from 'node:path';
-import { launch, openPage, startServer } from './harness.mjs';
+import { openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
 // Absolute, in the file's units (cm for Bandai Namco); float32 keyframes in
@@ -23,31 +23,12 @@ const BANDAI_SAMPLE = [
   'dataset-1_dance-short_normal_001.bvh',
 ];
 
-let server, base, browser, page, errors, haveData = true;
+const skip = skipWithoutShared('the three.js comparison', DIALECTS_DIR, DATASET_DIR);
+const live = useServedBrowser('webgl2');
 
-before(async () => {
-  try {
-    await access(DIALECTS_DIR);
-    await access(DATASET_DIR);
-  } catch {
-    if (process.env.CI === 'true') throw new Error('../shared/data is missing: CI must provide it');
-    console.log('note: ../shared/data missing; three.js comparison skipped');
-    haveData = false;
-    return;
-  }
-  ({ server, url: base } = await startServer());
-  browser = await launch('webgl2');
-  ({ page, errors } = await openPage(browser.context, `${base}tests/e2e/pages/threejs.html`));
+test('every dialect file and a Bandai Namco sample match three.js BVHLoader within 1e-3', { skip }, async () => {
+  const { page, errors } = await openPage(live.browser.context, `${live.base}tests/e2e/pages/threejs.html`);
   await page.waitForFunction(() => document.body.dataset.ready === 'true');
-});
-
-after(async () => {
-  await browser?.close();
-  server?.close();
-});
-
-test('every dialect file and a Bandai Namco sample match three.js BVHLoader within 1e-3', async (t) => {
-  if (!haveData) return t.skip('no shared data');
   // serve.mjs serves the repository and /dataset/ only, so the dialect files
   // go to the page as bytes (base64) and the page fetches them from a blob URL.
   const dialects = (await readdir(DIALECTS_DIR)).filter((f) => f.toLowerCase().endsWith('.bvh')).sort();
@@ -71,7 +52,7 @@ test('every dialect file and a Bandai Namco sample match three.js BVHLoader with
     );
   }
   for (const file of BANDAI_SAMPLE) {
-    summaries.push(await page.evaluate((url) => window.compareWithThree(url), `${base}dataset/${file}`));
+    summaries.push(await page.evaluate((url) => window.compareWithThree(url), `${live.base}dataset/${file}`));
   }
   console.log(
     summaries
