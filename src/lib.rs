@@ -35,6 +35,7 @@ pub mod roles;
 pub mod rotation;
 pub mod skeleton;
 pub mod study;
+pub mod trig;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 pub mod workspace;

@@ -36,6 +36,22 @@ pub fn exp_to_quaternion(v: &Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))
 }
 
+/// [`exp_to_quaternion`] with `sin`/`cos` from [`crate::trig`] instead of
+/// libm, for the filter's per-α output: the same quaternion within 1e-15
+/// per component (tested).
+#[inline]
+pub fn exp_to_quaternion_fast(v: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let angle_rad = v.norm();
+    let (w, s) = if angle_rad < SERIES_THRESHOLD {
+        let t2 = angle_rad * angle_rad;
+        (1.0 - t2 / 8.0, 0.5 - t2 / 48.0)
+    } else {
+        let (sin_half, cos_half) = crate::trig::sin_cos(0.5 * angle_rad);
+        (cos_half, sin_half / angle_rad)
+    };
+    UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))
+}
+
 /// Exponential map to a rotation matrix (Rodrigues, method.md 3.2):
 /// `R = I + a [v]x + b [v]x^2`, `a = sin t / t`, `b = (1 - cos t) / t^2`,
 /// with series `a = 1 - t^2/6`, `b = 1/2 - t^2/24` below the threshold.
@@ -366,6 +382,21 @@ mod tests {
             let from_q = exp_to_quaternion(&v).to_rotation_matrix().into_inner();
             let direct = exp_to_matrix(&v).into_inner();
             assert!((from_q - direct).amax() < 1e-15, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn fast_exp_matches_the_libm_exp_within_1e_15() {
+        let mut r = crate::gp::regression::tests::lcg(0xe4b);
+        for i in 0..50_000 {
+            // Angles from the series branch up to several turns.
+            let scale = 10f64.powf(-5.0 + 6.3 * (i as f64 / 50_000.0));
+            let v = Vector3::new(r(), r(), r()) * scale;
+            let (a, b) = (exp_to_quaternion_fast(&v), exp_to_quaternion(&v));
+            assert!(
+                (a.coords - b.coords).amax() <= 1e-15,
+                "{v:?}: {a:?} vs {b:?}"
+            );
         }
     }
 

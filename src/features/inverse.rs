@@ -152,14 +152,15 @@ impl Features {
 
 /// Where a joint's rotation channels sit in a frame row, and their axes
 /// (the first six, as `kinematics::local_transform` reads them).
-struct RotationChannels {
+#[derive(Clone, Debug)]
+pub(super) struct RotationChannels {
     at: [usize; 6],
     axes: [usize; 6],
     n: usize,
 }
 
 impl RotationChannels {
-    fn of(skeleton: &Skeleton, joint: usize) -> RotationChannels {
+    pub(super) fn of(skeleton: &Skeleton, joint: usize) -> RotationChannels {
         let j = &skeleton.joints[joint];
         let mut plan = RotationChannels {
             at: [0; 6],
@@ -178,7 +179,12 @@ impl RotationChannels {
 
     /// Writes `q` as these channels into a frame row; returns the Euler
     /// residual when asked for it (else 0).
-    fn write(&self, q: &UnitQuaternion<f64>, row: &mut [f64], with_residual: bool) -> f64 {
+    pub(super) fn write(
+        &self,
+        q: &UnitQuaternion<f64>,
+        row: &mut [f64],
+        with_residual: bool,
+    ) -> f64 {
         let mut angles = [0.0; 6];
         let axes = &self.axes[..self.n];
         let residual = if with_residual {

@@ -21,10 +21,12 @@
 
 mod inverse;
 mod layout;
+mod plan;
 #[cfg(test)]
 mod tests;
 
 pub use layout::PoseLayout;
+pub use plan::InversePlan;
 
 use crate::kinematics::local_transform;
 use crate::motion::Clip;

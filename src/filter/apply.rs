@@ -2,9 +2,10 @@
 //! moving the strength α only re-adds them (the UI's live slider).
 
 use super::model::ModelPredictor;
+use super::output::{filter_slots, FilterSlot};
 use super::reference::{from_relative, to_relative};
 use super::{FilterError, StyleFilter};
-use crate::features::{unwrap_poses, FeatureOptions, Features};
+use crate::features::{unwrap_poses, FeatureOptions, Features, InversePlan};
 use crate::motion::Clip;
 use crate::Error;
 use nalgebra::Vector3;
@@ -93,6 +94,8 @@ impl FilterPredictor {
         if filter_dim > 0 {
             self.model.deltas_into(&inputs, &mut deltas)?;
         }
+        let plan = features.inverse_plan(clip)?;
+        let slots = filter_slots(&dim_map, &filter.reference_rotations);
         Ok(Applied {
             features,
             template: clip.clone(),
@@ -101,6 +104,8 @@ impl FilterPredictor {
             deltas,
             reference_rotations: filter.reference_rotations.clone(),
             step_ratio: filter.step_ratio,
+            plan,
+            slots,
         })
     }
 
@@ -115,14 +120,18 @@ impl FilterPredictor {
 pub struct Applied {
     features: Features,
     template: Clip,
-    dim_map: Vec<usize>,
+    pub(super) dim_map: Vec<usize>,
     /// `frames × filter.dim()`: the model's inputs `q_in(t)` (relative to
     /// the reference rotations when the filter has them).
-    inputs: Vec<f64>,
+    pub(super) inputs: Vec<f64>,
     /// `frames × filter.dim()`: `f_A(q_in(t))`.
-    deltas: Vec<f64>,
+    pub(super) deltas: Vec<f64>,
     reference_rotations: Vec<[f64; 4]>,
     step_ratio: f64,
+    /// The inverse to channels, planned once (see `output`).
+    pub(super) plan: InversePlan,
+    /// Per filter slot, where it goes and its reference rotation.
+    pub(super) slots: Vec<FilterSlot>,
 }
 
 impl Applied {
@@ -138,10 +147,21 @@ impl Applied {
         poses
     }
 
+    /// The filtered clip by the pose route, [`Features::to_clip`] of the
+    /// filtered poses: what `output` computed before it was planned
+    /// (`filter::output`), kept as the reference its tests compare with.
+    #[cfg(test)]
+    pub(super) fn output_by_poses(&self, alpha: f64) -> Result<Clip, Error> {
+        let mut clip = self
+            .features
+            .to_clip(&self.filtered_poses(alpha), &self.template)?;
+        clip.name = self.template.name.clone();
+        Ok(clip)
+    }
+
     /// The filtered poses as they come, tracks not unwrapped: an exp-map
     /// vector and its unwrapped equivalent (`± 2π` along its axis) are the
-    /// same rotation, so channels written from either agree to rounding,
-    /// and `output` skips the unwrapping.
+    /// same rotation, so channels written from either agree to rounding.
     fn filtered_poses(&self, alpha: f64) -> Vec<f64> {
         let clip_dim = self.features.layout.dim();
         let filter_dim = self.dim_map.len();
@@ -171,9 +191,14 @@ impl Applied {
     /// heading and root path kept, timing per `options.speed`.
     pub fn output(&self, options: &ApplyOptions) -> Result<Clip, Error> {
         options.check()?;
-        let poses = self.filtered_poses(options.alpha);
-        let mut clip = self.features.to_clip(&poses, &self.template)?;
-        clip.name = self.template.name.clone();
+        let mut values = Vec::new();
+        self.output_values_into(options.alpha, &mut values)?;
+        let mut clip = Clip {
+            name: self.template.name.clone(),
+            skeleton: self.template.skeleton.clone(),
+            frame_time_secs: self.features.frame_time_secs,
+            values,
+        };
         match options.speed {
             SpeedMode::Keep => {}
             SpeedMode::FrameTime => {

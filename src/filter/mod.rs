@@ -14,6 +14,7 @@
 pub mod apply;
 pub mod learn;
 mod model;
+mod output;
 pub mod reference;
 
 pub use apply::{Applied, ApplyOptions, FilterPredictor, SpeedMode};

@@ -1,0 +1,100 @@
+//! [`Applied::output`] fast: what the α slider calls on every move.
+//!
+//! `prepare` plans the inverse once ([`InversePlan`]: the channels of every
+//! slot the filter does not touch, the root path, the heading), so a new α
+//! is one pass over the filtered slots, `q = q_in + α Δ` straight to a
+//! quaternion (libm-free [`exp_to_quaternion_fast`]), composed with the
+//! slot's reference rotation when the filter has one, then to Euler
+//! channels ([`crate::rotation::euler_angles_from_quaternion`], libm-free
+//! `atan2`), into the caller's buffer. The exp-map log/exp round trip of
+//! the reference rotations and the track unwrapping (same rotations, so
+//! the same channels) are skipped. Equal to the pose route
+//! (`Features::to_clip` of [`Applied::poses`]) within 1e-12 rad on the
+//! dataset walks and the demo (tested below; the requirement is 1e-9).
+
+use super::apply::Applied;
+use crate::features::{FeatureError, InversePlan};
+use crate::rotation::exp_to_quaternion_fast;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+
+/// One three-dimension slot of the filter's pose vector.
+#[derive(Clone, Debug)]
+pub(super) struct FilterSlot {
+    /// The clip's pose slot it fills (an index for [`InversePlan::write_slot`]).
+    pub clip_slot: usize,
+    /// `R_ref`, when the filter's poses are relative (see `reference`).
+    pub reference: Option<UnitQuaternion<f64>>,
+}
+
+/// The filter's slots in order: `dim_map` holds each slot's three clip
+/// dimensions in a row.
+pub(super) fn filter_slots(dim_map: &[usize], references: &[[f64; 4]]) -> Vec<FilterSlot> {
+    dim_map
+        .chunks_exact(3)
+        .enumerate()
+        .map(|(k, dims)| FilterSlot {
+            clip_slot: dims[0] / 3,
+            reference: references
+                .get(k)
+                .map(|r| UnitQuaternion::new_normalize(Quaternion::new(r[0], r[1], r[2], r[3]))),
+        })
+        .collect()
+}
+
+impl Applied {
+    /// Channels per frame of [`Applied::output_values_into`].
+    pub fn channel_count(&self) -> usize {
+        self.plan.width()
+    }
+
+    /// The filtered channel values for strength `alpha` (frame-major,
+    /// `frame_count × channel_count`, rotations in radians) into `values`,
+    /// resized as needed and reused across calls (no allocation once it
+    /// has the size): [`Applied::output`]'s values before any retiming.
+    /// `alpha` is not range-checked here ([`Applied::output`] does); a
+    /// non-finite filtered pose is an error naming its frame and dimension.
+    pub fn output_values_into(
+        &self,
+        alpha: f64,
+        values: &mut Vec<f64>,
+    ) -> Result<(), FeatureError> {
+        let plan: &InversePlan = &self.plan;
+        let width = plan.width();
+        values.clear();
+        values.extend_from_slice(plan.base());
+        let filter_dim = 3 * self.slots.len();
+        if filter_dim == 0 || width == 0 {
+            return Ok(());
+        }
+        let rows = values
+            .chunks_exact_mut(width)
+            .zip(self.inputs.chunks_exact(filter_dim))
+            .zip(self.deltas.chunks_exact(filter_dim));
+        for (f, ((row, q_in), delta)) in rows.enumerate() {
+            for (k, slot) in self.slots.iter().enumerate() {
+                let d = 3 * k;
+                let v = Vector3::new(
+                    q_in[d] + alpha * delta[d],
+                    q_in[d + 1] + alpha * delta[d + 1],
+                    q_in[d + 2] + alpha * delta[d + 2],
+                );
+                if let Some(a) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(FeatureError::NonFinitePose {
+                        frame: f,
+                        dim: self.dim_map[d + a],
+                    });
+                }
+                let q = exp_to_quaternion_fast(&v);
+                let q = match &slot.reference {
+                    Some(r) => r * q,
+                    None => q,
+                };
+                plan.write_slot(f, slot.clip_slot, &q, row);
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;
