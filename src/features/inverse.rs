@@ -15,7 +15,8 @@ impl Features {
     /// shorter; an empty template gives offsets). Euler angles come out on
     /// the principal branch (see `rotation::euler_from_quaternion`).
     pub fn to_clip(&self, poses: &[f64], template: &Clip) -> Result<Clip, FeatureError> {
-        self.invert(poses, template, false).map(|(clip, _)| clip)
+        self.invert(poses, template, false, &[])
+            .map(|(clip, _)| clip)
     }
 
     /// [`Features::to_clip`] and the largest Euler residual (radians): non-zero
@@ -26,19 +27,24 @@ impl Features {
         poses: &[f64],
         template: &Clip,
     ) -> Result<(Clip, f64), FeatureError> {
-        self.invert(poses, template, true)
+        self.invert(poses, template, true, &[])
     }
 
     /// The inverse; `with_residual: false` skips measuring the Euler
     /// residual (a quaternion product and an angle per joint and frame) and
     /// takes the closed-form angles, which `to_clip` on every α change
-    /// wants fast.
-    fn invert(
+    /// wants fast. Pose slots marked in `skip_slots` (indices below its
+    /// length) keep the template's rotation channels: the inverse plan
+    /// overwrites them anyway.
+    pub(super) fn invert(
         &self,
         poses: &[f64],
         template: &Clip,
         with_residual: bool,
+        skip_slots: &[bool],
     ) -> Result<(Clip, f64), FeatureError> {
+        let skipped = |slot: usize| skip_slots.get(slot).copied().unwrap_or(false);
+        let tilt_slots = usize::from(self.layout.include_root_tilt);
         let dim = self.layout.dim();
         let frames = self.frame_count;
         if poses.len() != frames * dim {
@@ -103,10 +109,15 @@ impl Features {
                     row[root.first_channel + i] = parent_from_root.translation.vector[c.axis()];
                 }
             }
-            let residual = root_channels.write(&parent_from_root.rotation, row, with_residual);
-            max_residual = max_residual.max(residual);
+            if !(tilt_slots == 1 && skipped(0)) {
+                let residual = root_channels.write(&parent_from_root.rotation, row, with_residual);
+                max_residual = max_residual.max(residual);
+            }
 
-            for (o, channels) in &joint_channels {
+            for (slot, (o, channels)) in joint_channels.iter().enumerate() {
+                if skipped(slot + tilt_slots) {
+                    continue;
+                }
                 let q = exp_to_quaternion(&Vector3::new(pose[*o], pose[o + 1], pose[o + 2]));
                 max_residual = max_residual.max(channels.write(&q, row, with_residual));
             }

@@ -34,9 +34,21 @@ pub struct InversePlan {
 
 impl Features {
     /// Plans the inverse against `template` (see [`Features::to_clip`]; the
-    /// same template checks and errors).
-    pub fn inverse_plan(&self, template: &Clip) -> Result<InversePlan, FeatureError> {
-        let base = self.to_clip(&self.poses, template)?.values;
+    /// same template checks and errors). `changing_slots` are the pose
+    /// slots the caller will write with [`InversePlan::write_slot`] for
+    /// every output: the base skips their Euler angles.
+    pub fn inverse_plan(
+        &self,
+        template: &Clip,
+        changing_slots: &[usize],
+    ) -> Result<InversePlan, FeatureError> {
+        let mut skip = vec![false; self.layout.dim() / 3];
+        for &s in changing_slots {
+            if let Some(k) = skip.get_mut(s) {
+                *k = true;
+            }
+        }
+        let base = self.invert(&self.poses, template, false, &skip)?.0.values;
         let skeleton = &template.skeleton;
         let width = skeleton.channel_count();
         let up = nalgebra::Unit::new_unchecked(self.up_axis);
@@ -80,8 +92,9 @@ impl InversePlan {
     }
 
     /// Every channel of every frame for the features' own poses
-    /// (`frames × width`): copy it, then [`InversePlan::write_slot`] the
-    /// slots that change.
+    /// (`frames × width`), the changing slots' rotation channels left at
+    /// the template's: copy it, then [`InversePlan::write_slot`] those
+    /// slots.
     pub fn base(&self) -> &[f64] {
         &self.base
     }

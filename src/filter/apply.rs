@@ -94,8 +94,9 @@ impl FilterPredictor {
         if filter_dim > 0 {
             self.model.deltas_into(&inputs, &mut deltas)?;
         }
-        let plan = features.inverse_plan(clip)?;
         let slots = filter_slots(&dim_map, &filter.reference_rotations);
+        let changing: Vec<usize> = slots.iter().map(|s| s.clip_slot).collect();
+        let plan = features.inverse_plan(clip, &changing)?;
         Ok(Applied {
             features,
             template: clip.clone(),
