@@ -14,7 +14,7 @@
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
-mod atan2;
+pub(crate) mod atan2;
 pub use atan2::atan2_rad;
 
 /// `eps^(1/4) = 2^-13`: below it the series `sin(t/2)/t = 1/2 - t^2/48` is
@@ -42,11 +42,24 @@ pub fn exp_to_quaternion(v: &Vector3<f64>) -> UnitQuaternion<f64> {
 #[inline]
 pub fn exp_to_quaternion_fast(v: &Vector3<f64>) -> UnitQuaternion<f64> {
     let angle_rad = v.norm();
+    let (sin_half, cos_half) = crate::trig::sin_cos(0.5 * angle_rad);
+    exp_from_parts(v, angle_rad, sin_half, cos_half)
+}
+
+/// [`exp_to_quaternion_fast`] given `|v|` and `sin`, `cos` of `|v|/2`
+/// (computed by the caller, e.g. for many vectors in one pass); below the
+/// series threshold the trig values are not used.
+#[inline]
+pub fn exp_from_parts(
+    v: &Vector3<f64>,
+    angle_rad: f64,
+    sin_half: f64,
+    cos_half: f64,
+) -> UnitQuaternion<f64> {
     let (w, s) = if angle_rad < SERIES_THRESHOLD {
         let t2 = angle_rad * angle_rad;
         (1.0 - t2 / 8.0, 0.5 - t2 / 48.0)
     } else {
-        let (sin_half, cos_half) = crate::trig::sin_cos(0.5 * angle_rad);
         (cos_half, sin_half / angle_rad)
     };
     UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))

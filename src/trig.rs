@@ -71,15 +71,79 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
         return x.sin_cos();
     }
-    let k = (x * FRAC_2_PI).round();
+    sin_cos_reduced(x)
+}
+
+/// `sin_cos` below the limit, branch-free: `k = x · 2/π` rounded by the
+/// `1.5 · 2^52` shifter (`round` is a libm call below SSE4.1; ties go to
+/// even, and either neighbour gives `|r| ≤ π/4`), whose low mantissa bits
+/// are `k` in two's complement: `k mod 4` picks the quadrant.
+#[inline(always)]
+fn sin_cos_reduced(x: f64) -> (f64, f64) {
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let shifted = (x * FRAC_2_PI).clamp(-1e15, 1e15) + SHIFTER;
+    let k = shifted - SHIFTER;
+    let quadrant = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
     let r = ((x - k * PIO2_HI) - k * PIO2_MID) - k * PIO2_LO;
     let (s, c) = (sin_reduced(r), cos_reduced(r));
-    // k mod 4 picks the quadrant; k is an exact integer below 2^20.
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    // Quadrants 0..3: (s, c), (c, −s), (−s, −c), (−c, s).
+    let (a, b) = if quadrant & 1 != 0 { (c, s) } else { (s, c) };
+    let sin = if quadrant & 2 != 0 { -a } else { a };
+    let cos = if quadrant.wrapping_add(1) & 2 != 0 {
+        -b
+    } else {
+        b
+    };
+    (sin, cos)
+}
+
+/// [`sin_cos`] over slices (`sines[i], cosines[i]` of `xs[i]`; the
+/// shortest length wins), written without branches so the loop
+/// vectorises (SSE2, wasm simd128): the same operations as `sin_cos`, so
+/// the same bits, with huge and non-finite arguments fixed up by libm after.
+pub fn sin_cos_slice(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
+    for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
+        (*s_out, *c_out) = sin_cos_reduced(x);
+    }
+    for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
+        if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
+            (*s_out, *c_out) = x.sin_cos();
+        }
+    }
+}
+
+/// [`atan2_rad`] over slices (`angles[i] = atan2(ys[i], xs[i])`; the
+/// shortest length wins), every branch computed and selected so the loop
+/// vectorises: the same operations as `atan2_rad`, so the same bits, with
+/// `(±0, ±0)` and non-finite inputs fixed up by libm after.
+pub fn atan2_slice(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
+    use crate::rotation::atan2::{atan_small, SQRT_3, TAN_PI_12};
+    use std::f64::consts::{FRAC_PI_6, PI};
+    for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
+        let (ay, ax) = (y.abs(), x.abs());
+        let swap = ay > ax;
+        let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+        let r = num / den;
+        let far = r > TAN_PI_12;
+        let reduced = (SQRT_3 * r - 1.0) / (SQRT_3 + r);
+        let unit = if far {
+            FRAC_PI_6 + atan_small(reduced)
+        } else {
+            atan_small(r)
+        };
+        let first_octant = if swap { FRAC_PI_2 - unit } else { unit };
+        let upper = if x.is_sign_negative() {
+            PI - first_octant
+        } else {
+            first_octant
+        };
+        *out = if y.is_sign_negative() { -upper } else { upper };
+    }
+    for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
+        let (ay, ax) = (y.abs(), x.abs());
+        if !(ay.is_finite() && ax.is_finite()) || (ay == 0.0 && ax == 0.0) {
+            *out = y.atan2(x);
+        }
     }
 }
 
@@ -157,6 +221,61 @@ mod tests {
                 assert_close(x);
                 assert_close(centre + step as f64 * 1e-9);
             }
+        }
+    }
+
+    #[test]
+    fn slice_forms_give_the_scalar_forms_bits() {
+        let mut r = lcg(0x511ce);
+        let mut xs: Vec<f64> = (0..5_000).map(|_| 8.0 * PI * r()).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            FRAC_PI_4,
+            -FRAC_PI_4,
+            3e7,
+            f64::NAN,
+            f64::INFINITY,
+        ]);
+        let (mut s, mut c) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
+        sin_cos_slice(&xs, &mut s, &mut c);
+        for (i, &x) in xs.iter().enumerate() {
+            let (es, ec) = sin_cos(x);
+            let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+            assert!(
+                same(s[i], es) && same(c[i], ec),
+                "{x}: ({}, {}) vs ({es}, {ec})",
+                s[i],
+                c[i]
+            );
+        }
+        // Near ties (x · 2/π halfway between integers) either k serves.
+        for m in -40..40 {
+            assert_close((m as f64 + 0.5) * FRAC_PI_2);
+        }
+        let mut ys: Vec<f64> = (0..5_000).map(|_| r() * 10f64.powf(3.0 * r())).collect();
+        let mut xs: Vec<f64> = (0..5_000).map(|_| r() * 10f64.powf(3.0 * r())).collect();
+        for (y, x) in [
+            (0.0, 0.0),
+            (-0.0, -1.0),
+            (0.0, -1.0),
+            (1.0, 0.0),
+            (f64::NAN, 1.0),
+            (1.0, f64::INFINITY),
+            (-1.0, -1.0),
+        ] {
+            ys.push(y);
+            xs.push(x);
+        }
+        let mut angles = vec![0.0; ys.len()];
+        atan2_slice(&ys, &xs, &mut angles);
+        for ((&y, &x), &a) in ys.iter().zip(&xs).zip(&angles) {
+            let e = atan2_rad(y, x);
+            assert!(
+                a.to_bits() == e.to_bits() || (a.is_nan() && e.is_nan()),
+                "atan2({y}, {x}): {a} vs {e}"
+            );
         }
     }
 

@@ -188,6 +188,17 @@ impl RotationChannels {
         plan
     }
 
+    /// The Tait-Bryan axes `(i, j, k)` and channel positions when the joint
+    /// has exactly three distinct rotation axes (the closed form of
+    /// `rotation::euler_angles_from_quaternion` applies), else None.
+    pub(super) fn tait_bryan(&self) -> Option<([usize; 3], [usize; 3])> {
+        let [i, j, k, ..] = self.axes;
+        (self.n == 3 && i != j && j != k && i != k).then(|| {
+            let [a, b, c, ..] = self.at;
+            ([i, j, k], [a, b, c])
+        })
+    }
+
     /// Writes `q` as these channels into a frame row; returns the Euler
     /// residual when asked for it (else 0).
     pub(super) fn write(

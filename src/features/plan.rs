@@ -30,6 +30,18 @@ pub struct InversePlan {
     /// Per pose slot (the tilt first when the layout has it), where its
     /// Euler channels go.
     slots: Vec<RotationChannels>,
+    /// Per pose slot, its closed-form Euler plan when it has one.
+    closed: Vec<Option<ClosedForm>>,
+}
+
+/// `R = Ri(a) Rj(b) Rk(c)`, `e = +1` for cyclic `(i, j, k)`: the angles
+/// are `atan2(−e R[j][k], R[k][k])`, `atan2(e R[i][k], cos b)` and
+/// `atan2(−e R[i][j], R[i][i])` (`rotation::euler_angles_from_quaternion`).
+#[derive(Clone, Copy, Debug)]
+struct ClosedForm {
+    axes: [usize; 3],
+    e: f64,
+    at: [usize; 3],
 }
 
 impl Features {
@@ -72,11 +84,25 @@ impl Features {
                 .iter()
                 .map(|&j| RotationChannels::of(skeleton, j)),
         );
+        let closed = slots
+            .iter()
+            .map(|c| {
+                c.tait_bryan().map(|(axes, at)| {
+                    let cyclic = matches!(axes, [0, 1, 2] | [1, 2, 0] | [2, 0, 1]);
+                    ClosedForm {
+                        axes,
+                        e: if cyclic { 1.0 } else { -1.0 },
+                        at,
+                    }
+                })
+            })
+            .collect();
         Ok(InversePlan {
             width,
             base,
             root_from_tilt,
             slots,
+            closed,
         })
     }
 }
@@ -103,6 +129,67 @@ impl InversePlan {
     /// rotation given as the quaternion of the slot's exp-map vector (for
     /// the tilt slot, the tilt). `slot` must be below the layout's
     /// `dim() / 3`.
+    /// The rotation slot `slot`'s channels encode at `frame` for the
+    /// slot's exp-map quaternion `q` (the tilt slot composes the root's
+    /// frame and heading; other slots are `q` itself).
+    #[inline]
+    pub fn slot_rotation(
+        &self,
+        frame: usize,
+        slot: usize,
+        q: &UnitQuaternion<f64>,
+    ) -> UnitQuaternion<f64> {
+        if slot == 0 && !self.root_from_tilt.is_empty() {
+            self.root_from_tilt[frame] * q
+        } else {
+            *q
+        }
+    }
+
+    /// The split form of [`InversePlan::write_slot`], so a caller can run
+    /// every slot's `atan2` in one vectorised pass: for `rotation` (from
+    /// [`InversePlan::slot_rotation`]) either fills `ys`, `xs` (3 each)
+    /// with the closed form's `atan2` arguments and returns true (then
+    /// [`InversePlan::write_angles`] the results), or writes the slot into
+    /// `row` by the general path and returns false (`ys`, `xs` get ones).
+    #[inline]
+    pub fn euler_inputs(
+        &self,
+        slot: usize,
+        rotation: &UnitQuaternion<f64>,
+        ys: &mut [f64],
+        xs: &mut [f64],
+        row: &mut [f64],
+    ) -> bool {
+        if let Some(cf) = &self.closed[slot] {
+            let m = rotation.to_rotation_matrix().into_inner();
+            let [i, j, k] = cf.axes;
+            let cos_b_sq = m[(i, i)] * m[(i, i)] + m[(i, j)] * m[(i, j)];
+            // Below it the closed form's last angle loses precision: the
+            // general path, as in `rotation::euler_angles_from_quaternion`.
+            if cos_b_sq > 1e-12 {
+                ys[..3].copy_from_slice(&[-cf.e * m[(j, k)], cf.e * m[(i, k)], -cf.e * m[(i, j)]]);
+                xs[..3].copy_from_slice(&[m[(k, k)], cos_b_sq.sqrt(), m[(i, i)]]);
+                return true;
+            }
+        }
+        ys[..3].fill(1.0);
+        xs[..3].fill(1.0);
+        self.slots[slot].write(rotation, row, false);
+        false
+    }
+
+    /// Writes the three closed-form angles of a slot for which
+    /// [`InversePlan::euler_inputs`] returned true.
+    #[inline]
+    pub fn write_angles(&self, slot: usize, angles_rad: &[f64], row: &mut [f64]) {
+        if let Some(cf) = &self.closed[slot] {
+            for (&at, &a) in cf.at.iter().zip(angles_rad) {
+                row[at] = a;
+            }
+        }
+    }
+
     #[inline]
     pub fn write_slot(&self, frame: usize, slot: usize, q: &UnitQuaternion<f64>, row: &mut [f64]) {
         if slot == 0 && !self.root_from_tilt.is_empty() {

@@ -2,19 +2,23 @@
 //!
 //! `prepare` plans the inverse once ([`InversePlan`]: the channels of every
 //! slot the filter does not touch, the root path, the heading), so a new α
-//! is one pass over the filtered slots, `q = q_in + α Δ` straight to a
-//! quaternion (libm-free [`exp_to_quaternion_fast`]), composed with the
-//! slot's reference rotation when the filter has one, then to Euler
-//! channels ([`crate::rotation::euler_angles_from_quaternion`], libm-free
-//! `atan2`), into the caller's buffer. The exp-map log/exp round trip of
-//! the reference rotations and the track unwrapping (same rotations, so
-//! the same channels) are skipped. Equal to the pose route
-//! (`Features::to_clip` of [`Applied::poses`]) within 1e-12 rad on the
-//! dataset walks and the demo (tested below; the requirement is 1e-9).
+//! is, per frame, a few passes over the filtered slots: `v = q_in + α Δ`
+//! and `|v|`; `sin`, `cos` of `|v|/2` for all slots in one vectorised loop
+//! ([`crate::trig::sin_cos_slice`], libm-free); the quaternion
+//! ([`crate::rotation::exp_to_quaternion_fast`]'s formula), composed with
+//! the slot's reference rotation when the filter has one, and the closed-
+//! form Euler `atan2` arguments; all `atan2` in one vectorised loop
+//! ([`crate::trig::atan2_slice`]); the angles into the caller's buffer.
+//! The exp-map log/exp round trip of the reference rotations and the track
+//! unwrapping (same rotations, so the same channels) are skipped. Equal to
+//! the pose route (`Features::to_clip` of [`Applied::poses`]) within 1e-12
+//! rad on the dataset walks and the demo (tested below; the requirement
+//! is 1e-9).
 
 use super::apply::Applied;
 use crate::features::{FeatureError, InversePlan};
-use crate::rotation::exp_to_quaternion_fast;
+use crate::rotation::exp_from_parts;
+use crate::trig::{atan2_slice, sin_cos_slice};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 /// One three-dimension slot of the filter's pose vector.
@@ -66,14 +70,23 @@ impl Applied {
         if filter_dim == 0 || width == 0 {
             return Ok(());
         }
+        let n = self.slots.len();
+        // Per-frame scratch, allocated once per call: each pass over the
+        // slots is a simple loop, and the trig ones vectorise.
+        let mut vs = vec![Vector3::zeros(); n];
+        let (mut norms, mut halves) = (vec![0.0; n], vec![0.0; n]);
+        let (mut sines, mut cosines) = (vec![0.0; n], vec![0.0; n]);
+        let (mut ys, mut xs, mut angles) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
+        let mut closed = vec![false; n];
         let rows = values
             .chunks_exact_mut(width)
             .zip(self.inputs.chunks_exact(filter_dim))
             .zip(self.deltas.chunks_exact(filter_dim));
         for (f, ((row, q_in), delta)) in rows.enumerate() {
-            for (k, slot) in self.slots.iter().enumerate() {
+            for (k, ((v, norm), half)) in vs.iter_mut().zip(&mut norms).zip(&mut halves).enumerate()
+            {
                 let d = 3 * k;
-                let v = Vector3::new(
+                *v = Vector3::new(
                     q_in[d] + alpha * delta[d],
                     q_in[d + 1] + alpha * delta[d + 1],
                     q_in[d + 2] + alpha * delta[d + 2],
@@ -84,12 +97,32 @@ impl Applied {
                         dim: self.dim_map[d + a],
                     });
                 }
-                let q = exp_to_quaternion_fast(&v);
+                *norm = v.norm();
+                *half = 0.5 * *norm;
+            }
+            sin_cos_slice(&halves, &mut sines, &mut cosines);
+            for (k, slot) in self.slots.iter().enumerate() {
+                // exp_to_quaternion_fast, its sin/cos from the pass above.
+                let q = exp_from_parts(&vs[k], norms[k], sines[k], cosines[k]);
                 let q = match &slot.reference {
                     Some(r) => r * q,
                     None => q,
                 };
-                plan.write_slot(f, slot.clip_slot, &q, row);
+                let rotation = plan.slot_rotation(f, slot.clip_slot, &q);
+                let at = 3 * k..3 * k + 3;
+                closed[k] = plan.euler_inputs(
+                    slot.clip_slot,
+                    &rotation,
+                    &mut ys[at.clone()],
+                    &mut xs[at],
+                    row,
+                );
+            }
+            atan2_slice(&ys, &xs, &mut angles);
+            for (k, slot) in self.slots.iter().enumerate() {
+                if closed[k] {
+                    plan.write_angles(slot.clip_slot, &angles[3 * k..3 * k + 3], row);
+                }
             }
         }
         Ok(())

@@ -15,12 +15,12 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
 
 /// `tan(π/12) = 2 − √3`.
-const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
-const SQRT_3: f64 = 1.732_050_807_568_877_2;
+pub(crate) const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
+pub(crate) const SQRT_3: f64 = 1.732_050_807_568_877_2;
 
 /// `atan t` for `|t| ≤ tan(π/12)`: the Taylor series to `t²³`.
-#[inline]
-fn atan_small(t: f64) -> f64 {
+#[inline(always)]
+pub(crate) fn atan_small(t: f64) -> f64 {
     let z = t * t;
     let mut p = 1.0 / 23.0;
     p = p * z - 1.0 / 21.0;
