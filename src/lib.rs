@@ -19,6 +19,7 @@ pub mod dtw;
 pub mod error;
 pub mod evaluate;
 pub mod experiment;
+pub mod fastexp;
 pub mod features;
 pub mod filter;
 pub mod gp;

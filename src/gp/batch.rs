@@ -215,55 +215,9 @@ impl BatchMeans {
     }
 }
 
-/// `exp(x)` for the kernel's arguments `ln_fpar − z/2`, as a loop the
-/// compiler can vectorise (libm's `exp` is a call per value and was half
-/// the cost of `prepare`): `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, with `k`
-/// rounded by the 1.5·2^52 shifter, `ln 2` split in two (Cody-Waite) so
-/// `r` is exact to rounding (the high part ends in 21 zero bits, so
-/// `k · LN2_HI` is exact), `exp(r)` by its Taylor series to `r^13/13!`
-/// (truncation below 2e-17 relative), and `2^k` built in the exponent
-/// bits. Within 4 ulp of `f64::exp` (tested); below −708 it returns 0 (the
-/// kernel is then far below the bias it is added to), above 709 +inf.
-#[inline(always)]
-pub(crate) fn exp_vectorisable(x: f64) -> f64 {
-    const LOG2_E: f64 = std::f64::consts::LOG2_E;
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
-    const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
-    let clamped = x.clamp(-708.0, 709.0);
-    let shifted = clamped * LOG2_E + SHIFTER;
-    let k = shifted - SHIFTER;
-    let r = (clamped - k * LN2_HI) - k * LN2_LO;
-    let mut p = 1.0 / 6_227_020_800.0;
-    for c in [
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ] {
-        p = p * r + c;
-    }
-    // The shifter's low mantissa bits hold k (two's complement).
-    let k_bits = shifted.to_bits().wrapping_sub(SHIFTER.to_bits());
-    let scale = f64::from_bits(k_bits.wrapping_add(1023) << 52);
-    let y = p * scale;
-    if x < -708.0 {
-        0.0
-    } else if x > 709.0 {
-        f64::INFINITY
-    } else {
-        y
-    }
-}
+/// The vectorisable `exp` now lives in [`crate::fastexp`] (shared with the
+/// GP and MGPM training kernels).
+pub(crate) use crate::fastexp::exp as exp_vectorisable;
 
 #[cfg(test)]
 mod tests {
@@ -335,24 +289,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn vectorisable_exp_is_within_4_ulp_of_libm() {
-        let mut worst = 0.0f64;
-        let mut x = -707.9;
-        while x < 709.0 {
-            for v in [x, x * 1e-3, x * 1e-9, -x * 1e-3] {
-                let (got, want) = (exp_vectorisable(v), v.exp());
-                worst = worst.max((got - want).abs() / (want * f64::EPSILON));
-            }
-            x += 0.0137;
-        }
-        assert!(worst <= 4.0, "worst {worst} ulp");
-        assert_eq!(exp_vectorisable(0.0), 1.0);
-        assert_eq!(exp_vectorisable(-800.0), 0.0);
-        assert_eq!(exp_vectorisable(f64::NEG_INFINITY), 0.0);
-        assert_eq!(exp_vectorisable(710.0), f64::INFINITY);
     }
 
     #[test]

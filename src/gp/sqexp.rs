@@ -278,14 +278,19 @@ impl TrainingInputs {
         }
         cf_pairs.clear();
         let ln_fpar = nat.ln_fpar;
+        // Exponents of every pair first, then one vectorised exp pass
+        // (`fastexp`, within 4 ulp of libm; a libm call per pair kept this
+        // loop scalar and is software in wasm), then the scatter into C.
+        cf_pairs.extend(
+            (0..self.sq_dists.len())
+                .map(|p| ln_fpar - 0.5 * weighted_sq_dist(self, p, &nat.scales)),
+        );
+        crate::fastexp::exp_in_place(cf_pairs);
         let mut p = 0;
         for j in 0..n {
             cov[(j, j)] = nat.fpar + nat.bias + (MIN_NOISE + nat.noise);
             for i in j + 1..n {
-                let z = weighted_sq_dist(self, p, &nat.scales);
-                let c = (ln_fpar - 0.5 * z).exp();
-                cf_pairs.push(c);
-                let v = c + nat.bias;
+                let v = cf_pairs[p] + nat.bias;
                 cov[(i, j)] = v;
                 cov[(j, i)] = v;
                 p += 1;
