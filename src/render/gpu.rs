@@ -157,7 +157,10 @@ impl Renderer {
 
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("skeleton"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("skeleton.wgsl").into()),
+            // Naga IR, not WGSL text: see render/shader.rs.
+            source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                super::shader::skeleton_module(),
+            )),
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("skeleton"),

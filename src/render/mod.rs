@@ -4,6 +4,7 @@
 //! [`track`] (poses of a whole clip), [`camera`] (orbit and pointer
 //! gestures), [`playback`] (the transport), [`scene`] (input and output,
 //! overlaid or side by side) and [`thumbnail`] (SVG stick figures for grids).
+//! `shader` (wasm, and native tests) builds the skeleton shader as naga IR.
 
 pub mod camera;
 pub mod geometry;
@@ -11,5 +12,7 @@ pub mod geometry;
 pub mod gpu;
 pub mod playback;
 pub mod scene;
+#[cfg(any(target_arch = "wasm32", test))]
+pub mod shader;
 pub mod thumbnail;
 pub mod track;

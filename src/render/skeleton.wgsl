@@ -1,5 +1,7 @@
 // Geometry arrives already projected (render::geometry does the maths on the
 // CPU, where it is tested), so the shader only passes positions and colours.
+// The wasm does not parse this file: render/shader.rs builds the same module
+// as naga IR (a native test pins that the two agree).
 
 struct VertexOut {
     @builtin(position) position: vec4<f32>,
@@ -8,10 +10,7 @@ struct VertexOut {
 
 @vertex
 fn vs_main(@location(0) position_ndc: vec3<f32>, @location(1) color: vec4<f32>) -> VertexOut {
-    var out: VertexOut;
-    out.position = vec4<f32>(position_ndc, 1.0);
-    out.color = color;
-    return out;
+    return VertexOut(vec4<f32>(position_ndc, 1.0), color);
 }
 
 @fragment
