@@ -8,7 +8,8 @@
 # stack (gzip 1,388,273 -> 1,174,349 B); wasm-opt -Oz on top was measured
 # worse: 3,009,674 B raw but 1,197,734 B gzip, after 8.5 min of wall time.
 # The shader as naga IR (src/render/shader.rs, wgpu feature naga-ir, not
-# wgsl) drops naga's WGSL front end: gzip 1,209,899 -> 1,140,153 B.
+# wgsl) drops naga's WGSL front end: gzip 1,209,899 -> 1,140,153 B; the
+# filter file read through from_str like every other JSON read: 1,136,426 B.
 # Where the bytes go: node scripts/wasm-breakdown.mjs (reads the cargo
 # output, which still has its name section) [--depth 3] [--grep TEXT].
 # Assumes scripts/setup.sh has run (serve.sh and test.sh run it first).

@@ -40,7 +40,17 @@ pub fn filter_file_bytes(filter: &StyleFilter) -> Result<Vec<u8>, Error> {
 
 /// Reads a filter file; `file_name` names it in the error.
 pub fn read_filter_file(file_name: &str, bytes: &[u8]) -> Result<StyleFilter, Error> {
-    serde_json::from_slice(bytes).map_err(|e| {
+    // Through `from_str`, as every other JSON read here: `from_slice` would
+    // monomorphise serde's visitors (Vec<f64>, strings, maps) a second time
+    // for its byte reader, code the wasm carries twice.
+    let text = std::str::from_utf8(bytes).map_err(|e| -> Error {
+        WorkspaceError::FilterFile {
+            file: file_name.to_string(),
+            reason: format!("not a style filter file: not UTF-8 text ({e})"),
+        }
+        .into()
+    })?;
+    serde_json::from_str(text).map_err(|e| {
         WorkspaceError::FilterFile {
             file: file_name.to_string(),
             reason: format!("not a style filter file: {e}"),

@@ -374,3 +374,19 @@ fn the_step_budget_follows_the_measured_step_time() {
     assert_eq!(next_budget(5, f64::NAN, 40.0), 1);
     assert_eq!(next_budget(0, 0.0, 40.0), 2);
 }
+
+#[test]
+fn a_filter_file_that_is_not_utf8_or_not_json_is_an_error_naming_the_file() {
+    for (bytes, says) in [
+        (&b"{\"format_version\": \xff}"[..], "not UTF-8"),
+        (&b"{\"format_version\": 1"[..], "not a style filter file"),
+    ] {
+        let err = files::read_filter_file("broken.json", bytes).unwrap_err();
+        assert_eq!(err.code(), "filter.file");
+        let text = err.to_string();
+        assert!(
+            text.contains("broken.json") && text.contains(says),
+            "{text}"
+        );
+    }
+}
