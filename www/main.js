@@ -18,6 +18,7 @@ import { prefetchDemo, startApp } from './app/app.js';
 import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
 import { DEFAULT_BASE_URL } from './app/dataset.js';
+import { offerEarlyGpu } from './app/early-gpu.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -54,6 +55,8 @@ window.addEventListener('unhandledrejection', (e) => {
 // restarts that Worker, and the page keeps its clips and filters. ---
 const pool = new WorkerPool({
   workerUrl: new URL('./worker.js', import.meta.url),
+  // The wasm index.html is compiling: the Workers run the same module.
+  wasmModule: globalThis.stylefilterWasm,
   onPanic: (slot, text) => {
     showBanner('panic', `worker: ${text}`);
     body.dataset.workerRestarts = String(Number(body.dataset.workerRestarts ?? 0) + 1);
@@ -80,17 +83,20 @@ function fitCanvas() {
  * which costs up to seconds under swiftshader.
  */
 async function chooseBackend(requested) {
-  if (requested !== 'auto') return requested;
   const adapter = await (globalThis.stylefilterAdapter ?? null);
-  return adapter ? 'webgpu' : 'webgl2';
+  const backend = requested !== 'auto' ? requested : adapter ? 'webgpu' : 'webgl2';
+  // wgpu's requests get the adapter and device index.html already has.
+  if (backend === 'webgpu') offerEarlyGpu(navigator.gpu, adapter, await (globalThis.stylefilterDevice ?? null));
+  return backend;
 }
 
 async function main() {
   setStatus('loading wasm…');
-  // The Worker compiles its wasm while the page compiles its own.
+  // The Worker starts while the page's wasm compiles, and runs that module.
   const workerReady = pool.start(0);
   prefetchDemo(pool, params);
-  await init();
+  // index.html started compiling the wasm as the page began.
+  await init({ module_or_path: await globalThis.stylefilterWasm });
   body.dataset.wasm = 'ready';
   // Marks of the way to the first frame: tests/e2e/load.test.mjs prints them.
   performance.mark('stylefilter:wasm-ready');
@@ -145,7 +151,8 @@ async function main() {
     }
     requestAnimationFrame(tick);
   };
-  requestAnimationFrame(tick);
+  // The first frame at once (the GPU just opened), not a frame later.
+  tick(performance.now());
 
   if (params.get('output')) {
     // After the input: setInput drops any output.

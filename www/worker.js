@@ -17,7 +17,16 @@ self.stylefilterPanic = (text) => {
   self.postMessage(message(MSG.error, null, { code: 'panic', message: text }));
 };
 
-const ready = init();
+// `?module` in this script's URL: the page posts the wasm module it already
+// compiled (index.html starts that as the page begins) as the first
+// message, so this Worker does not compile the same 3 MB again while the
+// page starts, where that compile competed with the GPU's start for the
+// cores. Without it (or if the page's compile failed) init fetches and
+// compiles as before.
+let receiveModule = null;
+const ready = new URL(import.meta.url).searchParams.has('module')
+  ? new Promise((resolve) => { receiveModule = resolve; }).then((module) => init({ module_or_path: module }))
+  : init();
 let session = null;
 /** jobId -> {startedMs, budget}; a job leaves when it ends or is cancelled. */
 const jobs = new Map();
@@ -67,6 +76,11 @@ function stepJob(jobId) {
 
 self.onmessage = async (event) => {
   const msg = event.data;
+  if (receiveModule && msg && typeof msg === 'object' && 'wasmModule' in msg) {
+    receiveModule(msg.wasmModule instanceof WebAssembly.Module ? msg.wasmModule : undefined);
+    receiveModule = null;
+    return;
+  }
   const bad = checkEnvelope(msg);
   if (bad) {
     self.postMessage(message(MSG.error, msg?.id ?? null, { code: 'protocol.envelope', message: bad }));

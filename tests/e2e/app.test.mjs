@@ -98,10 +98,14 @@ for (const backend of APP_BACKENDS) {
 
     test('the default page plays the demo within 3 s, then its filtered output', async () => {
       const opened = await openPage(browser.context, `${base}?backend=${backend}`);
-      await opened.page.waitForFunction(() => document.body.dataset.demo === 'input' || document.body.dataset.error, null, { timeout: 20_000 });
+      // The stamp, not demo === 'input': when the Worker's demo filter is
+      // done before the GPU opens, the page goes from input to output at once.
+      await opened.page.waitForFunction(() => document.body.dataset.demoInputMs !== undefined || document.body.dataset.error, null, { timeout: 20_000 });
       const state = await opened.page.evaluate(() => ({ ...document.body.dataset }));
       assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
-      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (GPU ready at ${state.playerReadyMs} ms)`);
+      const marks = await opened.page.evaluate(() => performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
+        .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`).join(', '));
+      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (GPU ready at ${state.playerReadyMs} ms; ${marks})`);
       assert.ok(Number(state.demoInputMs) < 3000, `demo input playing after ${state.demoInputMs} ms`);
       assert.equal(state.clip, 'demo_walk_neutral');
       const drawn = Number(state.framesDrawn);

@@ -3,6 +3,8 @@
 // the navigation's time origin) into body[data-first-frame-ms] at the first
 // drawn frame. Printed, not asserted against a goal (machine-dependent);
 // asserted only to be a finite positive time after the document arrived.
+// On WebGPU the page asks for one adapter and one device, both at once
+// (index.html), and wgpu draws with those.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { BACKENDS, launch, openPage, startServer, waitForFrames } from './harness.mjs';
@@ -13,6 +15,16 @@ for (const backend of BACKENDS) {
     before(async () => {
       ({ server, url: base } = await startServer());
       browser = await launch(backend);
+      // Counts the page's adapter and device requests (www/app/early-gpu.js
+      // hands wgpu the ones index.html made as the page began).
+      await browser.context.addInitScript(() => {
+        globalThis.gpuRequests = { adapter: 0, device: 0 };
+        if (!globalThis.GPU) return;
+        const adapter = GPU.prototype.requestAdapter;
+        GPU.prototype.requestAdapter = function (...a) { gpuRequests.adapter++; return adapter.apply(this, a); };
+        const device = GPUAdapter.prototype.requestDevice;
+        GPUAdapter.prototype.requestDevice = function (...a) { gpuRequests.device++; return device.apply(this, a); };
+      });
     });
     after(async () => {
       await browser?.close();
@@ -36,6 +48,10 @@ for (const backend of BACKENDS) {
           return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null, marks };
         });
         assert.ok(Number.isFinite(firstFrameMs) && firstFrameMs > nav.responseEnd, `first frame ${state.firstFrameMs} ms`);
+        // One adapter and one device, asked for by index.html: wgpu's own
+        // requests got those (each took 0.2 to 1 s more on a busy page).
+        const requests = await page.evaluate(() => globalThis.gpuRequests);
+        assert.deepEqual(requests, backend === 'webgpu' ? { adapter: 1, device: 1 } : { adapter: 0, device: 0 }, label);
         times.push(`${label}: first frame ${firstFrameMs.toFixed(0)} ms (document ${nav.responseEnd.toFixed(0)} ms, ` +
           `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms; ${nav.marks.join(', ')})`);
       }

@@ -15,12 +15,15 @@ export function poolSize(hardwareConcurrency = navigator.hardwareConcurrency) {
 
 export class WorkerPool {
   /**
-   * @param {{size?: number, workerUrl: URL, onPanic: (slot: number, text: string) => void,
+   * @param {{size?: number, workerUrl: URL, wasmModule?: Promise<WebAssembly.Module|undefined>, onPanic: (slot: number, text: string) => void,
    *          onRestart: (slot: number) => void, onError: (code: string, text: string) => void}} options
    */
-  constructor({ size = poolSize(), workerUrl, onPanic, onRestart, onError }) {
+  constructor({ size = poolSize(), workerUrl, wasmModule, onPanic, onRestart, onError }) {
     this.size = size;
     this.workerUrl = workerUrl;
+    /** The page's compiled wasm (a promise of a WebAssembly.Module, or
+     * undefined): each Worker gets it instead of compiling its own. */
+    this.wasmModule = wasmModule;
     this.onPanic = onPanic;
     this.onRestart = onRestart;
     this.onError = onError;
@@ -32,9 +35,19 @@ export class WorkerPool {
 
   /** Starts slot `i` (or restarts it); resolves with its `ready` reply. */
   start(i) {
-    const worker = new Worker(this.workerUrl, { type: 'module' });
+    let url = this.workerUrl;
+    if (this.wasmModule) {
+      url = new URL(this.workerUrl);
+      url.searchParams.set('module', '1');
+    }
+    const worker = new Worker(url, { type: 'module' });
     const slot = { index: i, worker, pending: new Map(), clips: new Map(), filters: new Map(), jobs: new Set() };
     this.slots[i] = slot;
+    // First in the Worker's queue once compiled; requests posted meanwhile
+    // wait in the Worker for it (worker.js).
+    if (this.wasmModule) {
+      Promise.resolve(this.wasmModule).then((module) => worker.postMessage({ wasmModule: module }), () => worker.postMessage({ wasmModule: undefined }));
+    }
     worker.onmessage = (event) => this.receive(slot, event.data);
     worker.onerror = (e) => {
       e.preventDefault();

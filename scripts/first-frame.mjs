@@ -1,0 +1,91 @@
+#!/usr/bin/env node
+// Navigation-to-first-frame of the default page, for one or more copies of
+// the app (each a folder with index.html, www/ and a built pkg/), measured
+// in alternation so a busy machine slows every copy alike: for each round,
+// backend and copy, a fresh browser profile loads the page, then reloads it.
+// Prints every figure and each copy's median, with the page's performance
+// marks (index.html and main.js set them) and when the page made its
+// WebGPU calls (adapter, device, first getCurrentTexture), so a change can
+// be seen where it acts.
+//
+//   node scripts/first-frame.mjs [--rounds N] [--backends webgl2,webgpu] [--query a=1&b=2] [ROOT...]
+//
+// ROOT defaults to this repository. Compare a change with a baseline copy:
+// `git archive main | tar -x -C /tmp/base`, build or copy its pkg/, then
+// `node scripts/first-frame.mjs /tmp/base .`.
+import { resolve } from 'node:path';
+import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
+import { startServer } from './serve.mjs';
+
+const args = process.argv.slice(2);
+function option(name, fallback) {
+  const i = args.indexOf(name);
+  if (i < 0) return fallback;
+  const value = args[i + 1];
+  args.splice(i, 2);
+  return value;
+}
+const rounds = Number(option('--rounds', '3'));
+const backends = option('--backends', 'webgl2,webgpu').split(',');
+// Extra query parameters for the page (main.js lists them), e.g. nodemo=1.
+const query = option('--query', '');
+const roots = (args.length ? args : ['.']).map((r) => resolve(r));
+
+// Timestamps (performance.now(), ms from navigation) of the GPU calls that
+// gate the first frame; wrapped before any page script runs.
+function recordGpuCalls() {
+  const calls = (globalThis.firstFrameCalls = {});
+  const wrap = (proto, name, label = name) => {
+    const f = proto?.[name];
+    if (!f) return;
+    proto[name] = function (...a) {
+      const start = performance.now();
+      const result = f.apply(this, a);
+      if (result && typeof result.then === 'function') {
+        result.then(() => { calls[label] ??= `${start.toFixed(0)}-${performance.now().toFixed(0)}`; }, () => {});
+      } else calls[label] ??= start.toFixed(0);
+      return result;
+    };
+  };
+  if (globalThis.GPU) {
+    wrap(GPU.prototype, 'requestAdapter', 'adapter');
+    wrap(GPUAdapter.prototype, 'requestDevice', 'device');
+    wrap(GPUCanvasContext.prototype, 'getCurrentTexture', 'texture');
+  }
+}
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const results = new Map(); // `${backend} ${root} ${load}` -> [ms]
+for (let round = 1; round <= rounds; round++) {
+  for (const backend of backends) {
+    for (const root of roots) {
+      const { server, url } = await startServer({ root });
+      const browser = await launch(backend);
+      await browser.context.addInitScript(recordGpuCalls);
+      const page = await browser.context.newPage();
+      const errors = [];
+      page.on('pageerror', (e) => errors.push(e.message));
+      for (const load of ['first load', 'reload']) {
+        if (load === 'first load') await page.goto(`${url}?backend=${backend}${query ? `&${query}` : ''}`);
+        else await page.reload();
+        const state = await waitForFrames(page, 1);
+        const detail = await page.evaluate(() => {
+          const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
+            .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`);
+          const calls = Object.entries(globalThis.firstFrameCalls ?? {}).map(([k, v]) => `${k} ${v}`);
+          return [...marks, ...calls].join(', ');
+        });
+        const ms = Number(state.firstFrameMs);
+        const key = `${backend} ${root} ${load}`;
+        results.set(key, [...(results.get(key) ?? []), ms]);
+        console.log(`round ${round} ${backend} ${root} ${load}: first frame ${ms.toFixed(0)} ms` +
+          `${state.error ? ` (error ${state.error}: ${state.banner})` : ''} (${detail})`);
+      }
+      if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
+      await browser.close();
+      server.close();
+    }
+  }
+}
+console.log(`medians of ${rounds} rounds (ms from navigation to the first drawn frame):`);
+for (const [key, xs] of results) console.log(`  ${key}: ${median(xs).toFixed(0)} (${xs.map((x) => x.toFixed(0)).join(', ')})`);
