@@ -186,8 +186,9 @@ impl PaperSession {
     }
 
     /// Does a bounded piece of work (at most `budget` optimiser cycles, or
-    /// one cell); returns the progress as JSON (`paper::PaperProgress`).
-    pub fn step(&mut self, budget: u32) -> Result<String, JsValue> {
+    /// one cell); returns the progress (`paper::PaperProgress`) as a plain
+    /// object with its camelCase fields (`learn` undefined when not training).
+    pub fn step(&mut self, budget: u32) -> Result<JsValue, JsValue> {
         if self.run.is_none() {
             let params = LearnParams::preset(Preset::Paper);
             let library = std::mem::take(&mut self.library);
@@ -200,7 +201,7 @@ impl PaperSession {
             .as_mut()
             .ok_or_else(|| js_error("paper.state", "no run"))?;
         let progress = run.step(budget as usize);
-        serde_json::to_string(&progress).map_err(|e| js_error("web.json", &e.to_string()))
+        serde_wasm_bindgen::to_value(&progress).map_err(|e| js_error("web.value", &e.to_string()))
     }
 
     /// Cells finished since the last call: objects `{attribute, style,

@@ -58,7 +58,7 @@ async function run(wasm, msg, post) {
     const batchStart = performance.now();
     do {
       const t0 = performance.now();
-      progress = JSON.parse(session.step(CYCLES_PER_STEP));
+      progress = session.step(CYCLES_PER_STEP);
       const dt = performance.now() - t0;
       if (progress.cellsDone > cellsBefore) applyMs += dt;
       else trainMs += dt;
