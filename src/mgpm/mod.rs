@@ -23,6 +23,7 @@ pub mod fit;
 pub mod model;
 pub mod multi;
 pub mod options;
+mod products;
 pub mod synth;
 
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames, cycle_lengths_frames};

@@ -16,6 +16,7 @@
 //! parameter (the style block goes through the M × M sums P_jk below).
 
 use super::data::MgpmData;
+use super::products::{g_and_b, kernel_exp_in_place, solve_lower_in_place, ProductForm};
 use crate::gp::{cholesky_with_jitter, Cholesky};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -226,95 +227,6 @@ pub(crate) fn factor_spd(k: &DMatrix<f64>) -> Option<Cholesky> {
     }
 }
 
-/// Solves L X = B in place by column-wise forward substitution on the
-/// raw column-major slices (contiguous axpy updates, no bounds checks in the
-/// inner loop; reads only the lower triangle). About 3x faster here than
-/// nalgebra's generic triangular solve.
-fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let ls = l.as_slice();
-    for column in rhs.as_mut_slice().chunks_exact_mut(n) {
-        for k in 0..n {
-            let x_k = column[k] / ls[k * n + k];
-            column[k] = x_k;
-            if x_k != 0.0 {
-                let below = &ls[k * n + k + 1..(k + 1) * n];
-                for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
-                    *c -= x_k * l_ik;
-                }
-            }
-        }
-    }
-}
-
-/// The lower triangle of K⁻¹ = L⁻ᵀ L⁻¹ (the upper is left zero: the
-/// gradient reads only i ≥ j). Column j of L⁻¹ is zero above row j, so its
-/// forward substitution starts at row j, and (K⁻¹)_ij for i ≥ j is one dot
-/// over rows k ≥ i: N³/6 + N³/6 flops in contiguous loops that vectorise
-/// (the full `L⁻ᵀ · L⁻¹` gemm was N³, and in wasm matrixmultiply has no
-/// SIMD kernel).
-fn inverse_lower_from_factor(l: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = l.nrows();
-    let ls = l.as_slice();
-    let mut l_inv = vec![0.0; n * n];
-    for (j, column) in l_inv.chunks_exact_mut(n).enumerate() {
-        column[j] = 1.0;
-        for k in j..n {
-            let x_k = column[k] / ls[k * n + k];
-            column[k] = x_k;
-            let below = &ls[k * n + k + 1..(k + 1) * n];
-            for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
-                *c -= x_k * l_ik;
-            }
-        }
-    }
-    let mut a = DMatrix::<f64>::zeros(n, n);
-    let out = a.as_mut_slice();
-    for j in 0..n {
-        let cj = &l_inv[j * n..(j + 1) * n];
-        for i in j..n {
-            let ci = &l_inv[i * n..(i + 1) * n];
-            out[j * n + i] = dot(&ci[i..], &cj[i..]);
-        }
-    }
-    a
-}
-
-/// Solves Lᵀ X = B in place (back substitution per column; row j of Lᵀ
-/// is column j of L below the diagonal, contiguous).
-fn solve_upper_transposed_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let ls = l.as_slice();
-    for column in rhs.as_mut_slice().chunks_exact_mut(n) {
-        for j in (0..n).rev() {
-            let below = &ls[j * n + j + 1..(j + 1) * n];
-            let s = column[j] - dot(below, &column[j + 1..]);
-            column[j] = s / ls[j * n + j];
-        }
-    }
-}
-
-/// `Σ a_i b_i` with four partial sums, which the compiler can vectorise.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let len = a.len().min(b.len());
-    let (a, b) = (&a[..len], &b[..len]);
-    let mut acc = [0.0; 4];
-    let mut chunks_a = a.chunks_exact(4);
-    let mut chunks_b = b.chunks_exact(4);
-    for (ca, cb) in (&mut chunks_a).zip(&mut chunks_b) {
-        for r in 0..4 {
-            acc[r] += ca[r] * cb[r];
-        }
-    }
-    let tail: f64 = chunks_a
-        .remainder()
-        .iter()
-        .zip(chunks_b.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
 fn phases(data: &MgpmData, layout: &Layout, params: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = data.rows();
     let mut cos_phi = Vec::with_capacity(n);
@@ -349,8 +261,8 @@ fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) 
 
     // cos(φ_n − φ_n') from per-frame cos and sin: N² products, N trig
     // calls. Lower triangles only (the factorisation and the gradient read
-    // nothing else), column by column: the exponents, then one vectorised
-    // exp pass (`fastexp`, within 4 ulp of libm), then K.
+    // nothing else), column by column: the exponents, then one exp pass
+    // (`kernel_exp_in_place`: fastexp in wasm, libm natively), then K.
     let mut r = DMatrix::zeros(n, n);
     let mut k = DMatrix::zeros(n, n);
     {
@@ -362,7 +274,7 @@ fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) 
             for ((r_ij, c), s) in r_col.iter_mut().zip(&cos_phi[j..]).zip(&sin_phi[j..]) {
                 *r_ij = -gamma * (1.0 - (c * cj + s * sj));
             }
-            crate::fastexp::exp_in_place(r_col);
+            kernel_exp_in_place(r_col);
             let k_col = &mut ks[j * n + j..(j + 1) * n];
             for ((k_ij, r_ij), mi) in k_col.iter_mut().zip(&*r_col).zip(&data.motion_of_row[j..]) {
                 *k_ij = gram[(*mi, mj)] * r_ij;
@@ -445,28 +357,16 @@ fn gradient_from(
     let beta = clamped_exp(raw_ln_beta);
 
     let yhat = scaled_data(data, layout, params);
-    // B = K⁻¹ Ŷ = L⁻ᵀ (L⁻¹ Ŷ), the inner factor kept from the value.
-    let mut b = f.l_inv_yhat.clone();
-    if b.shape() != yhat.shape() {
+    if f.l_inv_yhat.shape() != yhat.shape() {
         return false;
     }
-    solve_upper_transposed_in_place(chol.l(), &mut b);
-    // G = (D/2) A − ½ B Bᵀ, lower triangle only; rows of B contiguous.
-    let mut g = inverse_lower_from_factor(chol.l());
-    {
-        let b_rows = b.transpose();
-        let (br, d) = (b_rows.as_slice(), layout.dims);
-        let half_dims = 0.5 * dims;
-        let gs = g.as_mut_slice();
-        for j in 0..n {
-            let bj = &br[j * d..(j + 1) * d];
-            for i in j..n {
-                let bi = &br[i * d..(i + 1) * d];
-                let v = &mut gs[j * n + i];
-                *v = half_dims * *v - 0.5 * dot(bi, bj);
-            }
-        }
-    }
+    let (g, b) = g_and_b(
+        chol.l(),
+        &f.l_inv_yhat,
+        &yhat,
+        dims,
+        ProductForm::FOR_TARGET,
+    );
 
     let mut d_ln_gamma = 0.0;
     let mut p = DMatrix::<f64>::zeros(m_count, m_count);
@@ -615,32 +515,6 @@ mod tests {
                 "param {i}: analytic {a}, central {b}"
             );
         }
-    }
-
-    /// The lower-triangle inverse and the transposed solve agree with
-    /// nalgebra's dense forms within 1e-12 (relative to the largest entry).
-    #[test]
-    fn lower_inverse_and_transposed_solve_match_dense_forms() {
-        let mut rng = Lcg(21);
-        let n = 23;
-        let m = DMatrix::from_fn(n, n, |_, _| rng.next());
-        let spd = &m * m.transpose() + DMatrix::identity(n, n) * n as f64;
-        let chol = factor_spd(&spd).unwrap();
-        let dense = spd.clone().try_inverse().unwrap();
-        let lower = inverse_lower_from_factor(chol.l());
-        let scale = dense.amax();
-        for j in 0..n {
-            for i in 0..n {
-                let want = if i >= j { dense[(i, j)] } else { 0.0 };
-                assert!((lower[(i, j)] - want).abs() <= 1e-12 * scale, "({i}, {j})");
-            }
-        }
-        let rhs = DMatrix::from_fn(n, 5, |_, _| rng.next());
-        let mut x = rhs.clone();
-        solve_lower_in_place(chol.l(), &mut x);
-        solve_upper_transposed_in_place(chol.l(), &mut x);
-        let want = &dense * &rhs;
-        assert!((x - &want).amax() <= 1e-12 * want.amax());
     }
 
     #[test]
