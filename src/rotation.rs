@@ -14,7 +14,7 @@
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
-mod atan2;
+pub(crate) mod atan2;
 pub use atan2::atan2_rad;
 
 /// `eps^(1/4) = 2^-13`: below it the series `sin(t/2)/t = 1/2 - t^2/48` is
@@ -32,6 +32,35 @@ pub fn exp_to_quaternion(v: &Vector3<f64>) -> UnitQuaternion<f64> {
     } else {
         let half = 0.5 * angle_rad;
         (half.cos(), half.sin() / angle_rad)
+    };
+    UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))
+}
+
+/// [`exp_to_quaternion`] with `sin`/`cos` from [`crate::trig`] instead of
+/// libm, for the filter's per-α output: the same quaternion within 1e-15
+/// per component (tested).
+#[inline]
+pub fn exp_to_quaternion_fast(v: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let angle_rad = v.norm();
+    let (sin_half, cos_half) = crate::trig::sin_cos(0.5 * angle_rad);
+    exp_from_parts(v, angle_rad, sin_half, cos_half)
+}
+
+/// [`exp_to_quaternion_fast`] given `|v|` and `sin`, `cos` of `|v|/2`
+/// (computed by the caller, e.g. for many vectors in one pass); below the
+/// series threshold the trig values are not used.
+#[inline]
+pub fn exp_from_parts(
+    v: &Vector3<f64>,
+    angle_rad: f64,
+    sin_half: f64,
+    cos_half: f64,
+) -> UnitQuaternion<f64> {
+    let (w, s) = if angle_rad < SERIES_THRESHOLD {
+        let t2 = angle_rad * angle_rad;
+        (1.0 - t2 / 8.0, 0.5 - t2 / 48.0)
+    } else {
+        (cos_half, sin_half / angle_rad)
     };
     UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))
 }
@@ -366,6 +395,21 @@ mod tests {
             let from_q = exp_to_quaternion(&v).to_rotation_matrix().into_inner();
             let direct = exp_to_matrix(&v).into_inner();
             assert!((from_q - direct).amax() < 1e-15, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn fast_exp_matches_the_libm_exp_within_1e_15() {
+        let mut r = crate::gp::regression::tests::lcg(0xe4b);
+        for i in 0..50_000 {
+            // Angles from the series branch up to several turns.
+            let scale = 10f64.powf(-5.0 + 6.3 * (i as f64 / 50_000.0));
+            let v = Vector3::new(r(), r(), r()) * scale;
+            let (a, b) = (exp_to_quaternion_fast(&v), exp_to_quaternion(&v));
+            assert!(
+                (a.coords - b.coords).amax() <= 1e-15,
+                "{v:?}: {a:?} vs {b:?}"
+            );
         }
     }
 

@@ -15,7 +15,8 @@ impl Features {
     /// shorter; an empty template gives offsets). Euler angles come out on
     /// the principal branch (see `rotation::euler_from_quaternion`).
     pub fn to_clip(&self, poses: &[f64], template: &Clip) -> Result<Clip, FeatureError> {
-        self.invert(poses, template, false).map(|(clip, _)| clip)
+        self.invert(poses, template, false, &[])
+            .map(|(clip, _)| clip)
     }
 
     /// [`Features::to_clip`] and the largest Euler residual (radians): non-zero
@@ -26,19 +27,24 @@ impl Features {
         poses: &[f64],
         template: &Clip,
     ) -> Result<(Clip, f64), FeatureError> {
-        self.invert(poses, template, true)
+        self.invert(poses, template, true, &[])
     }
 
     /// The inverse; `with_residual: false` skips measuring the Euler
     /// residual (a quaternion product and an angle per joint and frame) and
     /// takes the closed-form angles, which `to_clip` on every α change
-    /// wants fast.
-    fn invert(
+    /// wants fast. Pose slots marked in `skip_slots` (indices below its
+    /// length) keep the template's rotation channels: the inverse plan
+    /// overwrites them anyway.
+    pub(super) fn invert(
         &self,
         poses: &[f64],
         template: &Clip,
         with_residual: bool,
+        skip_slots: &[bool],
     ) -> Result<(Clip, f64), FeatureError> {
+        let skipped = |slot: usize| skip_slots.get(slot).copied().unwrap_or(false);
+        let tilt_slots = usize::from(self.layout.include_root_tilt);
         let dim = self.layout.dim();
         let frames = self.frame_count;
         if poses.len() != frames * dim {
@@ -103,10 +109,15 @@ impl Features {
                     row[root.first_channel + i] = parent_from_root.translation.vector[c.axis()];
                 }
             }
-            let residual = root_channels.write(&parent_from_root.rotation, row, with_residual);
-            max_residual = max_residual.max(residual);
+            if !(tilt_slots == 1 && skipped(0)) {
+                let residual = root_channels.write(&parent_from_root.rotation, row, with_residual);
+                max_residual = max_residual.max(residual);
+            }
 
-            for (o, channels) in &joint_channels {
+            for (slot, (o, channels)) in joint_channels.iter().enumerate() {
+                if skipped(slot + tilt_slots) {
+                    continue;
+                }
                 let q = exp_to_quaternion(&Vector3::new(pose[*o], pose[o + 1], pose[o + 2]));
                 max_residual = max_residual.max(channels.write(&q, row, with_residual));
             }
@@ -152,14 +163,15 @@ impl Features {
 
 /// Where a joint's rotation channels sit in a frame row, and their axes
 /// (the first six, as `kinematics::local_transform` reads them).
-struct RotationChannels {
+#[derive(Clone, Debug)]
+pub(super) struct RotationChannels {
     at: [usize; 6],
     axes: [usize; 6],
     n: usize,
 }
 
 impl RotationChannels {
-    fn of(skeleton: &Skeleton, joint: usize) -> RotationChannels {
+    pub(super) fn of(skeleton: &Skeleton, joint: usize) -> RotationChannels {
         let j = &skeleton.joints[joint];
         let mut plan = RotationChannels {
             at: [0; 6],
@@ -176,9 +188,25 @@ impl RotationChannels {
         plan
     }
 
+    /// The Tait-Bryan axes `(i, j, k)` and channel positions when the joint
+    /// has exactly three distinct rotation axes (the closed form of
+    /// `rotation::euler_angles_from_quaternion` applies), else None.
+    pub(super) fn tait_bryan(&self) -> Option<([usize; 3], [usize; 3])> {
+        let [i, j, k, ..] = self.axes;
+        (self.n == 3 && i != j && j != k && i != k).then(|| {
+            let [a, b, c, ..] = self.at;
+            ([i, j, k], [a, b, c])
+        })
+    }
+
     /// Writes `q` as these channels into a frame row; returns the Euler
     /// residual when asked for it (else 0).
-    fn write(&self, q: &UnitQuaternion<f64>, row: &mut [f64], with_residual: bool) -> f64 {
+    pub(super) fn write(
+        &self,
+        q: &UnitQuaternion<f64>,
+        row: &mut [f64],
+        with_residual: bool,
+    ) -> f64 {
         let mut angles = [0.0; 6];
         let axes = &self.axes[..self.n];
         let residual = if with_residual {
