@@ -76,6 +76,27 @@ pub const BENCH_WALKS: [&str; 4] = [
     "dataset-1_walk_old_002.bvh",
 ];
 
+/// For the crate's own tests: the local copy of the dataset's BVH folder
+/// (`../shared`), or `None` with a note when it is missing. Under `CI=true`
+/// a missing copy fails the test: CI must provide it.
+#[cfg(test)]
+pub(crate) fn local_data_dir() -> Option<&'static str> {
+    let dir = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/bandai-namco-1/data"
+    );
+    if std::path::Path::new(dir).is_dir() {
+        return Some(dir);
+    }
+    assert_ne!(
+        std::env::var("CI").as_deref(),
+        Ok("true"),
+        "the dataset is missing at {dir}"
+    );
+    eprintln!("note: {dir} missing; skipping");
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

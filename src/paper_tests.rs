@@ -23,19 +23,9 @@ fn the_grid_needs_44_distinct_files_walks_first() {
 
 #[test]
 fn every_grid_file_is_in_the_dataset() {
-    let dir = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/bandai-namco-1/data"
-    );
-    if !std::path::Path::new(dir).is_dir() {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            "the dataset is missing at {dir}"
-        );
-        eprintln!("note: {dir} missing; skipping");
+    let Some(dir) = crate::dataset::local_data_dir() else {
         return;
-    }
+    };
     let styles: Vec<&str> = PAPER_ATTRIBUTES.iter().map(|(s, _)| *s).collect();
     for name in grid_file_names(&styles) {
         assert!(

@@ -257,11 +257,11 @@ pub fn cycle_lengths_frames(motions: &[DMatrix<f64>]) -> Result<Vec<f64>, MgpmEr
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Deterministic noise in [−1, 1] (a 64-bit LCG), so tests are seeded.
-    pub(crate) struct Lcg(u64);
+    pub(crate) struct Lcg(pub(crate) u64);
     impl Lcg {
         pub(crate) fn next(&mut self) -> f64 {
             self.0 = self

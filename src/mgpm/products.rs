@@ -9,6 +9,7 @@
 //! loops (plain slices, four partial sums) vectorise with simd128, so the
 //! browser uses them. Both forms are tested natively against each other.
 
+use crate::gp::cholesky::dot;
 use nalgebra::DMatrix;
 
 /// How the gradient's products are formed.
@@ -160,42 +161,12 @@ fn solve_upper_transposed_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     }
 }
 
-/// `Σ a_i b_i` with four partial sums, which the compiler can vectorise.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let len = a.len().min(b.len());
-    let (a, b) = (&a[..len], &b[..len]);
-    let mut acc = [0.0; 4];
-    let mut chunks_a = a.chunks_exact(4);
-    let mut chunks_b = b.chunks_exact(4);
-    for (ca, cb) in (&mut chunks_a).zip(&mut chunks_b) {
-        for r in 0..4 {
-            acc[r] += ca[r] * cb[r];
-        }
-    }
-    let tail: f64 = chunks_a
-        .remainder()
-        .iter()
-        .zip(chunks_b.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::mgpm::model::factor_spd;
 
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    use crate::mgpm::cycle::tests::Lcg;
 
     fn spd(n: usize, rng: &mut Lcg) -> DMatrix<f64> {
         let m = DMatrix::from_fn(n, n, |_, _| rng.next());

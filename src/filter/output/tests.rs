@@ -61,19 +61,7 @@ fn assert_planned_equals_pose_route(filter: &StyleFilter, clip: &Clip, what: &st
 }
 
 fn dataset_walks() -> Option<Vec<Clip>> {
-    let dir = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/bandai-namco-1/data"
-    );
-    if !std::path::Path::new(dir).is_dir() {
-        assert_ne!(
-            std::env::var("CI").as_deref(),
-            Ok("true"),
-            "the dataset is missing at {dir}"
-        );
-        eprintln!("note: {dir} missing; skipping");
-        return None;
-    }
+    let dir = crate::dataset::local_data_dir()?;
     Some(
         crate::dataset::BENCH_WALKS
             .iter()
