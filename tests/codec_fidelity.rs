@@ -7,11 +7,14 @@
 //! attributes (unified preset): the exact representation (the links'
 //! default) reproduces the full-precision output (within 1e-9°), and
 //! 16-bit coefficients stay within 0.5° RMS joint rotation on every test
-//! content. The QR-sized representations do NOT meet 0.5° (measured 4-13°
-//! RMS worst, unified; 30-80°, paper): the trained GPs are
-//! near-interpolants whose predictions on other contents hang on the
-//! training table's low digits. The conditioning rows show it: moving the
-//! training poses by ±1e-4 rad moves the filter's own output about as far.
+//! content. Without a noise floor the QR-sized representations do NOT meet
+//! 0.5° (measured 4-13° RMS worst, unified; 30-80°, paper): the trained
+//! GPs are near-interpolants whose predictions on other contents hang on
+//! the training table's low digits (the conditioning rows: moving the
+//! training poses by ±1e-4 rad moves the filter's own output about as
+//! far). The unified preset's noise floor (0.1 rad) fixes that: its QR
+//! form (`CompactOptions::qr`, format 2) fits a QR code within 0.5° (the
+//! last test, on two attributes; `stylefilter share table` for all six).
 //!
 //! `STYLEFILTER_SHARE_FILTER=path.json` measures a filter file instead of
 //! training one (the paper preset trains for minutes unoptimised).
@@ -163,5 +166,38 @@ fn every_attributes_walk_filter_shares_exactly_and_16_bit_within_half_a_degree()
             faithful.map(|r| &r.representation),
             faithful.map(|r| ORIGIN_BYTES + 3 + r.payload_bytes)
         );
+    }
+}
+
+/// Issue 6's size goal, pinned on two attributes (elderish, the paper's,
+/// and sad-looking, the worst measured; `stylefilter share table` prints
+/// all six): the unified preset's walk filter, trained with its noise
+/// floor, has a QR form ([`CompactOptions::qr`]) whose link from a 40-byte
+/// origin is at most 2,953 bytes and whose decoded output is within 0.5°
+/// RMS joint rotation of the full-precision filter's on every test content.
+#[test]
+fn a_walk_filters_qr_form_fits_a_qr_code_within_half_a_degree() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let dir = shared.join("data/bandai-namco-1/data");
+    let clips = test_clips(&dir);
+    for (style, attribute) in [("old", "elderish"), ("sad", "sad-looking")] {
+        let filter = train(&dir, style, attribute, Preset::Unified);
+        assert!(
+            LearnParams::preset(Preset::Unified).noise_floor.is_some(),
+            "the unified preset trains with a noise floor"
+        );
+        let row = measure("qr", &filter, &CompactOptions::qr(), &clips).expect("measure");
+        let link = ORIGIN_BYTES + 3 + row.payload_bytes;
+        println!(
+            "{attribute}: QR form link {link} bytes, worst RMS {:.3}°, mean {:.3}°",
+            row.worst_rms_deg(),
+            row.mean_rms_deg()
+        );
+        assert!(link <= QR_MAX_BYTES, "{attribute}: link {link} bytes");
+        for (clip, gap) in &row.gaps {
+            assert!(gap.rms_deg <= 0.5, "{attribute} on {clip}: {gap:?}");
+        }
     }
 }

@@ -14,15 +14,19 @@ fuzz_target!(|data: &[u8]| {
     let Some((&selector, rest)) = data.split_first() else {
         return;
     };
-    let link = match selector % 3 {
+    let link = match selector % 4 {
         0 => format!("#f={}", String::from_utf8_lossy(rest)),
         1 => format!("#f={}", seal(Kind::Filter, 1, rest)),
-        _ => format!("#r={}", seal(Kind::Recipe, 1, rest)),
+        2 => format!("#r={}", seal(Kind::Recipe, 1, rest)),
+        // Format 2: the stepped training table and hyperparameters by kind.
+        _ => format!("#f={}", seal(Kind::Filter, 2, rest)),
     };
     match decode_link(&link) {
         Ok(Shared::Filter(filter)) => {
-            let again = encode_filter(&filter, &CompactOptions::fine()).expect("re-encode");
-            let _ = decode_link(&format!("#f={again}"));
+            for options in [CompactOptions::fine(), CompactOptions::qr()] {
+                let again = encode_filter(&filter, &options).expect("re-encode");
+                let _ = decode_link(&format!("#f={again}"));
+            }
         }
         Ok(Shared::Recipe(_)) => {}
         Err(e) => {

@@ -11,6 +11,8 @@
 //! preset's by ~0.3°, while its style closure stays the same to 0.003 —
 //! the trained GPs (log noise −64 to −11) are near-interpolants whose
 //! output off the training walk hangs on digits no compact table keeps.
+//! Under the unified preset's noise floor (0.1 rad) the same ±1e-4 rad
+//! moves it by 0.002-0.02°, and the QR form fits within 0.5°.
 
 use super::{encode_filter, CodecError, CompactOptions};
 use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
@@ -186,7 +188,16 @@ pub struct AttributeSummary {
 impl AttributeSummary {
     /// Measures every candidate form and the filter's conditioning.
     pub fn measure(filter: &StyleFilter, clips: &[Clip]) -> Result<AttributeSummary, Error> {
-        let forms = candidate_options()
+        Self::measure_forms(filter, clips, &candidate_options())
+    }
+
+    /// Measures the given forms (label, options) and the conditioning.
+    pub fn measure_forms(
+        filter: &StyleFilter,
+        clips: &[Clip],
+        forms: &[(String, CompactOptions)],
+    ) -> Result<AttributeSummary, Error> {
+        let forms = forms
             .iter()
             .map(|(label, options)| measure(label, filter, options, clips))
             .collect::<Result<Vec<_>, Error>>()?;
@@ -269,7 +280,8 @@ fn codec_param(e: CodecError) -> Error {
 }
 
 /// The representations the table compares, coarse to fine: truncated DCT
-/// series of the training table (the QR-sized ones), every coefficient at
+/// series of the training table (format 1), every coefficient on an
+/// absolute grid (format 2, the QR form among them), every coefficient at
 /// 12 and 16 bits, and raw f64.
 pub fn candidate_options() -> Vec<(String, CompactOptions)> {
     let base = CompactOptions::default();
@@ -294,6 +306,19 @@ pub fn candidate_options() -> Vec<(String, CompactOptions)> {
             delta_coefficients: usize::MAX,
             delta_bits: 12,
             param_bits: 12,
+            ..base
+        },
+    ));
+    out.push(("v2 qr (0.01/0.03 rad grid)".into(), CompactOptions::qr()));
+    out.push((
+        "v2 0.005/0.01 rad grid".into(),
+        CompactOptions {
+            param_bits: 10,
+            steps: Some(super::TableSteps {
+                pose_step_rad: 0.005,
+                delta_step_rad: 0.01,
+                correct_targets: false,
+            }),
             ..base
         },
     ));
@@ -367,6 +392,33 @@ mod tests {
             moved.model.parts[0].gp.x_train(),
             "the pattern is deterministic"
         );
+    }
+
+    #[test]
+    fn a_floored_filter_has_a_qr_link_within_half_a_degree_and_an_unfloored_one_none() {
+        let filter = demo_filter();
+        let clips = [demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2)];
+        let link = crate::codec::filter_qr_link("https://example.org/sf/", &filter)
+            .unwrap()
+            .expect("the unified preset's demo filter has a QR link");
+        assert!(link.fits_qr && link.bytes <= crate::codec::QR_MAX_BYTES);
+        let payload = link.link.split("#f=").nth(1).unwrap();
+        let decoded = crate::codec::decode_filter(payload).unwrap();
+        for (clip, gap) in gaps_between(&filter, &decoded, &clips).unwrap() {
+            assert!(gap.rms_deg <= 0.5, "{clip}: {gap:?}");
+        }
+        let row = measure("qr", &filter, &CompactOptions::qr(), &clips).unwrap();
+        assert_eq!(
+            row.payload_bytes,
+            payload.len(),
+            "filter_qr_link is the qr form"
+        );
+
+        let mut params = LearnParams::preset(Preset::Unified);
+        params.noise_floor = None;
+        let unfloored = demo_walk_filter("old", params);
+        let none = crate::codec::filter_qr_link("https://example.org/sf/", &unfloored).unwrap();
+        assert_eq!(none, None, "no floor, no faithful QR form");
     }
 
     #[test]

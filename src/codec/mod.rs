@@ -28,6 +28,7 @@ pub mod joint_map;
 pub mod page;
 pub mod qr;
 pub mod recipe;
+mod stepped;
 mod v1;
 mod wire;
 
@@ -40,8 +41,10 @@ use crate::filter::StyleFilter;
 /// bytes: a link up to it can be printed.
 pub const QR_MAX_BYTES: usize = 2953;
 
-/// The format [`encode_filter`] writes. Readers keep every older version.
-pub const FORMAT_VERSION: u8 = 1;
+/// The newest format [`encode_filter`] writes (2: the stepped table of
+/// [`stepped`], for [`CompactOptions::steps`]; the exact and the older
+/// truncated forms stay version 1). Readers keep every older version.
+pub const FORMAT_VERSION: u8 = 2;
 
 /// Ceilings on what a link may ask the decoder to allocate or compute.
 pub mod limits {
@@ -75,9 +78,12 @@ pub mod limits {
 /// bytes from a 40-byte origin) are 6-13° RMS off (unified) and 38-80°
 /// (paper); 16-bit coefficients stay within 0.07° for the unified preset
 /// (11.6 KB links) but not the paper's (2-18°); the paper preset needs
-/// the exact table. Links therefore carry the exact
-/// form ([`CompactOptions::exact`]) by default, and QR codes carry recipes
-/// or, when it fits, the exact filter.
+/// the exact table. The unified preset now trains under a noise floor
+/// (`filter::NoiseFloor::UNIFIED`, 0.1 rad), and its walk filters have a
+/// QR form ([`CompactOptions::qr`], format 2) within 0.5° (0.12-0.37°
+/// worst RMS, 2,829-2,939-byte links). Links carry the exact form
+/// ([`CompactOptions::exact`]) by default; [`filter_qr_link`] gives the
+/// QR form of a floored filter when it fits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CompactOptions {
     /// DCT coefficients kept per training-pose column.
@@ -90,6 +96,20 @@ pub struct CompactOptions {
     pub param_bits: u8,
     pub offset_bits: u8,
     pub rotation_bits: u8,
+    /// Format 2: every DCT coefficient of the training table on an
+    /// absolute grid (the `*_coefficients` and table `*_bits` then unused).
+    pub steps: Option<TableSteps>,
+}
+
+/// Format 2's training-table grids ([`stepped`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableSteps {
+    /// Grid of the training poses' DCT coefficients, radians.
+    pub pose_step_rad: f64,
+    /// Grid of the training deltas' DCT coefficients, radians.
+    pub delta_step_rad: f64,
+    /// Send `t + f(x̃) − f(x)` instead of the targets `t` (see `v1`).
+    pub correct_targets: bool,
 }
 
 impl Default for CompactOptions {
@@ -102,6 +122,7 @@ impl Default for CompactOptions {
             param_bits: 8,
             offset_bits: 12,
             rotation_bits: 16,
+            steps: None,
         }
     }
 }
@@ -117,6 +138,26 @@ impl CompactOptions {
             param_bits: 16,
             offset_bits: 16,
             rotation_bits: 16,
+            steps: None,
+        }
+    }
+
+    /// The QR-sized form (format 2): the training table's DCT coefficients
+    /// on a 0.01 rad (poses) and 0.03 rad (deltas) grid, hyperparameters at
+    /// 8 bits per kind. Measured on the six dataset walk filters of the
+    /// unified preset with its noise floor (`share table`): links of
+    /// 2,829-2,939 bytes from a 40-byte origin, 0.12-0.37° worst RMS on
+    /// the test contents. Without a noise floor no such form exists (6-13°
+    /// at QR size, see above).
+    pub fn qr() -> CompactOptions {
+        CompactOptions {
+            param_bits: 8,
+            steps: Some(TableSteps {
+                pose_step_rad: 0.01,
+                delta_step_rad: 0.03,
+                correct_targets: false,
+            }),
+            ..CompactOptions::default()
         }
     }
 
@@ -131,14 +172,15 @@ impl CompactOptions {
             param_bits: e,
             offset_bits: e,
             rotation_bits: e,
+            steps: None,
         }
     }
 }
 
 /// The `f=` payload of `filter` (base64url text).
 pub fn encode_filter(filter: &StyleFilter, options: &CompactOptions) -> Result<String, CodecError> {
-    let body = v1::encode(filter, options)?;
-    Ok(envelope::seal(Kind::Filter, FORMAT_VERSION, &body))
+    let (version, body) = v1::encode(filter, options)?;
+    Ok(envelope::seal(Kind::Filter, version, &body))
 }
 
 /// A link to the app with a filter in its fragment.
@@ -170,6 +212,23 @@ pub fn filter_link(origin: &str, filter: &StyleFilter) -> Result<ShareLink, Code
     filter_link_with(origin, filter, &CompactOptions::exact())
 }
 
+/// The QR form ([`CompactOptions::qr`]) of a filter trained with a noise
+/// floor, when its link fits a QR code; `None` otherwise (a filter without
+/// a floor has no faithful QR form: see [`CompactOptions`]).
+pub fn filter_qr_link(origin: &str, filter: &StyleFilter) -> Result<Option<ShareLink>, CodecError> {
+    let floored = !filter.model.parts.is_empty()
+        && filter
+            .model
+            .parts
+            .iter()
+            .all(|p| *p.gp.prior() != crate::gp::Prior::None);
+    if !floored {
+        return Ok(None);
+    }
+    let link = filter_link_with(origin, filter, &CompactOptions::qr())?;
+    Ok(link.fits_qr.then_some(link))
+}
+
 pub fn filter_link_with(
     origin: &str,
     filter: &StyleFilter,
@@ -184,7 +243,7 @@ pub fn filter_link_with(
 pub fn decode_filter(payload: &str) -> Result<StyleFilter, CodecError> {
     let (version, body) = envelope::open(Kind::Filter, payload, limits::MAX_FILTER_BODY)?;
     let filter = match version {
-        1 => v1::decode(&body)?,
+        1 | 2 => v1::decode(version, &body)?,
         found => {
             return Err(CodecError::Version {
                 found,

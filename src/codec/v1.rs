@@ -1,4 +1,10 @@
-//! Share format version 1: a [`StyleFilter`] in a few kilobytes.
+//! Share formats 1 and 2: a [`StyleFilter`] in a few kilobytes.
+//!
+//! Version 2 differs from 1 only in the model's blocks: the training table
+//! as every DCT coefficient on an absolute grid ([`super::stepped`]) and
+//! the hyperparameters as four blocks by kind (biases, noises, inweights,
+//! fpars) instead of one block per GP. Version 1 is still written for the
+//! exact and the truncated forms, and read forever.
 //!
 //! Body layout (before deflate), in order:
 //!
@@ -16,10 +22,14 @@
 //!
 //! The GP weights are not sent: decoding rebuilds each GP from its training
 //! rows and hyperparameters ([`MultiGpModel::new`]), which re-solves them.
+//! A hyperparameter prior (the learner's noise floor) only shaped training
+//! and is not sent: the decoded GPs carry `Prior::None` and predict the
+//! same.
 
 use super::compact::{get_qmat, get_qvec, put_qmat, put_qvec};
 use super::error::{check_text, CodecError};
 use super::limits::*;
+use super::stepped::{get_stepped, put_stepped};
 use super::wire::{Reader, Writer};
 use super::CompactOptions;
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
@@ -27,8 +37,9 @@ use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
 use nalgebra::DMatrix;
 use std::collections::BTreeMap;
 
-/// Writes the version-1 body of `filter`.
-pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<Vec<u8>, CodecError> {
+/// Writes the body of `filter`: version 2 when `options.steps` asks for
+/// the stepped table, else version 1. Returns (version, body).
+pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec<u8>), CodecError> {
     let mut w = Writer::default();
     w.str(&filter.attribute);
     w.str(&filter.motion_root);
@@ -60,7 +71,7 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<Vec<u8>,
         put_qvec(&mut w, &refs, options.rotation_bits);
     }
     encode_model(&mut w, &filter.model, options)?;
-    Ok(w.bytes)
+    Ok((if options.steps.is_some() { 2 } else { 1 }, w.bytes))
 }
 
 fn encode_model(
@@ -79,9 +90,6 @@ fn encode_model(
         let gp = &part.gp;
         if gp.x_train().nrows() != rows {
             return unsupported("the parts train on different numbers of rows".into());
-        }
-        if *gp.prior() != Prior::None {
-            return unsupported("a GP has a hyperparameter prior".into());
         }
         for (c, &d) in part.input_dims.iter().enumerate() {
             let col: Vec<f64> = gp.x_train().column(c).iter().copied().collect();
@@ -116,6 +124,22 @@ fn encode_model(
         })
         .collect();
     w.usize(rows);
+    if let Some(steps) = options.steps {
+        if rows > 0 {
+            put_stepped(w, &pose, rows, steps.pose_step_rad);
+            let deltas = if steps.correct_targets {
+                corrected_targets(model, &pose, rows, steps.pose_step_rad)?
+            } else {
+                deltas
+            };
+            put_stepped(w, &deltas, rows, steps.delta_step_rad);
+        }
+        let kinds = params_by_kind(model);
+        for values in kinds {
+            put_qvec(w, &values, options.param_bits);
+        }
+        return Ok(());
+    }
     if rows > 0 {
         put_qmat(w, &pose, rows, options.pose_coefficients, options.pose_bits);
         put_qmat(
@@ -128,10 +152,79 @@ fn encode_model(
     }
     for part in &model.parts {
         for params in part.gp.params() {
-            put_qvec(w, params.packed(), options.param_bits);
+            put_qvec(w, &floored_log_params(params.packed()), options.param_bits);
         }
     }
     Ok(())
+}
+
+/// Version 2's hyperparameters, one block per kind so each block's grid
+/// spans like values: every GP's bias, every noise, every inweight, every
+/// fpar (in part order, then parameter-set order).
+fn params_by_kind(model: &FilterModel) -> [Vec<f64>; 4] {
+    let mut kinds: [Vec<f64>; 4] = Default::default();
+    for part in &model.parts {
+        for params in part.gp.params() {
+            let p = floored_log_params(params.packed());
+            let last = p.len() - 1;
+            kinds[0].push(p[0]);
+            kinds[1].push(p[1]);
+            kinds[2].extend_from_slice(&p[2..last]);
+            kinds[3].push(p[last]);
+        }
+    }
+    kinds
+}
+
+/// The delta columns to send so that the decoded GPs, which train on the
+/// decoded (moved) poses `x̃`, see the original function's values there:
+/// `t + f(x̃) − f(x)` per part. The original targets `t` keep the noise
+/// the GP smoothed away; the correction moves them with the inputs.
+fn corrected_targets(
+    model: &FilterModel,
+    pose: &[Vec<f64>],
+    rows: usize,
+    pose_step_rad: f64,
+) -> Result<Vec<Vec<f64>>, CodecError> {
+    let moved = super::stepped::round_trip(pose, rows, f64::from(pose_step_rad as f32));
+    let read: Vec<usize> = model
+        .parts
+        .iter()
+        .flat_map(|p| p.input_dims.iter().copied())
+        .collect::<std::collections::BTreeSet<usize>>()
+        .into_iter()
+        .collect();
+    let column_of: BTreeMap<usize, usize> = read.iter().enumerate().map(|(i, &d)| (d, i)).collect();
+    let model_err = |e: crate::gp::GpError| CodecError::Model {
+        reason: e.to_string(),
+    };
+    let mut out = Vec::new();
+    for part in &model.parts {
+        let gp = &part.gp;
+        let x_moved = DMatrix::from_fn(rows, part.input_dims.len(), |i, c| {
+            moved[column_of[&part.input_dims[c]]][i]
+        });
+        let predictor = gp.predictor().map_err(model_err)?;
+        let (at_moved, _) = predictor.predict(&x_moved).map_err(model_err)?;
+        let (at_original, _) = predictor.predict(gp.x_train()).map_err(model_err)?;
+        for c in 0..gp.outputs() {
+            out.push(
+                (0..rows)
+                    .map(|i| gp.t_train()[(i, c)] + at_moved[(i, c)] - at_original[(i, c)])
+                    .collect(),
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// Log-parameters below `−MAX_LOG_PARAM` written as `−MAX_LOG_PARAM`, the
+/// decoder's bound. A GP trained under a noise floor can drive the signal
+/// of an output it explains as noise towards `exp(−∞)` (measured: −120 on
+/// a walk filter); at `e^−100` such a term is already 40 orders of
+/// magnitude under the noise, so the output does not change.
+pub(super) fn floored_log_params(packed: &[f64]) -> Vec<f64> {
+    packed.iter().map(|&v| v.max(-MAX_LOG_PARAM)).collect()
 }
 
 fn write_dims(w: &mut Writer, dims: &[usize]) {
@@ -141,8 +234,9 @@ fn write_dims(w: &mut Writer, dims: &[usize]) {
     }
 }
 
-/// Reads a version-1 body.
-pub fn decode(body: &[u8]) -> Result<StyleFilter, CodecError> {
+/// Reads a version-1 or version-2 body (they differ in the model's table
+/// and hyperparameter blocks only).
+pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
     let mut r = Reader::new(body);
     let attribute = text(&mut r, "attribute", MAX_LABEL_BYTES)?;
     let motion_root = text(&mut r, "motion root", MAX_NAME_BYTES)?;
@@ -222,7 +316,7 @@ pub fn decode(body: &[u8]) -> Result<StyleFilter, CodecError> {
             reference_rotations.push([q[0], q[1], q[2], q[3]]);
         }
     }
-    let model = decode_model(&mut r, dim)?;
+    let model = decode_model(&mut r, dim, version)?;
     r.finish()?;
     Ok(StyleFilter {
         format_version: FILTER_FORMAT_VERSION,
@@ -280,7 +374,15 @@ fn read_dims(r: &mut Reader, field: &'static str, dim: usize) -> Result<Vec<usiz
     Ok(dims)
 }
 
-fn decode_model(r: &mut Reader, dim: usize) -> Result<FilterModel, CodecError> {
+/// Hyperparameter sets of a part: one per output, or one shared.
+fn param_sets(h: &PartHeader) -> usize {
+    match h.coupling {
+        OutputCoupling::Independent => h.outputs.len(),
+        OutputCoupling::SharedHyperparameters => usize::from(!h.outputs.is_empty()),
+    }
+}
+
+fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, CodecError> {
     let stored_dim = r.count("model dim", MAX_DIM)?;
     if stored_dim != dim {
         return Err(CodecError::Invalid {
@@ -357,8 +459,41 @@ fn decode_model(r: &mut Reader, dim: usize) -> Result<FilterModel, CodecError> {
             });
         }
     }
-    let (pose_rows, pose) = get_qmat(r, "training poses", rows, read.len())?;
-    let (delta_rows, deltas) = get_qmat(r, "training deltas", rows, total_outputs)?;
+    let ((pose_rows, pose), (delta_rows, deltas)) = if version >= 2 {
+        (
+            get_stepped(r, "training poses", rows, read.len())?,
+            get_stepped(r, "training deltas", rows, total_outputs)?,
+        )
+    } else {
+        (
+            get_qmat(r, "training poses", rows, read.len())?,
+            get_qmat(r, "training deltas", rows, total_outputs)?,
+        )
+    };
+    // Version 2: the hyperparameters by kind (see `params_by_kind`).
+    let mut kinds = if version >= 2 {
+        let sets: usize = headers.iter().map(param_sets).sum();
+        let inweights: usize = headers
+            .iter()
+            .map(|h| param_sets(h) * (h.widths.packed_len(h.inputs.len()) - 3))
+            .sum();
+        let mut kinds = Vec::with_capacity(4);
+        for (field, n) in [
+            ("GP biases", sets),
+            ("GP noises", sets),
+            ("GP inweights", inweights),
+            ("GP fpars", sets),
+        ] {
+            let values = get_qvec(r, field, n)?;
+            if values.len() != n {
+                return Err(shape(field, n, values.len()));
+            }
+            kinds.push(values.into_iter());
+        }
+        Some(kinds)
+    } else {
+        None
+    };
     if pose_rows != rows
         || delta_rows != rows
         || pose.len() != read.len()
@@ -382,14 +517,22 @@ fn decode_model(r: &mut Reader, dim: usize) -> Result<FilterModel, CodecError> {
         let outs = h.outputs.len();
         let t = DMatrix::from_fn(rows, outs, |i, c| deltas[next_delta + c][i]);
         next_delta += outs;
-        let sets = match h.coupling {
-            OutputCoupling::Independent => outs,
-            OutputCoupling::SharedHyperparameters => usize::from(outs > 0),
-        };
+        let sets = param_sets(&h);
         let packed_len = h.widths.packed_len(nin);
         let mut params = Vec::with_capacity(sets);
         for _ in 0..sets {
-            let packed = get_qvec(r, "GP hyperparameters", packed_len)?;
+            let packed = match kinds.as_mut() {
+                // Lengths were checked above, so every `next` has a value.
+                Some(k) => {
+                    let mut p = Vec::with_capacity(packed_len);
+                    p.extend(k[0].next());
+                    p.extend(k[1].next());
+                    p.extend(k[2].by_ref().take(packed_len - 3));
+                    p.extend(k[3].next());
+                    p
+                }
+                None => get_qvec(r, "GP hyperparameters", packed_len)?,
+            };
             if packed.len() != packed_len {
                 return Err(shape("GP hyperparameters", packed_len, packed.len()));
             }

@@ -23,9 +23,11 @@ use crate::Error;
 use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
+mod noise_floor;
 mod parts;
 mod prepare;
 
+pub use noise_floor::NoiseFloor;
 pub use parts::BodyParts;
 use prepare::{prepare_groups, ContentGroup};
 
@@ -112,6 +114,10 @@ pub struct LearnParams {
     /// Most rows the GP trains on (evenly thinned beyond it).
     pub max_gp_rows: usize,
     pub default_alpha: f64,
+    /// A noise floor for every regression GP: NETLAB's Gaussian prior on
+    /// its log noise variance (`noise_floor`). `None`: no prior (NETLAB's
+    /// `gp(nin, 'sqexp')`, the paper).
+    pub noise_floor: Option<NoiseFloor>,
 }
 
 impl LearnParams {
@@ -130,6 +136,7 @@ impl LearnParams {
             relative_to_reference: false,
             max_gp_rows: 400,
             default_alpha: 1.0,
+            noise_floor: None,
         };
         match preset {
             Preset::Paper => base,
@@ -142,6 +149,7 @@ impl LearnParams {
                 // Several contents give hundreds of aligned frames; the GP
                 // cost is cubic in them and neighbouring frames add little.
                 max_gp_rows: 150,
+                noise_floor: Some(NoiseFloor::UNIFIED),
                 ..base
             },
         }
@@ -172,6 +180,18 @@ impl LearnParams {
                 name: "max_gp_rows",
                 reason: "must be at least 2".into(),
             });
+        }
+        if let Some(f) = self.noise_floor {
+            let ok = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
+            if !(ok(f.std_rad, 1e-6, 1.0) && ok(f.log_var, 1e-6, 1e6)) {
+                return Err(FilterError::Param {
+                    name: "noise_floor",
+                    reason: format!(
+                        "std {} rad must be in [1e-6, 1], log variance {} in [1e-6, 1e6]",
+                        f.std_rad, f.log_var
+                    ),
+                });
+            }
         }
         if !(self.default_alpha.is_finite() && (0.0..=10.0).contains(&self.default_alpha)) {
             return Err(FilterError::Param {
@@ -407,7 +427,7 @@ impl Learner {
         let config = MultiGpConfig {
             widths: self.params.widths,
             coupling: self.params.coupling,
-            prior: Prior::None,
+            prior: self.params.noise_floor.map_or(Prior::None, |f| f.prior()),
             scg: ScgOptions {
                 max_cycles: self.params.gp_cycles,
                 ..ScgOptions::default()

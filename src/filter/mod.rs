@@ -18,7 +18,7 @@ pub mod reference;
 
 pub use apply::{Applied, ApplyOptions, FilterPredictor, SpeedMode};
 pub use learn::{
-    LearnParams, LearnProgress, LearnStage, Learner, Preset, Regression, TrainingClip,
+    LearnParams, LearnProgress, LearnStage, Learner, NoiseFloor, Preset, Regression, TrainingClip,
 };
 pub use model::{FilterModel, ModelPart};
 

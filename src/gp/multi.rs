@@ -306,8 +306,8 @@ impl MultiGpModel {
         &self.t_train
     }
 
-    /// The hyperparameter prior it was trained with (the share codec only
-    /// carries prior-free models).
+    /// The hyperparameter prior it was trained with (the share codec does
+    /// not carry it: predictions do not depend on it).
     pub fn prior(&self) -> &Prior {
         &self.prior
     }

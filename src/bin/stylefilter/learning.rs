@@ -8,7 +8,7 @@ use std::time::Instant;
 use stylefilter::evaluate::{evaluate, EvalOptions};
 use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
 use stylefilter::filter::{
-    FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
+    FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode, StyleFilter,
 };
 use stylefilter::roles::{guess_from_file_name, Role};
 // Shared with the browser's Worker, so both write the same files.
@@ -34,6 +34,29 @@ pub fn read_clip(path: &Path) -> Result<Clip> {
 pub fn read_filter(path: &Path) -> Result<StyleFilter> {
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     Ok(read_filter_file(&path.display().to_string(), &bytes)?)
+}
+
+/// Experiment knob `STYLEFILTER_NOISE_FLOOR`: `none`, `STD_RAD` or
+/// `STD_RAD,LOG_VAR` (see `NoiseFloor`) overrides the preset's noise floor,
+/// so the closure and share tables can compare floors on the same code.
+pub fn noise_floor_knob(params: &mut LearnParams) -> Result<()> {
+    let Ok(v) = std::env::var("STYLEFILTER_NOISE_FLOOR") else {
+        return Ok(());
+    };
+    params.noise_floor = match v.as_str() {
+        "none" => None,
+        text => {
+            let mut it = text.split(',').map(str::parse::<f64>);
+            let std_rad = it.next().context("empty noise floor")??;
+            let log_var = match it.next() {
+                Some(v) => v?,
+                None => NoiseFloor::DEFAULT_LOG_VAR,
+            };
+            Some(NoiseFloor { std_rad, log_var })
+        }
+    };
+    eprintln!("noise floor: {:?}", params.noise_floor);
+    Ok(())
 }
 
 pub fn parse_preset(name: &str) -> Result<Preset> {
@@ -245,6 +268,7 @@ pub fn closure(
     if let Ok(v) = std::env::var("STYLEFILTER_OFFSET") {
         params.mean_offset = v == "1";
     }
+    noise_floor_knob(&mut params)?;
     let cells = closure_table(&library, &params, training, alphas, |a, c, _| {
         eprintln!("trained {a} (without {c})");
     })?;

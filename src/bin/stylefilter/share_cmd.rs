@@ -212,6 +212,7 @@ fn attribute_table(data: &Path, presets: &[String], origin_bytes: usize) -> Resu
         .collect::<Result<Vec<_>>>()?;
     let library = crate::learning::read_library(data)?;
     let clips = test_clips(data)?;
+    let forms = forms_knob()?;
     let mut summaries = Vec::new();
     for preset in presets {
         for (style, attribute) in PAPER_ATTRIBUTES {
@@ -221,8 +222,10 @@ fn attribute_table(data: &Path, presets: &[String], origin_bytes: usize) -> Resu
                 continue;
             }
             eprintln!("training {attribute} ({})", preset.name());
-            let filter = train(&set, LearnParams::preset(preset))?;
-            summaries.push(AttributeSummary::measure(&filter, &clips)?);
+            let mut params = LearnParams::preset(preset);
+            crate::learning::noise_floor_knob(&mut params)?;
+            let filter = train(&set, params)?;
+            summaries.push(AttributeSummary::measure_forms(&filter, &clips, &forms)?);
         }
     }
     print!("{}", format_summary(origin_bytes, &summaries));
@@ -247,6 +250,62 @@ fn attribute_table(data: &Path, presets: &[String], origin_bytes: usize) -> Resu
         );
     }
     Ok(())
+}
+
+/// Experiment knob `STYLEFILTER_SHARE_FORMS`: forms to compare instead of
+/// the candidate list, `;`-separated, each `POSE_K/POSE_BITS/DELTA_K/DELTA_BITS/PARAM_BITS`
+/// (K 0: every coefficient).
+fn forms_knob() -> Result<Vec<(String, CompactOptions)>> {
+    let Ok(text) = std::env::var("STYLEFILTER_SHARE_FORMS") else {
+        return Ok(candidate_options());
+    };
+    text.split(';')
+        .map(|f| {
+            // `s/POSE_STEP_RAD/DELTA_STEP_RAD/PARAM_BITS/CORRECT(0|1)`: format 2.
+            if let Some(rest) = f.strip_prefix("s/") {
+                let v: Vec<f64> = rest
+                    .split('/')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()
+                    .with_context(|| format!("form {f:?}"))?;
+                let [pose, delta, bits, correct] = v[..] else {
+                    bail!("form {f:?} needs s/ and 4 numbers");
+                };
+                return Ok((
+                    f.to_string(),
+                    CompactOptions {
+                        param_bits: bits as u8,
+                        steps: Some(stylefilter::codec::TableSteps {
+                            pose_step_rad: pose,
+                            delta_step_rad: delta,
+                            correct_targets: correct == 1.0,
+                        }),
+                        ..CompactOptions::default()
+                    },
+                ));
+            }
+            let v: Vec<usize> = f
+                .split('/')
+                .map(str::parse)
+                .collect::<Result<_, _>>()
+                .with_context(|| format!("form {f:?}"))?;
+            let [pk, pb, dk, db, parb] = v[..] else {
+                bail!("form {f:?} needs 5 numbers");
+            };
+            let k = |k: usize| if k == 0 { usize::MAX } else { k };
+            Ok((
+                f.to_string(),
+                CompactOptions {
+                    pose_coefficients: k(pk),
+                    pose_bits: pb as u8,
+                    delta_coefficients: k(dk),
+                    delta_bits: db as u8,
+                    param_bits: parb as u8,
+                    ..CompactOptions::default()
+                },
+            ))
+        })
+        .collect()
 }
 
 fn table(data: &Path, filter: &Path, origin_bytes: usize) -> Result<()> {
