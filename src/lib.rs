@@ -19,6 +19,7 @@ pub mod dtw;
 pub mod error;
 pub mod evaluate;
 pub mod experiment;
+pub mod fastexp;
 pub mod features;
 pub mod filter;
 pub mod gp;
@@ -35,6 +36,7 @@ pub mod roles;
 pub mod rotation;
 pub mod skeleton;
 pub mod study;
+pub mod trig;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 pub mod workspace;
