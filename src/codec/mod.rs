@@ -212,6 +212,12 @@ pub fn filter_link(origin: &str, filter: &StyleFilter) -> Result<ShareLink, Code
     filter_link_with(origin, filter, &CompactOptions::exact())
 }
 
+/// What the QR form promises the receiver: its output stays within this
+/// RMS joint rotation of the exact filter's. Measured on the dataset walks
+/// (six unified attributes, every test content, `tests/codec_fidelity.rs`):
+/// 0.12-0.37° worst RMS; the page labels the compact link with this bound.
+pub const QR_FORM_MAX_RMS_DEG: f64 = 0.5;
+
 /// The QR form ([`CompactOptions::qr`]) of a filter trained with a noise
 /// floor, when its link fits a QR code; `None` otherwise (a filter without
 /// a floor has no faithful QR form: see [`CompactOptions`]).

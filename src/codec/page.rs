@@ -8,7 +8,7 @@ pub use super::joint_map::map_clip_joints;
 use super::joint_map::{rename_for_filter, JointMapping};
 use super::qr::qr_svg;
 use super::recipe::{self, Recipe, RecipeClip, RecipeRole};
-use super::{decode_link, filter_link, CodecError, Kind, ShareLink, Shared};
+use super::{decode_link, filter_link, filter_qr_link, CodecError, Kind, ShareLink, Shared};
 use crate::filter::{Preset, StyleFilter};
 use crate::motion::Clip;
 use crate::skeleton::{Channel, Joint};
@@ -45,15 +45,37 @@ pub fn app_origin(page_url: &str) -> &str {
     &page_url[..end]
 }
 
-/// The `#f=` link of a filter file (the bytes the app and `stylefilter
-/// train` write), in the codec's exact form, with its QR code if it fits.
+/// What the share panel offers for a filter: the exact link (bit for bit
+/// the sender's filter) and, when the filter has one that fits, the
+/// QR-sized compact link (within [`super::QR_FORM_MAX_RMS_DEG`] of it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilterShare {
+    pub exact: LinkShare,
+    /// `None` when no QR form fits (no noise floor, e.g. the paper preset,
+    /// or an origin too long for the compact payload).
+    pub compact: Option<LinkShare>,
+}
+
+/// The `#f=` links of a filter file (the bytes the app and `stylefilter
+/// train` write): the codec's exact form, with its QR code if it fits, and
+/// the compact QR form when [`filter_qr_link`] gives one.
 pub fn filter_file_share(
     file_name: &str,
     bytes: &[u8],
     page_url: &str,
-) -> Result<LinkShare, Error> {
+) -> Result<FilterShare, Error> {
     let filter = read_filter_file(file_name, bytes)?;
-    Ok(LinkShare::new(filter_link(app_origin(page_url), &filter)?)?)
+    let origin = app_origin(page_url);
+    let exact = LinkShare::new(filter_link(origin, &filter)?)?;
+    // An exact link that already fits a QR code needs no lossy twin.
+    let compact = if exact.link.fits_qr {
+        None
+    } else {
+        filter_qr_link(origin, &filter)?
+            .map(LinkShare::new)
+            .transpose()?
+    };
+    Ok(FilterShare { exact, compact })
 }
 
 /// One training clip of a job, as the page knows it: where it was fetched

@@ -48,7 +48,9 @@ fn links_open_the_plain_app_page() {
 fn a_filter_file_link_opens_as_the_same_filter_with_its_listing() {
     let filter = demo_filter();
     let bytes = filter_file_bytes(filter).unwrap();
-    let share = filter_file_share("elderish.filter.json", &bytes, PAGE).unwrap();
+    let share = filter_file_share("elderish.filter.json", &bytes, PAGE)
+        .unwrap()
+        .exact;
     assert!(share
         .link
         .link
@@ -74,13 +76,75 @@ fn a_filter_file_link_opens_as_the_same_filter_with_its_listing() {
 }
 
 #[test]
+fn a_floored_filter_also_gets_a_compact_qr_link_that_opens_within_half_a_degree() {
+    let filter = demo_filter();
+    let bytes = filter_file_bytes(filter).unwrap();
+    let share = filter_file_share("elderish.filter.json", &bytes, PAGE).unwrap();
+    assert!(
+        !share.exact.link.fits_qr,
+        "the exact demo filter is too long"
+    );
+    let compact = share
+        .compact
+        .expect("a unified (floored) filter has a QR form");
+    assert!(compact.link.fits_qr && compact.link.bytes <= super::super::QR_MAX_BYTES);
+    assert_eq!(compact.link.bytes, compact.link.link.len());
+    assert!(compact
+        .link
+        .link
+        .starts_with("http://127.0.0.1:8080/index.html#f="));
+    let svg = compact
+        .qr_svg
+        .as_deref()
+        .expect("the compact link has a QR code");
+    assert!(svg.starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
+    // It opens with the exact link's listing...
+    let Opened::Filter(opened) = open_link(&compact.link.link).unwrap() else {
+        panic!("a compact link opens as a filter");
+    };
+    let Opened::Filter(exact) = open_link(&share.exact.link.link).unwrap() else {
+        panic!("an exact link opens as a filter");
+    };
+    assert_eq!(opened.attribute, exact.attribute);
+    assert_eq!(opened.preset, exact.preset);
+    assert_eq!(opened.clips, exact.clips);
+    assert_eq!(opened.expected_joints, exact.expected_joints);
+    // ...and its output on another content stays within the bound the
+    // page states (QR_FORM_MAX_RMS_DEG, 0.5° RMS joint rotation).
+    let received = read_filter_file("link", &opened.file_bytes).unwrap();
+    let input = demo_clip(DemoContent::Run, DemoStyle::Neutral, 2);
+    let sent = apply(filter, &input).unwrap();
+    let got = apply(&received, &input).unwrap();
+    let gap = crate::codec::fidelity::rotation_gap(&sent, &got).unwrap();
+    assert!(
+        gap.rms_deg <= crate::codec::QR_FORM_MAX_RMS_DEG,
+        "compact output {gap:?} off"
+    );
+}
+
+#[test]
+fn a_filter_without_a_noise_floor_has_no_compact_link() {
+    let mut params = LearnParams::preset(Preset::Unified);
+    params.gp_cycles = 5;
+    params.noise_floor = None;
+    let filter = demo_walk_filter("elderish", params);
+    let bytes = filter_file_bytes(&filter).unwrap();
+    let share = filter_file_share("f.json", &bytes, PAGE).unwrap();
+    assert!(!share.exact.link.fits_qr);
+    assert_eq!(share.compact, None);
+}
+
+#[test]
 fn a_link_too_long_for_a_qr_code_has_no_qr_code() {
     let filter = demo_filter();
     let bytes = filter_file_bytes(filter).unwrap();
     let long_page = format!("https://example.org/{}/", "a".repeat(3000));
     let share = filter_file_share("f.json", &bytes, &long_page).unwrap();
-    assert!(!share.link.fits_qr && share.link.bytes > super::super::QR_MAX_BYTES);
-    assert_eq!(share.qr_svg, None);
+    let exact = share.exact;
+    assert!(!exact.link.fits_qr && exact.link.bytes > super::super::QR_MAX_BYTES);
+    assert_eq!(exact.qr_svg, None);
+    // The compact form does not fit behind such an origin either.
+    assert_eq!(share.compact, None);
 }
 
 #[test]

@@ -9,6 +9,7 @@ use crate::codec::page::{
     LinkShare, Opened,
 };
 use crate::codec::recipe::{Recipe, RecipeRole};
+use crate::codec::QR_FORM_MAX_RMS_DEG;
 use crate::codec::QR_MAX_BYTES;
 use crate::filter::Preset;
 use js_sys::{Array, Object, Uint8Array};
@@ -43,13 +44,20 @@ fn share_object(share: &LinkShare) -> Object {
     out
 }
 
-/// The `#f=` link of a filter file at the app page `page_url` (its query
-/// and fragment are dropped), with its QR code when it fits one.
+/// The `#f=` links of a filter file at the app page `page_url` (its query
+/// and fragment are dropped): the exact link as `share_object` gives it,
+/// plus `compact: {link, bytes, fitsQr, qrMaxBytes, qrSvg, maxRmsDeg}` when
+/// the filter has a QR-sized form (within `maxRmsDeg` of the exact one).
 #[wasm_bindgen(js_name = shareFilterLink)]
 pub fn share_filter_link(file_name: &str, bytes: &[u8], page_url: &str) -> Result<Object, JsValue> {
-    filter_file_share(file_name, bytes, page_url)
-        .map(|s| share_object(&s))
-        .map_err(|e| error(&e))
+    let share = filter_file_share(file_name, bytes, page_url).map_err(|e| error(&e))?;
+    let out = share_object(&share.exact);
+    if let Some(compact) = &share.compact {
+        let c = share_object(compact);
+        set(&c, "maxRmsDeg", &QR_FORM_MAX_RMS_DEG.into());
+        set(&out, "compact", &c);
+    }
+    Ok(out)
 }
 
 #[derive(Deserialize)]

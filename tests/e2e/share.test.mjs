@@ -1,7 +1,9 @@
 // Share links in the page (issue 6): a filter trained from the dataset in
-// one browser profile is shared as a #f= link and a #r= recipe link; a
-// fresh profile opening the filter link filters the same dropped clip to
-// the same output; the recipe's QR code decodes (jsQR) back to the link;
+// one browser profile is shared as an exact #f= link, a compact QR-sized
+// #f= link and a #r= recipe link; a fresh profile opening the exact link
+// filters the same dropped clip to the same output, and opening the
+// compact link to within 0.5° RMS joint rotation of it; the compact and
+// recipe QR codes decode (jsQR) back to their links;
 // a fresh profile opening the recipe retrains to bit-identical filter
 // bytes from the local dataset (scripts/serve.mjs /dataset/); a clip with
 // another skeleton is mapped by alias (Stop and Go on, prompts in turn); a hostile link
@@ -29,6 +31,51 @@ const GP_CYCLES = 15;
 // outputs agree to rounding (measured: identical f32 frames); 1e-6 rad / cm.
 const OUTPUT_TOLERANCE = 1e-6;
 const MIN_OUTPUT_PIXELS = 150;
+// The compact form's promise (codec::QR_FORM_MAX_RMS_DEG): within 0.5° RMS
+// joint rotation of the exact filter's output (measured on the dataset
+// walks: 0.12-0.37° worst over every test content).
+const COMPACT_MAX_RMS_DEG = 0.5;
+
+/**
+ * RMS over frames and rotating joints of the geodesic angle, in degrees,
+ * between two outputs' local joint rotations: the frames are the clip's
+ * channel values (rotations in radians, Euler, intrinsic in the joint's
+ * declared channel order), as codec::fidelity::rotation_gap measures.
+ */
+function rotationRmsDeg(skeletonJson, a, b) {
+  const { joints } = JSON.parse(skeletonJson);
+  const width = joints.reduce((n, j) => n + j.channels.length, 0);
+  const axes = { Xrotation: [1, 0, 0], Yrotation: [0, 1, 0], Zrotation: [0, 0, 1] };
+  const mul = ([w1, x1, y1, z1], [w2, x2, y2, z2]) => [
+    w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+    w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+    w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+    w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+  ];
+  const rotation = (frames, f, joint) => {
+    let q = [1, 0, 0, 0];
+    joint.channels.forEach((c, k) => {
+      if (!axes[c]) return;
+      const half = frames[f * width + joint.first_channel + k] / 2;
+      const s = Math.sin(half);
+      q = mul(q, [Math.cos(half), ...axes[c].map((v) => v * s)]);
+    });
+    return q;
+  };
+  const rotating = joints.filter((j) => j.channels.some((c) => axes[c]));
+  let sum = 0;
+  let n = 0;
+  for (let f = 0; f < a.length / width; f++) {
+    for (const j of rotating) {
+      const [p, q] = [rotation(a, f, j), rotation(b, f, j)];
+      const dot = Math.abs(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] + p[3] * q[3]);
+      const angle = 2 * Math.acos(Math.min(1, dot / Math.hypot(...p) / Math.hypot(...q)));
+      sum += angle * angle;
+      n += 1;
+    }
+  }
+  return Math.sqrt(sum / n) * 180 / Math.PI;
+}
 
 async function settle(page, n = 3) {
   const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
@@ -48,6 +95,7 @@ async function drop(page, files) {
 }
 
 const outputFrames = (page) => page.evaluate(() => Array.from(globalThis.stylefilterApp.view.output.frames));
+const outputSkeleton = (page) => page.evaluate(() => globalThis.stylefilterApp.view.output.skeletonJson);
 const filterSha = (page, id) => page.evaluate(async (filterId) => {
   const filter = globalThis.stylefilterApp.filters.get(filterId);
   const digest = await crypto.subtle.digest('SHA-256', filter.bytes);
@@ -66,7 +114,7 @@ describe('share links', { skip }, () => {
 
   const row = (p, name) => p.locator(`#clip-rows tr:has(td.name:text-is("${name}"))`);
 
-  test('a filter trained from the dataset offers its link, length, copy, file and a recipe link with a QR code', async () => {
+  test('a filter trained from the dataset offers its exact link, a compact link with a QR code, length, copy, file and a recipe link', async () => {
     ({ page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgl2&nodemo=1&gpCycles=${GP_CYCLES}&dataset=${live.base}dataset/`));
     await live.browser.context.grantPermissions(['clipboard-read', 'clipboard-write'], { origin: live.base });
     await page.waitForFunction(() => document.body.dataset.worker === 'ready');
@@ -87,6 +135,7 @@ describe('share links', { skip }, () => {
     await page.locator('#apply').click();
     await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 15_000 });
     sent.frames = await outputFrames(page);
+    sent.skeleton = await outputSkeleton(page);
     sent.sha = await filterSha(page, 'f-j1');
 
     await job.locator('.share-open').click();
@@ -95,11 +144,25 @@ describe('share links', { skip }, () => {
     assert.match(sent.link, new RegExp(`^${live.base.replace(/[.]/g, '\\.')}#f=[A-Za-z0-9_-]+$`));
     const bytes = Number(await filterBlock.getAttribute('data-bytes'));
     assert.equal(bytes, Buffer.byteLength(sent.link));
-    assert.match(await filterBlock.locator('.share-head').textContent(), new RegExp(`Filter link: ${bytes.toLocaleString('en')} bytes`));
+    assert.equal(await filterBlock.locator('.share-head').textContent(), `Exact filter link (bit for bit this filter): ${bytes.toLocaleString('en')} bytes`);
     // The exact filter of four dataset walks does not fit a QR code (2,953 bytes).
     assert.ok(bytes > 2953, `${bytes} bytes`);
     assert.equal(await filterBlock.locator('.share-qr').count(), 0);
-    assert.match(await filterBlock.locator('.share-too-long').textContent(), /Too long for a QR code \(at most 2,953 bytes\)/);
+    assert.match(await filterBlock.locator('.share-too-long').textContent(), /Too long for a QR code \(at most 2,953 bytes\): the compact link above has one/);
+
+    // Trained under the unified preset's noise floor (gpCycles 15 too), the
+    // filter has a compact QR-sized form, offered above the exact link.
+    const compactBlock = job.locator('.share-compact');
+    sent.compact = await compactBlock.locator('.share-text').inputValue();
+    assert.match(sent.compact, new RegExp(`^${live.base.replace(/[.]/g, '\\.')}#f=[A-Za-z0-9_-]+$`));
+    assert.notEqual(sent.compact, sent.link);
+    const compactBytes = Number(await compactBlock.getAttribute('data-bytes'));
+    assert.equal(compactBytes, Buffer.byteLength(sent.compact));
+    assert.ok(compactBytes <= 2953, `compact link ${compactBytes} bytes`);
+    assert.equal(await compactBlock.locator('.share-head').textContent(), `Compact link: ${compactBytes.toLocaleString('en')} bytes`);
+    assert.match(await compactBlock.locator('.share-fidelity').textContent(), /^compact: within 0\.5° RMS joint rotation of this filter/);
+    assert.equal(await compactBlock.locator('.share-qr').count(), 1);
+    assert.equal(await compactBlock.locator('.share-too-long').count(), 0);
     const [download] = await Promise.all([page.waitForEvent('download'), filterBlock.locator('.share-download').click()]);
     assert.equal(download.suggestedFilename(), 'elderish.filter.json');
     assert.equal(sha(readFileSync(await download.path())), sent.sha, 'the offered file is the filter');
@@ -113,26 +176,28 @@ describe('share links', { skip }, () => {
     sent.recipe = await recipeBlock.locator('.share-text').inputValue();
     const recipeBytes = Number(await recipeBlock.getAttribute('data-bytes'));
     assert.ok(recipeBytes < 500, `recipe link ${recipeBytes} bytes`);
-    console.log(`# filter link ${bytes} bytes, recipe link ${recipeBytes} bytes`);
+    console.log(`# filter link ${bytes} bytes, compact link ${compactBytes} bytes, recipe link ${recipeBytes} bytes`);
     assert.deepEqual(errors, []);
   });
 
-  test('the recipe link\'s QR code, drawn from the page\'s SVG, decodes back to the link', async () => {
-    const image = await page.evaluate(async () => {
-      const img = document.querySelector('.share-recipe .share-qr');
-      await img.decode();
-      const canvas = document.createElement('canvas');
-      canvas.width = img.naturalWidth;
-      canvas.height = img.naturalHeight;
-      const ctx = canvas.getContext('2d');
-      ctx.drawImage(img, 0, 0);
-      const { data, width, height } = ctx.getImageData(0, 0, canvas.width, canvas.height);
-      return { data: Array.from(data), width, height };
-    });
-    assert.ok(image.width >= 100, `${image.width} px`);
-    const code = jsQR(new Uint8ClampedArray(image.data), image.width, image.height);
-    assert.ok(code, 'jsQR finds a QR code');
-    assert.equal(code.data, sent.recipe);
+  test('the compact and recipe links\' QR codes, drawn from the page\'s SVG, decode back to their links', async () => {
+    for (const [block, link] of [['.share-compact', sent.compact], ['.share-recipe', sent.recipe]]) {
+      const image = await page.evaluate(async (selector) => {
+        const img = document.querySelector(`${selector} .share-qr`);
+        await img.decode();
+        const canvas = document.createElement('canvas');
+        canvas.width = img.naturalWidth;
+        canvas.height = img.naturalHeight;
+        const ctx = canvas.getContext('2d');
+        ctx.drawImage(img, 0, 0);
+        const { data, width, height } = ctx.getImageData(0, 0, canvas.width, canvas.height);
+        return { data: Array.from(data), width, height };
+      }, block);
+      assert.ok(image.width >= 100, `${block}: ${image.width} px`);
+      const code = jsQR(new Uint8ClampedArray(image.data), image.width, image.height);
+      assert.ok(code, `jsQR finds the ${block} QR code`);
+      assert.equal(code.data, link, block);
+    }
   });
 
   describe('opened in a fresh profile', () => {
@@ -198,6 +263,31 @@ describe('share links', { skip }, () => {
       await settle(rpage);
       assert.ok(await outputPixels(rpage) > MIN_OUTPUT_PIXELS, 'the mapped clip\'s output is drawn');
       assert.deepEqual(rerrors, []);
+    });
+
+    test('the compact link lists the same filter, and the same dropped clip gives output within 0.5° RMS', async () => {
+      const opened = await openPage(receiver.context, onWebgl2(sent.compact));
+      const p = opened.page;
+      await p.waitForFunction(() => document.body.dataset.sharedFilter || document.querySelector('#share-status').dataset.code, null, { timeout: 20_000 });
+      assert.equal(await p.evaluate(() => document.body.dataset.sharedFilter), 'elderish', await p.locator('#share-status').textContent());
+      const listing = await p.locator('#shared-filter').textContent();
+      assert.match(listing, /Shared filter: elderish/);
+      assert.match(listing, /preset unified; trained on 4 clips/);
+      assert.match(listing, /dataset-1_walk_old_001\.bvh \(styled:elderish\)/);
+      assert.match(listing, /motion root Hips and 20 joints: Spine, Chest, .*Toes_R/);
+      await drop(p, [{ name: TEST_CLIP, url: `${live.base}dataset/${TEST_CLIP}` }]);
+      await p.waitForFunction(() => document.body.dataset.view === 'output' || document.querySelector('#app-status').dataset.code, null, { timeout: 20_000 });
+      assert.equal(await p.evaluate(() => document.body.dataset.view), 'output', await p.locator('#app-status').textContent());
+      const got = await outputFrames(p);
+      assert.equal(got.length, sent.frames.length);
+      assert.equal(await outputSkeleton(p), sent.skeleton, 'the same output skeleton');
+      const rms = rotationRmsDeg(sent.skeleton, sent.frames, got);
+      console.log(`# compact filter: RMS joint rotation difference ${rms.toFixed(4)}°`);
+      assert.ok(rms <= COMPACT_MAX_RMS_DEG, `compact output ${rms}° RMS from the sender's`);
+      await settle(p);
+      assert.ok(await outputPixels(p) > MIN_OUTPUT_PIXELS, 'output drawn');
+      assert.deepEqual(opened.errors, []);
+      await p.close();
     });
 
     test('the recipe link downloads the clips and retrains to bit-identical filter bytes', async () => {

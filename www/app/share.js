@@ -1,9 +1,13 @@
 // The "Share" panel of a trained filter (issue 6): the #f= link with its
-// length, a Copy button and the QR code the Rust core draws as SVG; a link
-// too long for a QR code says so and offers the filter file; a filter
-// trained from public URLs (the dataset button) also offers its #r= recipe
-// link. Links and labels are set as text; the SVG is shown as an <img>
-// from a Blob URL, never parsed into the page.
+// length, a Copy button and the QR code the Rust core draws as SVG. A
+// filter trained under a noise floor (the unified preset) whose exact link
+// is too long for a QR code also gets its compact QR-sized link, labelled
+// with the bound the codec measured for that form; the exact link (bit for
+// bit the sender's filter) and the filter file stay offered. With no QR
+// form, the exact link says it is too long for a QR code and offers the
+// file. A filter trained from public URLs (the dataset button) also offers
+// its #r= recipe link. Links and labels are set as text; the SVG is shown
+// as an <img> from a Blob URL, never parsed into the page.
 
 function el(tag, className, text = '') {
   const node = document.createElement(tag);
@@ -38,23 +42,40 @@ async function copy(text, field, note) {
   }
 }
 
-/** One link block: heading, read-only text, length, Copy, QR or a note. */
-function linkBlock(kind, share, { onDownload } = {}) {
+const TITLES = {
+  compact: 'Compact link',
+  filter: 'Filter link',
+  exact: 'Exact filter link (bit for bit this filter)',
+  recipe: 'Recipe link (retrains from the public clips)',
+};
+
+/**
+ * One link block: heading, read-only text, length, Copy, QR or a note.
+ * `kind` is its class (`share-${kind}`); `title` its heading key;
+ * `compactAbove` says a compact link with a QR code is offered above.
+ */
+function linkBlock(kind, share, { onDownload, title = kind, compactAbove = false } = {}) {
   const block = el('div', `share-link-block share-${kind}`);
   block.dataset.kind = kind;
   block.dataset.bytes = String(share.bytes);
-  const title = kind === 'filter' ? 'Filter link' : 'Recipe link (retrains from the public clips)';
-  const head = el('p', 'share-head', `${title}: ${share.bytes.toLocaleString('en')} bytes`);
+  const heading = TITLES[title];
+  const head = el('p', 'share-head', `${heading}: ${share.bytes.toLocaleString('en')} bytes`);
+  block.append(head);
+  if (share.maxRmsDeg !== undefined) {
+    block.dataset.maxRmsDeg = String(share.maxRmsDeg);
+    block.append(el('p', 'share-fidelity',
+      `compact: within ${share.maxRmsDeg}° RMS joint rotation of this filter (a QR-sized form; the exact link below is bit for bit)`));
+  }
   const field = el('textarea', 'share-text');
   field.readOnly = true;
   field.rows = 3;
   field.value = share.link;
-  field.setAttribute('aria-label', title);
+  field.setAttribute('aria-label', heading);
   const copyButton = el('button', 'share-copy', 'Copy');
   copyButton.type = 'button';
   const copied = el('span', 'share-copied');
   copyButton.addEventListener('click', () => copy(share.link, field, copied));
-  block.append(head, field, copyButton, copied);
+  block.append(field, copyButton, copied);
   if (share.qrSvg) {
     const img = el('img', 'share-qr');
     img.alt = `QR code of the ${kind} link`;
@@ -63,9 +84,11 @@ function linkBlock(kind, share, { onDownload } = {}) {
     block.dataset.qrUrl = url;
     block.append(img);
   } else {
-    const tooLong = el('p', 'share-too-long',
-      `Too long for a QR code (at most ${share.qrMaxBytes.toLocaleString('en')} bytes): share the link itself${onDownload ? ' or the filter file' : ''}.`);
-    block.append(tooLong);
+    const max = share.qrMaxBytes.toLocaleString('en');
+    const text = compactAbove
+      ? `Too long for a QR code (at most ${max} bytes): the compact link above has one; share this link${onDownload ? ' or the filter file' : ''} for the exact filter.`
+      : `Too long for a QR code (at most ${max} bytes): share the link itself${onDownload ? ' or the filter file' : ''}.`;
+    block.append(el('p', 'share-too-long', text));
     if (onDownload) {
       const file = el('button', 'share-download', 'Download filter file');
       file.type = 'button';
@@ -98,7 +121,9 @@ export function sharePanel(wasm, filter, pageUrl, download) {
   };
   try {
     const share = wasm.shareFilterLink(`${filter.attribute}.filter.json`, new Uint8Array(filter.bytes), pageUrl);
-    panel.append(linkBlock('filter', share, { onDownload }));
+    if (share.compact) panel.append(linkBlock('compact', share.compact));
+    const title = share.compact ? 'exact' : 'filter';
+    panel.append(linkBlock('filter', share, { onDownload, title, compactAbove: Boolean(share.compact) }));
   } catch (e) {
     fail('This filter cannot be shared as a link', e);
     const file = el('button', 'share-download', 'Download filter file');
