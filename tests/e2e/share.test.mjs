@@ -191,10 +191,17 @@ describe('share links', { skip }, () => {
         const ctx = canvas.getContext('2d');
         ctx.drawImage(img, 0, 0);
         const { data, width, height } = ctx.getImageData(0, 0, canvas.width, canvas.height);
-        return { data: Array.from(data), width, height };
+        // The code is black on white: one channel, as a binary string, is
+        // a quarter of the RGBA and crosses to Node far faster than an array.
+        let red = '';
+        for (let i = 0; i < data.length; i += 4) red += String.fromCharCode(data[i]);
+        return { red: btoa(red), width, height };
       }, block);
       assert.ok(image.width >= 100, `${block}: ${image.width} px`);
-      const code = jsQR(new Uint8ClampedArray(image.data), image.width, image.height);
+      const red = Buffer.from(image.red, 'base64');
+      const rgba = new Uint8ClampedArray(red.length * 4);
+      for (let i = 0; i < red.length; i++) rgba.fill(red[i], 4 * i, 4 * i + 3).fill(255, 4 * i + 3, 4 * i + 4);
+      const code = jsQR(rgba, image.width, image.height);
       assert.ok(code, `jsQR finds the ${block} QR code`);
       assert.equal(code.data, link, block);
     }
