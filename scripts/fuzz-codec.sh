@@ -5,10 +5,16 @@
 # Needs `cargo install cargo-fuzz`; see fuzz-bvh.sh for RUSTC_BOOTSTRAP.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# As fuzz-bvh.sh: the sanitizer build goes to a fuzz/ folder under the
+# target dir when one is set (shared with the BVH target's warm build).
+fuzz_target_args=()
+if [[ -n "${CARGO_TARGET_DIR:-}" ]]; then
+  fuzz_target_args=(--target-dir "$CARGO_TARGET_DIR/fuzz")
+fi
 unset CARGO_TARGET_DIR
 export RUSTC_BOOTSTRAP=1
 if [[ "${1:-build}" == "build" ]]; then
-  exec cargo fuzz build decode_link
+  exec cargo fuzz build "${fuzz_target_args[@]}" decode_link
 fi
 secs="${2:-600}"
 corpus=fuzz/corpus/decode_link
@@ -18,5 +24,5 @@ for f in tests/hostile_links/*.link; do
   [[ -e "$f" ]] || continue
   { printf '\0'; sed -e 's/^.*#f=//' -e 's/^.*#r=//' "$f"; } > "$corpus/$(basename "$f").seed"
 done
-exec cargo fuzz run decode_link "$corpus" -- \
+exec cargo fuzz run "${fuzz_target_args[@]}" decode_link "$corpus" -- \
   -max_total_time="$secs" -max_len=8192 -rss_limit_mb=1024
