@@ -5,7 +5,7 @@
 import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { DATASET_DIR } from '../../scripts/serve.mjs';
-import { checkSkeletonPixels, countColors, decodePng, OUTPUT_COLORS, openPage, useServedBrowser, waitForFrames } from './harness.mjs';
+import { checkSkeletonPixels, countColors, decodePng, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // The run is the paper's method in full (six filters, 36 cells). Measured
 // on this 2-core machine while five other builds ran (load average 15-20):
