@@ -125,8 +125,9 @@ pub fn get_qvec(
         .collect()
 }
 
-/// Orthonormal DCT-II basis value `s_k cos(π (n + ½) k / N)`.
-fn basis(n: usize, k: usize, rows: usize) -> f64 {
+/// Orthonormal DCT-II basis value `s_k cos(π (n + ½) k / N)` (format 2's
+/// tables, `stepped`, use the same basis).
+pub(super) fn basis(n: usize, k: usize, rows: usize) -> f64 {
     let s = if k == 0 {
         (1.0 / rows as f64).sqrt()
     } else {

@@ -13,22 +13,12 @@
 //! coefficient count) sets both the error (at most `step/2` per
 //! coefficient, `step/√12` RMS per value) and the size.
 
+use super::compact::basis;
 use super::error::CodecError;
 use super::wire::{Reader, Writer};
-use std::f64::consts::PI;
 
 /// Largest |quantised coefficient| a reader accepts: 2^30 steps.
 const MAX_LEVEL: u64 = 1 << 31;
-
-/// Orthonormal DCT-II basis value `s_k cos(π (n + ½) k / N)`.
-fn basis(n: usize, k: usize, rows: usize) -> f64 {
-    let s = if k == 0 {
-        (1.0 / rows as f64).sqrt()
-    } else {
-        (2.0 / rows as f64).sqrt()
-    };
-    s * (PI * (n as f64 + 0.5) * k as f64 / rows as f64).cos()
-}
 
 fn basis_table(rows: usize) -> Vec<f64> {
     (0..rows)
