@@ -24,8 +24,9 @@ pub enum ShareCommand {
         filter: PathBuf,
         #[arg(long, default_value = DEFAULT_ORIGIN)]
         origin: String,
-        /// exact (default: the same filter bit for bit), fine (16-bit) or
-        /// compact (QR-sized, approximate: see `share table`).
+        /// exact (default: the same filter bit for bit), fine (16-bit),
+        /// compact (truncated, approximate) or qr (format 2, what the page's
+        /// compact link uses; QR-sized for floored filters: see `share table`).
         #[arg(long, default_value = "exact")]
         form: String,
     },
@@ -77,7 +78,8 @@ fn form(name: &str) -> Result<CompactOptions> {
         "exact" => CompactOptions::exact(),
         "fine" => CompactOptions::fine(),
         "compact" => CompactOptions::default(),
-        other => bail!("unknown form {other:?} (exact, fine, compact)"),
+        "qr" => CompactOptions::qr(),
+        other => bail!("unknown form {other:?} (exact, fine, compact, qr)"),
     })
 }
 
