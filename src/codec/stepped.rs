@@ -17,7 +17,8 @@ use super::compact::basis;
 use super::error::CodecError;
 use super::wire::{Reader, Writer};
 
-/// Largest |quantised coefficient| a reader accepts: 2^30 steps.
+/// Bound on |quantised coefficient| in grid steps: the writer clamps to
+/// `MAX_LEVEL - 1` and a reader refuses zigzag codes from `2 MAX_LEVEL` (2^31).
 const MAX_LEVEL: u64 = 1 << 31;
 
 fn basis_table(rows: usize) -> Vec<f64> {
