@@ -247,7 +247,9 @@ pub fn decode(payload: &str) -> Result<Recipe, CodecError> {
 mod tests {
     use super::*;
 
-    fn walk_recipe() -> Recipe {
+    /// The walk recipe of the elderish filter; `gp_cycles` and the base
+    /// vary between the tests below.
+    fn walk_recipe_at(base_url: &str, gp_cycles: Option<usize>) -> Recipe {
         let clip = |style: &str, take: &str, role| RecipeClip {
             path: format!("dataset-1_walk_{style}_{take}.bvh"),
             content: "walk".into(),
@@ -256,8 +258,8 @@ mod tests {
         Recipe {
             attribute: "elderish".into(),
             preset: Preset::Unified,
-            gp_cycles: None,
-            base_url: "https://example.org/stylefilter/dataset/".into(),
+            gp_cycles,
+            base_url: base_url.into(),
             clips: vec![
                 clip("normal", "001", RecipeRole::Neutral),
                 clip("normal", "002", RecipeRole::Neutral),
@@ -265,6 +267,10 @@ mod tests {
                 clip("old", "002", RecipeRole::Styled),
             ],
         }
+    }
+
+    fn walk_recipe() -> Recipe {
+        walk_recipe_at("https://example.org/stylefilter/dataset/", None)
     }
 
     #[test]
@@ -294,5 +300,57 @@ mod tests {
             let e = encode(&recipe).unwrap_err();
             assert_eq!(e.code(), "codec.bad_text", "{base} {path}: {e}");
         }
+    }
+
+    /// A recipe link retrains to a bit-identical filter: the walk recipe is
+    /// encoded, decoded, and its clips (read from the dataset as the page
+    /// would download them) trained twice from the same bytes; the two
+    /// filter files are byte-identical, and so are their exact share links.
+    /// The GP runs 5 SCG cycles (a recipe knob) to keep the test short;
+    /// determinism does not depend on the cycle count.
+    #[test]
+    fn a_recipe_link_retrains_to_a_bit_identical_filter() {
+        use crate::codec::{encode_filter, CompactOptions};
+        let Some(data) = crate::dataset::local_data_dir() else {
+            return;
+        };
+        let sent = walk_recipe_at("http://127.0.0.1:8080/dataset/", Some(5));
+        let payload = encode(&sent).expect("encode");
+        assert!(
+            payload.len() < 400,
+            "recipe payload {} bytes",
+            payload.len()
+        );
+        let recipe = decode(&payload).expect("decode");
+        let bytes: Vec<(String, Vec<u8>)> = recipe
+            .clips
+            .iter()
+            .map(|c| {
+                let path = std::path::Path::new(data).join(&c.path);
+                (c.path.clone(), std::fs::read(path).expect("clip"))
+            })
+            .collect();
+        let train = || {
+            let clips = bytes
+                .iter()
+                .map(|(name, b)| crate::bvh::parse_bytes(name, b).expect("parse").clip)
+                .collect();
+            let mut learner = recipe.learner(clips).expect("learner");
+            learner.run().expect("train");
+            learner.finish().expect("filter")
+        };
+        let (a, b) = (train(), train());
+        let (ja, jb) = (
+            serde_json::to_vec(&a).unwrap(),
+            serde_json::to_vec(&b).unwrap(),
+        );
+        assert!(ja == jb, "two trainings from the same bytes differ");
+        let exact = CompactOptions::exact();
+        assert_eq!(
+            encode_filter(&a, &exact).unwrap(),
+            encode_filter(&b, &exact).unwrap()
+        );
+        assert_eq!(a.attribute, "elderish");
+        assert_eq!(a.provenance.preset, "unified");
     }
 }
