@@ -9,11 +9,15 @@
 //! - [`batch`]: many predictive means at once, as matrix products.
 //! - [`multi`]: many outputs, independent or with shared hyperparameters,
 //!   trained by a stepper.
+//! - `lockstep`, `lanes`: independent outputs' SCG runs advanced together,
+//!   their evaluations batched one GP per SIMD lane (bit-identical).
 //! - [`cholesky`], [`scg`]: the numerical building blocks.
 
 pub mod batch;
 pub mod cholesky;
 pub mod error;
+mod lanes;
+mod lockstep;
 pub mod multi;
 pub mod objective;
 pub mod predict;
@@ -30,5 +34,5 @@ pub use objective::{EvalStats, GpObjective, TrainReport};
 pub use predict::GpPredictor;
 pub use prior::{Prior, PriorGroup};
 pub use regression::{ErrorParts, GpModel};
-pub use scg::{Objective, Scg, ScgOptions, ScgStop};
+pub use scg::{Objective, Scg, ScgOptions, ScgRequest, ScgStop};
 pub use sqexp::{GpParams, TrainingInputs, Widths, MIN_NOISE};

@@ -7,12 +7,16 @@
 //!   and one Cholesky of the common `C` serves every output.
 //!
 //! Training is a stepper: [`MultiGpTrainer::step`] runs a budget of SCG
-//! cycles, moving output by output, and reports where it is.
+//! cycles and reports where it is. Independent outputs train in lockstep
+//! (`gp::lockstep`: all outputs' SCGs advance together, their evaluations
+//! batched; each output's result is bit-identical to its own run); shared
+//! hyperparameters are one SCG run.
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::error::GpError;
+use super::lockstep::Lockstep;
 use super::objective::{EvalStats, GpObjective, TrainReport};
 use super::predict::GpPredictor;
 use super::prior::Prior;
@@ -51,6 +55,10 @@ impl Default for MultiGpConfig {
 }
 
 /// Where training stands after a [`MultiGpTrainer::step`].
+///
+/// `run + cycle / max_cycles` is the runs' worth of work done: with
+/// lockstep training every run advances at once, so `run` counts the whole
+/// runs' worth of cycles done so far and `cycle` the rest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MultiProgress {
     /// The SCG run in progress (0-based; equals `runs` when finished).
@@ -73,6 +81,8 @@ pub struct MultiGpTrainer {
     config: MultiGpConfig,
     x0: GpParams,
     current: Option<(Scg, EvalStats)>,
+    /// Independent outputs: every run's SCG, once started.
+    lockstep: Option<Lockstep>,
     finished: Vec<(GpParams, TrainReport)>,
 }
 
@@ -104,6 +114,7 @@ impl MultiGpTrainer {
             config,
             x0,
             current: None,
+            lockstep: None,
             finished: Vec::new(),
         })
     }
@@ -113,6 +124,9 @@ impl MultiGpTrainer {
     }
 
     pub fn progress(&self) -> MultiProgress {
+        if let (Some(lockstep), false) = (&self.lockstep, self.is_finished()) {
+            return lockstep_progress(lockstep);
+        }
         let (cycle, f_now) = match &self.current {
             Some((scg, _)) => (scg.cycles(), scg.f_now()),
             None => (0, f64::NAN),
@@ -129,6 +143,9 @@ impl MultiGpTrainer {
     /// Runs up to `budget_cycles` SCG cycles in all, starting the next
     /// output's run whenever one stops.
     pub fn step(&mut self, budget_cycles: usize) -> MultiProgress {
+        if self.config.coupling == OutputCoupling::Independent {
+            return self.step_lockstep(budget_cycles);
+        }
         let mut remaining = budget_cycles;
         while remaining > 0 && !self.is_finished() {
             let run = self.finished.len();
@@ -158,6 +175,31 @@ impl MultiGpTrainer {
                 self.finished.push((params, report));
             } else {
                 self.current = Some((scg, stats));
+            }
+        }
+        self.progress()
+    }
+
+    /// Independent outputs: rounds of one cycle per running output until
+    /// `budget_cycles` cycles (at least one round) have run.
+    fn step_lockstep(&mut self, budget_cycles: usize) -> MultiProgress {
+        if self.is_finished() {
+            return self.progress();
+        }
+        let (inputs, prior) = (&self.inputs, &self.config.prior);
+        let lockstep = self.lockstep.get_or_insert_with(|| {
+            let t = DMatrix::from_fn(inputs.n(), self.runs.len(), |i, d| self.runs[d][(i, 0)]);
+            Lockstep::new(inputs, &t, &self.x0, prior, self.config.scg)
+        });
+        lockstep.step(inputs, prior, budget_cycles.max(1));
+        if lockstep.all_done() {
+            for d in 0..lockstep.len() {
+                let report = lockstep.report(d);
+                // As in the single-run path: only a failed start is not finite.
+                let params =
+                    GpParams::from_packed(lockstep.scg(d).x(), inputs.nin(), self.config.widths)
+                        .unwrap_or_else(|_| self.x0.clone());
+                self.finished.push((params, report));
             }
         }
         self.progress()
@@ -200,6 +242,34 @@ impl MultiGpTrainer {
             prior: self.config.prior,
         };
         Ok((model, reports))
+    }
+}
+
+/// Progress of lockstep runs: whole runs' worth of cycles done, and the rest.
+fn lockstep_progress(lockstep: &Lockstep) -> MultiProgress {
+    let runs = lockstep.len();
+    let mut worth = 0.0;
+    let mut f_now = f64::NAN;
+    let mut max_cycles = 1;
+    for d in 0..runs {
+        let scg = lockstep.scg(d);
+        max_cycles = scg.max_cycles().max(1);
+        if lockstep.is_done(d) {
+            worth += 1.0;
+        } else {
+            worth += (scg.cycles() as f64 / max_cycles as f64).min(1.0);
+            if f_now.is_nan() {
+                f_now = scg.f_now();
+            }
+        }
+    }
+    let run = (worth.floor() as usize).min(runs.saturating_sub(1));
+    MultiProgress {
+        run,
+        runs,
+        cycle: ((worth - run as f64) * max_cycles as f64).round() as usize,
+        f_now,
+        finished: false,
     }
 }
 
@@ -493,6 +563,39 @@ mod tests {
         assert!(var.iter().all(|v| *v > -1e-9));
     }
 
+    /// More outputs than one lane batch, with a prior, ARD and tied: each
+    /// output's parameters and report equal its own NETLAB run exactly.
+    #[test]
+    fn lockstep_outputs_equal_their_own_runs_across_batches() {
+        let (x, t) = data(11, 5, 10, 8);
+        for widths in [Widths::Ard, Widths::Tied] {
+            let config = MultiGpConfig {
+                widths,
+                prior: Prior::Gaussian {
+                    mean: 0.0,
+                    var: 3.0,
+                },
+                scg: ScgOptions {
+                    max_cycles: 40,
+                    ..ScgOptions::default()
+                },
+                ..MultiGpConfig::default()
+            };
+            let mut trainer = MultiGpTrainer::new(x.clone(), t.clone(), config.clone()).unwrap();
+            while !trainer.step(13).finished {}
+            let (model, reports) = trainer.finish().unwrap();
+            for (d, report_d) in reports.iter().enumerate() {
+                let td = DVector::from_column_slice(t.column(d).as_slice());
+                let p0 = GpParams::zeros(5, widths);
+                let mut single = GpModel::new(x.clone(), td, p0, config.prior.clone()).unwrap();
+                let report = single.train(config.scg).unwrap();
+                assert_eq!(single.params(), &model.params()[d], "{widths:?} output {d}");
+                assert_eq!(report.cycles, report_d.cycles);
+                assert_eq!(report.f_final.to_bits(), report_d.f_final.to_bits());
+            }
+        }
+    }
+
     #[test]
     fn stepper_reports_run_and_cycle_and_resumes_where_it_stopped() {
         let (x, t) = data(10, 2, 3, 4);
@@ -504,8 +607,10 @@ mod tests {
             ..MultiGpConfig::default()
         };
         let mut stepped = MultiGpTrainer::new(x.clone(), t.clone(), config.clone()).unwrap();
+        // Lockstep rounds: one cycle per output each, until 7 cycles in
+        // all have run: three rounds, 9 cycles, 0.6 runs' worth of 15.
         let p = stepped.step(7);
-        assert_eq!((p.run, p.runs, p.cycle, p.finished), (0, 3, 7, false));
+        assert_eq!((p.run, p.runs, p.cycle, p.finished), (0, 3, 9, false));
         assert!(p.f_now.is_finite());
         let early = MultiGpTrainer::new(x.clone(), t.clone(), config.clone()).unwrap();
         assert_eq!(early.finish().unwrap_err().code(), "gp.invalid");

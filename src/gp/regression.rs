@@ -41,7 +41,7 @@ pub(crate) struct DataFit {
     /// `C⁻¹ T`, `n × m`.
     pub alpha: DMatrix<f64>,
     /// Function part `c` of each off-diagonal pair (see [`TrainingInputs`]).
-    cf_pairs: Vec<f64>,
+    pub cf_pairs: Vec<f64>,
     pub nat: Natural,
 }
 

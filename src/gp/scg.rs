@@ -61,7 +61,40 @@ const SIGMA0: f64 = 1.0e-4;
 const BETA_MIN: f64 = 1.0e-15;
 const BETA_MAX: f64 = 1.0e100;
 
+/// Where the state machine stands: which evaluation it waits for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase {
+    /// Needs `f(x0)`.
+    InitValue,
+    /// Needs `∇f(x0)` into `g_new`.
+    InitGradient,
+    /// Between cycles: no evaluation pending.
+    Ready,
+    /// Needs the curvature probe `∇f(x + σd)` into `scratch_g`.
+    Probe { sigma: f64 },
+    /// Needs `f(x + αd)` (the point is in `scratch`).
+    Trial { alpha: f64 },
+    /// Needs `∇f(x)` at the accepted point into `g_new`.
+    NewGradient { ratio: f64 },
+}
+
+/// The evaluation SCG asks for next (see [`Scg::request`]).
+pub enum ScgRequest<'a> {
+    /// Answer with [`Scg::answer_value`].
+    Value { x: &'a [f64] },
+    /// Write `∇f(x)` into `grad`, then call [`Scg::answer_gradient`].
+    Gradient { x: &'a [f64], grad: &'a mut [f64] },
+}
+
 /// The optimiser state between cycles.
+///
+/// SCG is a request/response machine: [`Scg::start`] makes one that asks
+/// for `f(x0)` and `∇f(x0)`; [`Scg::begin_cycle`] starts a cycle, whose
+/// evaluations are asked for one at a time by [`Scg::request`] and answered
+/// by [`Scg::answer_value`] / [`Scg::answer_gradient`]. So one driver can run
+/// many SCGs in lockstep and evaluate all their objectives in one batched
+/// pass (`gp::lockstep`). [`Scg::new`] and [`Scg::step`] drive it with an
+/// [`Objective`]; the arithmetic is scg.m's, in its order, either way.
 #[derive(Clone, Debug)]
 pub struct Scg {
     options: ScgOptions,
@@ -80,6 +113,7 @@ pub struct Scg {
     /// Cycles run so far (NETLAB's `j - 1`).
     cycles: usize,
     stopped: Option<ScgStop>,
+    phase: Phase,
     /// Evaluation counts, NETLAB's `options(10)` and `options(11)`.
     pub f_evals: usize,
     pub g_evals: usize,
@@ -105,11 +139,15 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 impl Scg {
     /// Evaluates `f` and its gradient at `x0` (1 f-eval, 1 g-eval).
     pub fn new(objective: &mut dyn Objective, x0: Vec<f64>, options: ScgOptions) -> Scg {
+        let mut scg = Scg::start(x0, options);
+        scg.drive(objective);
+        scg
+    }
+
+    /// A machine that first asks for `f(x0)`, then `∇f(x0)`; it is
+    /// [`Scg::new`]'s result once both are answered.
+    pub fn start(x0: Vec<f64>, options: ScgOptions) -> Scg {
         let n = x0.len();
-        let f_old = finite_or_inf(objective.value(&x0));
-        let mut g_new = vec![0.0; n];
-        objective.gradient(&x0, &mut g_new);
-        let d = g_new.iter().map(|g| -g).collect();
         let max_cycles = if options.max_cycles == 0 {
             100
         } else {
@@ -121,11 +159,11 @@ impl Scg {
                 ..options
             },
             x: x0,
-            d,
-            g_old: g_new.clone(),
-            g_new,
-            f_old,
-            f_now: f_old,
+            d: vec![0.0; n],
+            g_old: vec![0.0; n],
+            g_new: vec![0.0; n],
+            f_old: f64::NAN,
+            f_now: f64::NAN,
             mu: 0.0,
             kappa: 0.0,
             theta: 0.0,
@@ -134,6 +172,7 @@ impl Scg {
             nsuccess: 0,
             cycles: 0,
             stopped: None,
+            phase: Phase::InitValue,
             f_evals: 1,
             g_evals: 1,
             log: None,
@@ -169,6 +208,10 @@ impl Scg {
         self.cycles
     }
 
+    pub fn max_cycles(&self) -> usize {
+        self.options.max_cycles
+    }
+
     pub fn beta(&self) -> f64 {
         self.beta
     }
@@ -182,17 +225,13 @@ impl Scg {
     pub fn step(&mut self, objective: &mut dyn Objective, budget: usize) -> Option<ScgStop> {
         let mut remaining = budget;
         while self.stopped.is_none() && remaining > 0 {
-            if self.cycles >= self.options.max_cycles {
-                self.stopped = Some(ScgStop::MaxCycles);
+            if !self.begin_cycle() {
                 break;
             }
-            self.cycle(objective);
+            self.drive(objective);
             remaining -= 1;
         }
-        if self.stopped.is_none() && self.cycles >= self.options.max_cycles {
-            self.stopped = Some(ScgStop::MaxCycles);
-        }
-        self.stopped
+        self.settle()
     }
 
     /// Runs to the end.
@@ -204,7 +243,64 @@ impl Scg {
         }
     }
 
-    fn cycle(&mut self, objective: &mut dyn Objective) {
+    /// Answers every pending request from `objective`.
+    fn drive(&mut self, objective: &mut dyn Objective) {
+        loop {
+            let value = match self.request() {
+                None => return,
+                Some(ScgRequest::Value { x }) => Some(objective.value(x)),
+                Some(ScgRequest::Gradient { x, grad }) => {
+                    objective.gradient(x, grad);
+                    None
+                }
+            };
+            match value {
+                Some(f) => self.answer_value(f),
+                None => self.answer_gradient(),
+            }
+        }
+    }
+
+    /// Marks the cycle limit as the stop once it is reached (what `step`
+    /// does before returning) and returns the stop reason, if any.
+    pub fn settle(&mut self) -> Option<ScgStop> {
+        if self.stopped.is_none() && self.cycles >= self.options.max_cycles {
+            self.stopped = Some(ScgStop::MaxCycles);
+        }
+        self.stopped
+    }
+
+    /// The evaluation the machine waits for, or `None` between cycles.
+    pub fn request(&mut self) -> Option<ScgRequest<'_>> {
+        match self.phase {
+            Phase::Ready => None,
+            Phase::InitValue => Some(ScgRequest::Value { x: &self.x }),
+            Phase::Trial { .. } => Some(ScgRequest::Value { x: &self.scratch }),
+            Phase::InitGradient | Phase::NewGradient { .. } => Some(ScgRequest::Gradient {
+                x: &self.x,
+                grad: &mut self.g_new,
+            }),
+            Phase::Probe { .. } => Some(ScgRequest::Gradient {
+                x: &self.scratch,
+                grad: &mut self.scratch_g,
+            }),
+        }
+    }
+
+    /// Starts the next cycle between cycles. Returns false (and asks for
+    /// nothing) when SCG has stopped or the cycle limit is reached.
+    ///
+    /// # Panics
+    /// If an evaluation is still pending (a driver bug, never data).
+    pub fn begin_cycle(&mut self) -> bool {
+        assert_eq!(self.phase, Phase::Ready, "scg: cycle begun mid-cycle");
+        if self.stopped.is_some() {
+            return false;
+        }
+        if self.cycles >= self.options.max_cycles {
+            self.stopped = Some(ScgStop::MaxCycles);
+            return false;
+        }
         let n = self.x.len();
         if self.success {
             self.mu = dot(&self.d, &self.g_new);
@@ -217,35 +313,85 @@ impl Scg {
             self.kappa = dot(&self.d, &self.d);
             if self.kappa < f64::EPSILON {
                 self.stopped = Some(ScgStop::DirectionVanished);
-                return;
+                return false;
             }
             let sigma = SIGMA0 / self.kappa.sqrt();
             for i in 0..n {
                 self.scratch[i] = self.x[i] + sigma * self.d[i];
             }
-            objective.gradient(&self.scratch, &mut self.scratch_g);
-            self.g_evals += 1;
-            let mut curvature = 0.0;
-            for i in 0..n {
-                curvature += self.d[i] * (self.scratch_g[i] - self.g_new[i]);
-            }
-            self.theta = curvature / sigma;
+            self.phase = Phase::Probe { sigma };
+        } else {
+            self.begin_trial();
         }
+        true
+    }
 
-        // Increase the effective curvature and evaluate the step size.
+    /// Increases the effective curvature, takes the step and asks for `f` there.
+    fn begin_trial(&mut self) {
+        let n = self.x.len();
         let mut delta = self.theta + self.beta * self.kappa;
         if delta <= 0.0 {
             delta = self.beta * self.kappa;
             self.beta -= self.theta / self.kappa;
         }
         let alpha = -self.mu / delta;
-
         for i in 0..n {
             self.scratch[i] = self.x[i] + alpha * self.d[i];
         }
-        let f_new = finite_or_inf(objective.value(&self.scratch));
-        self.f_evals += 1;
+        self.phase = Phase::Trial { alpha };
+    }
 
+    /// The answer to a [`ScgRequest::Value`].
+    ///
+    /// # Panics
+    /// If no value was asked for (a driver bug).
+    pub fn answer_value(&mut self, f: f64) {
+        match self.phase {
+            Phase::InitValue => {
+                self.f_old = finite_or_inf(f);
+                self.f_now = self.f_old;
+                self.phase = Phase::InitGradient;
+            }
+            Phase::Trial { alpha } => self.end_trial(alpha, finite_or_inf(f)),
+            phase => panic!("scg: value answered in {phase:?}"),
+        }
+    }
+
+    /// Call after writing the gradient a [`ScgRequest::Gradient`] asked for.
+    ///
+    /// # Panics
+    /// If no gradient was asked for (a driver bug).
+    pub fn answer_gradient(&mut self) {
+        match self.phase {
+            Phase::InitGradient => {
+                self.d = self.g_new.iter().map(|g| -g).collect();
+                self.g_old.clone_from(&self.g_new);
+                self.phase = Phase::Ready;
+            }
+            Phase::Probe { sigma } => {
+                self.g_evals += 1;
+                let mut curvature = 0.0;
+                for i in 0..self.x.len() {
+                    curvature += self.d[i] * (self.scratch_g[i] - self.g_new[i]);
+                }
+                self.theta = curvature / sigma;
+                self.begin_trial();
+            }
+            Phase::NewGradient { ratio } => {
+                self.g_evals += 1;
+                if dot(&self.g_new, &self.g_new) == 0.0 {
+                    self.stopped = Some(ScgStop::ZeroGradient);
+                    self.phase = Phase::Ready;
+                    return;
+                }
+                self.end_cycle(ratio);
+            }
+            phase => panic!("scg: gradient answered in {phase:?}"),
+        }
+    }
+
+    fn end_trial(&mut self, alpha: f64, f_new: f64) {
+        self.f_evals += 1;
         // Comparison ratio: >= 0 exactly when the objective went down.
         let ratio = 2.0 * (f_new - self.f_old) / (alpha * self.mu);
         if ratio >= 0.0 {
@@ -271,19 +417,20 @@ impl Scg {
             if max_step < self.options.tol_x && (f_new - self.f_old).abs() < self.options.tol_f {
                 self.f_now = f_new;
                 self.stopped = Some(ScgStop::Converged);
+                self.phase = Phase::Ready;
                 return;
             }
             self.f_old = f_new;
             std::mem::swap(&mut self.g_old, &mut self.g_new);
-            objective.gradient(&self.x, &mut self.g_new);
-            self.g_evals += 1;
-            if dot(&self.g_new, &self.g_new) == 0.0 {
-                self.stopped = Some(ScgStop::ZeroGradient);
-                return;
-            }
+            self.phase = Phase::NewGradient { ratio };
+            return;
         }
+        self.end_cycle(ratio);
+    }
 
-        // Adjust the scale parameter.
+    /// Adjusts the scale and the search direction; the cycle is over.
+    fn end_cycle(&mut self, ratio: f64) {
+        let n = self.x.len();
         if ratio < 0.25 {
             self.beta = (4.0 * self.beta).min(BETA_MAX);
         }
@@ -307,6 +454,7 @@ impl Scg {
                 self.d[i] = gamma * self.d[i] - self.g_new[i];
             }
         }
+        self.phase = Phase::Ready;
     }
 }
 

@@ -1,0 +1,572 @@
+//! The single-output GP's error and gradient for [`LANES`] GPs at once
+//! over the same training inputs, one GP per SIMD lane (`gp::lockstep`).
+//!
+//! Why lanes: per GP the work is many short loops (a 35-point Cholesky's
+//! columns, 63-long dot products with four partial sums), which keep the
+//! core waiting on loop overhead and add latency. With every scalar of the
+//! per-GP algorithm widened to a `[f64; LANES]`, each operation becomes one
+//! contiguous vector operation across GPs (SSE2 natively, simd128 in wasm)
+//! with no dependence between lanes.
+//!
+//! Bit-identical by construction: each lane performs exactly the
+//! operations of the scalar path (`TrainingInputs::covariance`,
+//! `cholesky::factor_lower_in_place`, `Cholesky::solve_slice`,
+//! `Cholesky::inverse`, `DataFit::data_gradient`) in the same order,
+//! including `cholesky::dot`'s four partial sums and its tail, and Rust
+//! never fuses a multiply and an add. The tests compare bits.
+//!
+//! A lane whose plain factorisation fails is not handled here: the caller
+//! reruns that GP through the scalar path, whose jitter ladder starts with
+//! the same failed factorisation.
+
+use super::cholesky::JitterReport;
+use super::sqexp::{Natural, TrainingInputs, MIN_NOISE};
+
+/// GPs per batch. Four f64s are two SSE2 / simd128 registers per value, so
+/// a dot product's four partial sums take eight of the sixteen registers
+/// (eight independent add chains hide the add latency) with room for the
+/// operands; eight lanes would spill them.
+pub(crate) const LANES: usize = 4;
+
+pub(crate) type Lane = [f64; LANES];
+
+const ZERO: Lane = [0.0; LANES];
+
+/// What the batched fit produced for one lane (`DataFit`'s contents).
+#[derive(Clone, Debug)]
+pub(crate) struct LaneFit {
+    pub e_data: f64,
+    pub jitter: JitterReport,
+    /// The Cholesky factor, column-major `n × n`; only the lower triangle
+    /// (diagonal included) is read.
+    pub l: Vec<f64>,
+    /// `C⁻¹ t`.
+    pub alpha: Vec<f64>,
+    /// Function part `c` of each off-diagonal pair.
+    pub cf: Vec<f64>,
+    pub nat: Natural,
+}
+
+/// Reusable lane buffers, so the training loop does not allocate.
+#[derive(Default)]
+pub(crate) struct LaneScratch {
+    a: Vec<Lane>,
+    b: Vec<Lane>,
+    pairs: Vec<Lane>,
+    vec: Vec<Lane>,
+}
+
+#[inline(always)]
+fn resize(v: &mut Vec<Lane>, len: usize) {
+    v.clear();
+    v.resize(len, ZERO);
+}
+
+/// `[v(0), …, v(LANES − 1)]`, lanes past `count` repeating lane 0 so that
+/// padding computes something harmless.
+#[inline(always)]
+fn lane(count: usize, v: impl Fn(usize) -> f64) -> Lane {
+    std::array::from_fn(|k| v(if k < count { k } else { 0 }))
+}
+
+/// Fits up to [`LANES`] GPs: `nats[k]` and `targets[k]` (length `n`) of
+/// lane `k`. Returns `None` for a lane whose plain factorisation failed or
+/// whose covariance was not finite (rerun it through `regression::fit_data`,
+/// which reports or jitters it); a non-finite `e_data` is the caller's to
+/// report, as `fit_data` does.
+pub(crate) fn fit(
+    inputs: &TrainingInputs,
+    nats: &[&Natural],
+    targets: &[&[f64]],
+    scratch: &mut LaneScratch,
+) -> Vec<Option<LaneFit>> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { fit_avx2(inputs, nats, targets, scratch) };
+    }
+    fit_lanes(inputs, nats, targets, scratch)
+}
+
+/// [`fit`] compiled for AVX2: a lane is one 256-bit register. Plain AVX2
+/// (no FMA), so every lane still rounds each multiply and add on its own
+/// and the results are the same bits as the SSE2 / scalar code's.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fit_avx2(
+    inputs: &TrainingInputs,
+    nats: &[&Natural],
+    targets: &[&[f64]],
+    scratch: &mut LaneScratch,
+) -> Vec<Option<LaneFit>> {
+    fit_lanes(inputs, nats, targets, scratch)
+}
+
+#[inline(always)]
+fn fit_lanes(
+    inputs: &TrainingInputs,
+    nats: &[&Natural],
+    targets: &[&[f64]],
+    scratch: &mut LaneScratch,
+) -> Vec<Option<LaneFit>> {
+    let count = nats.len();
+    assert!(
+        count <= LANES && targets.len() == count,
+        "lanes: batch size"
+    );
+    let n = inputs.n();
+    let nin = inputs.nin();
+    let pairs = n * n.saturating_sub(1) / 2;
+    let tied = nats[0].scales.len() == 1;
+
+    // Exponents ln_fpar − ½ Σ_l s_l d_l per pair, as weighted_sq_dist's dot.
+    let ln_fpar = lane(count, |k| nats[k].ln_fpar);
+    let cf = &mut scratch.pairs;
+    resize(cf, pairs);
+    if tied {
+        let s = lane(count, |k| nats[k].scales[0]);
+        for (p, z) in cf.iter_mut().enumerate() {
+            let dist = inputs.pair_sq_dist(p);
+            for k in 0..LANES {
+                z[k] = ln_fpar[k] - 0.5 * (s[k] * dist);
+            }
+        }
+    } else {
+        let scales = &mut scratch.vec;
+        resize(scales, nin);
+        for (l, s) in scales.iter_mut().enumerate() {
+            *s = lane(count, |k| nats[k].scales[l]);
+        }
+        let full = nin / 4 * 4;
+        for (p, z) in cf.iter_mut().enumerate() {
+            let diffs = inputs.pair_sq_diffs(p);
+            let mut acc = [ZERO; 4];
+            for c in (0..full).step_by(4) {
+                for (r, a) in acc.iter_mut().enumerate() {
+                    let (d, s) = (diffs[c + r], &scales[c + r]);
+                    for k in 0..LANES {
+                        a[k] += d * s[k];
+                    }
+                }
+            }
+            // The tail as `Iterator::sum` adds it: from −0.0, in order.
+            let mut tail = [-0.0; LANES];
+            for l in full..nin {
+                for k in 0..LANES {
+                    tail[k] += diffs[l] * scales[l][k];
+                }
+            }
+            for k in 0..LANES {
+                let dot = (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k];
+                z[k] = ln_fpar[k] - 0.5 * dot;
+            }
+        }
+    }
+    // fastexp::exp_in_place's loop, inlined so it gets this function's ISA.
+    for v in cf.as_flattened_mut() {
+        *v = crate::fastexp::exp(*v);
+    }
+
+    // The covariance's lower triangle, column-major, then its factor.
+    let bias = lane(count, |k| nats[k].bias);
+    let diag = lane(count, |k| {
+        nats[k].fpar + nats[k].bias + (MIN_NOISE + nats[k].noise)
+    });
+    let a = &mut scratch.a;
+    resize(a, n * n);
+    let mut p = 0;
+    for j in 0..n {
+        a[j * n + j] = diag;
+        for i in j + 1..n {
+            for k in 0..LANES {
+                a[j * n + i][k] = cf[p][k] + bias[k];
+            }
+            p += 1;
+        }
+    }
+    let factored = factor_lower(a, n);
+
+    // ln|C|, C⁻¹ t and the error, lane by lane in the scalar order.
+    let b = &mut scratch.b;
+    resize(b, n);
+    for (i, v) in b.iter_mut().enumerate() {
+        *v = lane(count, |k| targets[k][i]);
+    }
+    solve(a, n, b);
+    (0..count)
+        .map(|k| {
+            if !factored[k] {
+                return None;
+            }
+            let ln_det = 2.0 * (0..n).map(|i| a[i * n + i][k].ln()).sum::<f64>();
+            let alpha: Vec<f64> = b.iter().map(|v| v[k]).collect();
+            let quad: f64 = targets[k].iter().zip(&alpha).map(|(t, a)| t * a).sum();
+            Some(LaneFit {
+                e_data: 0.5 * (1.0 * ln_det + quad),
+                jitter: JitterReport {
+                    jitter_added: 0.0,
+                    attempts: 1,
+                },
+                l: a.iter().map(|v| v[k]).collect(),
+                alpha,
+                cf: cf.iter().map(|v| v[k]).collect(),
+                nat: nats[k].clone(),
+            })
+        })
+        .collect()
+}
+
+/// `factor_lower_in_place` per lane on the lower triangle of `a`; a lane is
+/// false where a pivot was not positive and finite (or any entry was not
+/// finite, which the scalar path reports first).
+#[inline(always)]
+fn factor_lower(a: &mut [Lane], n: usize) -> [bool; LANES] {
+    let mut ok = [true; LANES];
+    for j in 0..n {
+        for i in j..n {
+            for k in 0..LANES {
+                ok[k] &= a[j * n + i][k].is_finite();
+            }
+        }
+    }
+    for j in 0..n {
+        let (left, right) = a.split_at_mut((j + 1) * n);
+        let col_j = &mut left[j * n..];
+        let pivot = col_j[j];
+        let mut d = ZERO;
+        for k in 0..LANES {
+            ok[k] &= pivot[k] > 0.0 && pivot[k].is_finite();
+            d[k] = pivot[k].sqrt();
+        }
+        col_j[j] = d;
+        for v in &mut col_j[j + 1..] {
+            for k in 0..LANES {
+                v[k] /= d[k];
+            }
+        }
+        for (c, col_k) in right.chunks_exact_mut(n).enumerate() {
+            let kk = j + 1 + c;
+            let l_kj = col_j[kk];
+            // The scalar path skips a column whose multiplier is zero; here
+            // `x − l·0` is computed instead, which is the same bits: `x`
+            // is never −0.0 (the entries start as sums of non-negative
+            // kernel and bias values, and IEEE subtraction of equal values
+            // gives +0.0), and a non-finite `l` fails this lane's pivot in
+            // both paths. A per-lane select would not vectorise.
+            for (x, l) in col_k[kk..].iter_mut().zip(&col_j[kk..]) {
+                for k in 0..LANES {
+                    x[k] -= l[k] * l_kj[k];
+                }
+            }
+        }
+    }
+    ok
+}
+
+/// `Cholesky::solve_slice` per lane: forward `L y = b`, back `Lᵀ x = y`.
+#[inline(always)]
+fn solve(l: &[Lane], n: usize, x: &mut [Lane]) {
+    for j in 0..n {
+        let col = &l[j * n..(j + 1) * n];
+        let mut y = ZERO;
+        for k in 0..LANES {
+            y[k] = x[j][k] / col[j][k];
+        }
+        x[j] = y;
+        for i in j + 1..n {
+            for k in 0..LANES {
+                x[i][k] -= col[i][k] * y[k];
+            }
+        }
+    }
+    for j in (0..n).rev() {
+        let col = &l[j * n..(j + 1) * n];
+        let mut s = x[j];
+        for i in j + 1..n {
+            for k in 0..LANES {
+                s[k] -= col[i][k] * x[i][k];
+            }
+        }
+        for k in 0..LANES {
+            x[j][k] = s[k] / col[j][k];
+        }
+    }
+}
+
+/// `Σ a_i b_i` per lane exactly as `cholesky::dot` sums it.
+#[inline(always)]
+fn lane_dot(a: &[Lane], b: &[Lane]) -> Lane {
+    let len = a.len().min(b.len());
+    let full = len / 4 * 4;
+    let mut acc = [ZERO; 4];
+    for c in (0..full).step_by(4) {
+        for (r, s) in acc.iter_mut().enumerate() {
+            for k in 0..LANES {
+                s[k] += a[c + r][k] * b[c + r][k];
+            }
+        }
+    }
+    let mut tail = [-0.0; LANES];
+    for i in full..len {
+        for k in 0..LANES {
+            tail[k] += a[i][k] * b[i][k];
+        }
+    }
+    std::array::from_fn(|k| (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k])
+}
+
+/// `∂E_data/∂w` (packing order) of up to [`LANES`] fitted GPs into
+/// `out[k]`, as `DataFit::data_gradient` computes it for one output.
+pub(crate) fn gradient(
+    inputs: &TrainingInputs,
+    fits: &[&LaneFit],
+    out: &mut [&mut [f64]],
+    scratch: &mut LaneScratch,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { gradient_avx2(inputs, fits, out, scratch) };
+        return;
+    }
+    gradient_lanes(inputs, fits, out, scratch);
+}
+
+/// [`gradient`] compiled for AVX2 (no FMA: the same bits, see [`fit_avx2`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gradient_avx2(
+    inputs: &TrainingInputs,
+    fits: &[&LaneFit],
+    out: &mut [&mut [f64]],
+    scratch: &mut LaneScratch,
+) {
+    gradient_lanes(inputs, fits, out, scratch);
+}
+
+#[inline(always)]
+fn gradient_lanes(
+    inputs: &TrainingInputs,
+    fits: &[&LaneFit],
+    out: &mut [&mut [f64]],
+    scratch: &mut LaneScratch,
+) {
+    let count = fits.len();
+    assert!(count <= LANES && out.len() == count, "lanes: batch size");
+    let n = inputs.n();
+    let pairs = n * n.saturating_sub(1) / 2;
+    let scales_len = fits[0].nat.scales.len();
+    let tied = scales_len == 1;
+
+    // L, then L⁻¹ column by column (`Cholesky::inverse`).
+    let l = &mut scratch.a;
+    resize(l, n * n);
+    for (idx, v) in l.iter_mut().enumerate() {
+        *v = lane(count, |k| fits[k].l[idx]);
+    }
+    let l_inv = &mut scratch.b;
+    resize(l_inv, n * n);
+    for (j, col) in l_inv.chunks_exact_mut(n).enumerate() {
+        col[j] = [1.0; LANES];
+        for kk in j..n {
+            let lk = &l[kk * n..(kk + 1) * n];
+            let mut y = ZERO;
+            for k in 0..LANES {
+                y[k] = col[kk][k] / lk[kk][k];
+            }
+            col[kk] = y;
+            for (x, lv) in col[kk + 1..].iter_mut().zip(&lk[kk + 1..]) {
+                for k in 0..LANES {
+                    x[k] -= lv[k] * y[k];
+                }
+            }
+        }
+    }
+    // Q's lower triangle into `l` (L is no longer needed): Q_ij, i >= j.
+    for j in 0..n {
+        let cj = &l_inv[j * n..(j + 1) * n];
+        for i in j..n {
+            let ci = &l_inv[i * n..(i + 1) * n];
+            l[j * n + i] = lane_dot(&ci[i..], &cj[i..]);
+        }
+    }
+    let q = &*l;
+
+    let alpha = &mut scratch.vec;
+    resize(alpha, n);
+    for (i, v) in alpha.iter_mut().enumerate() {
+        *v = lane(count, |k| fits[k].alpha[i]);
+    }
+    let mut sum_diag = ZERO;
+    for i in 0..n {
+        for k in 0..LANES {
+            sum_diag[k] += 1.0 * q[i * n + i][k] - alpha[i][k] * alpha[i][k];
+        }
+    }
+    let weights = &mut scratch.pairs;
+    resize(weights, pairs);
+    let (mut sum_off, mut sum_off_cf, mut acc_tied) = (ZERO, ZERO, ZERO);
+    let mut p = 0;
+    for j in 0..n {
+        for i in j + 1..n {
+            let cf = lane(count, |k| fits[k].cf[p]);
+            let dist = if tied { inputs.pair_sq_dist(p) } else { 0.0 };
+            let w = &mut weights[p];
+            for k in 0..LANES {
+                let r = 1.0 * q[j * n + i][k] - alpha[i][k] * alpha[j][k];
+                w[k] = r * cf[k];
+                sum_off[k] += r;
+                sum_off_cf[k] += w[k];
+                if tied {
+                    acc_tied[k] += w[k] * dist;
+                }
+            }
+            p += 1;
+        }
+    }
+    for (k, g) in out.iter_mut().enumerate() {
+        let nat = &fits[k].nat;
+        let last = g.len() - 1;
+        g[0] = 0.5 * nat.bias * (sum_diag[k] + 2.0 * sum_off[k]);
+        g[1] = 0.5 * nat.noise * sum_diag[k];
+        g[last] = 0.5 * (nat.fpar * sum_diag[k] + 2.0 * sum_off_cf[k]);
+    }
+    if tied {
+        for (k, g) in out.iter_mut().enumerate() {
+            g[2] = -0.5 * fits[k].nat.scales[0] * acc_tied[k];
+        }
+        return;
+    }
+    // One dot per input over the pairs, four partial sums as `dot`.
+    let full = pairs / 4 * 4;
+    for l_in in 0..scales_len {
+        let diffs = inputs.input_sq_diffs(l_in);
+        let mut acc = [ZERO; 4];
+        for c in (0..full).step_by(4) {
+            for (r, s) in acc.iter_mut().enumerate() {
+                let (w, d) = (&weights[c + r], diffs[c + r]);
+                for k in 0..LANES {
+                    s[k] += w[k] * d;
+                }
+            }
+        }
+        let mut tail = [-0.0; LANES];
+        for pp in full..pairs {
+            for k in 0..LANES {
+                tail[k] += weights[pp][k] * diffs[pp];
+            }
+        }
+        for (k, g) in out.iter_mut().enumerate() {
+            let a = (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k];
+            g[2 + l_in] = -0.5 * fits[k].nat.scales[l_in] * a;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gp::regression::fit_data;
+    use crate::gp::regression::tests::lcg;
+    use crate::gp::sqexp::{GpParams, Widths};
+    use nalgebra::DMatrix;
+
+    /// `n × nin` inputs, `outputs` target columns and one parameter point
+    /// per output (a spread of widths, noise and scale).
+    fn case(
+        n: usize,
+        nin: usize,
+        outputs: usize,
+        widths: Widths,
+        seed: u64,
+    ) -> (TrainingInputs, Vec<Vec<f64>>, Vec<GpParams>) {
+        let mut r = lcg(seed);
+        let x = DMatrix::from_fn(n, nin, |_, _| r());
+        let targets = (0..outputs)
+            .map(|d| {
+                (0..n)
+                    .map(|i| (x[(i, d % nin)] * (1.0 + d as f64)).sin() + 0.1 * r())
+                    .collect()
+            })
+            .collect();
+        let params = (0..outputs)
+            .map(|_| {
+                let w: Vec<f64> = (0..widths.packed_len(nin)).map(|_| r() - 0.5).collect();
+                GpParams::from_packed(&w, nin, widths).unwrap()
+            })
+            .collect();
+        (TrainingInputs::new(x).unwrap(), targets, params)
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// Every lane's error, factor, C⁻¹t, kernel values and gradient equal
+    /// the single-GP path's bit for bit (ARD and tied; full batches and a
+    /// padded one; nin not a multiple of four, so `dot`'s tail is used).
+    #[test]
+    fn lanes_equal_the_single_gp_path_bit_for_bit() {
+        for (widths, seed) in [(Widths::Ard, 1), (Widths::Tied, 2)] {
+            let outputs = LANES + 2;
+            let (inputs, targets, params) = case(13, 7, outputs, widths, seed);
+            let mut scratch = LaneScratch::default();
+            let nats: Vec<Natural> = params.iter().map(|p| p.natural().unwrap()).collect();
+            for start in (0..outputs).step_by(LANES) {
+                let end = (start + LANES).min(outputs);
+                let nat_refs: Vec<&Natural> = nats[start..end].iter().collect();
+                let t_refs: Vec<&[f64]> = targets[start..end].iter().map(Vec::as_slice).collect();
+                let fits = fit(&inputs, &nat_refs, &t_refs, &mut scratch);
+                let fits: Vec<LaneFit> = fits.into_iter().map(Option::unwrap).collect();
+                let fit_refs: Vec<&LaneFit> = fits.iter().collect();
+                let len = widths.packed_len(7);
+                let mut grads = vec![vec![0.0; len]; end - start];
+                let mut outs: Vec<&mut [f64]> = grads.iter_mut().map(Vec::as_mut_slice).collect();
+                gradient(&inputs, &fit_refs, &mut outs, &mut scratch);
+                for (k, d) in (start..end).enumerate() {
+                    let t = DMatrix::from_column_slice(13, 1, &targets[d]);
+                    let single = fit_data(&inputs, &t, &params[d]).unwrap();
+                    assert_eq!(fits[k].e_data.to_bits(), single.e_data.to_bits(), "{d}");
+                    assert_eq!(bits(&fits[k].alpha), bits(single.alpha.as_slice()));
+                    assert_eq!(bits(&fits[k].cf), bits(&single.cf_pairs));
+                    let l = single.chol.l();
+                    for j in 0..13 {
+                        for i in j..13 {
+                            assert_eq!(fits[k].l[j * 13 + i].to_bits(), l[(i, j)].to_bits());
+                        }
+                    }
+                    let mut g = vec![0.0; len];
+                    single.data_gradient(&inputs, &mut g);
+                    assert_eq!(bits(&grads[k]), bits(&g), "{widths:?} output {d} gradient");
+                }
+            }
+        }
+    }
+
+    /// A lane whose covariance is not positive definite without jitter is
+    /// handed back (None) and does not disturb its neighbours.
+    #[test]
+    fn a_lane_needing_jitter_is_handed_back_alone() {
+        // Repeated inputs and a bias whose rounding swallows the noise
+        // make C singular in floating point.
+        let x = DMatrix::from_fn(6, 2, |i, l| ((i % 3) as f64) * 0.5 + l as f64);
+        let inputs = TrainingInputs::new(x).unwrap();
+        let t: Vec<f64> = (0..6).map(|i| (i as f64).cos()).collect();
+        let good = GpParams::from_packed(&[0.0, -1.0, 0.0, 0.0, 0.0], 2, Widths::Ard).unwrap();
+        let bad = GpParams::from_packed(&[40.0, -60.0, -5.0, -5.0, 0.0], 2, Widths::Ard).unwrap();
+        let t_mat = DMatrix::from_column_slice(6, 1, &t);
+        let single = fit_data(&inputs, &t_mat, &bad).unwrap();
+        assert!(
+            single.jitter.jitter_added > 0.0,
+            "the case must need jitter"
+        );
+        let (ng, nb) = (good.natural().unwrap(), bad.natural().unwrap());
+        let mut scratch = LaneScratch::default();
+        let fits = fit(&inputs, &[&ng, &nb, &ng], &[&t, &t, &t], &mut scratch);
+        assert!(fits[1].is_none());
+        let expect = fit_data(&inputs, &t_mat, &good).unwrap().e_data;
+        for k in [0, 2] {
+            assert_eq!(fits[k].as_ref().unwrap().e_data.to_bits(), expect.to_bits());
+        }
+    }
+}
