@@ -51,18 +51,34 @@ fn left_right_mismatch(left: &[f64], right: &[f64], lag: isize) -> f64 {
 }
 
 /// The lag (sub-frame, by a parabola) of the first dip of `mismatch` on
-/// one side of 0: the first local minimum at least 4 frames out that is
-/// within 1.5 × the side's deepest one (later dips are its multiples).
+/// one side of 0: the first local minimum at least 4 frames out that
+/// falls below a quarter of the highest mismatch at the lags before it.
+/// At lag 0 the feet are in antiphase, so the mismatch starts near its
+/// maximum and the first real dip (the half cycle) falls far below it; a
+/// wiggle on the way (sad_002 at lag −4: 9.88 after 10.0) does not.
+/// Later dips (the cycle and a half, ...) are not compared with this one:
+/// when the swing height drifts over a clip they can be deeper
+/// (childish_002: the right toe's swing peak grows from 12.6 to 18.1 cm
+/// while the left one's stays near 18, so pairing early left swings with
+/// late right ones at lag 76 matches better, 0.51, than the half cycle at
+/// lag 15, 1.31; the older rule "first dip within 1.5 × the deepest"
+/// took lag 76 and measured three cycles, 90.8 frames).
 fn first_dip(mismatch: impl Fn(isize) -> f64, sign: isize, max_lag: isize) -> Option<f64> {
     let values: Vec<f64> = (0..=max_lag + 1).map(|k| mismatch(sign * k)).collect();
-    let dips: Vec<usize> = (4..=max_lag as usize)
-        .filter(|&k| values[k] <= values[k - 1] && values[k] <= values[k + 1])
-        .collect();
-    let deepest = dips
-        .iter()
-        .map(|&k| values[k])
-        .fold(f64::INFINITY, f64::min);
-    let &k = dips.iter().find(|&&k| values[k] <= 1.5 * deepest)?;
+    let mut highest_before = values[0];
+    let mut found = None;
+    for k in 1..=max_lag as usize {
+        if k >= 4
+            && values[k] <= values[k - 1]
+            && values[k] <= values[k + 1]
+            && values[k] <= 0.25 * highest_before
+        {
+            found = Some(k);
+            break;
+        }
+        highest_before = highest_before.max(values[k]);
+    }
+    let k = found?;
     let (a, b, c) = (values[k - 1], values[k], values[k + 1]);
     let curvature = a - 2.0 * b + c;
     let shift = if curvature > 1e-12 {
@@ -187,10 +203,17 @@ fn toe_height_and_pose_yin_cycle_measures_agree_within_two_percent() {
         "sad_002",
         "old_001",
         "old_002",
+        "feminine_001",
+        "feminine_002",
+        "childish_001",
+        "childish_002",
+        "happy_001",
+        "happy_002",
     ] {
         let clip = read(&dir, &format!("dataset-1_walk_{style}.bvh"));
         let toe = cycle_from_toe_heights(&clip).expect("toe cycle");
         let yin = stylefilter::mgpm::cycle_length_frames(&pose_matrix(&clip)).expect("yin");
+        eprintln!("{style}: toe {toe:.2} pose YIN {yin:.2}");
         assert!(
             (toe / yin - 1.0).abs() <= 0.02,
             "{style}: toe {toe:.2} vs pose YIN {yin:.2}"

@@ -13,13 +13,14 @@
 //! groups' θ0 by ±0.5, ±1.0, ... rad, because the offset between groups is
 //! the weakly identified direction; the lowest objective wins.
 
+use super::coords::{held_centres, params_at, regauge, Masked, PhaseCoordinates, PhaseFrame};
 use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames};
 use super::data::validate_motions;
 use super::data::MgpmData;
 use super::model::{Layout, MgpmModel, MgpmObjective};
 use super::options::{MgpmOptions, StyleInit, Subsample};
 use super::MgpmError;
-use crate::gp::{Objective, Scg, ScgOptions};
+use crate::gp::{Scg, ScgOptions};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -60,6 +61,10 @@ pub struct MgpmFitter {
     free: Vec<usize>,
     scg: Option<Scg>,
     best: Option<(f64, Vec<f64>)>,
+    /// Some in centred phase coordinates (coords.rs).
+    phase_frame: Option<PhaseFrame>,
+    /// c of every motion at the start of the running stage (centred).
+    held_centre: Vec<f64>,
 }
 
 impl MgpmFitter {
@@ -137,7 +142,13 @@ impl MgpmFitter {
         }
         start[layout.ln_beta()] = 1.0;
 
+        let phase_frame = match options.phase_coordinates {
+            PhaseCoordinates::Raw => None,
+            PhaseCoordinates::Centred => Some(PhaseFrame::of(&objective.data)),
+        };
         let mut fitter = MgpmFitter {
+            phase_frame,
+            held_centre: Vec::new(),
             objective,
             options,
             cycle_lengths,
@@ -179,25 +190,45 @@ impl MgpmFitter {
                 FitStage::FixedStep => self.options.stage1_cycles,
                 _ => self.options.cycles,
             };
+            let layout = self.objective.layout;
+            let frame = self.phase_frame.as_ref();
             if self.scg.is_none() {
-                let x0: Vec<f64> = self.free.iter().map(|&i| self.current[i]).collect();
                 let options = ScgOptions {
                     tol_x: self.options.tol_x,
                     tol_f: self.options.tol_f,
                     max_cycles: limit.max(1),
                 };
-                let mut masked = Masked::new(&mut self.objective, &mut self.current, &self.free);
+                self.held_centre = held_centres(layout, &self.current, frame);
+                let mut masked = Masked::new(
+                    &mut self.objective,
+                    &mut self.current,
+                    &self.free,
+                    frame,
+                    &self.held_centre,
+                );
+                let x0 = masked.gather();
                 self.scg = Some(Scg::new(&mut masked, x0, options));
             }
             let Some(scg) = self.scg.as_mut() else { break };
             let before = scg.cycles();
-            let mut masked = Masked::new(&mut self.objective, &mut self.current, &self.free);
+            let mut masked = Masked::new(
+                &mut self.objective,
+                &mut self.current,
+                &self.free,
+                frame,
+                &self.held_centre,
+            );
             let stopped = scg.step(&mut masked, remaining);
             remaining = remaining.saturating_sub((scg.cycles() - before).max(1));
             if stopped.is_some() {
                 let x = scg.x().to_vec();
-                for (k, &i) in self.free.iter().enumerate() {
-                    self.current[i] = x[k];
+                masked.scatter(&x);
+                if frame.is_some() {
+                    regauge(
+                        layout,
+                        &mut self.current,
+                        self.objective.data.gauge_motion(),
+                    );
                 }
                 self.scg = None;
                 self.advance();
@@ -219,11 +250,20 @@ impl MgpmFitter {
     pub fn model(&mut self) -> Result<MgpmModel, MgpmError> {
         let mut candidate = self.best.clone();
         if self.stage != FitStage::Done {
-            let mut current = self.current.clone();
-            if let Some(scg) = &self.scg {
-                for (k, &i) in self.free.iter().enumerate() {
-                    current[i] = scg.x()[k];
-                }
+            let layout = self.objective.layout;
+            let mut current = match &self.scg {
+                Some(scg) => params_at(
+                    layout,
+                    &self.current,
+                    &self.free,
+                    self.phase_frame.as_ref(),
+                    &self.held_centre,
+                    scg.x(),
+                ),
+                None => self.current.clone(),
+            };
+            if self.phase_frame.is_some() {
+                regauge(layout, &mut current, self.objective.data.gauge_motion());
             }
             let value = self.objective.value(&current);
             if candidate.as_ref().is_none_or(|(best, _)| value < *best) {
@@ -354,49 +394,6 @@ pub(crate) fn distinct_labels(groups: &[usize]) -> Vec<usize> {
     labels.sort_unstable();
     labels.dedup();
     labels
-}
-
-/// SCG sees only the free coordinates; the rest stay at `full`'s values.
-struct Masked<'a> {
-    objective: &'a mut MgpmObjective,
-    full: &'a mut Vec<f64>,
-    free: &'a [usize],
-    grad_full: Vec<f64>,
-}
-
-impl<'a> Masked<'a> {
-    fn new(
-        objective: &'a mut MgpmObjective,
-        full: &'a mut Vec<f64>,
-        free: &'a [usize],
-    ) -> Masked<'a> {
-        let n = full.len();
-        Masked {
-            objective,
-            full,
-            free,
-            grad_full: vec![0.0; n],
-        }
-    }
-    fn scatter(&mut self, x: &[f64]) {
-        for (k, &i) in self.free.iter().enumerate() {
-            self.full[i] = x[k];
-        }
-    }
-}
-
-impl Objective for Masked<'_> {
-    fn value(&mut self, x: &[f64]) -> f64 {
-        self.scatter(x);
-        self.objective.value(self.full)
-    }
-    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
-        self.scatter(x);
-        self.objective.gradient(self.full, &mut self.grad_full);
-        for (k, &i) in self.free.iter().enumerate() {
-            grad[k] = self.grad_full[i];
-        }
-    }
 }
 
 #[cfg(test)]

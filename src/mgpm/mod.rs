@@ -15,8 +15,11 @@
 //! - [`multi`]: several attributes against one neutral set, with the phase
 //!   matcher chosen: one joint MGPM, the paper's two-stage MGPM, or DTW
 //!   ([`crate::dtw`]), as one stepper.
+//! - [`coords`]: the optimiser's coordinates (free parameters; phases
+//!   centred and scaled per clip).
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
+pub mod coords;
 pub mod cycle;
 pub mod data;
 pub mod fit;
@@ -26,6 +29,7 @@ pub mod options;
 mod products;
 pub mod synth;
 
+pub use coords::PhaseCoordinates;
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames, cycle_lengths_frames};
 pub use data::MgpmData;
 pub use fit::{fit, FitProgress, FitStage, MgpmFitter};

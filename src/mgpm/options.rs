@@ -1,5 +1,6 @@
 //! Checked settings of the MGPM fit (method.md §1.7, §8 items 3-6).
 
+use super::coords::PhaseCoordinates;
 use super::model::Priors;
 use super::MgpmError;
 use serde::{Deserialize, Serialize};
@@ -31,6 +32,10 @@ fn shared_subsample() -> Subsample {
     Subsample::Shared
 }
 
+fn raw_coordinates() -> PhaseCoordinates {
+    PhaseCoordinates::Raw
+}
+
 /// Fit settings. Check them with [`MgpmOptions::check`] (the fitter does).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MgpmOptions {
@@ -59,6 +64,11 @@ pub struct MgpmOptions {
     pub priors: Priors,
     /// Cycle lengths in frames, one per motion, instead of estimating them.
     pub cycle_lengths_frames: Option<Vec<f64>>,
+    /// The coordinates SCG moves each motion's phase in (options stored
+    /// before this field: `Raw`). Default `Centred`: in raw coordinates the
+    /// long real walks' fits drifted off their cycle (coords.rs).
+    #[serde(default = "raw_coordinates")]
+    pub phase_coordinates: PhaseCoordinates,
 }
 
 impl Default for MgpmOptions {
@@ -76,6 +86,7 @@ impl Default for MgpmOptions {
             fix_gauge: true,
             priors: Priors::default(),
             cycle_lengths_frames: None,
+            phase_coordinates: PhaseCoordinates::Centred,
         }
     }
 }

@@ -1,0 +1,258 @@
+//! The coordinates SCG moves in while fitting the MGPM: the free
+//! parameters only, and each motion's phase either as stored (θ0_m, Δθ_m)
+//! or centred and scaled (method.md §1.3 gives φ = θ0_m + t Δθ_m).
+//!
+//! Why centre and scale: ∂L/∂Δθ_m = Σ_t t ∂L/∂φ_t, so along Δθ_m the
+//! objective's curvature grows like Σ t² (10⁵ and more for a 300-frame
+//! clip) while along θ0_m it grows like the row count, and a small change
+//! of Δθ_m also moves the clip's mean phase, which θ0_m must undo. SCG is
+//! conjugate gradients: on a problem scaled this badly its steps are
+//! spent on that coupling. On the real walks (filter_real_walks.rs) 60
+//! full-stage cycles in raw coordinates left the gradient w.r.t. Δθ at
+//! 10³-10⁴ and let old_002's cycle drift from 36.55 frames (the start) to
+//! 34.11 (toe height: 36.58), at L = -15,798; the same cycles here end at
+//! L = -19,914 with 36.73.
+//!
+//! Centred coordinates, per motion m with t̄_m the mean and τ_m the RMS
+//! deviation of the frame indices of its rows:
+//!
+//!   c_m = θ0_m + t̄_m Δθ_m      (the phase at the clip's middle)
+//!   s_m = τ_m Δθ_m             (the phase swept over one RMS deviation)
+//!
+//! so the phase of a row is φ = c_m + ((t − t̄_m)/τ_m) s_m: the two
+//! directions are uncorrelated over the rows and both have curvature of
+//! the order of the row count. The objective is the same function; only
+//! the optimiser's path changes. The gauge (a common shift of every phase,
+//! method.md §1.2) is held at the gauge motion's centre c instead of its
+//! θ0, and [`regauge`] shifts every θ0 afterwards so the gauge
+//! motion's θ0 is exactly 0 again.
+
+use super::data::MgpmData;
+use super::model::{Layout, MgpmObjective};
+use crate::gp::Objective;
+use serde::{Deserialize, Serialize};
+
+/// How the optimiser sees each motion's phase parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PhaseCoordinates {
+    /// θ0_m and Δθ_m as stored (the fixture's layout).
+    Raw,
+    /// The phase at each clip's middle and the scaled step (module docs).
+    Centred,
+}
+
+/// Per-motion centring of the phase: mean and RMS deviation of the frame
+/// indices of the motion's rows.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct PhaseFrame {
+    pub mean_frame: Vec<f64>,
+    pub rms_frames: Vec<f64>,
+}
+
+impl PhaseFrame {
+    pub fn of(data: &MgpmData) -> PhaseFrame {
+        let motions = data.motions();
+        let mut sum = vec![0.0; motions];
+        let mut count = vec![0.0; motions];
+        for (&m, &t) in data.motion_of_row.iter().zip(&data.frame_of_row) {
+            sum[m] += t as f64;
+            count[m] += 1.0;
+        }
+        let mean_frame: Vec<f64> = sum
+            .iter()
+            .zip(&count)
+            .map(|(s, c)| if *c > 0.0 { s / c } else { 0.0 })
+            .collect();
+        let mut squares = vec![0.0; motions];
+        for (&m, &t) in data.motion_of_row.iter().zip(&data.frame_of_row) {
+            squares[m] += (t as f64 - mean_frame[m]).powi(2);
+        }
+        // A motion left with one row has no spread; 1 keeps s_m = Δθ_m.
+        let rms_frames = squares
+            .iter()
+            .zip(&count)
+            .map(|(s, c)| {
+                if *c > 0.0 {
+                    (s / c).sqrt().max(1.0)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        PhaseFrame {
+            mean_frame,
+            rms_frames,
+        }
+    }
+}
+
+/// SCG sees only the free coordinates (in the chosen phase coordinates);
+/// the held ones stay at `full`'s values.
+pub(crate) struct Masked<'a> {
+    objective: &'a mut MgpmObjective,
+    full: &'a mut Vec<f64>,
+    free: &'a [usize],
+    centred: Option<&'a PhaseFrame>,
+    /// Centred: c of every motion at the stage's start (used for the
+    /// motions whose θ0 is held).
+    held_centre: &'a [f64],
+    grad_full: Vec<f64>,
+}
+
+impl<'a> Masked<'a> {
+    /// `held_centre`: [`held_centres`] of the stage's start point (empty
+    /// in raw coordinates).
+    pub fn new(
+        objective: &'a mut MgpmObjective,
+        full: &'a mut Vec<f64>,
+        free: &'a [usize],
+        centred: Option<&'a PhaseFrame>,
+        held_centre: &'a [f64],
+    ) -> Masked<'a> {
+        let n = full.len();
+        Masked {
+            objective,
+            full,
+            free,
+            centred,
+            held_centre,
+            grad_full: vec![0.0; n],
+        }
+    }
+
+    /// The optimiser's start: `full`'s free values in its coordinates.
+    pub fn gather(&self) -> Vec<f64> {
+        gather(self.objective.layout, self.full, self.free, self.centred)
+    }
+
+    /// Writes the optimiser's point `x` into `full`.
+    pub fn scatter(&mut self, x: &[f64]) {
+        scatter(
+            self.objective.layout,
+            self.full,
+            self.free,
+            self.centred,
+            self.held_centre,
+            x,
+        );
+    }
+}
+
+fn is_theta0(layout: Layout, i: usize) -> Option<usize> {
+    (layout.theta0(0)..layout.theta0(0) + layout.motions)
+        .contains(&i)
+        .then(|| i - layout.theta0(0))
+}
+
+fn is_dtheta(layout: Layout, i: usize) -> Option<usize> {
+    (layout.dtheta(0)..layout.dtheta(0) + layout.motions)
+        .contains(&i)
+        .then(|| i - layout.dtheta(0))
+}
+
+fn gather(layout: Layout, full: &[f64], free: &[usize], centred: Option<&PhaseFrame>) -> Vec<f64> {
+    free.iter()
+        .map(|&i| match centred {
+            None => full[i],
+            Some(frame) => {
+                if let Some(m) = is_theta0(layout, i) {
+                    full[i] + frame.mean_frame[m] * full[layout.dtheta(m)]
+                } else if let Some(m) = is_dtheta(layout, i) {
+                    frame.rms_frames[m] * full[i]
+                } else {
+                    full[i]
+                }
+            }
+        })
+        .collect()
+}
+
+fn scatter(
+    layout: Layout,
+    full: &mut [f64],
+    free: &[usize],
+    centred: Option<&PhaseFrame>,
+    held_centre: &[f64],
+    x: &[f64],
+) {
+    let Some(frame) = centred else {
+        for (k, &i) in free.iter().enumerate() {
+            full[i] = x[k];
+        }
+        return;
+    };
+    // Steps first (θ0 follows from c and the step), then the rest.
+    let mut centre = held_centre.to_vec();
+    for (k, &i) in free.iter().enumerate() {
+        if let Some(m) = is_dtheta(layout, i) {
+            full[i] = x[k] / frame.rms_frames[m];
+        } else if let Some(m) = is_theta0(layout, i) {
+            centre[m] = x[k];
+        } else {
+            full[i] = x[k];
+        }
+    }
+    for (m, c) in centre.iter().enumerate() {
+        full[layout.theta0(m)] = c - frame.mean_frame[m] * full[layout.dtheta(m)];
+    }
+}
+
+impl Objective for Masked<'_> {
+    fn value(&mut self, x: &[f64]) -> f64 {
+        self.scatter(x);
+        self.objective.value(self.full)
+    }
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
+        self.scatter(x);
+        self.objective.gradient(self.full, &mut self.grad_full);
+        let layout = self.objective.layout;
+        for (k, &i) in self.free.iter().enumerate() {
+            grad[k] = match (self.centred, is_dtheta(layout, i)) {
+                // Δθ = s/τ and θ0 = c − t̄ Δθ, with c held or free.
+                (Some(frame), Some(m)) => {
+                    (self.grad_full[i] - frame.mean_frame[m] * self.grad_full[layout.theta0(m)])
+                        / frame.rms_frames[m]
+                }
+                _ => self.grad_full[i],
+            };
+        }
+    }
+}
+
+/// c_m = θ0_m + t̄_m Δθ_m of every motion at `full` (empty in raw
+/// coordinates): what the motions with a held θ0 keep during a stage.
+pub(crate) fn held_centres(layout: Layout, full: &[f64], centred: Option<&PhaseFrame>) -> Vec<f64> {
+    match centred {
+        Some(frame) => (0..layout.motions)
+            .map(|m| full[layout.theta0(m)] + frame.mean_frame[m] * full[layout.dtheta(m)])
+            .collect(),
+        None => Vec::new(),
+    }
+}
+
+/// The full parameters at the optimiser's point `x`: `full` with the
+/// free coordinates written in.
+pub(crate) fn params_at(
+    layout: Layout,
+    full: &[f64],
+    free: &[usize],
+    centred: Option<&PhaseFrame>,
+    held_centre: &[f64],
+    x: &[f64],
+) -> Vec<f64> {
+    let mut out = full.to_vec();
+    scatter(layout, &mut out, free, centred, held_centre, x);
+    out
+}
+
+/// Shifts every θ0 by the same amount so the gauge motion's θ0 is exactly
+/// 0 (the objective depends on phase differences only, method.md §1.2).
+pub(crate) fn regauge(layout: Layout, full: &mut [f64], gauge: usize) {
+    let shift = full[layout.theta0(gauge)];
+    if shift != 0.0 {
+        for m in 0..layout.motions {
+            full[layout.theta0(m)] -= shift;
+        }
+        full[layout.theta0(gauge)] = 0.0;
+    }
+}
