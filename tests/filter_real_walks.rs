@@ -131,16 +131,17 @@ fn pose_matrix(clip: &Clip) -> DMatrix<f64> {
     DMatrix::from_fn(f.frame_count, dim, |r, c| f.poses[r * dim + c])
 }
 
-/// Measured 2026-12-13 with `Subsample::PerMotion` (now the default: the
-/// 31-frame normal_002 keeps every frame; under `Shared` it kept 6 and its
-/// MGPM cycle swung from 25 to 437 frames between filters): 20 of 24 clip
-/// fits agree within 5 %. Failing: old_002 (34.11 vs 36.58; YIN init
-/// 36.55, the full-stage SCG drifts it), sad_002 (51.13 vs 55.80),
-/// normal_002 in the childish filter (33.08 vs 30.36), and childish_002,
-/// where this measure finds 90.8 (three cycles) against MGPM 30.29.
+/// All 24 clip fits (the six filters' four walks each) within 5 % of the
+/// toe-height cycle; measured worst 1.1 % (normal_002 in the elderish
+/// filter, 30.69 vs 30.36; masculinity_001, 31.52 vs 31.86). What it took
+/// (each measured on this test): centred, scaled phase coordinates for
+/// SCG (`mgpm::coords`: old_002 had drifted to 34.11 for 36.58), fitting
+/// each clip's steady part only (`mgpm::steady`: sad_002 starts from
+/// standing and was fitted at 49-53 for 55.8), 40 + 120 SCG cycles
+/// instead of 15 + 60 (not converged before), and a toe measure that
+/// takes the first real dip (childish_002 measured 90.8 before, three
+/// cycles).
 #[test]
-#[ignore = "20 of 24 within 5 %: old_002 34.11 vs 36.58, sad_002 51.13 vs 55.80, \
-            normal_002 (childish) 33.08 vs 30.36, childish_002 toe measure 90.8 vs 30.29"]
 fn mgpm_phase_steps_match_toe_height_cycles_on_the_six_filters_walks() {
     let Some(dir) = data_dir() else { return };
     let neutral = [

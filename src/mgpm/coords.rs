@@ -256,3 +256,116 @@ pub(crate) fn regauge(layout: Layout, full: &mut [f64], gauge: usize) {
         full[layout.theta0(gauge)] = 0.0;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mgpm::cycle::tests::Lcg;
+    use crate::mgpm::model::Priors;
+    use nalgebra::DMatrix;
+    use std::f64::consts::PI;
+
+    fn objective() -> MgpmObjective {
+        let mut rng = Lcg(5);
+        let specs = [(40usize, 0usize, 13.0), (25, 0, 12.0), (33, 1, 15.0)];
+        let motions: Vec<DMatrix<f64>> = specs
+            .iter()
+            .map(|&(frames, group, period)| {
+                DMatrix::from_fn(frames, 3, |t, d| {
+                    let phi = 2.0 * PI * t as f64 / period;
+                    (phi + d as f64).sin() + 0.2 * group as f64 + 0.05 * rng.next()
+                })
+            })
+            .collect();
+        let data = MgpmData::with_strides(&motions, &[0, 0, 1], &[2, 1, 3]).unwrap();
+        MgpmObjective::new(data, 2, Priors::default())
+    }
+
+    fn params(layout: Layout) -> Vec<f64> {
+        let mut p = vec![0.0; layout.len()];
+        for m in 0..layout.motions {
+            p[layout.xi(m, 0)] = 1.0;
+            p[layout.xi(m, 1)] = 0.3 * m as f64;
+            p[layout.theta0(m)] = 0.4 * m as f64;
+            p[layout.dtheta(m)] = 0.45 + 0.03 * m as f64;
+        }
+        p[layout.ln_beta()] = 2.0;
+        p
+    }
+
+    /// Every index free but the gauge θ0; optionally the steps held too.
+    fn free(layout: Layout, steps_free: bool) -> Vec<usize> {
+        (0..layout.len())
+            .filter(|&i| i != layout.theta0(0))
+            .filter(|&i| steps_free || is_dtheta(layout, i).is_none())
+            .collect()
+    }
+
+    #[test]
+    fn centred_gradient_matches_central_differences_with_steps_free_and_held() {
+        for steps_free in [true, false] {
+            let mut objective = objective();
+            let layout = objective.layout;
+            let frame = PhaseFrame::of(&objective.data);
+            let mut full = params(layout);
+            let free = free(layout, steps_free);
+            let held = held_centres(layout, &full, Some(&frame));
+            let mut masked = Masked::new(&mut objective, &mut full, &free, Some(&frame), &held);
+            let x = masked.gather();
+            let mut grad = vec![0.0; x.len()];
+            masked.gradient(&x, &mut grad);
+            let h = 1e-6;
+            for k in 0..x.len() {
+                let (mut plus, mut minus) = (x.clone(), x.clone());
+                plus[k] += h;
+                minus[k] -= h;
+                let fd = (masked.value(&plus) - masked.value(&minus)) / (2.0 * h);
+                // Central differences at h = 1e-6: rounding ~|L|·ε/h.
+                assert!(
+                    (grad[k] - fd).abs() <= 1e-5 * grad[k].abs().max(1.0),
+                    "steps free {steps_free}, coordinate {k}: {} vs {fd}",
+                    grad[k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn gather_then_scatter_gives_back_the_parameters_within_1e_12() {
+        let mut objective = objective();
+        let layout = objective.layout;
+        let frame = PhaseFrame::of(&objective.data);
+        let original = params(layout);
+        let mut full = original.clone();
+        let free = free(layout, true);
+        let held = held_centres(layout, &full, Some(&frame));
+        let mut masked = Masked::new(&mut objective, &mut full, &free, Some(&frame), &held);
+        let x = masked.gather();
+        masked.scatter(&x);
+        for (a, b) in full.iter().zip(&original) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+        // The gauge motion's centre is held: moving its step moves its θ0.
+        let moved = params_at(layout, &original, &free, Some(&frame), &held, &{
+            let mut y = x.clone();
+            let k = free.iter().position(|&i| i == layout.dtheta(0)).unwrap();
+            y[k] += 0.01 * frame.rms_frames[0];
+            y
+        });
+        let expected = original[layout.theta0(0)] - frame.mean_frame[0] * 0.01;
+        assert!((moved[layout.theta0(0)] - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn regauge_zeroes_the_gauge_phase_and_keeps_the_objective_within_1e_9() {
+        let mut objective = objective();
+        let layout = objective.layout;
+        let mut p = params(layout);
+        p[layout.theta0(0)] = 0.7;
+        let before = objective.value(&p);
+        regauge(layout, &mut p, 0);
+        assert_eq!(p[layout.theta0(0)], 0.0);
+        let after = objective.value(&p);
+        assert!((before - after).abs() < 1e-9 * before.abs().max(1.0));
+    }
+}

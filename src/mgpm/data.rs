@@ -47,7 +47,32 @@ impl MgpmData {
         groups: &[usize],
         strides: &[usize],
     ) -> Result<MgpmData, MgpmError> {
+        let whole: Vec<(usize, usize)> = motions.iter().map(|m| (0, m.nrows())).collect();
+        MgpmData::with_spans(motions, groups, strides, &whole)
+    }
+
+    /// [`MgpmData::with_strides`] keeping only frames `start..end` of each
+    /// motion (its steady part, `steady.rs`), every stride-th from
+    /// `start`. Rows keep their frame index in the whole clip, and the
+    /// mean is still over every frame.
+    pub fn with_spans(
+        motions: &[DMatrix<f64>],
+        groups: &[usize],
+        strides: &[usize],
+        spans: &[(usize, usize)],
+    ) -> Result<MgpmData, MgpmError> {
         validate_motions(motions, groups)?;
+        if spans.len() != motions.len()
+            || spans
+                .iter()
+                .zip(motions)
+                .any(|(&(start, end), m)| start >= end || end > m.nrows())
+        {
+            return Err(MgpmError::Shape(format!(
+                "spans {spans:?} do not fit {} motions",
+                motions.len()
+            )));
+        }
         if strides.len() != motions.len() {
             return Err(MgpmError::Shape(format!(
                 "{} strides for {} motions",
@@ -74,8 +99,8 @@ impl MgpmData {
         }
         let mut motion_of_row = Vec::new();
         let mut frame_of_row = Vec::new();
-        for (m, motion) in motions.iter().enumerate() {
-            for t in (0..motion.nrows()).step_by(strides[m]) {
+        for (m, &(start, end)) in spans.iter().enumerate() {
+            for t in (start..end).step_by(strides[m]) {
                 motion_of_row.push(m);
                 frame_of_row.push(t);
             }
@@ -189,6 +214,28 @@ pub(crate) mod matrix_rows {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn spans_keep_whole_clip_frame_indices_and_bad_spans_are_shape_errors() {
+        let motions: Vec<DMatrix<f64>> = [20usize, 12]
+            .iter()
+            .map(|&frames| DMatrix::from_fn(frames, 2, |t, d| (t + d) as f64))
+            .collect();
+        let data = MgpmData::with_spans(&motions, &[0, 1], &[3, 1], &[(5, 20), (0, 12)]).unwrap();
+        let first: Vec<usize> = data
+            .motion_of_row
+            .iter()
+            .zip(&data.frame_of_row)
+            .filter(|(&m, _)| m == 0)
+            .map(|(_, &t)| t)
+            .collect();
+        assert_eq!(first, vec![5, 8, 11, 14, 17]);
+        assert_eq!(data.rows(), 5 + 12);
+        for bad in [[(5, 21), (0, 12)], [(4, 4), (0, 12)]] {
+            let err = MgpmData::with_spans(&motions, &[0, 1], &[1, 1], &bad).unwrap_err();
+            assert_eq!(err.code(), "mgpm.shape");
+        }
+    }
 
     fn toy_data(stride: usize) -> MgpmData {
         let motions: Vec<DMatrix<f64>> = [17usize, 15, 19]

@@ -8,17 +8,21 @@
 //!      every motion shares a component (never start A and B orthogonal);
 //!      `StyleInit::OneHot` gives ξ_m = e_m (the classic multilinear start).
 //!   γ = 1, β = e, w = 1 (the GPDM example's start).
+//! Rows: each clip's steady part (`steady.rs`, with `steady_only`), every
+//! stride-th frame. SCG moves the phases in centred, scaled coordinates
+//! (`coords.rs`, `PhaseCoordinates::Centred`).
 //! The gauge (a common shift of every θ0) is fixed by holding θ0 of the
 //! first motion of the neutral group at 0. Restarts shift the other
 //! groups' θ0 by ±0.5, ±1.0, ... rad, because the offset between groups is
 //! the weakly identified direction; the lowest objective wins.
 
 use super::coords::{held_centres, params_at, regauge, Masked, PhaseCoordinates, PhaseFrame};
-use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames};
+use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames, wrap_rad};
 use super::data::validate_motions;
 use super::data::MgpmData;
 use super::model::{Layout, MgpmModel, MgpmObjective};
 use super::options::{MgpmOptions, StyleInit, Subsample};
+use super::steady::steady_span;
 use super::MgpmError;
 use crate::gp::{Scg, ScgOptions};
 use nalgebra::DMatrix;
@@ -79,7 +83,15 @@ impl MgpmFitter {
             Some(lengths) => lengths.clone(),
             None => cycle_lengths_frames(motions)?,
         };
-        let total: usize = motions.iter().map(|m| m.nrows()).sum();
+        let spans: Vec<(usize, usize)> = motions
+            .iter()
+            .zip(&cycle_lengths)
+            .map(|(m, &cycle)| match options.steady_only {
+                true => steady_span(m, cycle),
+                false => (0, m.nrows()),
+            })
+            .collect();
+        let total: usize = spans.iter().map(|(start, end)| end - start).sum();
         let strides: Vec<usize> = match options.subsample {
             Subsample::Shared => {
                 let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
@@ -96,16 +108,16 @@ impl MgpmFitter {
             }
             Subsample::PerMotion => {
                 let share = (options.max_frames / motions.len()).max(1);
-                motions
+                spans
                     .iter()
                     .zip(&cycle_lengths)
-                    .map(|(m, &cycle)| {
-                        subsample_stride(m.nrows(), share, cycle, options.min_samples_per_cycle)
+                    .map(|(&(start, end), &cycle)| {
+                        subsample_stride(end - start, share, cycle, options.min_samples_per_cycle)
                     })
                     .collect()
             }
         };
-        let data = MgpmData::with_strides(motions, groups, &strides)?;
+        let data = MgpmData::with_spans(motions, groups, &strides, &spans)?;
 
         let labels = distinct_labels(groups);
         let style_dim = match options.style_init {
@@ -130,14 +142,26 @@ impl MgpmFitter {
             }
             start[layout.dtheta(m)] = 2.0 * PI / cycle_lengths[m];
         }
+        // Offsets between the fitted spans, then θ0 at frame 0 of each clip.
+        let span_of = |m: usize| {
+            let (first, end) = spans[m];
+            motions[m].rows(first, end - first).into_owned()
+        };
+        let gauge_span = span_of(gauge);
+        let gauge_start = spans[gauge].0 as f64 * start[layout.dtheta(gauge)];
         for m in 0..motions.len() {
             if m != gauge {
-                start[layout.theta0(m)] = circular_phase_offset_rad(
-                    &motions[gauge],
+                let dtheta = start[layout.dtheta(m)];
+                let offset = circular_phase_offset_rad(
+                    &gauge_span,
                     start[layout.dtheta(gauge)],
-                    &motions[m],
-                    start[layout.dtheta(m)],
+                    &span_of(m),
+                    dtheta,
                 )?;
+                start[layout.theta0(m)] = match spans[m].0 == 0 && spans[gauge].0 == 0 {
+                    true => offset,
+                    false => wrap_rad(offset + gauge_start - spans[m].0 as f64 * dtheta),
+                };
             }
         }
         start[layout.ln_beta()] = 1.0;

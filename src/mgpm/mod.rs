@@ -17,6 +17,8 @@
 //!   ([`crate::dtw`]), as one stepper.
 //! - [`coords`]: the optimiser's coordinates (free parameters; phases
 //!   centred and scaled per clip).
+//! - [`steady`]: the steady part of a clip (frames that repeat a cycle
+//!   away), the rows the fit uses.
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
 pub mod coords;
@@ -27,6 +29,7 @@ pub mod model;
 pub mod multi;
 pub mod options;
 mod products;
+pub mod steady;
 pub mod synth;
 
 pub use coords::PhaseCoordinates;
@@ -36,6 +39,7 @@ pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
 pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
 pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
 pub use options::{MgpmOptions, StyleInit, Subsample};
+pub use steady::steady_span;
 pub use synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };

@@ -51,9 +51,14 @@ pub struct MgpmOptions {
     /// filters; whole, it fits 30-33 frames (toe-height measure 30.4).
     #[serde(default = "shared_subsample")]
     pub subsample: Subsample,
-    /// SCG cycles with Δθ held at its start (0 skips the stage).
+    /// SCG cycles with Δθ held at its start (0 skips the stage). Default
+    /// 40 (was 15): at 15 the kernel width, noise and styles were still
+    /// moving fast when Δθ was released, and the steps took the shock.
     pub stage1_cycles: usize,
-    /// SCG cycles of the full fit.
+    /// SCG cycles of the full fit. Default 120 (was 60): after 60 the
+    /// real walks' fits had not converged (gradient w.r.t. Δθ 10³) and
+    /// some clips' cycles were still wandering (sad_002: 59.8 frames
+    /// after 60 cycles, 55.7 after 120; toe height 55.8).
     pub cycles: usize,
     /// Extra starts after the first.
     pub restarts: usize,
@@ -69,6 +74,12 @@ pub struct MgpmOptions {
     /// long real walks' fits drifted off their cycle (coords.rs).
     #[serde(default = "raw_coordinates")]
     pub phase_coordinates: PhaseCoordinates,
+    /// Fit only each clip's steady part (`steady.rs`): leading and
+    /// trailing frames that do not repeat a cycle later or earlier (a
+    /// walk starting from standing) are left out of the rows. Options
+    /// stored before this field: false.
+    #[serde(default)]
+    pub steady_only: bool,
 }
 
 impl Default for MgpmOptions {
@@ -78,8 +89,8 @@ impl Default for MgpmOptions {
             max_frames: 150,
             min_samples_per_cycle: 6,
             subsample: Subsample::PerMotion,
-            stage1_cycles: 15,
-            cycles: 60,
+            stage1_cycles: 40,
+            cycles: 120,
             restarts: 0,
             tol_x: 1e-4,
             tol_f: 1e-4,
@@ -87,6 +98,7 @@ impl Default for MgpmOptions {
             priors: Priors::default(),
             cycle_lengths_frames: None,
             phase_coordinates: PhaseCoordinates::Centred,
+            steady_only: true,
         }
     }
 }
