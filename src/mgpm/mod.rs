@@ -15,8 +15,13 @@
 //! - [`multi`]: several attributes against one neutral set, with the phase
 //!   matcher chosen: one joint MGPM, the paper's two-stage MGPM, or DTW
 //!   ([`crate::dtw`]), as one stepper.
+//! - [`coords`]: the optimiser's coordinates (free parameters; phases
+//!   centred and scaled per clip).
+//! - [`steady`]: the steady part of a clip (frames that repeat a cycle
+//!   away), the rows the fit uses.
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
+pub mod coords;
 pub mod cycle;
 pub mod data;
 pub mod fit;
@@ -24,14 +29,17 @@ pub mod model;
 pub mod multi;
 pub mod options;
 mod products;
+pub mod steady;
 pub mod synth;
 
+pub use coords::PhaseCoordinates;
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames, cycle_lengths_frames};
 pub use data::MgpmData;
 pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
 pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
 pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
 pub use options::{MgpmOptions, StyleInit, Subsample};
+pub use steady::steady_span;
 pub use synth::{
     mean_dtheta_rad, mean_style, predict_poses, shared_phase_sequence, synthesize, MeanMotions,
 };
