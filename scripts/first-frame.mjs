@@ -8,7 +8,7 @@
 // WebGPU calls (adapter, device, first getCurrentTexture), so a change can
 // be seen where it acts.
 //
-//   node scripts/first-frame.mjs [--rounds N] [--backends webgl2,webgpu] [--query a=1&b=2] [ROOT...]
+//   node scripts/first-frame.mjs [--rounds N] [--backends webgl2,webgpu] [--query a=1&b=2] [ROOT[?QUERY]...]
 //
 // ROOT defaults to this repository. Compare a change with a baseline copy:
 // `git archive main | tar -x -C /tmp/base`, build or copy its pkg/, then
@@ -29,7 +29,12 @@ const rounds = Number(option('--rounds', '3'));
 const backends = option('--backends', 'webgl2,webgpu').split(',');
 // Extra query parameters for the page (main.js lists them), e.g. nodemo=1.
 const query = option('--query', '');
-const roots = (args.length ? args : ['.']).map((r) => resolve(r));
+// A ROOT may end in ?QUERY, its own extra parameters (e.g. `.?early=0`
+// beside `.`: one build, two ways to start).
+const roots = (args.length ? args : ['.']).map((r) => {
+  const [path, own = ''] = r.split('?');
+  return { path: resolve(path), own, label: own ? `${resolve(path)}?${own}` : resolve(path) };
+});
 
 // Timestamps (performance.now(), ms from navigation) of the GPU calls that
 // gate the first frame; wrapped before any page script runs.
@@ -58,15 +63,15 @@ const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const results = new Map(); // `${backend} ${root} ${load}` -> [ms]
 for (let round = 1; round <= rounds; round++) {
   for (const backend of backends) {
-    for (const root of roots) {
-      const { server, url } = await startServer({ root });
+    for (const { path, own, label: root } of roots) {
+      const { server, url } = await startServer({ root: path });
       const browser = await launch(backend);
       await browser.context.addInitScript(recordGpuCalls);
       const page = await browser.context.newPage();
       const errors = [];
       page.on('pageerror', (e) => errors.push(e.message));
       for (const load of ['first load', 'reload']) {
-        if (load === 'first load') await page.goto(`${url}?backend=${backend}${query ? `&${query}` : ''}`);
+        if (load === 'first load') await page.goto(`${url}?backend=${backend}${query ? `&${query}` : ''}${own ? `&${own}` : ''}`);
         else await page.reload();
         const state = await waitForFrames(page, 1);
         const detail = await page.evaluate(() => {
@@ -78,7 +83,15 @@ for (let round = 1; round <= rounds; round++) {
         const ms = Number(state.firstFrameMs);
         const key = `${backend} ${root} ${load}`;
         results.set(key, [...(results.get(key) ?? []), ms]);
-        console.log(`round ${round} ${backend} ${root} ${load}: first frame ${ms.toFixed(0)} ms` +
+        // A page that starts on WebGL2 while WebGPU opens (www/app/gpu-start.js)
+        // stamps the requested backend's first frame apart.
+        const final = state.finalFrameMs ? `, ${state.backend} from ${Number(state.finalFrameMs).toFixed(0)} ms` : '';
+        const by = state.firstFrameBackend ? ` by ${state.firstFrameBackend}${final}` : '';
+        if (state.finalFrameMs) {
+          const fkey = `${backend} ${root} ${load} (${state.backend} frames)`;
+          results.set(fkey, [...(results.get(fkey) ?? []), Number(state.finalFrameMs)]);
+        }
+        console.log(`round ${round} ${backend} ${root} ${load}: first frame ${ms.toFixed(0)} ms${by}` +
           `${state.error ? ` (error ${state.error}: ${state.banner})` : ''} (${detail})`);
       }
       if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);

@@ -329,7 +329,12 @@ pub const APPLY_FRAMES: usize = 1000;
 /// - `filter_learn_phase_<n>clips`: `Learner::new` plus phase matching;
 /// - `filter_learn_full_<n>clips`: the whole training (the regression
 ///   stage's cost is full minus phase);
-/// - `filter_prepare_<frames>f`, `filter_output_<frames>f`.
+/// - `filter_prepare_<frames>f`, `filter_output_<frames>f`;
+/// - `filter_alpha_<frames>f`: what one α slider move computes on both
+///   threads, buffers reused as the Worker and the Player keep them: the
+///   output's channels ([`crate::filter::Applied::output_into`]), their f32
+///   copy (what crosses to the page), and the preview track's forward
+///   kinematics ([`crate::render::track::PoseTrack::refill`]).
 ///
 /// The filter for the apply workloads is trained here, untimed.
 pub fn filter_workloads(
@@ -350,6 +355,7 @@ pub fn filter_workloads(
         alpha: 0.7,
         speed: SpeedMode::Keep,
     };
+    let alpha = alpha_workload(applied.clone(), input.clone(), options);
     Ok(vec![
         Workload {
             name: format!("filter_learn_phase_{clips}clips"),
@@ -388,6 +394,7 @@ pub fn filter_workloads(
                 Ok(())
             }),
         },
+        alpha,
         Workload {
             name: format!("filter_output_{APPLY_FRAMES}f"),
             bytes_per_iter: None,
@@ -401,6 +408,41 @@ pub fn filter_workloads(
             }),
         },
     ])
+}
+
+/// `filter_alpha_<frames>f` (see [`filter_workloads`]): each call moves α
+/// a little, as the slider does.
+fn alpha_workload(applied: crate::filter::Applied, input: Clip, options: ApplyOptions) -> Workload<'static> {
+    let mut values = Vec::new();
+    let mut frames_f32: Vec<f32> = Vec::new();
+    let mut shown = Clip {
+        values: Vec::new(),
+        ..input
+    };
+    let mut pose = crate::kinematics::Pose::with_capacity_for(&shown.skeleton);
+    let mut track = crate::render::track::PoseTrack::from_clip(&shown);
+    let mut step = 0_u32;
+    Workload {
+        name: format!("filter_alpha_{APPLY_FRAMES}f"),
+        bytes_per_iter: None,
+        body: Box::new(move || {
+            step = (step + 1) % 20;
+            let options = ApplyOptions {
+                alpha: options.alpha + 0.01 * f64::from(step),
+                ..options
+            };
+            shown.frame_time_secs = applied
+                .output_into(black_box(&options), &mut values)
+                .map_err(|e| e.to_string())?;
+            frames_f32.clear();
+            frames_f32.extend(values.iter().map(|&v| v as f32));
+            shown.values.clear();
+            shown.values.extend(frames_f32.iter().map(|&v| f64::from(v)));
+            track.refill(&shown, &mut pose);
+            black_box(&track);
+            Ok(())
+        }),
+    }
 }
 
 #[cfg(test)]

@@ -113,10 +113,22 @@ async fn player_shows_an_output_side_by_side_and_keeps_it_until_a_new_input() {
     assert_eq!(player.frame_count(), n);
     assert!(!player.has_output());
     let styled = demo_clip("demo_walk_old", 1).unwrap();
+    let styled_frames = get(&styled, "frameCount").as_f64().unwrap() as u32;
     let styled: js_sys::Float32Array = get(&styled, "frames").dyn_into().unwrap();
-    player
-        .set_output(&skeleton_json, 1.0 / 30.0, &styled.to_vec())
-        .unwrap();
+    assert!(
+        player
+            .set_output(&skeleton_json, 1.0 / 30.0, js_sys::Array::new().into())
+            .is_err(),
+        "frames must be a Float32Array"
+    );
+    assert!(!player.has_output());
+    // Twice: the second call refills the first's buffers (the α slider).
+    for _ in 0..2 {
+        let n = player
+            .set_output(&skeleton_json, 1.0 / 30.0, styled.clone().into())
+            .unwrap();
+        assert_eq!(n, styled_frames);
+    }
     assert!(player.has_output());
     player.set_layout("side").unwrap();
     assert_eq!(player.layout(), "side");

@@ -9,7 +9,8 @@
 // (default: the public GitHub copy, app/dataset.js; tests use the /dataset/
 // route of scripts/serve.mjs), paper=run (start the
 // paper grid at once), nodemo=1 (no demo training), gpCycles=N (cap GP
-// cycles: quick tests). A #f= or #r= fragment is a share link
+// cycles: quick tests), early=0 (no WebGL2 frames while WebGPU opens,
+// www/app/gpu-start.js). A #f= or #r= fragment is a share link
 // (www/app/share-open.js): it replaces the demo.
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG } from './protocol.js';
@@ -19,6 +20,7 @@ import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
 import { DEFAULT_BASE_URL } from './app/dataset.js';
 import { offerEarlyGpu } from './app/early-gpu.js';
+import { startPlayer } from './app/gpu-start.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -66,6 +68,7 @@ const pool = new WorkerPool({
 });
 
 // --- Canvas size in device pixels follows its CSS box. ---
+let gpu = null;
 function fitCanvas() {
   const dpr = window.devicePixelRatio || 1;
   const width = Math.max(1, Math.round(canvas.clientWidth * dpr));
@@ -74,8 +77,11 @@ function fitCanvas() {
     canvas.width = width;
     canvas.height = height;
   }
+  gpu?.fit(width, height);
   return [width, height];
 }
+
+const BACKEND_LABELS = { webgpu: 'WebGPU', webgl2: 'WebGL2' };
 
 /**
  * `auto` becomes WebGPU when the adapter index.html asked for at once
@@ -106,7 +112,21 @@ async function main() {
   // meanwhile (the app shows its input once the player exists). Wiring
   // the app only after the GPU opened lost files picked in that window.
   fitCanvas();
-  const playerReady = chooseBackend(params.get('backend') ?? 'auto').then((b) => wasm.createPlayer(canvas, b));
+  // WebGL2 draws at once on a stacked canvas while WebGPU opens, then hands
+  // over (www/app/gpu-start.js); body[data-backend] and data-frames-drawn
+  // (what the tests wait on) tell of the requested backend only, and the
+  // label says which one draws meanwhile.
+  gpu = startPlayer({
+    wasm,
+    canvas,
+    requested: params.get('backend') ?? 'auto',
+    chooseBackend,
+    // Not when index.html's device request has already been answered:
+    // WebGPU opens at once then, and a WebGL2 context would only hold the
+    // main thread (getContext waits on the GPU process).
+    earlyStart: params.get('early') !== '0' && performance.getEntriesByName('stylefilter:device-warm').length === 0,
+  });
+  const playerReady = gpu.player;
   // The tests reach the app through this handle (e.g. to make a Worker panic).
   const app = startApp({ pool, player: playerReady, params, setStatus, wasm });
   globalThis.stylefilterApp = app;
@@ -116,12 +136,23 @@ async function main() {
   }, (e) => showBanner(e?.code ?? 'worker', String(e?.message ?? e)));
 
   const player = await playerReady;
-  performance.mark('stylefilter:gpu-ready');
-  const backend = player.backend();
-  body.dataset.backend = backend;
-  body.dataset.playerReadyMs = performance.now().toFixed(0);
-  backendLabel.textContent = backend === 'webgpu' ? 'WebGPU' : backend === 'webgl2' ? 'WebGL2' : backend;
+  // WebGL2 was first on the stacked canvas: said until the handover.
+  if (gpu.early && player.backend() === 'webgl2') {
+    body.dataset.earlyBackend = 'webgl2';
+    backendLabel.textContent = 'WebGL2 (WebGPU opening…)';
+  }
   if (params.get('nodraw') === '1') player.setDrawSkeleton(false);
+  // Frames drawn by the requested backend (null until it draws).
+  let framesBefore = null;
+  gpu.final.then((final) => {
+    performance.mark('stylefilter:gpu-ready');
+    framesBefore = final.framesBefore;
+    body.dataset.backend = final.backend;
+    body.dataset.playerReadyMs = performance.now().toFixed(0);
+    backendLabel.textContent = BACKEND_LABELS[final.backend] ?? final.backend;
+  }, (e) => {
+    if (!mainPanicked) showBanner(e?.code ?? 'startup', String(e?.message ?? e));
+  });
 
   const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
   if (params.get('layout')) player.setLayout(params.get('layout'));
@@ -142,11 +173,21 @@ async function main() {
     player.resize(w, h);
     player.tick(nowMs / 1000);
     preview.update();
-    body.dataset.framesDrawn = String(player.framesDrawn);
+    // 0 while only the stacked WebGL2 canvas draws.
+    body.dataset.framesDrawn = String(framesBefore === null ? 0 : player.framesDrawn - framesBefore);
+    if (framesBefore !== null) {
+      // The first frame of the requested backend (after any WebGL2 start).
+      if (body.dataset.finalFrameMs === undefined && player.framesDrawn > framesBefore) {
+        body.dataset.finalFrameMs = performance.now().toFixed(1);
+        performance.mark('stylefilter:final-frame');
+      }
+    }
     // Milliseconds from navigation start (performance's time origin) to the
-    // first presented frame: tests/e2e/load.test.mjs reads and prints it.
+    // first presented frame, whichever backend drew it:
+    // tests/e2e/load.test.mjs reads and prints it.
     if (body.dataset.firstFrameMs === undefined && player.framesDrawn > 0) {
       body.dataset.firstFrameMs = performance.now().toFixed(1);
+      body.dataset.firstFrameBackend = player.backend();
       performance.mark('stylefilter:first-frame');
     }
     requestAnimationFrame(tick);

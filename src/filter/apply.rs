@@ -191,22 +191,39 @@ impl Applied {
     /// The filtered clip: same skeleton and channel layout as the input,
     /// heading and root path kept, timing per `options.speed`.
     pub fn output(&self, options: &ApplyOptions) -> Result<Clip, Error> {
-        options.check()?;
         let mut values = Vec::new();
-        self.output_values_into(options.alpha, &mut values)?;
-        let mut clip = Clip {
+        let frame_time_secs = self.output_into(options, &mut values)?;
+        Ok(Clip {
             name: self.template.name.clone(),
             skeleton: self.template.skeleton.clone(),
-            frame_time_secs: self.features.frame_time_secs,
+            frame_time_secs,
             values,
-        };
+        })
+    }
+
+    /// [`Applied::output`]'s channel values into `values` (resized as
+    /// needed, reused across calls), returning its frame time: what the α
+    /// slider calls, so a new α allocates nothing once `values` has the
+    /// size. Only [`SpeedMode::Resample`] (a new frame count) builds a clip
+    /// on the way.
+    pub fn output_into(&self, options: &ApplyOptions, values: &mut Vec<f64>) -> Result<f64, Error> {
+        options.check()?;
+        self.output_values_into(options.alpha, values)?;
+        let frame_time_secs = self.features.frame_time_secs;
         match options.speed {
-            SpeedMode::Keep => {}
-            SpeedMode::FrameTime => {
-                clip.frame_time_secs = self.template.frame_time_secs / self.step_ratio
+            SpeedMode::Keep => Ok(frame_time_secs),
+            SpeedMode::FrameTime => Ok(self.template.frame_time_secs / self.step_ratio),
+            SpeedMode::Resample => {
+                let clip = Clip {
+                    name: self.template.name.clone(),
+                    skeleton: self.template.skeleton.clone(),
+                    frame_time_secs,
+                    values: std::mem::take(values),
+                };
+                let clip = crate::retime::resample_by_speed(&clip, self.step_ratio)?;
+                *values = clip.values;
+                Ok(clip.frame_time_secs)
             }
-            SpeedMode::Resample => clip = crate::retime::resample_by_speed(&clip, self.step_ratio)?,
         }
-        Ok(clip)
     }
 }

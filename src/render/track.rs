@@ -37,35 +37,51 @@ pub struct PoseView<'a> {
 impl PoseTrack {
     /// Forward kinematics of every frame of `clip`.
     pub fn from_clip(clip: &Clip) -> PoseTrack {
+        let mut track = PoseTrack {
+            parents: Vec::new(),
+            frame_time_secs: clip.frame_time_secs,
+            frame_count: 0,
+            joints_world: Vec::new(),
+            end_sites_world: Vec::new(),
+            bounds: Aabb::default(),
+            root: None,
+        };
+        track.refill(clip, &mut Pose::with_capacity_for(&clip.skeleton));
+        track
+    }
+
+    /// [`PoseTrack::from_clip`] into this track's buffers, `pose` the
+    /// per-frame scratch: no allocation once the buffers have the size
+    /// (the α slider refills the output track on every move).
+    pub fn refill(&mut self, clip: &Clip, pose: &mut Pose) {
         let joints = clip.skeleton.joints.len();
         let frames = clip.frame_count();
-        let mut joints_world = Vec::with_capacity(frames * joints);
-        let mut end_sites_world = Vec::with_capacity(frames * joints);
+        self.joints_world.clear();
+        self.end_sites_world.clear();
+        self.joints_world.reserve(frames * joints);
+        self.end_sites_world.reserve(frames * joints);
         let mut bounds = Aabb::default();
-        let mut pose = Pose::with_capacity_for(&clip.skeleton);
         for frame in 0..frames {
-            pose_into(clip, frame, &mut pose);
+            pose_into(clip, frame, pose);
             for t in &pose.world_from_joint {
                 let p = Point3::from(t.translation.vector);
                 bounds.include(&p);
-                joints_world.push(p);
+                self.joints_world.push(p);
             }
             for end in &pose.end_site_positions {
                 if let Some(p) = end {
                     bounds.include(p);
                 }
-                end_sites_world.push(*end);
+                self.end_sites_world.push(*end);
             }
         }
-        PoseTrack {
-            parents: clip.skeleton.joints.iter().map(|j| j.parent).collect(),
-            frame_time_secs: clip.frame_time_secs,
-            frame_count: frames,
-            joints_world,
-            end_sites_world,
-            bounds,
-            root: clip.skeleton.roots().next(),
-        }
+        self.parents.clear();
+        self.parents
+            .extend(clip.skeleton.joints.iter().map(|j| j.parent));
+        self.frame_time_secs = clip.frame_time_secs;
+        self.frame_count = frames;
+        self.bounds = bounds;
+        self.root = clip.skeleton.roots().next();
     }
 
     pub fn frame_count(&self) -> usize {
@@ -143,6 +159,22 @@ mod tests {
             }
             assert_eq!(view.end_sites_world, &expected.end_site_positions[..]);
         }
+    }
+
+    #[test]
+    fn a_refilled_track_equals_a_fresh_one_and_keeps_its_buffers() {
+        let long = walker();
+        let (content, style) = DEMO_CATALOG[1];
+        let other = demo_clip(content, style, 1);
+        let mut track = PoseTrack::from_clip(&long);
+        let capacity = track.joints_world.capacity();
+        let at = track.joints_world.as_ptr();
+        let mut pose = Pose::with_capacity_for(&other.skeleton);
+        track.refill(&other, &mut pose);
+        assert_eq!(track, PoseTrack::from_clip(&other));
+        assert!(other.frame_count() <= long.frame_count());
+        assert_eq!(track.joints_world.capacity(), capacity, "no reallocation");
+        assert_eq!(track.joints_world.as_ptr(), at, "the same buffer");
     }
 
     #[test]

@@ -15,7 +15,7 @@ mod worker_api;
 pub use bench::BenchSession;
 pub use kinematics::world_positions;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
-pub use player::{create_player, Player};
+pub use player::{create_player, open_renderer, player_with_renderer, GpuRenderer, Player};
 pub use share::*;
 pub use study::*;
 pub use worker_api::{next_step_budget, WorkerSession};

@@ -20,6 +20,7 @@
 //! pixels relative to the canvas's top left).
 
 use super::js_error;
+use crate::kinematics::Pose;
 use crate::motion::Clip;
 use crate::render::camera::{DragMode, OrbitCamera, PointerGestures};
 use crate::render::geometry::{Viewport, LINE_STYLE};
@@ -30,7 +31,9 @@ use crate::render::scene::{
 };
 use crate::render::track::PoseTrack;
 use crate::skeleton::Skeleton;
+use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 use web_sys::HtmlCanvasElement;
 
 #[wasm_bindgen]
@@ -39,9 +42,11 @@ pub struct Player {
     input_name: String,
     input: Option<PoseTrack>,
     output: Option<PoseTrack>,
-    /// The last output skeleton, by its JSON: α changes resend the same
-    /// skeleton, and skipping the parse keeps `setOutput` cheap.
-    output_skeleton: Option<(String, Skeleton)>,
+    /// The last output: its skeleton's JSON (α changes resend the same
+    /// skeleton, and skipping the parse keeps `setOutput` cheap) and the
+    /// clip and buffers `setOutput` refills in place, so an α change
+    /// allocates nothing (see [`OutputBuffers`]).
+    output_buffers: Option<OutputBuffers>,
     playback: Playback,
     camera: OrbitCamera,
     /// Once the user orbits, pans or zooms, auto-framing stops until
@@ -54,11 +59,28 @@ pub struct Player {
     frames_drawn: u32,
 }
 
-/// Opens the GPU on `canvas`. `backend` is `"auto"`, `"webgpu"` or `"webgl2"`;
-/// `"auto"` asks the browser for one more adapter to detect WebGPU, so a
-/// page that already asked for one (www/main.js) names the backend instead.
-#[wasm_bindgen(js_name = createPlayer)]
-pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result<Player, JsValue> {
+/// A renderer opened on a canvas, not yet in a player: the page opens the
+/// WebGPU one while a WebGL2 player already draws on a stacked canvas, then
+/// hands it over ([`Player::set_renderer`]).
+#[wasm_bindgen]
+pub struct GpuRenderer {
+    renderer: Renderer,
+}
+
+#[wasm_bindgen]
+impl GpuRenderer {
+    /// `"webgpu"` or `"webgl2"`.
+    pub fn backend(&self) -> String {
+        self.renderer.backend_name().to_string()
+    }
+}
+
+/// Opens the GPU on `canvas` (see [`create_player`] for `backend`).
+#[wasm_bindgen(js_name = openRenderer)]
+pub async fn open_renderer(
+    canvas: HtmlCanvasElement,
+    backend: String,
+) -> Result<GpuRenderer, JsValue> {
     let choice = BackendChoice::parse(&backend).ok_or_else(|| {
         js_error(
             "param.invalid",
@@ -69,13 +91,29 @@ pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result
     let renderer = Renderer::new(wgpu::SurfaceTarget::Canvas(canvas), width, height, choice)
         .await
         .map_err(|e| js_error(e.code(), &e.to_string()))?;
+    Ok(GpuRenderer { renderer })
+}
+
+/// Opens the GPU on `canvas`. `backend` is `"auto"`, `"webgpu"` or `"webgl2"`;
+/// `"auto"` asks the browser for one more adapter to detect WebGPU, so a
+/// page that already asked for one (www/main.js) names the backend instead.
+#[wasm_bindgen(js_name = createPlayer)]
+pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result<Player, JsValue> {
+    Ok(player_with_renderer(open_renderer(canvas, backend).await?))
+}
+
+/// A player drawing with `renderer` (one [`open_renderer`] opened).
+#[wasm_bindgen(js_name = playerWithRenderer)]
+pub fn player_with_renderer(renderer: GpuRenderer) -> Player {
+    let renderer = renderer.renderer;
+    let (width, height) = renderer.size();
     let aspect = f64::from(width.max(1)) / f64::from(height.max(1));
-    Ok(Player {
+    Player {
         renderer,
         input_name: String::new(),
         input: None,
         output: None,
-        output_skeleton: None,
+        output_buffers: None,
         playback: Playback::new(0, 1.0 / 30.0),
         camera: OrbitCamera::framing(&Default::default(), aspect),
         camera_moved: false,
@@ -84,7 +122,20 @@ pub async fn create_player(canvas: HtmlCanvasElement, backend: String) -> Result
         trails: false,
         draw_skeleton: true,
         frames_drawn: 0,
-    })
+    }
+}
+
+/// What `setOutput` reuses from one call to the next.
+struct OutputBuffers {
+    skeleton_json: String,
+    /// The output as a clip (its values refilled from the frames).
+    clip: Clip,
+    /// The frames copied out of JS, before widening to f64.
+    frames_f32: Vec<f32>,
+    /// Forward kinematics' per-frame scratch.
+    pose: Pose,
+    /// The track of the previous output, refilled in place.
+    spare_track: Option<PoseTrack>,
 }
 
 fn parse_skeleton(skeleton_json: &str) -> Result<Skeleton, JsValue> {
@@ -92,20 +143,14 @@ fn parse_skeleton(skeleton_json: &str) -> Result<Skeleton, JsValue> {
         .map_err(|e| js_error("param.invalid", &format!("skeleton JSON: {e}")))
 }
 
-fn clip_from_parts(
-    name: &str,
-    skeleton: Skeleton,
-    frame_time_secs: f64,
-    frames: &[f32],
-) -> Result<Clip, JsValue> {
+/// Rejects frames that do not fill whole rows of `skeleton`, or a frame
+/// time that is not a positive number.
+fn check_frames(skeleton: &Skeleton, frame_time_secs: f64, len: usize) -> Result<(), JsValue> {
     let width = skeleton.channel_count();
-    if width == 0 || frames.len() % width != 0 {
+    if width == 0 || len % width != 0 {
         return Err(js_error(
             "param.invalid",
-            &format!(
-                "{} values do not fill rows of {width} channels",
-                frames.len()
-            ),
+            &format!("{len} values do not fill rows of {width} channels"),
         ));
     }
     if !(frame_time_secs.is_finite() && frame_time_secs > 0.0) {
@@ -114,6 +159,16 @@ fn clip_from_parts(
             &format!("frame time {frame_time_secs} s"),
         ));
     }
+    Ok(())
+}
+
+fn clip_from_parts(
+    name: &str,
+    skeleton: Skeleton,
+    frame_time_secs: f64,
+    frames: &[f32],
+) -> Result<Clip, JsValue> {
+    check_frames(&skeleton, frame_time_secs, frames.len())?;
     Ok(Clip {
         name: name.to_string(),
         skeleton,
@@ -175,6 +230,15 @@ impl Player {
         self.renderer.backend_name().to_string()
     }
 
+    /// Draws with `renderer` from now on (the WebGPU one, once it opened,
+    /// after a WebGL2 start): clips, transport, camera and layout stay;
+    /// the previous renderer is dropped, releasing its surface. The next
+    /// `resize` sizes it.
+    #[wasm_bindgen(js_name = setRenderer)]
+    pub fn set_renderer(&mut self, renderer: GpuRenderer) {
+        self.renderer = renderer.renderer;
+    }
+
     /// Shows a new input clip (FK of every frame, once); drops any output
     /// (it was filtered from the previous input) and re-enables
     /// auto-framing. Keeps play/pause, loop and speed. Returns the frame
@@ -200,7 +264,7 @@ impl Player {
             .set_clip(track.frame_count(), track.frame_time_secs);
         self.input = Some(track);
         self.input_name = name.to_string();
-        self.output = None;
+        self.clear_output();
         self.camera_moved = false;
         Ok(count)
     }
@@ -224,35 +288,75 @@ impl Player {
 
     /// Replaces only the filtered output (call it on every α change): the
     /// skeleton JSON is parsed only when it differs from the last one, then
-    /// FK of every frame. The output frame shown is the one at the input
-    /// frame's time, so a retimed output stays in step. Returns its frame
-    /// count.
+    /// FK of every frame into the previous output's buffers (no allocation
+    /// once they have the size). `frames` is a Float32Array of
+    /// `frameCount × channelCount` values. The output frame shown is the
+    /// one at the input frame's time, so a retimed output stays in step.
+    /// Returns its frame count.
     #[wasm_bindgen(js_name = setOutput)]
     pub fn set_output(
         &mut self,
         skeleton_json: &str,
         frame_time_secs: f64,
-        frames: &[f32],
+        frames: JsValue,
     ) -> Result<u32, JsValue> {
-        let skeleton = match &self.output_skeleton {
-            Some((json, skeleton)) if json == skeleton_json => skeleton.clone(),
+        let frames: Float32Array = frames
+            .dyn_into()
+            .map_err(|_| js_error("param.invalid", "setOutput: frames must be a Float32Array"))?;
+        let mut buffers = match self.output_buffers.take() {
+            Some(b) if b.skeleton_json == skeleton_json => b,
             _ => {
                 let skeleton = parse_skeleton(skeleton_json)?;
-                self.output_skeleton = Some((skeleton_json.to_string(), skeleton.clone()));
-                skeleton
+                OutputBuffers {
+                    skeleton_json: skeleton_json.to_string(),
+                    pose: Pose::with_capacity_for(&skeleton),
+                    clip: Clip {
+                        name: "output".into(),
+                        skeleton,
+                        frame_time_secs,
+                        values: Vec::new(),
+                    },
+                    frames_f32: Vec::new(),
+                    spare_track: None,
+                }
             }
         };
-        let clip = clip_from_parts("output", skeleton, frame_time_secs, frames)?;
-        let track = PoseTrack::from_clip(&clip);
+        let len = frames.length() as usize;
+        let checked = check_frames(&buffers.clip.skeleton, frame_time_secs, len);
+        if let Err(e) = checked {
+            self.output_buffers = Some(buffers);
+            return Err(e);
+        }
+        buffers.frames_f32.resize(len, 0.0);
+        frames.copy_to(&mut buffers.frames_f32);
+        buffers.clip.values.clear();
+        buffers
+            .clip
+            .values
+            .extend(buffers.frames_f32.iter().map(|&v| f64::from(v)));
+        buffers.clip.frame_time_secs = frame_time_secs;
+        // The track on show becomes the spare once replaced.
+        let mut track = match (self.output.take(), buffers.spare_track.take()) {
+            (Some(t), _) | (None, Some(t)) => t,
+            (None, None) => PoseTrack::from_clip(&Clip {
+                values: Vec::new(),
+                ..buffers.clip.clone()
+            }),
+        };
+        track.refill(&buffers.clip, &mut buffers.pose);
         let count = track.frame_count() as u32;
         self.output = Some(track);
+        self.output_buffers = Some(buffers);
         Ok(count)
     }
 
-    /// Shows the input alone.
+    /// Shows the input alone (the output's buffers are kept for the next
+    /// `setOutput`).
     #[wasm_bindgen(js_name = clearOutput)]
     pub fn clear_output(&mut self) {
-        self.output = None;
+        if let (Some(track), Some(buffers)) = (self.output.take(), self.output_buffers.as_mut()) {
+            buffers.spare_track = Some(track);
+        }
     }
 
     #[wasm_bindgen(getter, js_name = hasOutput)]

@@ -13,7 +13,9 @@ pub struct WorkerSession {
 }
 
 /// `{header, frames?, bytes?, startJob?}`: `header` is the reply's JSON.
-fn to_js(out: Outgoing) -> Object {
+/// The frames are copied into a fresh Float32Array (the Worker transfers
+/// it) and their buffer goes back to `session` for the next reply.
+fn to_js(out: Outgoing, session: &mut Session) -> Object {
     if out.panic_requested {
         panic!("deliberate panic requested by the worker (debugPanic)");
     }
@@ -21,11 +23,14 @@ fn to_js(out: Outgoing) -> Object {
     super::set(&result, "header", &out.json.into());
     match out.bulk {
         Bulk::None => {}
-        Bulk::Frames(values) => super::set(
-            &result,
-            "frames",
-            &Float32Array::from(values.as_slice()).into(),
-        ),
+        Bulk::Frames(values) => {
+            super::set(
+                &result,
+                "frames",
+                &Float32Array::from(values.as_slice()).into(),
+            );
+            session.recycle_frames(values);
+        }
         Bulk::Bytes(bytes) => {
             super::set(&result, "bytes", &Uint8Array::from(bytes.as_slice()).into())
         }
@@ -53,14 +58,14 @@ impl WorkerSession {
 
     /// Handles a request header (JSON) with its bulk bytes, if any.
     pub fn handle(&mut self, header: &str, bytes: Option<Vec<u8>>) -> Object {
-        to_js(self.session.handle_json(header, bytes.as_deref()))
+        let out = self.session.handle_json(header, bytes.as_deref());
+        to_js(out, &mut self.session)
     }
 
     /// One step of a training job; `undefined` once the job is gone.
     pub fn step(&mut self, job_id: &str, budget: u32, elapsed_secs: f64) -> Option<Object> {
-        self.session
-            .step(job_id, budget as usize, elapsed_secs)
-            .map(to_js)
+        let out = self.session.step(job_id, budget as usize, elapsed_secs)?;
+        Some(to_js(out, &mut self.session))
     }
 }
 

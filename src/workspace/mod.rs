@@ -284,6 +284,22 @@ impl Workspace {
         self.prepared(filter_id, clip_id)?.output(&options)
     }
 
+    /// [`Workspace::apply`]'s channel values into `values` (reused across
+    /// calls: the α slider's path allocates nothing once it has the size),
+    /// returning the output's frame time.
+    pub fn apply_into(
+        &mut self,
+        filter_id: &str,
+        clip_id: &str,
+        alpha: Option<f64>,
+        speed: SpeedMode,
+        values: &mut Vec<f64>,
+    ) -> Result<f64, Error> {
+        let options = files::apply_options(self.filter(filter_id)?, alpha, speed);
+        self.prepared(filter_id, clip_id)?
+            .output_into(&options, values)
+    }
+
     /// The filtered clip as BVH text with its file name: what
     /// `stylefilter apply` writes for this filter file and clip.
     pub fn export_bvh(

@@ -61,11 +61,25 @@ fn frames_f32(values: &[f64]) -> Vec<f32> {
 pub struct Session {
     workspace: Workspace,
     job_requests: BTreeMap<String, Option<u64>>,
+    /// The α slider's buffers, reused by every `apply`: the output's f64
+    /// channels, and the f32 frames the last reply carried, handed back by
+    /// the door once copied out ([`Session::recycle_frames`]).
+    apply_values: Vec<f64>,
+    spare_frames: Vec<f32>,
 }
 
 impl Session {
     pub fn new() -> Session {
         Session::default()
+    }
+
+    /// Takes back the frames of a reply once the door has copied them
+    /// out, so the next `apply` fills the same buffer (no allocation per α
+    /// change).
+    pub fn recycle_frames(&mut self, frames: Vec<f32>) {
+        if frames.capacity() > self.spare_frames.capacity() {
+            self.spare_frames = frames;
+        }
     }
 
     pub fn workspace(&self) -> &Workspace {
@@ -174,17 +188,22 @@ impl Session {
             } => {
                 let used_alpha =
                     alpha.or_else(|| ws.filter(&filter_id).ok().map(|f| f.default_alpha));
-                match ws.apply(&filter_id, &clip_id, alpha, speed) {
-                    Ok(clip) => {
+                let values = &mut self.apply_values;
+                match ws.apply_into(&filter_id, &clip_id, alpha, speed, values) {
+                    Ok(frame_time_secs) => {
+                        let channel_count = ws.clip(&clip_id).map_or(0, |c| c.channel_count());
+                        let mut frames = std::mem::take(&mut self.spare_frames);
+                        frames.clear();
+                        frames.extend(values.iter().map(|&v| v as f32));
                         let reply = Reply::Applied {
                             filter_id,
                             clip_id,
                             alpha: used_alpha.unwrap_or(f64::NAN),
-                            frame_time_secs: clip.frame_time_secs,
-                            frame_count: clip.frame_count(),
-                            channel_count: clip.channel_count(),
+                            frame_time_secs,
+                            frame_count: frames.len().checked_div(channel_count).unwrap_or(0),
+                            channel_count,
                         };
-                        Outgoing::new(id, reply, Bulk::Frames(frames_f32(&clip.values)))
+                        Outgoing::new(id, reply, Bulk::Frames(frames))
                     }
                     Err(e) => clip_error(id, &clip_id, &e),
                 }

@@ -167,6 +167,68 @@ fn alpha_changes_only_the_output_and_zero_gives_the_input_back() {
 }
 
 #[test]
+fn the_session_apply_fills_one_recycled_buffer_with_the_workspace_output_for_every_speed() {
+    let mut s = Session::new();
+    let n = demo_bvh(DemoContent::Walk, DemoStyle::Neutral);
+    let o = demo_bvh(DemoContent::Walk, DemoStyle::Old);
+    for (id, name, bytes) in [
+        ("n", "demo_walk_neutral.bvh", &n),
+        ("o", "demo_walk_old.bvh", &o),
+    ] {
+        let load = header(
+            "loadClip",
+            1,
+            &format!(r#","clipId":"{id}","name":"{name}""#),
+        );
+        assert_eq!(s.handle_json(&load, Some(bytes)).kind, Kind::ClipLoaded);
+    }
+    let mut ws = workspace_with_walks();
+    let (_, bytes, _) = train(&mut ws, "j");
+    ws.load_filter("f", &bytes).unwrap();
+    let load = header("loadFilter", 2, r#","filterId":"f""#);
+    assert_eq!(s.handle_json(&load, Some(&bytes)).kind, Kind::FilterLoaded);
+    let mut last_buffer = None;
+    for (k, (alpha, speed)) in [
+        (0.7, "keep"),
+        (1.3, "frameTime"),
+        (0.4, "resample"),
+        (1.0, "keep"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let apply = header(
+            "apply",
+            3 + k as u64,
+            &format!(r#","filterId":"f","clipId":"n","alpha":{alpha},"speed":"{speed}""#),
+        );
+        let out = s.handle_json(&apply, None);
+        assert_eq!(out.kind, Kind::Applied, "{}", out.json);
+        let mode = serde_json::from_value(Value::String(speed.into())).unwrap();
+        let expected = ws.apply("f", "n", Some(alpha), mode).unwrap();
+        let reply = parse(&out.json);
+        assert_eq!(reply["frameTimeSecs"], expected.frame_time_secs, "{speed}");
+        assert_eq!(reply["frameCount"], expected.frame_count(), "{speed}");
+        assert_eq!(reply["channelCount"], expected.channel_count(), "{speed}");
+        let Bulk::Frames(frames) = out.bulk else {
+            panic!("frames travel as bulk");
+        };
+        let as_f32: Vec<f32> = expected.values.iter().map(|&v| v as f32).collect();
+        assert_eq!(
+            frames, as_f32,
+            "{speed}: exactly the output's values as f32"
+        );
+        // What the door does once it copied them out: the next apply of
+        // the same size fills this buffer again.
+        if speed == "keep" && k > 0 {
+            assert_eq!(Some(frames.as_ptr()), last_buffer, "the recycled buffer");
+        }
+        last_buffer = Some(frames.as_ptr());
+        s.recycle_frames(frames);
+    }
+}
+
+#[test]
 fn a_mismatched_skeleton_names_the_joints_it_lacks() {
     let mut ws = workspace_with_walks();
     let (_, bytes, _) = train(&mut ws, "j");

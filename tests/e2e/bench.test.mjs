@@ -25,7 +25,8 @@ const targetDir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
 const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'release', 'stylefilter');
 
 const skip = skipWithoutShared('the bench comparison', DATASET_DIR);
-const live = useServedBrowser('webgl2');
+// Only when the test runs: a skipped file starts no server or browser.
+const live = skip ? null : useServedBrowser('webgl2');
 
 function checkFigures(side, results) {
   assert.ok(results.length >= 8, `${side}: only ${results.length} workloads`);

@@ -46,7 +46,13 @@ for (const backend of BACKENDS) {
         // requests got those (each took 0.2 to 1 s more on a busy page).
         const requests = await page.evaluate(() => globalThis.gpuRequests);
         assert.deepEqual(requests, backend === 'webgpu' ? { adapter: 1, device: 1 } : { adapter: 0, device: 0 }, label);
-        times.push(`${label}: first frame ${firstFrameMs.toFixed(0)} ms (document ${nav.responseEnd.toFixed(0)} ms, ` +
+        // On WebGPU, WebGL2 draws on a stacked canvas until the WebGPU
+        // device opens (www/app/gpu-start.js): both times are printed.
+        const by = state.firstFrameBackend === backend ? '' : ` by ${state.firstFrameBackend}, ${backend} from ${Number(state.finalFrameMs).toFixed(0)} ms`;
+        assert.equal(state.backend, backend);
+        assert.equal(await page.locator('#view-early').count(), 0, 'no stacked canvas once the requested backend draws');
+        if (backend === 'webgpu') assert.ok(Number(state.finalFrameMs) >= firstFrameMs, `final ${state.finalFrameMs} ms`);
+        times.push(`${label}: first frame ${firstFrameMs.toFixed(0)} ms${by} (document ${nav.responseEnd.toFixed(0)} ms, ` +
           `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms; ${nav.marks.join(', ')})`);
       }
       console.log(`navigation to first drawn frame on ${backend}, 127.0.0.1: ${times.join('; ')}`);

@@ -66,8 +66,9 @@ for (const backend of BACKENDS) {
         { timeout: 60_000 },
       );
       assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic requested by the worker/s);
-      // The page itself keeps drawing.
-      const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
+      // The page itself keeps drawing (counted from the requested backend's
+      // first frame, which may come after the banner: WebGL2 draws first).
+      const drawn = Number((await waitForFrames(page, 1)).framesDrawn);
       await page.waitForFunction((n) => Number(document.body.dataset.framesDrawn) > n + 2, drawn);
       assert.deepEqual(errors, []);
     });

@@ -40,15 +40,28 @@ describe('startup while the GPU opens (webgpu)', { skip: skipWithoutShared('the 
     await page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 3, null, { timeout: 20_000 });
     const closed = await page.evaluate(() => ({ ...document.body.dataset }));
     assert.equal(closed.backend, undefined, 'the GPU was still closed while the clips loaded');
-    assert.equal(closed.framesDrawn, undefined);
+    assert.equal(Number(closed.framesDrawn ?? 0), 0, 'no frame of the requested backend yet');
     assert.equal(closed.clip, 'demo_walk_neutral', 'the app chose its input before the player existed');
     const row = page.locator(`#clip-rows tr:has(td.name:text-is("${PICKED[1]}"))`);
     assert.equal(await row.locator('.role-select').inputValue(), 'styled');
+    // Meanwhile WebGL2 draws the clip on the canvas stacked over #view
+    // (www/app/gpu-start.js), and the label says so.
+    await page.waitForFunction(() => document.body.dataset.firstFrameBackend, null, { timeout: 20_000 });
+    assert.equal(await page.locator('#backend').textContent(), 'WebGL2 (WebGPU opening…)');
+    await page.waitForFunction(() => document.body.dataset.view && document.body.dataset.clip, null, { timeout: 20_000 });
+    let early;
+    for (let i = 0; i < 50 && !early?.hasSkeleton; i++) {
+      early = await checkSkeletonPixels(page, '#view-early');
+      if (!early.hasSkeleton) await page.waitForTimeout(100);
+    }
+    assert.ok(early.hasSkeleton, `WebGL2 draws the input while WebGPU opens: ${JSON.stringify(early)}`);
 
     await page.evaluate(() => globalThis.releaseGpu());
     const state = await waitForFrames(page, 3, 20_000);
     assert.equal(state.error, undefined, `banner: ${state.banner}`);
     assert.equal(state.backend, 'webgpu');
+    assert.equal(await page.locator('#backend').textContent(), 'WebGPU');
+    assert.equal(await page.locator('#view-early').count(), 0, 'the stacked WebGL2 canvas left at the handover');
     assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the input chosen earlier is drawn');
     assert.deepEqual(errors, []);
   });

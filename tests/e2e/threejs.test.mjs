@@ -24,7 +24,8 @@ const BANDAI_SAMPLE = [
 ];
 
 const skip = skipWithoutShared('the three.js comparison', DIALECTS_DIR, DATASET_DIR);
-const live = useServedBrowser('webgl2');
+// Only when the test runs: a skipped file starts no server or browser.
+const live = skip ? null : useServedBrowser('webgl2');
 
 test('every dialect file and a Bandai Namco sample match three.js BVHLoader within 1e-3', { skip }, async () => {
   const { page, errors } = await openPage(live.browser.context, `${live.base}tests/e2e/pages/threejs.html`);

@@ -1,0 +1,105 @@
+// The preview's GPU start: WebGL2 may draw first while WebGPU opens.
+//
+// Measured (scripts/gpu-startup.mjs, fresh profile, swiftshader): a bare
+// page gets its WebGPU device 5 to 50 ms after the adapter, but the app's
+// page waits 0.5 to 1.5 s for it, and so does a page with only the app's
+// markup and stylesheet and none of its scripts (without the app panel,
+// the device came as fast as on the bare page): the GPU process is busy
+// with the page's first paint then. A WebGL2 context is often ready
+// sooner. So when WebGPU may be used, both open at once: the requested
+// renderer on #view, and a WebGL2 player on a canvas stacked over it.
+// Whichever is first draws; when WebGL2 was first, it hands its player
+// over when WebGPU opens (`Player.setRenderer`: clips, transport and
+// camera stay) and the stacked canvas leaves. The page says which backend
+// draws at each moment (main.js).
+//
+// Usage: const gpu = startPlayer({ wasm, canvas, requested, chooseBackend });
+//   gpu.player: the Player (resolves as soon as it can draw);
+//   gpu.final: resolves with {backend, framesBefore} once the requested
+//   backend draws on `canvas` (at once when there is no handover;
+//   framesBefore: the frames the stacked WebGL2 canvas drew);
+//   gpu.fit(width, height): keeps the stacked canvas's size with #view's.
+
+/** A canvas laid over `canvas` (its static position), pointer events passing through. */
+function stackedCanvas(canvas) {
+  const early = document.createElement('canvas');
+  early.id = 'view-early';
+  early.setAttribute('aria-hidden', 'true');
+  early.width = canvas.width;
+  early.height = canvas.height;
+  Object.assign(early.style, {
+    position: 'absolute',
+    width: `${canvas.clientWidth}px`,
+    height: `${canvas.clientHeight}px`,
+    pointerEvents: 'none',
+  });
+  canvas.before(early);
+  return early;
+}
+
+export function startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart = true }) {
+  // `?backend=webgl2`, or no WebGPU in this browser: one renderer, as before.
+  if (!earlyStart || requested === 'webgl2' || !navigator.gpu) {
+    const player = chooseBackend(requested).then((b) => wasm.createPlayer(canvas, b));
+    return { player, final: player.then((p) => ({ backend: p.backend(), framesBefore: 0 })), early: false, fit() {} };
+  }
+  // Both open at once: the requested renderer on #view, WebGL2 on the
+  // stacked canvas. Whichever is first makes the player; when the
+  // requested one wins, the WebGL2 one is not used at all.
+  let early = stackedCanvas(canvas);
+  const dropEarly = () => {
+    early?.remove();
+    early = null;
+  };
+  const opening = chooseBackend(requested).then((b) => wasm.openRenderer(canvas, b));
+  const earlyPlayer = wasm.createPlayer(early, 'webgl2').catch(() => null);
+  const first = Promise.race([
+    opening.then((renderer) => ({ renderer }), (error) => ({ error })),
+    earlyPlayer.then((p) => ({ p })),
+  ]);
+  const player = first.then(async ({ renderer, p, error }) => {
+    if (renderer) {
+      // The requested backend was first: no handover, WebGL2 unused.
+      earlyPlayer.then((unused) => unused?.free());
+      dropEarly();
+      return wasm.playerWithRenderer(renderer);
+    }
+    if (p) return p; // WebGL2 draws; the handover follows (final).
+    if (error) {
+      // The requested backend failed first: WebGL2 draws if it can, and
+      // `final` reports the failure.
+      const fallback = await earlyPlayer;
+      if (fallback) return fallback;
+      throw error;
+    }
+    // WebGL2 failed first: the requested backend alone.
+    dropEarly();
+    return wasm.playerWithRenderer(await opening);
+  });
+  const final = player.then(async (p) => {
+    if (!early) return { backend: p.backend(), framesBefore: 0 };
+    const opened = await opening;
+    const framesBefore = p.framesDrawn;
+    p.setRenderer(opened);
+    // One frame on #view now, so the stacked canvas leaves with the
+    // picture already under it (no blank frame between the two).
+    p.resize(canvas.width, canvas.height);
+    p.tick(performance.now() / 1000);
+    dropEarly();
+    return { backend: p.backend(), framesBefore };
+  });
+  return {
+    player,
+    final,
+    early: true,
+    fit(width, height) {
+      if (!early) return;
+      early.style.width = `${canvas.clientWidth}px`;
+      early.style.height = `${canvas.clientHeight}px`;
+      if (early.width !== width || early.height !== height) {
+        early.width = width;
+        early.height = height;
+      }
+    },
+  };
+}
