@@ -412,7 +412,11 @@ pub fn filter_workloads(
 
 /// `filter_alpha_<frames>f` (see [`filter_workloads`]): each call moves α
 /// a little, as the slider does.
-fn alpha_workload(applied: crate::filter::Applied, input: Clip, options: ApplyOptions) -> Workload<'static> {
+fn alpha_workload(
+    applied: crate::filter::Applied,
+    input: Clip,
+    options: ApplyOptions,
+) -> Workload<'static> {
     let mut values = Vec::new();
     let mut frames_f32: Vec<f32> = Vec::new();
     let mut shown = Clip {
@@ -437,7 +441,9 @@ fn alpha_workload(applied: crate::filter::Applied, input: Clip, options: ApplyOp
             frames_f32.clear();
             frames_f32.extend(values.iter().map(|&v| v as f32));
             shown.values.clear();
-            shown.values.extend(frames_f32.iter().map(|&v| f64::from(v)));
+            shown
+                .values
+                .extend(frames_f32.iter().map(|&v| f64::from(v)));
             track.refill(&shown, &mut pose);
             black_box(&track);
             Ok(())
