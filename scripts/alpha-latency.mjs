@@ -85,10 +85,46 @@ for (const root of roots) {
       ready.push(tReady - t0);
       drawn.push(tDrawn - t0);
     }
-    return { ready, drawn, frames: body.dataset.outputFrames };
+    // The parts: the Worker's apply round trip alone, and the Player's
+    // setOutput alone, each timed on its own.
+    const filterId = document.getElementById('filter').value;
+    const trip = [], set = [];
+    let last = null;
+    for (let i = 0; i < moves; i++) {
+      const t0 = performance.now();
+      last = await app.pool.request(0, 'apply', { filterId, clipId: clip.id, alpha: 0.5 + (i % 10) * 0.1, speed: 'frameTime' });
+      trip.push(performance.now() - t0);
+    }
+    // main.js's handle (absent in older copies: then only the round trip).
+    const player = globalThis.stylefilterPlayer ?? null;
+    if (player) {
+      for (let i = 0; i < moves; i++) {
+        const t0 = performance.now();
+        player.setOutput(clip.summary.skeletonJson, last.frameTimeSecs, last.frames);
+        set.push(performance.now() - t0);
+      }
+    }
+    // The Worker's wasm work alone: the same session API on this thread.
+    const wasm = await import('/pkg/stylefilter.js');
+    const session = new wasm.WorkerSession();
+    const header = (type, id, fields) => JSON.stringify({ v: 2, id, type, ...fields });
+    const clipBytes = new Uint8Array(clip.source.bytes);
+    session.handle(header('loadClip', 1, { clipId: 'c', name: clip.name }), clipBytes);
+    session.handle(header('loadFilter', 2, { filterId: 'f' }), new Uint8Array(app.filters.get(filterId).bytes));
+    const handle = [];
+    for (let i = 0; i < moves; i++) {
+      const t0 = performance.now();
+      const out = session.handle(header('apply', 3 + i, { filterId: 'f', clipId: 'c', alpha: 0.5 + (i % 10) * 0.1, speed: 'frameTime' }));
+      handle.push(performance.now() - t0);
+      if (!out.frames) throw new Error(out.header);
+    }
+    session.free();
+    return { ready, drawn, trip, set, handle, frames: body.dataset.outputFrames };
   }, { files, moves });
   console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
-    `drawn median ${median(result.drawn).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
+    `drawn median ${median(result.drawn).toFixed(2)} ms; Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
+    `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
+    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
   if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
   await browser.close();
   server.close();

@@ -136,6 +136,8 @@ async function main() {
   }, (e) => showBanner(e?.code ?? 'worker', String(e?.message ?? e)));
 
   const player = await playerReady;
+  // Measurements reach the player through this (scripts/alpha-latency.mjs).
+  globalThis.stylefilterPlayer = player;
   // WebGL2 was first on the stacked canvas: said until the handover.
   if (gpu.early && player.backend() === 'webgl2') {
     body.dataset.earlyBackend = 'webgl2';
