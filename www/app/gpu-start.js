@@ -1,17 +1,21 @@
 // The preview's GPU start: WebGL2 may draw first while WebGPU opens.
 //
-// Measured (scripts/gpu-startup.mjs, fresh profile, swiftshader): a bare
-// page gets its WebGPU device 5 to 50 ms after the adapter, but the app's
-// page waits 0.5 to 1.5 s for it, and so does a page with only the app's
-// markup and stylesheet and none of its scripts (without the app panel,
-// the device came as fast as on the bare page): the GPU process is busy
-// with the page's first paint then. A WebGL2 context is often ready
-// sooner. So when WebGPU may be used, both open at once: the requested
+// Measured (scripts/gpu-startup.mjs, fresh profile, headless swiftshader,
+// a loaded 2-core machine): a bare page gets its WebGPU device 5 to 50 ms
+// after the adapter (first frame, median of 5: 534 ms), whatever limits it
+// asks for, but the app's page waits 0.5 to 1.5 s for it, and so does a
+// page with only the app's markup and stylesheet and none of its scripts
+// (1,029 ms; without the app panel 706 ms, as the bare page): the GPU
+// process is busy with the page's first paint then. A WebGL2 context is
+// often ready sooner. So when WebGPU may be used and index.html's device
+// request has not been answered yet, both open at once: the requested
 // renderer on #view, and a WebGL2 player on a canvas stacked over it.
 // Whichever is first draws; when WebGL2 was first, it hands its player
 // over when WebGPU opens (`Player.setRenderer`: clips, transport and
-// camera stay) and the stacked canvas leaves. The page says which backend
-// draws at each moment (main.js).
+// camera stay) and the stacked canvas leaves. The cost: getContext waits
+// on the GPU process on the main thread, so WebGPU's own first frame came
+// about 0.3 s later than without the WebGL2 start (scripts/first-frame.mjs
+// with `.` and `.?early=0`). The page says which backend draws (main.js).
 //
 // Usage: const gpu = startPlayer({ wasm, canvas, requested, chooseBackend });
 //   gpu.player: the Player (resolves as soon as it can draw);
