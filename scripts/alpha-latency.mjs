@@ -1,0 +1,131 @@
+#!/usr/bin/env node
+// The α slider's latency on the app page, for one or more copies of the app
+// (folders with index.html, www/ and a built pkg/), measured in alternation:
+// a 1,000-frame clip (dataset-1_walk_normal_001.bvh's frames repeated, as
+// the bench suite's apply workloads do) is filtered by a quickly trained
+// filter (the four bench walks, unified preset, a few GP cycles), then the
+// slider is moved ROUNDS times. Per move: `ready`, from the slider's input
+// event to the player holding the new output (the page's data-applied
+// counter, seen by a MutationObserver, not a polling loop), and `drawn`,
+// to the first frame presented after that. Prints medians per copy.
+//
+//   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu] [ROOT...]
+//
+// Needs ../shared (the dataset, served under /dataset/).
+import { readFileSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
+import { DATASET_DIR, startServer } from './serve.mjs';
+
+const args = process.argv.slice(2);
+function option(name, fallback) {
+  const i = args.indexOf(name);
+  if (i < 0) return fallback;
+  const value = args[i + 1];
+  args.splice(i, 2);
+  return value;
+}
+const moves = Number(option('--moves', '30'));
+const backend = option('--backend', 'webgl2');
+const FRAMES = 1000;
+const roots = (args.length ? args : ['.']).map((r) => resolve(r));
+
+/** `name`'s MOTION rows repeated to `frames` rows: a valid BVH text. */
+function repeatedBvh(name, frames) {
+  const text = readFileSync(join(DATASET_DIR, name), 'utf8');
+  const at = text.search(/^Frames:/m);
+  const lines = text.slice(at).split('\n');
+  const rows = lines.slice(2).filter((l) => l.trim());
+  const out = Array.from({ length: frames }, (_, i) => rows[i % rows.length]);
+  return `${text.slice(0, at)}Frames: ${frames}\n${lines[1]}\n${out.join('\n')}\n`;
+}
+
+const WALKS = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_normal_002.bvh', 'dataset-1_walk_old_001.bvh', 'dataset-1_walk_old_002.bvh'];
+const files = [
+  ...WALKS.map((name) => ({ name, text: readFileSync(join(DATASET_DIR, name), 'utf8') })),
+  { name: 'walk_1000f.bvh', text: repeatedBvh(WALKS[0], FRAMES), test: true },
+];
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+for (const root of roots) {
+  const { server, url } = await startServer({ root });
+  const browser = await launch(backend);
+  const page = await browser.context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(`${url}?backend=${backend}&nodemo=1&gpCycles=3`);
+  await waitForFrames(page, 1);
+  const result = await page.evaluate(async ({ files, moves }) => {
+    const app = globalThis.stylefilterApp;
+    const enc = new TextEncoder();
+    await app.addFiles(files.map((f) => ({ name: f.name, bytes: enc.encode(f.text).buffer, ...(f.test ? { role: { role: 'test' } } : {}) })));
+    const [jobId] = app.startTraining();
+    const filter = await app.jobs.get(jobId).done;
+    if (!filter) throw new Error('training failed');
+    const clip = [...app.clips.values()].find((c) => c.name === 'walk_1000f.bvh');
+    document.getElementById('apply-clip').value = clip.id;
+    await app.applyNow();
+    const body = document.body;
+    // Resolves at the first change of body[data-<attr>] after the call.
+    const changed = (attr) => new Promise((ok) => {
+      const obs = new MutationObserver(() => { obs.disconnect(); ok(performance.now()); });
+      obs.observe(body, { attributes: true, attributeFilter: [attr] });
+    });
+    const slider = document.getElementById('alpha');
+    const ready = [], drawn = [];
+    for (let i = 0; i < moves; i++) {
+      const alpha = (0.5 + (i % 10) * 0.1).toFixed(2);
+      const applied = changed('data-applied');
+      const t0 = performance.now();
+      slider.value = alpha;
+      slider.dispatchEvent(new Event('input'));
+      const tReady = await applied;
+      const tDrawn = await changed('data-frames-drawn');
+      ready.push(tReady - t0);
+      drawn.push(tDrawn - t0);
+    }
+    // The parts: the Worker's apply round trip alone, and the Player's
+    // setOutput alone, each timed on its own.
+    const filterId = document.getElementById('filter').value;
+    const trip = [], set = [];
+    let last = null;
+    for (let i = 0; i < moves; i++) {
+      const t0 = performance.now();
+      last = await app.pool.request(0, 'apply', { filterId, clipId: clip.id, alpha: 0.5 + (i % 10) * 0.1, speed: 'frameTime' });
+      trip.push(performance.now() - t0);
+    }
+    // main.js's handle (absent in older copies: then only the round trip).
+    const player = globalThis.stylefilterPlayer ?? null;
+    if (player) {
+      for (let i = 0; i < moves; i++) {
+        const t0 = performance.now();
+        player.setOutput(clip.summary.skeletonJson, last.frameTimeSecs, last.frames);
+        set.push(performance.now() - t0);
+      }
+    }
+    // The Worker's wasm work alone: the same session API on this thread.
+    const wasm = await import('/pkg/stylefilter.js');
+    const session = new wasm.WorkerSession();
+    const header = (type, id, fields) => JSON.stringify({ v: 2, id, type, ...fields });
+    const clipBytes = new Uint8Array(clip.source.bytes);
+    session.handle(header('loadClip', 1, { clipId: 'c', name: clip.name }), clipBytes);
+    session.handle(header('loadFilter', 2, { filterId: 'f' }), new Uint8Array(app.filters.get(filterId).bytes));
+    const handle = [];
+    for (let i = 0; i < moves; i++) {
+      const t0 = performance.now();
+      const out = session.handle(header('apply', 3 + i, { filterId: 'f', clipId: 'c', alpha: 0.5 + (i % 10) * 0.1, speed: 'frameTime' }));
+      handle.push(performance.now() - t0);
+      if (!out.frames) throw new Error(out.header);
+    }
+    session.free();
+    return { ready, drawn, trip, set, handle, frames: body.dataset.outputFrames };
+  }, { files, moves });
+  console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
+    `drawn median ${median(result.drawn).toFixed(2)} ms; Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
+    `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
+    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
+  if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
+  await browser.close();
+  server.close();
+}
