@@ -59,6 +59,40 @@ pub fn noise_floor_knob(params: &mut LearnParams) -> Result<()> {
     Ok(())
 }
 
+/// Experiment knob `STYLEFILTER_MGPM`: comma-separated `raw` (phase
+/// coordinates as stored), `whole` (every frame, not only the steady
+/// part), `cycles=S1/FULL` (SCG cycles of the two stages), so the closure
+/// and Table I can compare the MGPM fit settings on the same build.
+pub fn mgpm_knob(params: &mut LearnParams) -> Result<()> {
+    let Ok(v) = std::env::var("STYLEFILTER_MGPM") else {
+        return Ok(());
+    };
+    for token in v.split(',').filter(|t| !t.is_empty()) {
+        match token {
+            "raw" => params.mgpm.phase_coordinates = stylefilter::mgpm::PhaseCoordinates::Raw,
+            "whole" => params.mgpm.steady_only = false,
+            other => {
+                let cycles = other
+                    .strip_prefix("cycles=")
+                    .with_context(|| format!("STYLEFILTER_MGPM: unknown {other:?}"))?;
+                let (stage1, full) = cycles
+                    .split_once('/')
+                    .context("STYLEFILTER_MGPM: cycles=S1/FULL")?;
+                params.mgpm.stage1_cycles = stage1.parse()?;
+                params.mgpm.cycles = full.parse()?;
+            }
+        }
+    }
+    eprintln!(
+        "mgpm: {:?}, steady only {}, cycles {} + {}",
+        params.mgpm.phase_coordinates,
+        params.mgpm.steady_only,
+        params.mgpm.stage1_cycles,
+        params.mgpm.cycles
+    );
+    Ok(())
+}
+
 pub fn parse_preset(name: &str) -> Result<Preset> {
     Preset::from_name(name).with_context(|| format!("unknown preset {name:?} (paper, unified)"))
 }
@@ -228,7 +262,11 @@ pub fn table(data: &Path, preset: Preset) -> Result<()> {
         if clips.is_empty() {
             continue;
         }
-        let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
+        let mut learner = Learner::new(&clips, {
+            let mut params = LearnParams::preset(preset);
+            mgpm_knob(&mut params)?;
+            params
+        })?;
         learner.run()?;
         let means = learner.mean_motions();
         let m = means.first().context("no mean motion")?;
@@ -269,6 +307,7 @@ pub fn closure(
         params.mean_offset = v == "1";
     }
     noise_floor_knob(&mut params)?;
+    mgpm_knob(&mut params)?;
     let cells = closure_table(&library, &params, training, alphas, |a, c, _| {
         eprintln!("trained {a} (without {c})");
     })?;
