@@ -16,15 +16,10 @@ import { readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { DATASET_DIR, startServer } from './serve.mjs';
+import { takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
-function option(name, fallback) {
-  const i = args.indexOf(name);
-  if (i < 0) return fallback;
-  const value = args[i + 1];
-  args.splice(i, 2);
-  return value;
-}
+const option = (name, fallback) => takeOption(args, name, fallback);
 const moves = Number(option('--moves', '30'));
 const backend = option('--backend', 'webgl2');
 const FRAMES = 1000;

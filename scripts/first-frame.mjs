@@ -16,15 +16,10 @@
 import { resolve } from 'node:path';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { startServer } from './serve.mjs';
+import { takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
-function option(name, fallback) {
-  const i = args.indexOf(name);
-  if (i < 0) return fallback;
-  const value = args[i + 1];
-  args.splice(i, 2);
-  return value;
-}
+const option = (name, fallback) => takeOption(args, name, fallback);
 const rounds = Number(option('--rounds', '3'));
 const backends = option('--backends', 'webgl2,webgpu').split(',');
 // Extra query parameters for the page (main.js lists them), e.g. nodemo=1.

@@ -18,15 +18,10 @@ import { join } from 'node:path';
 import { tmpdir } from 'node:os';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { REPO_ROOT, startServer } from './serve.mjs';
+import { takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
-function option(name, fallback) {
-  const i = args.indexOf(name);
-  if (i < 0) return fallback;
-  const value = args[i + 1];
-  args.splice(i, 2);
-  return value;
-}
+const option = (name, fallback) => takeOption(args, name, fallback);
 const rounds = Number(option('--rounds', '3'));
 const variants = option('--variants', 'default,wgpu,adapter-max,low-power').split(',');
 const withApp = args.includes('--app');

@@ -13,15 +13,10 @@
 // biggest functions whose name contains TEXT; --top sets how many rows print.
 import { readFileSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
+import { takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
-function option(name, fallback) {
-  const i = args.indexOf(name);
-  if (i < 0) return fallback;
-  const value = args[i + 1];
-  args.splice(i, 2);
-  return value;
-}
+const option = (name, fallback) => takeOption(args, name, fallback);
 const depth = Number(option('--depth', '1'));
 const top = Number(option('--top', '40'));
 const grep = option('--grep', null);
