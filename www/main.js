@@ -140,7 +140,6 @@ async function main() {
   globalThis.stylefilterPlayer = player;
   // WebGL2 was first on the stacked canvas: said until the handover.
   if (gpu.early && player.backend() === 'webgl2') {
-    body.dataset.earlyBackend = 'webgl2';
     backendLabel.textContent = 'WebGL2 (WebGPU opening…)';
   }
   if (params.get('nodraw') === '1') player.setDrawSkeleton(false);

@@ -3,7 +3,9 @@
 //! their contents and roles, the attribute, the preset and its one
 //! overridable knob. A few hundred bytes. Training is deterministic, so
 //! the receiver's Worker ends with the sender's filter bit for bit (same
-//! clip bytes, same preset).
+//! clip bytes, same preset, same build: a release that changes a preset's
+//! defaults, as the MGPM fit settings did, retrains an older link to that
+//! release's filter).
 //!
 //! URLs are hostile input too: the base must be `http(s)://` and every
 //! clip path a plain relative path (no scheme, no `..`, URL-safe

@@ -316,7 +316,8 @@ impl Learner {
         &self.means
     }
 
-    /// Runs at most `budget` optimiser cycles (at least one), stopping
+    /// Runs about `budget` optimiser cycles (at least one; a GP part's
+    /// lockstep round may overshoot it, see `MultiGpTrainer::step`), stopping
     /// early at the end of a content's phase matching or a GP part so the
     /// caller sees each stage change.
     pub fn step(&mut self, budget: usize) -> Result<LearnProgress, Error> {

@@ -111,7 +111,7 @@ fn fit_lanes(
 ) -> Vec<Option<LaneFit>> {
     let count = nats.len();
     assert!(
-        count <= LANES && targets.len() == count,
+        (1..=LANES).contains(&count) && targets.len() == count,
         "lanes: batch size"
     );
     let n = inputs.n();
@@ -352,7 +352,10 @@ fn gradient_lanes(
     scratch: &mut LaneScratch,
 ) {
     let count = fits.len();
-    assert!(count <= LANES && out.len() == count, "lanes: batch size");
+    assert!(
+        (1..=LANES).contains(&count) && out.len() == count,
+        "lanes: batch size"
+    );
     let n = inputs.n();
     let pairs = n * n.saturating_sub(1) / 2;
     let scales_len = fits[0].nat.scales.len();

@@ -140,8 +140,11 @@ impl MultiGpTrainer {
         }
     }
 
-    /// Runs up to `budget_cycles` SCG cycles in all, starting the next
-    /// output's run whenever one stops.
+    /// Runs about `budget_cycles` SCG cycles in all. Independent outputs
+    /// run in lockstep rounds of one cycle per running output, so a step
+    /// ends after the round that reaches the budget and may exceed it by
+    /// up to one round (outputs − 1 cycles); a shared run stops at the
+    /// budget.
     pub fn step(&mut self, budget_cycles: usize) -> MultiProgress {
         if self.config.coupling == OutputCoupling::Independent {
             return self.step_lockstep(budget_cycles);

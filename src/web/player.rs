@@ -335,7 +335,7 @@ impl Player {
             .values
             .extend(buffers.frames_f32.iter().map(|&v| f64::from(v)));
         buffers.clip.frame_time_secs = frame_time_secs;
-        // The track on show becomes the spare once replaced.
+        // Refill the shown track in place, else the one `clearOutput` kept.
         let mut track = match (self.output.take(), buffers.spare_track.take()) {
             (Some(t), _) | (None, Some(t)) => t,
             (None, None) => PoseTrack::from_clip(&Clip {

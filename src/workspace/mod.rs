@@ -196,7 +196,7 @@ impl Workspace {
         Ok(progress)
     }
 
-    /// Runs at most `budget` optimiser cycles of a job. `Ok(None)`: there
+    /// Runs about `budget` optimiser cycles of a job (`Learner::step`). `Ok(None)`: there
     /// is no such job (it was cancelled); on an error the job is dropped.
     pub fn step_training(
         &mut self,

@@ -55,13 +55,15 @@ export function startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart
     early?.remove();
     early = null;
   };
-  const opening = chooseBackend(requested).then((b) => wasm.openRenderer(canvas, b));
+  // `null` when the choice fell to WebGL2 (no adapter or device): the
+  // stacked canvas's player is then the only one, with no second context.
+  const opening = chooseBackend(requested).then((b) => (b === 'webgl2' ? null : wasm.openRenderer(canvas, b)));
   const earlyPlayer = wasm.createPlayer(early, 'webgl2').catch(() => null);
   const first = Promise.race([
-    opening.then((renderer) => ({ renderer }), (error) => ({ error })),
+    opening.then((renderer) => ({ renderer, answered: true }), (error) => ({ error, answered: true })),
     earlyPlayer.then((p) => ({ p })),
   ]);
-  const player = first.then(async ({ renderer, p, error }) => {
+  const player = first.then(async ({ renderer, p, error, answered }) => {
     if (renderer) {
       // The requested backend was first: no handover, WebGL2 unused.
       earlyPlayer.then((unused) => unused?.free());
@@ -69,20 +71,26 @@ export function startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart
       return wasm.playerWithRenderer(renderer);
     }
     if (p) return p; // WebGL2 draws; the handover follows (final).
-    if (error) {
-      // The requested backend failed first: WebGL2 draws if it can, and
-      // `final` reports the failure.
+    if (answered) {
+      // The requested backend failed, or WebGL2 was chosen, before the
+      // stacked canvas's player was ready: that player draws if it can.
       const fallback = await earlyPlayer;
       if (fallback) return fallback;
-      throw error;
+      dropEarly();
+      if (error) throw error;
+      return wasm.createPlayer(canvas, 'webgl2');
     }
     // WebGL2 failed first: the requested backend alone.
     dropEarly();
-    return wasm.playerWithRenderer(await opening);
+    const opened = await opening;
+    return opened ? wasm.playerWithRenderer(opened) : wasm.createPlayer(canvas, 'webgl2');
   });
   const final = player.then(async (p) => {
     if (!early) return { backend: p.backend(), framesBefore: 0 };
-    const opened = await opening;
+    // No WebGPU after all (it failed, or WebGL2 was chosen): the stacked
+    // canvas's WebGL2 player stays, and is what the page reports.
+    const opened = await opening.catch(() => null);
+    if (!opened) return { backend: p.backend(), framesBefore: 0 };
     const framesBefore = p.framesDrawn;
     p.setRenderer(opened);
     // One frame on #view now, so the stacked canvas leaves with the
