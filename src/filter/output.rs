@@ -21,6 +21,10 @@ use crate::rotation::exp_from_parts;
 use crate::trig::{atan2_slice, sin_cos_slice};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
+/// Frames per pass of [`Applied::output_values_into`]: long trig loops
+/// (`CHUNK_FRAMES ×` the filter's slots) with scratch that stays in cache.
+const CHUNK_FRAMES: usize = 32;
+
 /// One three-dimension slot of the filter's pose vector.
 #[derive(Clone, Debug)]
 pub(super) struct FilterSlot {
@@ -71,19 +75,28 @@ impl Applied {
             return Ok(());
         }
         let n = self.slots.len();
-        // Per-frame scratch, allocated once per call: each pass over the
-        // slots is a simple loop, and the trig ones vectorise.
-        let mut vs = vec![Vector3::zeros(); n];
-        let (mut norms, mut halves) = (vec![0.0; n], vec![0.0; n]);
-        let (mut sines, mut cosines) = (vec![0.0; n], vec![0.0; n]);
-        let (mut ys, mut xs, mut angles) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-        let mut closed = vec![false; n];
+        // Scratch for a chunk of frames, allocated once per call: each pass
+        // over the chunk's slots is a simple loop, and the trig ones (one
+        // call per chunk, long enough to vectorise well) are branch-free.
+        let chunk = CHUNK_FRAMES.min(plan.frame_count()).max(1);
+        let mut vs = vec![Vector3::zeros(); chunk * n];
+        let (mut norms, mut halves) = (vec![0.0; chunk * n], vec![0.0; chunk * n]);
+        let (mut sines, mut cosines) = (vec![0.0; chunk * n], vec![0.0; chunk * n]);
+        let mut ys = vec![0.0; 3 * chunk * n];
+        let (mut xs, mut angles) = (ys.clone(), ys.clone());
+        let mut closed = vec![false; chunk * n];
         let rows = values
-            .chunks_exact_mut(width)
-            .zip(self.inputs.chunks_exact(filter_dim))
-            .zip(self.deltas.chunks_exact(filter_dim));
-        for (f, ((row, q_in), delta)) in rows.enumerate() {
-            for (k, ((v, norm), half)) in vs.iter_mut().zip(&mut norms).zip(&mut halves).enumerate()
+            .chunks_mut(chunk * width)
+            .zip(self.inputs.chunks(chunk * filter_dim))
+            .zip(self.deltas.chunks(chunk * filter_dim));
+        for (c, ((rows, q_in), delta)) in rows.enumerate() {
+            let first = c * chunk;
+            let m = rows.len() / width * n;
+            for (k, ((v, norm), half)) in vs[..m]
+                .iter_mut()
+                .zip(&mut norms)
+                .zip(&mut halves)
+                .enumerate()
             {
                 let d = 3 * k;
                 *v = Vector3::new(
@@ -93,35 +106,41 @@ impl Applied {
                 );
                 if let Some(a) = v.iter().position(|x| !x.is_finite()) {
                     return Err(FeatureError::NonFinitePose {
-                        frame: f,
-                        dim: self.dim_map[d + a],
+                        frame: first + k / n,
+                        dim: self.dim_map[d % filter_dim + a],
                     });
                 }
                 *norm = v.norm();
                 *half = 0.5 * *norm;
             }
-            sin_cos_slice(&halves, &mut sines, &mut cosines);
-            for (k, slot) in self.slots.iter().enumerate() {
-                // exp_to_quaternion_fast, its sin/cos from the pass above.
-                let q = exp_from_parts(&vs[k], norms[k], sines[k], cosines[k]);
-                let q = match &slot.reference {
-                    Some(r) => r * q,
-                    None => q,
-                };
-                let rotation = plan.slot_rotation(f, slot.clip_slot, &q);
-                let at = 3 * k..3 * k + 3;
-                closed[k] = plan.euler_inputs(
-                    slot.clip_slot,
-                    &rotation,
-                    &mut ys[at.clone()],
-                    &mut xs[at],
-                    row,
-                );
+            sin_cos_slice(&halves[..m], &mut sines, &mut cosines);
+            for (f, row) in rows.chunks_exact_mut(width).enumerate() {
+                for (s, slot) in self.slots.iter().enumerate() {
+                    let k = f * n + s;
+                    // exp_to_quaternion_fast, its sin/cos from the pass above.
+                    let q = exp_from_parts(&vs[k], norms[k], sines[k], cosines[k]);
+                    let q = match &slot.reference {
+                        Some(r) => r * q,
+                        None => q,
+                    };
+                    let rotation = plan.slot_rotation(first + f, slot.clip_slot, &q);
+                    let at = 3 * k..3 * k + 3;
+                    closed[k] = plan.euler_inputs(
+                        slot.clip_slot,
+                        &rotation,
+                        &mut ys[at.clone()],
+                        &mut xs[at],
+                        row,
+                    );
+                }
             }
-            atan2_slice(&ys, &xs, &mut angles);
-            for (k, slot) in self.slots.iter().enumerate() {
-                if closed[k] {
-                    plan.write_angles(slot.clip_slot, &angles[3 * k..3 * k + 3], row);
+            atan2_slice(&ys[..3 * m], &xs[..3 * m], &mut angles);
+            for (f, row) in rows.chunks_exact_mut(width).enumerate() {
+                for (s, slot) in self.slots.iter().enumerate() {
+                    let k = f * n + s;
+                    if closed[k] {
+                        plan.write_angles(slot.clip_slot, &angles[3 * k..3 * k + 3], row);
+                    }
                 }
             }
         }

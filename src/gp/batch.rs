@@ -26,6 +26,7 @@ use nalgebra::DMatrix;
 use super::error::GpError;
 use super::multi::MultiGpPredictor;
 use super::predict::GpPredictor;
+use super::product::product;
 
 /// Test rows handled per block: bounds the scratch (`BLOCK_ROWS × Σ n`
 /// values) and keeps it in cache.
@@ -162,6 +163,7 @@ impl BatchMeans {
                 what: "GP test input",
             });
         }
+        let mut scratch = BlockScratch::default();
         let mut start = 0;
         while start < rows {
             let block = BLOCK_ROWS.min(rows - start);
@@ -169,17 +171,49 @@ impl BatchMeans {
                 &x[start * self.nin..(start + block) * self.nin],
                 block,
                 &mut out[start * self.outputs..(start + block) * self.outputs],
+                &mut scratch,
             );
             start += block;
         }
         Ok(())
     }
 
-    fn block_means(&self, x: &[f64], rows: usize, out: &mut [f64]) {
+    fn block_means(&self, x: &[f64], rows: usize, out: &mut [f64], scratch: &mut BlockScratch) {
         let nin = self.nin;
-        let centred = DMatrix::from_fn(rows, nin, |f, l| x[f * nin + l] - self.centre[l]);
-        let cross = &centred * &self.b;
-        let own = centred.component_mul(&centred) * &self.scales;
+        // Column-major and padded to whole lanes for `product`; the pad
+        // rows are zeros and never read back.
+        let stride = rows.div_ceil(4) * 4;
+        let BlockScratch {
+            centred,
+            squares,
+            cross,
+            own,
+        } = scratch;
+        centred.clear();
+        centred.resize(stride * nin, 0.0);
+        for (l, column) in centred.chunks_exact_mut(stride).enumerate() {
+            for (f, v) in column[..rows].iter_mut().enumerate() {
+                *v = x[f * nin + l] - self.centre[l];
+            }
+        }
+        squares.clear();
+        squares.extend(centred.iter().map(|v| v * v));
+        product(
+            centred,
+            stride,
+            self.b.as_slice(),
+            nin,
+            self.b.ncols(),
+            cross,
+        );
+        product(
+            squares,
+            stride,
+            self.scales.as_slice(),
+            nin,
+            self.scales.ncols(),
+            own,
+        );
         let mut k = vec![0.0; rows];
         // Per GP, its outputs' means for the block, column by column.
         let mut acc = Vec::new();
@@ -187,13 +221,13 @@ impl BatchMeans {
             let outs = part.alpha.ncols();
             acc.clear();
             acc.resize(rows * outs, 0.0);
-            let own = own.column(pi);
-            let own = own.as_slice();
+            let own = &own[pi * stride..pi * stride + rows];
             for n in 0..part.n {
-                let cross = cross.column(part.col + n);
+                let col = part.col + n;
+                let cross = &cross[col * stride..col * stride + rows];
                 let sq = part.sq_norms[n];
                 // Separate simple loops so each one vectorises.
-                for ((k, &o), &c) in k.iter_mut().zip(own).zip(cross.as_slice()) {
+                for ((k, &o), &c) in k.iter_mut().zip(own).zip(cross) {
                     *k = part.ln_fpar - 0.5 * (o - 2.0 * c + sq).max(0.0);
                 }
                 for k in k.iter_mut() {
@@ -213,6 +247,19 @@ impl BatchMeans {
             }
         }
     }
+}
+
+/// `block_means`'s buffers, reused across a call's blocks.
+#[derive(Default)]
+struct BlockScratch {
+    /// The block's inputs minus the centre, column-major `stride × nin`.
+    centred: Vec<f64>,
+    /// Their squares, same layout.
+    squares: Vec<f64>,
+    /// `centred · B`, column-major `stride × Σ n`.
+    cross: Vec<f64>,
+    /// `squares · S`, column-major `stride × parts`.
+    own: Vec<f64>,
 }
 
 /// The vectorisable `exp` now lives in [`crate::fastexp`] (shared with the

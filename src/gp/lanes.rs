@@ -21,6 +21,9 @@
 
 use super::cholesky::JitterReport;
 use super::sqexp::{Natural, TrainingInputs, MIN_NOISE};
+use isa::Simd;
+
+pub(crate) mod isa;
 
 /// GPs per batch. Four f64s are two SSE2 / simd128 registers per value, so
 /// a dot product's four partial sums take eight of the sixteen registers
@@ -85,7 +88,7 @@ pub(crate) fn fit(
         // SAFETY: the CPU supports AVX2, checked just above.
         return unsafe { fit_avx2(inputs, nats, targets, scratch) };
     }
-    fit_lanes(inputs, nats, targets, scratch)
+    fit_lanes::<isa::Native>(inputs, nats, targets, scratch)
 }
 
 /// [`fit`] compiled for AVX2: a lane is one 256-bit register. Plain AVX2
@@ -99,11 +102,31 @@ unsafe fn fit_avx2(
     targets: &[&[f64]],
     scratch: &mut LaneScratch,
 ) -> Vec<Option<LaneFit>> {
-    fit_lanes(inputs, nats, targets, scratch)
+    fit_lanes::<isa::Avx>(inputs, nats, targets, scratch)
+}
+
+/// `Σ_l d_l s_l` as `cholesky::dot` sums it (four partial sums over
+/// `l ≡ r mod 4`, then the tail from −0.0), for a scalar row `d` against
+/// lane values `s`: the ARD exponent's and the width gradient's dot.
+#[inline(always)]
+fn dot_scalar_lanes<S: Simd>(d: &[f64], s: &[Lane]) -> S::V {
+    let len = d.len().min(s.len());
+    let full = len / 4 * 4;
+    let mut acc = [S::splat(0.0); 4];
+    for (dc, sc) in d[..full].chunks_exact(4).zip(s[..full].chunks_exact(4)) {
+        for r in 0..4 {
+            acc[r] = S::add(acc[r], S::mul(S::splat(dc[r]), S::load(&sc[r])));
+        }
+    }
+    let mut tail = S::splat(-0.0);
+    for (dv, sv) in d[full..len].iter().zip(&s[full..len]) {
+        tail = S::add(tail, S::mul(S::splat(*dv), S::load(sv)));
+    }
+    S::add(S::add(S::add(acc[0], acc[1]), S::add(acc[2], acc[3])), tail)
 }
 
 #[inline(always)]
-fn fit_lanes(
+fn fit_lanes<S: Simd>(
     inputs: &TrainingInputs,
     nats: &[&Natural],
     targets: &[&[f64]],
@@ -120,16 +143,15 @@ fn fit_lanes(
     let tied = nats[0].scales.len() == 1;
 
     // Exponents ln_fpar − ½ Σ_l s_l d_l per pair, as weighted_sq_dist's dot.
-    let ln_fpar = lane(count, |k| nats[k].ln_fpar);
+    let ln_fpar = S::load(&lane(count, |k| nats[k].ln_fpar));
+    let half = S::splat(0.5);
     let cf = &mut scratch.pairs;
     resize(cf, pairs);
     if tied {
-        let s = lane(count, |k| nats[k].scales[0]);
+        let s = S::load(&lane(count, |k| nats[k].scales[0]));
         for (p, z) in cf.iter_mut().enumerate() {
-            let dist = inputs.pair_sq_dist(p);
-            for k in 0..LANES {
-                z[k] = ln_fpar[k] - 0.5 * (s[k] * dist);
-            }
+            let dist = S::splat(inputs.pair_sq_dist(p));
+            S::store(z, S::sub(ln_fpar, S::mul(half, S::mul(s, dist))));
         }
     } else {
         let scales = &mut scratch.vec;
@@ -137,29 +159,9 @@ fn fit_lanes(
         for (l, s) in scales.iter_mut().enumerate() {
             *s = lane(count, |k| nats[k].scales[l]);
         }
-        let full = nin / 4 * 4;
         for (p, z) in cf.iter_mut().enumerate() {
-            let diffs = inputs.pair_sq_diffs(p);
-            let mut acc = [ZERO; 4];
-            for c in (0..full).step_by(4) {
-                for (r, a) in acc.iter_mut().enumerate() {
-                    let (d, s) = (diffs[c + r], &scales[c + r]);
-                    for k in 0..LANES {
-                        a[k] += d * s[k];
-                    }
-                }
-            }
-            // The tail as `Iterator::sum` adds it: from −0.0, in order.
-            let mut tail = [-0.0; LANES];
-            for l in full..nin {
-                for k in 0..LANES {
-                    tail[k] += diffs[l] * scales[l][k];
-                }
-            }
-            for k in 0..LANES {
-                let dot = (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k];
-                z[k] = ln_fpar[k] - 0.5 * dot;
-            }
+            let dot = dot_scalar_lanes::<S>(inputs.pair_sq_diffs(p), scales);
+            S::store(z, S::sub(ln_fpar, S::mul(half, dot)));
         }
     }
     // fastexp::exp_in_place's loop, inlined so it gets this function's ISA.
@@ -168,7 +170,7 @@ fn fit_lanes(
     }
 
     // The covariance's lower triangle, column-major, then its factor.
-    let bias = lane(count, |k| nats[k].bias);
+    let bias = S::load(&lane(count, |k| nats[k].bias));
     let diag = lane(count, |k| {
         nats[k].fpar + nats[k].bias + (MIN_NOISE + nats[k].noise)
     });
@@ -178,13 +180,11 @@ fn fit_lanes(
     for j in 0..n {
         a[j * n + j] = diag;
         for i in j + 1..n {
-            for k in 0..LANES {
-                a[j * n + i][k] = cf[p][k] + bias[k];
-            }
+            S::store(&mut a[j * n + i], S::add(S::load(&cf[p]), bias));
             p += 1;
         }
     }
-    let factored = factor_lower(a, n);
+    let factored = factor_lower::<S>(a, n);
 
     // ln|C|, C⁻¹ t and the error, lane by lane in the scalar order.
     let b = &mut scratch.b;
@@ -192,7 +192,7 @@ fn fit_lanes(
     for (i, v) in b.iter_mut().enumerate() {
         *v = lane(count, |k| targets[k][i]);
     }
-    solve(a, n, b);
+    solve::<S>(a, n, b);
     (0..count)
         .map(|k| {
             if !factored[k] {
@@ -220,12 +220,12 @@ fn fit_lanes(
 /// false where a pivot was not positive and finite (or any entry was not
 /// finite, which the scalar path reports first).
 #[inline(always)]
-fn factor_lower(a: &mut [Lane], n: usize) -> [bool; LANES] {
+fn factor_lower<S: Simd>(a: &mut [Lane], n: usize) -> [bool; LANES] {
     let mut ok = [true; LANES];
     for j in 0..n {
-        for i in j..n {
+        for v in &a[j * n + j..(j + 1) * n] {
             for k in 0..LANES {
-                ok[k] &= a[j * n + i][k].is_finite();
+                ok[k] &= v[k].is_finite();
             }
         }
     }
@@ -233,20 +233,17 @@ fn factor_lower(a: &mut [Lane], n: usize) -> [bool; LANES] {
         let (left, right) = a.split_at_mut((j + 1) * n);
         let col_j = &mut left[j * n..];
         let pivot = col_j[j];
-        let mut d = ZERO;
         for k in 0..LANES {
             ok[k] &= pivot[k] > 0.0 && pivot[k].is_finite();
-            d[k] = pivot[k].sqrt();
         }
-        col_j[j] = d;
+        let d = S::sqrt(S::load(&pivot));
+        S::store(&mut col_j[j], d);
         for v in &mut col_j[j + 1..] {
-            for k in 0..LANES {
-                v[k] /= d[k];
-            }
+            S::store(v, S::div(S::load(v), d));
         }
         for (c, col_k) in right.chunks_exact_mut(n).enumerate() {
             let kk = j + 1 + c;
-            let l_kj = col_j[kk];
+            let l_kj = S::load(&col_j[kk]);
             // The scalar path skips a column whose multiplier is zero; here
             // `x − l·0` is computed instead, which is the same bits: `x`
             // is never −0.0 (the entries start as sums of non-negative
@@ -254,9 +251,7 @@ fn factor_lower(a: &mut [Lane], n: usize) -> [bool; LANES] {
             // gives +0.0), and a non-finite `l` fails this lane's pivot in
             // both paths. A per-lane select would not vectorise.
             for (x, l) in col_k[kk..].iter_mut().zip(&col_j[kk..]) {
-                for k in 0..LANES {
-                    x[k] -= l[k] * l_kj[k];
-                }
+                S::store(x, S::sub(S::load(x), S::mul(S::load(l), l_kj)));
             }
         }
     }
@@ -265,54 +260,41 @@ fn factor_lower(a: &mut [Lane], n: usize) -> [bool; LANES] {
 
 /// `Cholesky::solve_slice` per lane: forward `L y = b`, back `Lᵀ x = y`.
 #[inline(always)]
-fn solve(l: &[Lane], n: usize, x: &mut [Lane]) {
+fn solve<S: Simd>(l: &[Lane], n: usize, x: &mut [Lane]) {
     for j in 0..n {
         let col = &l[j * n..(j + 1) * n];
-        let mut y = ZERO;
-        for k in 0..LANES {
-            y[k] = x[j][k] / col[j][k];
-        }
-        x[j] = y;
-        for i in j + 1..n {
-            for k in 0..LANES {
-                x[i][k] -= col[i][k] * y[k];
-            }
+        let y = S::div(S::load(&x[j]), S::load(&col[j]));
+        S::store(&mut x[j], y);
+        for (xi, ci) in x[j + 1..n].iter_mut().zip(&col[j + 1..]) {
+            S::store(xi, S::sub(S::load(xi), S::mul(S::load(ci), y)));
         }
     }
     for j in (0..n).rev() {
         let col = &l[j * n..(j + 1) * n];
-        let mut s = x[j];
-        for i in j + 1..n {
-            for k in 0..LANES {
-                s[k] -= col[i][k] * x[i][k];
-            }
+        let mut s = S::load(&x[j]);
+        for (ci, xi) in col[j + 1..].iter().zip(&x[j + 1..n]) {
+            s = S::sub(s, S::mul(S::load(ci), S::load(xi)));
         }
-        for k in 0..LANES {
-            x[j][k] = s[k] / col[j][k];
-        }
+        S::store(&mut x[j], S::div(s, S::load(&col[j])));
     }
 }
 
 /// `Σ a_i b_i` per lane exactly as `cholesky::dot` sums it.
 #[inline(always)]
-fn lane_dot(a: &[Lane], b: &[Lane]) -> Lane {
+fn lane_dot<S: Simd>(a: &[Lane], b: &[Lane]) -> S::V {
     let len = a.len().min(b.len());
     let full = len / 4 * 4;
-    let mut acc = [ZERO; 4];
-    for c in (0..full).step_by(4) {
-        for (r, s) in acc.iter_mut().enumerate() {
-            for k in 0..LANES {
-                s[k] += a[c + r][k] * b[c + r][k];
-            }
+    let mut acc = [S::splat(0.0); 4];
+    for (ac, bc) in a[..full].chunks_exact(4).zip(b[..full].chunks_exact(4)) {
+        for r in 0..4 {
+            acc[r] = S::add(acc[r], S::mul(S::load(&ac[r]), S::load(&bc[r])));
         }
     }
-    let mut tail = [-0.0; LANES];
-    for i in full..len {
-        for k in 0..LANES {
-            tail[k] += a[i][k] * b[i][k];
-        }
+    let mut tail = S::splat(-0.0);
+    for (av, bv) in a[full..len].iter().zip(&b[full..len]) {
+        tail = S::add(tail, S::mul(S::load(av), S::load(bv)));
     }
-    std::array::from_fn(|k| (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k])
+    S::add(S::add(S::add(acc[0], acc[1]), S::add(acc[2], acc[3])), tail)
 }
 
 /// `∂E_data/∂w` (packing order) of up to [`LANES`] fitted GPs into
@@ -329,7 +311,7 @@ pub(crate) fn gradient(
         unsafe { gradient_avx2(inputs, fits, out, scratch) };
         return;
     }
-    gradient_lanes(inputs, fits, out, scratch);
+    gradient_lanes::<isa::Native>(inputs, fits, out, scratch);
 }
 
 /// [`gradient`] compiled for AVX2 (no FMA: the same bits, see [`fit_avx2`]).
@@ -341,11 +323,11 @@ unsafe fn gradient_avx2(
     out: &mut [&mut [f64]],
     scratch: &mut LaneScratch,
 ) {
-    gradient_lanes(inputs, fits, out, scratch);
+    gradient_lanes::<isa::Avx>(inputs, fits, out, scratch);
 }
 
 #[inline(always)]
-fn gradient_lanes(
+fn gradient_lanes<S: Simd>(
     inputs: &TrainingInputs,
     fits: &[&LaneFit],
     out: &mut [&mut [f64]],
@@ -364,8 +346,11 @@ fn gradient_lanes(
     // L, then L⁻¹ column by column (`Cholesky::inverse`).
     let l = &mut scratch.a;
     resize(l, n * n);
-    for (idx, v) in l.iter_mut().enumerate() {
-        *v = lane(count, |k| fits[k].l[idx]);
+    for j in 0..n {
+        for i in j..n {
+            let idx = j * n + i;
+            l[idx] = lane(count, |k| fits[k].l[idx]);
+        }
     }
     let l_inv = &mut scratch.b;
     resize(l_inv, n * n);
@@ -373,15 +358,10 @@ fn gradient_lanes(
         col[j] = [1.0; LANES];
         for kk in j..n {
             let lk = &l[kk * n..(kk + 1) * n];
-            let mut y = ZERO;
-            for k in 0..LANES {
-                y[k] = col[kk][k] / lk[kk][k];
-            }
-            col[kk] = y;
+            let y = S::div(S::load(&col[kk]), S::load(&lk[kk]));
+            S::store(&mut col[kk], y);
             for (x, lv) in col[kk + 1..].iter_mut().zip(&lk[kk + 1..]) {
-                for k in 0..LANES {
-                    x[k] -= lv[k] * y[k];
-                }
+                S::store(x, S::sub(S::load(x), S::mul(S::load(lv), y)));
             }
         }
     }
@@ -390,7 +370,7 @@ fn gradient_lanes(
         let cj = &l_inv[j * n..(j + 1) * n];
         for i in j..n {
             let ci = &l_inv[i * n..(i + 1) * n];
-            l[j * n + i] = lane_dot(&ci[i..], &cj[i..]);
+            S::store(&mut l[j * n + i], lane_dot::<S>(&ci[i..], &cj[i..]));
         }
     }
     let q = &*l;
@@ -400,33 +380,42 @@ fn gradient_lanes(
     for (i, v) in alpha.iter_mut().enumerate() {
         *v = lane(count, |k| fits[k].alpha[i]);
     }
-    let mut sum_diag = ZERO;
+    let one = S::splat(1.0);
+    let mut sum_diag = S::splat(0.0);
     for i in 0..n {
-        for k in 0..LANES {
-            sum_diag[k] += 1.0 * q[i * n + i][k] - alpha[i][k] * alpha[i][k];
-        }
+        let (qi, ai) = (S::load(&q[i * n + i]), S::load(&alpha[i]));
+        sum_diag = S::add(sum_diag, S::sub(S::mul(one, qi), S::mul(ai, ai)));
     }
     let weights = &mut scratch.pairs;
     resize(weights, pairs);
-    let (mut sum_off, mut sum_off_cf, mut acc_tied) = (ZERO, ZERO, ZERO);
+    let zero = S::splat(0.0);
+    let (mut sum_off, mut sum_off_cf, mut acc_tied) = (zero, zero, zero);
     let mut p = 0;
     for j in 0..n {
+        let aj = S::load(&alpha[j]);
         for i in j + 1..n {
-            let cf = lane(count, |k| fits[k].cf[p]);
-            let dist = if tied { inputs.pair_sq_dist(p) } else { 0.0 };
-            let w = &mut weights[p];
-            for k in 0..LANES {
-                let r = 1.0 * q[j * n + i][k] - alpha[i][k] * alpha[j][k];
-                w[k] = r * cf[k];
-                sum_off[k] += r;
-                sum_off_cf[k] += w[k];
-                if tied {
-                    acc_tied[k] += w[k] * dist;
-                }
+            let cf = S::load(&lane(count, |k| fits[k].cf[p]));
+            let r = S::sub(
+                S::mul(one, S::load(&q[j * n + i])),
+                S::mul(S::load(&alpha[i]), aj),
+            );
+            let w = S::mul(r, cf);
+            S::store(&mut weights[p], w);
+            sum_off = S::add(sum_off, r);
+            sum_off_cf = S::add(sum_off_cf, w);
+            if tied {
+                acc_tied = S::add(acc_tied, S::mul(w, S::splat(inputs.pair_sq_dist(p))));
             }
             p += 1;
         }
     }
+    let lanes_of = |v: S::V| {
+        let mut l = ZERO;
+        S::store(&mut l, v);
+        l
+    };
+    let (sum_diag, sum_off, sum_off_cf) =
+        (lanes_of(sum_diag), lanes_of(sum_off), lanes_of(sum_off_cf));
     for (k, g) in out.iter_mut().enumerate() {
         let nat = &fits[k].nat;
         let last = g.len() - 1;
@@ -435,33 +424,17 @@ fn gradient_lanes(
         g[last] = 0.5 * (nat.fpar * sum_diag[k] + 2.0 * sum_off_cf[k]);
     }
     if tied {
+        let acc_tied = lanes_of(acc_tied);
         for (k, g) in out.iter_mut().enumerate() {
             g[2] = -0.5 * fits[k].nat.scales[0] * acc_tied[k];
         }
         return;
     }
     // One dot per input over the pairs, four partial sums as `dot`.
-    let full = pairs / 4 * 4;
     for l_in in 0..scales_len {
-        let diffs = inputs.input_sq_diffs(l_in);
-        let mut acc = [ZERO; 4];
-        for c in (0..full).step_by(4) {
-            for (r, s) in acc.iter_mut().enumerate() {
-                let (w, d) = (&weights[c + r], diffs[c + r]);
-                for k in 0..LANES {
-                    s[k] += w[k] * d;
-                }
-            }
-        }
-        let mut tail = [-0.0; LANES];
-        for pp in full..pairs {
-            for k in 0..LANES {
-                tail[k] += weights[pp][k] * diffs[pp];
-            }
-        }
+        let a = lanes_of(dot_scalar_lanes::<S>(inputs.input_sq_diffs(l_in), weights));
         for (k, g) in out.iter_mut().enumerate() {
-            let a = (acc[0][k] + acc[1][k]) + (acc[2][k] + acc[3][k]) + tail[k];
-            g[2 + l_in] = -0.5 * fits[k].nat.scales[l_in] * a;
+            g[2 + l_in] = -0.5 * fits[k].nat.scales[l_in] * a[k];
         }
     }
 }
@@ -542,6 +515,38 @@ mod tests {
                     single.data_gradient(&inputs, &mut g);
                     assert_eq!(bits(&grads[k]), bits(&g), "{widths:?} output {d} gradient");
                 }
+            }
+        }
+    }
+
+    /// The plain-array kernels (the fallback, and wasm's without simd128)
+    /// give the dispatched kernels' bits (AVX2 here when the CPU has it),
+    /// so a filter trained on any of them is the same file.
+    #[test]
+    fn portable_kernels_equal_the_dispatched_ones_bit_for_bit() {
+        for (widths, seed) in [(Widths::Ard, 3), (Widths::Tied, 4)] {
+            let (inputs, targets, params) = case(11, 9, LANES, widths, seed);
+            let nats: Vec<Natural> = params.iter().map(|p| p.natural().unwrap()).collect();
+            let nat_refs: Vec<&Natural> = nats.iter().collect();
+            let t_refs: Vec<&[f64]> = targets.iter().map(Vec::as_slice).collect();
+            let mut scratch = LaneScratch::default();
+            let fast = fit(&inputs, &nat_refs, &t_refs, &mut scratch);
+            let plain = fit_lanes::<isa::Portable>(&inputs, &nat_refs, &t_refs, &mut scratch);
+            let fast: Vec<LaneFit> = fast.into_iter().map(Option::unwrap).collect();
+            let plain: Vec<LaneFit> = plain.into_iter().map(Option::unwrap).collect();
+            let len = widths.packed_len(9);
+            let mut g_fast = vec![vec![0.0; len]; LANES];
+            let mut g_plain = vec![vec![0.0; len]; LANES];
+            let refs: Vec<&LaneFit> = fast.iter().collect();
+            let mut outs: Vec<&mut [f64]> = g_fast.iter_mut().map(Vec::as_mut_slice).collect();
+            gradient(&inputs, &refs, &mut outs, &mut scratch);
+            let mut outs: Vec<&mut [f64]> = g_plain.iter_mut().map(Vec::as_mut_slice).collect();
+            gradient_lanes::<isa::Portable>(&inputs, &refs, &mut outs, &mut scratch);
+            for k in 0..LANES {
+                assert_eq!(fast[k].e_data.to_bits(), plain[k].e_data.to_bits());
+                assert_eq!(bits(&fast[k].l), bits(&plain[k].l), "{widths:?} lane {k}");
+                assert_eq!(bits(&fast[k].alpha), bits(&plain[k].alpha));
+                assert_eq!(bits(&g_fast[k]), bits(&g_plain[k]), "{widths:?} lane {k}");
             }
         }
     }

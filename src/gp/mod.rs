@@ -22,6 +22,7 @@ pub mod multi;
 pub mod objective;
 pub mod predict;
 pub mod prior;
+mod product;
 pub mod regression;
 pub mod scg;
 pub mod sqexp;

@@ -76,8 +76,8 @@ pub struct MultiProgress {
 pub struct MultiGpTrainer {
     inputs: TrainingInputs,
     t_train: DMatrix<f64>,
-    /// Targets of each SCG run: one column each, or all columns when shared.
-    runs: Vec<DMatrix<f64>>,
+    /// SCG runs in all: one per output column, or one when shared.
+    runs: usize,
     config: MultiGpConfig,
     x0: GpParams,
     current: Option<(Scg, EvalStats)>,
@@ -101,11 +101,8 @@ impl MultiGpTrainer {
         };
         check_params(&x0, nin, &config.prior)?;
         let runs = match config.coupling {
-            OutputCoupling::Independent => (0..t_train.ncols())
-                .map(|d| t_train.columns(d, 1).into_owned())
-                .collect(),
-            OutputCoupling::SharedHyperparameters if t_train.ncols() == 0 => Vec::new(),
-            OutputCoupling::SharedHyperparameters => vec![t_train.clone()],
+            OutputCoupling::Independent => t_train.ncols(),
+            OutputCoupling::SharedHyperparameters => usize::from(t_train.ncols() > 0),
         };
         Ok(MultiGpTrainer {
             inputs: TrainingInputs::new(x_train)?,
@@ -120,7 +117,7 @@ impl MultiGpTrainer {
     }
 
     pub fn is_finished(&self) -> bool {
-        self.finished.len() == self.runs.len()
+        self.finished.len() == self.runs
     }
 
     pub fn progress(&self) -> MultiProgress {
@@ -133,7 +130,7 @@ impl MultiGpTrainer {
         };
         MultiProgress {
             run: self.finished.len(),
-            runs: self.runs.len(),
+            runs: self.runs,
             cycle,
             f_now,
             finished: self.is_finished(),
@@ -149,36 +146,38 @@ impl MultiGpTrainer {
         if self.config.coupling == OutputCoupling::Independent {
             return self.step_lockstep(budget_cycles);
         }
-        let mut remaining = budget_cycles;
-        while remaining > 0 && !self.is_finished() {
-            let run = self.finished.len();
-            let mut objective = GpObjective::new(
-                &self.inputs,
-                &self.runs[run],
-                self.config.widths,
-                &self.config.prior,
-            );
-            let (mut scg, mut stats) = match self.current.take() {
-                Some(current) => current,
-                None => (
-                    Scg::new(&mut objective, self.x0.packed().to_vec(), self.config.scg),
-                    EvalStats::default(),
-                ),
-            };
-            let before = scg.cycles();
-            let stop = scg.step(&mut objective, remaining);
-            remaining = remaining.saturating_sub(scg.cycles() - before);
-            stats.absorb(&objective.stats);
-            if stop.is_some() {
-                let report = TrainReport::from_scg(&scg, stats);
-                // SCG only moves to accepted (finite) points, so this holds
-                // unless the start itself failed; finish() reports that.
-                let params = GpParams::from_packed(scg.x(), self.inputs.nin(), self.config.widths)
-                    .unwrap_or_else(|_| self.x0.clone());
-                self.finished.push((params, report));
-            } else {
-                self.current = Some((scg, stats));
-            }
+        self.step_shared(budget_cycles)
+    }
+
+    /// Shared hyperparameters: the one SCG run over every output column,
+    /// `budget_cycles` more cycles of it (it stops early only at its end).
+    fn step_shared(&mut self, budget_cycles: usize) -> MultiProgress {
+        if budget_cycles == 0 || self.is_finished() {
+            return self.progress();
+        }
+        let mut objective = GpObjective::new(
+            &self.inputs,
+            &self.t_train,
+            self.config.widths,
+            &self.config.prior,
+        );
+        let (mut scg, mut stats) = self.current.take().unwrap_or_else(|| {
+            (
+                Scg::new(&mut objective, self.x0.packed().to_vec(), self.config.scg),
+                EvalStats::default(),
+            )
+        });
+        let stop = scg.step(&mut objective, budget_cycles);
+        stats.absorb(&objective.stats);
+        if stop.is_some() {
+            let report = TrainReport::from_scg(&scg, stats);
+            // SCG only moves to accepted (finite) points, so this holds
+            // unless the start itself failed; finish() reports that.
+            let params = GpParams::from_packed(scg.x(), self.inputs.nin(), self.config.widths)
+                .unwrap_or_else(|_| self.x0.clone());
+            self.finished.push((params, report));
+        } else {
+            self.current = Some((scg, stats));
         }
         self.progress()
     }
@@ -191,8 +190,7 @@ impl MultiGpTrainer {
         }
         let (inputs, prior) = (&self.inputs, &self.config.prior);
         let lockstep = self.lockstep.get_or_insert_with(|| {
-            let t = DMatrix::from_fn(inputs.n(), self.runs.len(), |i, d| self.runs[d][(i, 0)]);
-            Lockstep::new(inputs, &t, &self.x0, prior, self.config.scg)
+            Lockstep::new(inputs, &self.t_train, &self.x0, prior, self.config.scg)
         });
         lockstep.step(inputs, prior, budget_cycles.max(1));
         if lockstep.all_done() {
@@ -216,7 +214,7 @@ impl MultiGpTrainer {
                 reason: format!(
                     "training has not finished ({} of {} runs done)",
                     self.finished.len(),
-                    self.runs.len()
+                    self.runs
                 ),
             });
         }
