@@ -59,3 +59,49 @@ fn the_worker_session_answers_headers_with_transferable_bulk() {
     // No such job: stepping ends.
     assert!(session.step("none", 1, 0.0).is_none());
 }
+
+/// In wasm the independent GPs train in lockstep through `gp::lanes`'s
+/// simd128 operations; every output must equal its own single-GP NETLAB
+/// run bit for bit there too (ARD and tied widths; six outputs, so a full
+/// batch of four and a padded one), as the native test
+/// `gp::multi::tests::lockstep_outputs_equal_their_own_runs_across_batches`
+/// checks with AVX2. Inputs are exact rationals, so no libm is involved in
+/// making them.
+#[wasm_bindgen_test]
+fn lockstep_gp_training_equals_single_runs_bit_for_bit_in_wasm() {
+    use nalgebra::{DMatrix, DVector};
+    use stylefilter::gp::{
+        GpModel, GpParams, MultiGpConfig, MultiGpTrainer, Prior, ScgOptions, Widths,
+    };
+    let (n, nin, outputs) = (12, 5, 6);
+    let x = DMatrix::from_fn(n, nin, |i, l| ((i * 7 + l * 3) % 11) as f64 / 11.0 - 0.5);
+    let t = DMatrix::from_fn(n, outputs, |i, d| {
+        ((i * 5 + d * 3 + i * i) % 13) as f64 / 13.0 - 0.5
+    });
+    for widths in [Widths::Ard, Widths::Tied] {
+        let config = MultiGpConfig {
+            widths,
+            prior: Prior::Gaussian {
+                mean: 0.0,
+                var: 3.0,
+            },
+            scg: ScgOptions {
+                max_cycles: 30,
+                ..ScgOptions::default()
+            },
+            ..MultiGpConfig::default()
+        };
+        let mut trainer = MultiGpTrainer::new(x.clone(), t.clone(), config.clone()).unwrap();
+        while !trainer.step(7).finished {}
+        let (model, reports) = trainer.finish().unwrap();
+        for (d, report_d) in reports.iter().enumerate() {
+            let td = DVector::from_column_slice(t.column(d).as_slice());
+            let p0 = GpParams::zeros(nin, widths);
+            let mut single = GpModel::new(x.clone(), td, p0, config.prior.clone()).unwrap();
+            let report = single.train(config.scg).unwrap();
+            assert_eq!(single.params(), &model.params()[d], "{widths:?} output {d}");
+            assert_eq!(report.cycles, report_d.cycles);
+            assert_eq!(report.f_final.to_bits(), report_d.f_final.to_bits());
+        }
+    }
+}
