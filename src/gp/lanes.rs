@@ -5,8 +5,10 @@
 //! columns, 63-long dot products with four partial sums), which keep the
 //! core waiting on loop overhead and add latency. With every scalar of the
 //! per-GP algorithm widened to a `[f64; LANES]`, each operation becomes one
-//! contiguous vector operation across GPs (SSE2 natively, simd128 in wasm)
-//! with no dependence between lanes.
+//! contiguous vector operation across GPs with no dependence between
+//! lanes, written in `lanes::isa`'s explicit operations (one AVX register
+//! natively when the CPU has AVX2, two simd128 registers in wasm, plain
+//! arrays otherwise): the kernels are generic over the operation set.
 //!
 //! Bit-identical by construction: each lane performs exactly the
 //! operations of the scalar path (`TrainingInputs::covariance`,

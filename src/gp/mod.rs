@@ -11,6 +11,7 @@
 //!   trained by a stepper.
 //! - `lockstep`, `lanes`: independent outputs' SCG runs advanced together,
 //!   their evaluations batched one GP per SIMD lane (bit-identical).
+//! - `product`: `batch`'s matrix products (a simd128 tile in wasm).
 //! - [`cholesky`], [`scg`]: the numerical building blocks.
 
 pub mod batch;
