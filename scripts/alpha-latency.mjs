@@ -7,7 +7,12 @@
 // slider is moved ROUNDS times. Per move: `ready`, from the slider's input
 // event to the player holding the new output (the page's data-applied
 // counter, seen by a MutationObserver, not a polling loop), and `drawn`,
-// to the first frame presented after that. Prints medians per copy.
+// to the first frame presented after that. Prints medians per copy. Since
+// issue 5's page-side α path (www/app/app.js, src/workspace/local.rs) the
+// page computes the output itself in the input event, so `ready` is that
+// work and `drawn` adds the wait for the next animation frame; a copy from
+// before sends each move to the Worker (its round trip is timed apart
+// below, as are the page's own compute and showIn when the copy has them).
 //
 //   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu] [ROOT...]
 //
@@ -16,7 +21,7 @@ import { readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { DATASET_DIR, startServer } from './serve.mjs';
-import { takeOption } from './args.mjs';
+import { median, takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => takeOption(args, name, fallback);
@@ -41,7 +46,6 @@ const files = [
   { name: 'walk_1000f.bvh', text: repeatedBvh(WALKS[0], FRAMES), test: true },
 ];
 
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 for (const root of roots) {
   const { server, url } = await startServer({ root });
   const browser = await launch(backend);
@@ -99,10 +103,24 @@ for (const root of roots) {
         set.push(performance.now() - t0);
       }
     }
+    // The page-side path's two parts (copies with wasm.AlphaOutput).
+    const compute = [], showIn = [];
+    const local = app.view.output?.local ?? null;
+    if (local && player) {
+      for (let i = 0; i < moves; i++) {
+        const t0 = performance.now();
+        local.compute(0.5 + (i % 10) * 0.1, 'frameTime');
+        const t1 = performance.now();
+        local.showIn(player);
+        compute.push(t1 - t0);
+        showIn.push(performance.now() - t1);
+      }
+    }
     // The Worker's wasm work alone: the same session API on this thread.
     const wasm = await import('/pkg/stylefilter.js');
     const session = new wasm.WorkerSession();
-    const header = (type, id, fields) => JSON.stringify({ v: 2, id, type, ...fields });
+    const { PROTOCOL_VERSION } = await import('/www/protocol.js');
+    const header = (type, id, fields) => JSON.stringify({ v: PROTOCOL_VERSION, id, type, ...fields });
     const clipBytes = new Uint8Array(clip.source.bytes);
     session.handle(header('loadClip', 1, { clipId: 'c', name: clip.name }), clipBytes);
     session.handle(header('loadFilter', 2, { filterId: 'f' }), new Uint8Array(app.filters.get(filterId).bytes));
@@ -114,11 +132,12 @@ for (const root of roots) {
       if (!out.frames) throw new Error(out.header);
     }
     session.free();
-    return { ready, drawn, trip, set, handle, frames: body.dataset.outputFrames };
+    return { ready, drawn, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
   }, { files, moves });
   console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
     `drawn median ${median(result.drawn).toFixed(2)} ms; Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
     `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
+    `${result.compute.length ? `, page AlphaOutput.compute median ${median(result.compute).toFixed(2)} ms, showIn median ${median(result.showIn).toFixed(2)} ms` : ''}` +
     `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
   if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
   await browser.close();

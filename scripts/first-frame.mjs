@@ -16,7 +16,7 @@
 import { resolve } from 'node:path';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { startServer } from './serve.mjs';
-import { takeOption } from './args.mjs';
+import { median, takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => takeOption(args, name, fallback);
@@ -54,7 +54,6 @@ function recordGpuCalls() {
   }
 }
 
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const results = new Map(); // `${backend} ${root} ${load}` -> [ms]
 for (let round = 1; round <= rounds; round++) {
   for (const backend of backends) {

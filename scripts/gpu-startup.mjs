@@ -18,7 +18,7 @@ import { join } from 'node:path';
 import { tmpdir } from 'node:os';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { REPO_ROOT, startServer } from './serve.mjs';
-import { takeOption } from './args.mjs';
+import { median, takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => takeOption(args, name, fallback);
@@ -127,7 +127,6 @@ for (const v of variants) writeFileSync(join(dir, `${v}.html`), pageFor(v));
 const bare = await startServer({ root: dir });
 const app = withApp ? await startServer() : null;
 
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 const results = new Map();
 const record = (key, ms) => results.set(key, [...(results.get(key) ?? []), ms]);
 for (let round = 1; round <= rounds; round++) {

@@ -438,8 +438,7 @@ fn alpha_workload(
             shown.frame_time_secs = applied
                 .output_into(black_box(&options), &mut values)
                 .map_err(|e| e.to_string())?;
-            frames_f32.clear();
-            frames_f32.extend(values.iter().map(|&v| v as f32));
+            crate::motion::frames_f32_into(&values, &mut frames_f32);
             shown.values.clear();
             shown
                 .values

@@ -45,3 +45,20 @@ impl Clip {
         self.frame_count() as f64 * self.frame_time_secs
     }
 }
+
+/// Channel values narrowed to f32 into `frames` (cleared first, reused
+/// across calls: no allocation once it has the size): what the player
+/// draws and what crosses to the page as a Float32Array. One function, so
+/// the Worker's frames, the page's own α output and the bench agree bit
+/// for bit.
+pub fn frames_f32_into(values: &[f64], frames: &mut Vec<f32>) {
+    frames.clear();
+    frames.extend(values.iter().map(|&v| v as f32));
+}
+
+/// [`frames_f32_into`] into a new vector.
+pub fn frames_f32(values: &[f64]) -> Vec<f32> {
+    let mut frames = Vec::with_capacity(values.len());
+    frames_f32_into(values, &mut frames);
+    frames
+}

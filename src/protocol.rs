@@ -2,7 +2,8 @@
 //!
 //! Every message is a small JSON-shaped header `{v, id, type, ...fields}`
 //! plus, for bulk data, one transferred buffer beside it (clip bytes,
-//! filter bytes, output frames as a Float32Array): numbers in bulk never
+//! filter bytes, output frames as a Float32Array, a prepared output's
+//! parts as a Float64Array): numbers in bulk never
 //! travel as JSON arrays. `id` pairs a reply with its request; unsolicited
 //! messages (progress, a panic report) carry the id of the request that
 //! started the work, or null.
@@ -12,13 +13,13 @@
 //! validated here ([`parse_request`]): a wrong version, an unknown kind or a
 //! missing field is an error value with a stable code, never a panic.
 
-use crate::filter::{LearnProgress, LearnStage, Preset, SpeedMode};
+use crate::filter::{LearnProgress, LearnStage, PartsHeader, Preset, SpeedMode};
 use crate::roles::Role;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 /// Bumped whenever a kind or a payload changes meaning.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Who sends a kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,6 +56,7 @@ kinds! {
     Cancel = "cancel", ToWorker;
     LoadFilter = "loadFilter", ToWorker;
     Apply = "apply", ToWorker;
+    Prepare = "prepare", ToWorker;
     ExportBvh = "exportBvh", ToWorker;
     DebugPanic = "debugPanic", ToWorker;
     Ready = "ready", ToPage;
@@ -64,6 +66,7 @@ kinds! {
     FilterLoaded = "filterLoaded", ToPage;
     Cancelled = "cancelled", ToPage;
     Applied = "applied", ToPage;
+    Prepared = "prepared", ToPage;
     Exported = "exported", ToPage;
     Error = "error", ToPage;
 }
@@ -141,6 +144,13 @@ pub enum Request {
         #[serde(default)]
         alpha: Option<f64>,
         speed: SpeedMode,
+    },
+    /// The parts that rebuild a (filter, clip) pair's prepared output on
+    /// the page (`filter::AppliedParts`), so the α slider computes each
+    /// output there without a round trip. Computes the deltas on first use.
+    Prepare {
+        filter_id: String,
+        clip_id: String,
     },
     /// The filtered clip as BVH bytes, as `stylefilter apply` writes it.
     ExportBvh {
@@ -341,6 +351,13 @@ pub enum Reply {
         frame_count: usize,
         channel_count: usize,
     },
+    /// Bulk: the parts' values (Float64Array: the clip's channels, then
+    /// the deltas; `parts` says how many of each).
+    Prepared {
+        filter_id: String,
+        clip_id: String,
+        parts: PartsHeader,
+    },
     /// Bulk: the file's bytes.
     Exported {
         file_name: String,
@@ -358,6 +375,7 @@ impl Reply {
             Reply::FilterLoaded { .. } => Kind::FilterLoaded,
             Reply::Cancelled { .. } => Kind::Cancelled,
             Reply::Applied { .. } => Kind::Applied,
+            Reply::Prepared { .. } => Kind::Prepared,
             Reply::Exported { .. } => Kind::Exported,
             Reply::Error(_) => Kind::Error,
         }

@@ -122,7 +122,10 @@ fn bad_envelopes_are_error_values_with_stable_codes() {
         "protocol.version"
     );
     assert_eq!(code_of(r#"{"id":1,"type":"hello"}"#), "protocol.version");
-    assert_eq!(code_of(r#"{"v":2,"id":1}"#), "protocol.missing_field");
+    assert_eq!(
+        code_of(&format!(r#"{{"v":{PROTOCOL_VERSION},"id":1}}"#)),
+        "protocol.missing_field"
+    );
     assert_eq!(code_of(&header("frobnicate", "")), "protocol.unknown_kind");
     assert_eq!(code_of(&header("progress", "")), "protocol.direction");
     assert_eq!(
@@ -194,4 +197,24 @@ fn remaining_time_extrapolates_linearly_once_progress_is_measurable() {
     assert!((r - 6.0).abs() < 1e-12, "{r}");
     assert_eq!(estimate_remaining_secs(1.0, 5.0), Some(0.0));
     assert_eq!(estimate_remaining_secs(f64::NAN, 5.0), None);
+}
+
+#[test]
+fn a_prepare_request_names_its_pair_and_needs_both_ids() {
+    let incoming = parse_request(&header("prepare", r#","filterId":"f","clipId":"c""#)).unwrap();
+    assert_eq!(
+        incoming.request,
+        Request::Prepare {
+            filter_id: "f".into(),
+            clip_id: "c".into()
+        }
+    );
+    let e = parse_request(&header("prepare", r#","filterId":"f""#)).unwrap_err();
+    assert_eq!(e.payload.code, "protocol.missing_field");
+    assert_eq!(e.id, Some(7));
+    let e = parse_request(&header("prepared", r#","filterId":"f","clipId":"c""#)).unwrap_err();
+    assert_eq!(
+        e.payload.code, "protocol.direction",
+        "prepared is the Worker's reply"
+    );
 }

@@ -3,9 +3,10 @@
 // is {v, id, type, ...}; `id` pairs a reply with its request (progress
 // carries the id of the train request; null when unsolicited, e.g. a panic
 // report). Bulk data travels beside the header as one transferred buffer:
-// `bytes` (ArrayBuffer: clip or filter file) or `frames` (Float32Array).
+// `bytes` (ArrayBuffer: clip or filter file), `frames` (Float32Array) or
+// `values` (Float64Array: a prepared output's parts, rebuilt on the page).
 
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 
 export const MSG = Object.freeze({
   // main -> worker
@@ -16,6 +17,7 @@ export const MSG = Object.freeze({
   cancel: 'cancel',
   loadFilter: 'loadFilter',
   apply: 'apply',
+  prepare: 'prepare',
   exportBvh: 'exportBvh',
   debugPanic: 'debugPanic',
   // worker -> main
@@ -26,6 +28,7 @@ export const MSG = Object.freeze({
   filterLoaded: 'filterLoaded',
   cancelled: 'cancelled',
   applied: 'applied',
+  prepared: 'prepared',
   exported: 'exported',
   error: 'error',
 });

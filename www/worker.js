@@ -43,6 +43,10 @@ function post(out) {
     msg.bytes = out.bytes.buffer;
     transfer.push(msg.bytes);
   }
+  if (out.values) {
+    msg.values = out.values;
+    transfer.push(out.values.buffer);
+  }
   self.postMessage(msg, transfer);
   return msg;
 }

@@ -3,13 +3,15 @@
 
 use super::model::ModelPredictor;
 use super::output::{filter_slots, FilterSlot};
-use super::reference::{from_relative, to_relative};
+use super::reference::from_relative;
 use super::{FilterError, StyleFilter};
-use crate::features::{unwrap_poses, FeatureOptions, Features, InversePlan};
+use crate::features::{unwrap_poses, Features, InversePlan};
 use crate::motion::Clip;
 use crate::Error;
-use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+mod parts;
+pub use parts::{AppliedParts, OutputSpec, PartsHeader};
 
 /// How the output's speed follows the step-size ratio.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -72,42 +74,16 @@ impl FilterPredictor {
 
     /// Features and per-frame deltas of `clip`, ready for any α.
     pub fn prepare(&self, clip: &Clip) -> Result<Applied, Error> {
-        let filter = &self.filter;
-        let options = FeatureOptions {
-            up_axis: Vector3::from(filter.up_axis),
-            include_root_tilt: filter.include_root_tilt,
-        };
-        let features = Features::from_clip(clip, &options)?;
-        let dim_map = super::dim_map(&features, clip, &filter.joints, filter.include_root_tilt)?;
-        let filter_dim = filter.dim();
-        let clip_dim = features.layout.dim();
-        let frames = features.frame_count;
-        let mut inputs = vec![0.0; frames * filter_dim];
-        for f in 0..frames {
-            let pose = &features.poses[f * clip_dim..(f + 1) * clip_dim];
-            for (k, &c) in dim_map.iter().enumerate() {
-                inputs[f * filter_dim + k] = pose[c];
-            }
-        }
-        to_relative(&mut inputs, &filter.reference_rotations);
-        let mut deltas = vec![0.0; frames * filter_dim];
-        if filter_dim > 0 {
+        // Everything but the model's deltas comes from the filter's
+        // [`OutputSpec`], so [`Applied::from_parts`] rebuilds the same
+        // `Applied` from the clip and the deltas alone (the page's α path).
+        let spec = OutputSpec::of(&self.filter);
+        let (features, dim_map, inputs) = spec.model_inputs(clip)?;
+        let mut deltas = vec![0.0; inputs.len()];
+        if spec.dim() > 0 {
             self.model.deltas_into(&inputs, &mut deltas)?;
         }
-        let slots = filter_slots(&dim_map, &filter.reference_rotations);
-        let changing: Vec<usize> = slots.iter().map(|s| s.clip_slot).collect();
-        let plan = features.inverse_plan(clip, &changing)?;
-        Ok(Applied {
-            features,
-            template: clip.clone(),
-            dim_map,
-            inputs,
-            deltas,
-            reference_rotations: filter.reference_rotations.clone(),
-            step_ratio: filter.step_ratio,
-            plan,
-            slots,
-        })
+        Applied::assemble(&spec, clip, features, dim_map, inputs, deltas)
     }
 
     /// `prepare` then `output`, for one-shot use (the CLI).
@@ -136,6 +112,32 @@ pub struct Applied {
 }
 
 impl Applied {
+    /// The rest of `prepare` once the deltas are known: the filter slots
+    /// and the inverse, planned once.
+    fn assemble(
+        spec: &OutputSpec,
+        clip: &Clip,
+        features: Features,
+        dim_map: Vec<usize>,
+        inputs: Vec<f64>,
+        deltas: Vec<f64>,
+    ) -> Result<Applied, Error> {
+        let slots = filter_slots(&dim_map, &spec.reference_rotations);
+        let changing: Vec<usize> = slots.iter().map(|s| s.clip_slot).collect();
+        let plan = features.inverse_plan(clip, &changing)?;
+        Ok(Applied {
+            features,
+            template: clip.clone(),
+            dim_map,
+            inputs,
+            deltas,
+            reference_rotations: spec.reference_rotations.clone(),
+            step_ratio: spec.step_ratio,
+            plan,
+            slots,
+        })
+    }
+
     pub fn frame_count(&self) -> usize {
         self.features.frame_count
     }

@@ -17,7 +17,9 @@ mod model;
 mod output;
 pub mod reference;
 
-pub use apply::{Applied, ApplyOptions, FilterPredictor, SpeedMode};
+pub use apply::{
+    Applied, AppliedParts, ApplyOptions, FilterPredictor, OutputSpec, PartsHeader, SpeedMode,
+};
 pub use learn::{
     LearnParams, LearnProgress, LearnStage, Learner, NoiseFloor, Preset, Regression, TrainingClip,
 };

@@ -3,6 +3,7 @@
 //! core could do. The same module serves the page and the Worker: both load
 //! one `pkg/stylefilter.js`.
 
+mod alpha;
 mod bench;
 mod kinematics;
 mod panic;
@@ -12,6 +13,7 @@ mod share;
 mod study;
 mod worker_api;
 
+pub use alpha::AlphaOutput;
 pub use bench::BenchSession;
 pub use kinematics::world_positions;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
@@ -74,7 +76,7 @@ pub fn demo_clip(name: &str, cycles: u32) -> Result<Object, JsValue> {
 pub(crate) fn clip_object(clip: &crate::motion::Clip) -> Result<Object, JsValue> {
     let skeleton_json =
         serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
-    let values: Vec<f32> = clip.values.iter().map(|&v| v as f32).collect();
+    let values = crate::motion::frames_f32(&clip.values);
     let out = Object::new();
     set(&out, "name", &clip.name.as_str().into());
     set(&out, "skeletonJson", &skeleton_json.into());

@@ -146,7 +146,7 @@ pub struct PaperSession {
 }
 
 fn f32_array(values: &[f64]) -> Float32Array {
-    let v: Vec<f32> = values.iter().map(|&x| x as f32).collect();
+    let v = crate::motion::frames_f32(values);
     Float32Array::from(v.as_slice())
 }
 

@@ -62,17 +62,10 @@ pub struct Player {
 /// A renderer opened on a canvas, not yet in a player: the page opens the
 /// WebGPU one while a WebGL2 player already draws on a stacked canvas, then
 /// hands it over ([`Player::set_renderer`]).
+/// (No methods: the page asks the player it goes into for its backend.)
 #[wasm_bindgen]
 pub struct GpuRenderer {
     renderer: Renderer,
-}
-
-#[wasm_bindgen]
-impl GpuRenderer {
-    /// `"webgpu"` or `"webgl2"`.
-    pub fn backend(&self) -> String {
-        self.renderer.backend_name().to_string()
-    }
 }
 
 /// Opens the GPU on `canvas` (see [`create_player`] for `backend`).
@@ -178,6 +171,74 @@ fn clip_from_parts(
 }
 
 impl Player {
+    /// [`Player::set_output`] for frames already in wasm memory (the
+    /// page's own α output, `super::alpha`): no copy out to JS and back.
+    pub(super) fn set_output_frames(
+        &mut self,
+        skeleton_json: &str,
+        frame_time_secs: f64,
+        frames: &[f32],
+    ) -> Result<u32, JsValue> {
+        self.refill_output(skeleton_json, frame_time_secs, frames.len(), |dst| {
+            dst.copy_from_slice(frames)
+        })
+    }
+
+    /// `setOutput`'s work: `fill` writes the `len` f32 frames into the
+    /// reused buffer, then FK of every frame into the previous track.
+    fn refill_output(
+        &mut self,
+        skeleton_json: &str,
+        frame_time_secs: f64,
+        len: usize,
+        fill: impl FnOnce(&mut [f32]),
+    ) -> Result<u32, JsValue> {
+        let mut buffers = match self.output_buffers.take() {
+            Some(b) if b.skeleton_json == skeleton_json => b,
+            _ => {
+                let skeleton = parse_skeleton(skeleton_json)?;
+                OutputBuffers {
+                    skeleton_json: skeleton_json.to_string(),
+                    pose: Pose::with_capacity_for(&skeleton),
+                    clip: Clip {
+                        name: "output".into(),
+                        skeleton,
+                        frame_time_secs,
+                        values: Vec::new(),
+                    },
+                    frames_f32: Vec::new(),
+                    spare_track: None,
+                }
+            }
+        };
+        let checked = check_frames(&buffers.clip.skeleton, frame_time_secs, len);
+        if let Err(e) = checked {
+            self.output_buffers = Some(buffers);
+            return Err(e);
+        }
+        buffers.frames_f32.resize(len, 0.0);
+        fill(&mut buffers.frames_f32);
+        buffers.clip.values.clear();
+        buffers
+            .clip
+            .values
+            .extend(buffers.frames_f32.iter().map(|&v| f64::from(v)));
+        buffers.clip.frame_time_secs = frame_time_secs;
+        // Refill the shown track in place, else the one `clearOutput` kept.
+        let mut track = match (self.output.take(), buffers.spare_track.take()) {
+            (Some(t), _) | (None, Some(t)) => t,
+            (None, None) => PoseTrack::from_clip(&Clip {
+                values: Vec::new(),
+                ..buffers.clip.clone()
+            }),
+        };
+        track.refill(&buffers.clip, &mut buffers.pose);
+        let count = track.frame_count() as u32;
+        self.output = Some(track);
+        self.output_buffers = Some(buffers);
+        Ok(count)
+    }
+
     fn viewport(&self) -> Viewport {
         let (width, height) = self.renderer.size();
         Viewport {
@@ -303,51 +364,10 @@ impl Player {
         let frames: Float32Array = frames
             .dyn_into()
             .map_err(|_| js_error("param.invalid", "setOutput: frames must be a Float32Array"))?;
-        let mut buffers = match self.output_buffers.take() {
-            Some(b) if b.skeleton_json == skeleton_json => b,
-            _ => {
-                let skeleton = parse_skeleton(skeleton_json)?;
-                OutputBuffers {
-                    skeleton_json: skeleton_json.to_string(),
-                    pose: Pose::with_capacity_for(&skeleton),
-                    clip: Clip {
-                        name: "output".into(),
-                        skeleton,
-                        frame_time_secs,
-                        values: Vec::new(),
-                    },
-                    frames_f32: Vec::new(),
-                    spare_track: None,
-                }
-            }
-        };
         let len = frames.length() as usize;
-        let checked = check_frames(&buffers.clip.skeleton, frame_time_secs, len);
-        if let Err(e) = checked {
-            self.output_buffers = Some(buffers);
-            return Err(e);
-        }
-        buffers.frames_f32.resize(len, 0.0);
-        frames.copy_to(&mut buffers.frames_f32);
-        buffers.clip.values.clear();
-        buffers
-            .clip
-            .values
-            .extend(buffers.frames_f32.iter().map(|&v| f64::from(v)));
-        buffers.clip.frame_time_secs = frame_time_secs;
-        // Refill the shown track in place, else the one `clearOutput` kept.
-        let mut track = match (self.output.take(), buffers.spare_track.take()) {
-            (Some(t), _) | (None, Some(t)) => t,
-            (None, None) => PoseTrack::from_clip(&Clip {
-                values: Vec::new(),
-                ..buffers.clip.clone()
-            }),
-        };
-        track.refill(&buffers.clip, &mut buffers.pose);
-        let count = track.frame_count() as u32;
-        self.output = Some(track);
-        self.output_buffers = Some(buffers);
-        Ok(count)
+        self.refill_output(skeleton_json, frame_time_secs, len, |dst| {
+            frames.copy_to(dst)
+        })
     }
 
     /// Shows the input alone (the output's buffers are kept for the next

@@ -3,7 +3,7 @@
 //! (never views of wasm memory, which cannot be transferred).
 
 use crate::workspace::session::{next_budget, Bulk, Outgoing, Session};
-use js_sys::{Float32Array, Object, Uint8Array};
+use js_sys::{Float32Array, Float64Array, Object, Uint8Array};
 use wasm_bindgen::prelude::*;
 
 /// One Worker's app session.
@@ -12,7 +12,8 @@ pub struct WorkerSession {
     session: Session,
 }
 
-/// `{header, frames?, bytes?, startJob?}`: `header` is the reply's JSON.
+/// `{header, frames?, bytes?, values?, startJob?}`: `header` is the
+/// reply's JSON.
 /// The frames are copied into a fresh Float32Array (the Worker transfers
 /// it) and their buffer goes back to `session` for the next reply.
 fn to_js(out: Outgoing, session: &mut Session) -> Object {
@@ -34,6 +35,11 @@ fn to_js(out: Outgoing, session: &mut Session) -> Object {
         Bulk::Bytes(bytes) => {
             super::set(&result, "bytes", &Uint8Array::from(bytes.as_slice()).into())
         }
+        Bulk::Values(values) => super::set(
+            &result,
+            "values",
+            &Float64Array::from(values.as_slice()).into(),
+        ),
     }
     if let Some(job) = out.start_job {
         super::set(&result, "startJob", &job.into());

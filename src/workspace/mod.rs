@@ -8,9 +8,11 @@
 //! [`session::Session`] puts the Worker protocol on top of it.
 
 pub mod files;
+pub mod local;
 pub mod session;
 
 use crate::bvh::{self, BvhWarning};
+use crate::filter::AppliedParts;
 use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
 use crate::filter::{SpeedMode, StyleFilter};
 use crate::protocol::{ClipSummary, GuessPayload, TrainClipSpec, TrainParams, WarningPayload};
@@ -31,6 +33,8 @@ pub enum WorkspaceError {
     FilterFile { file: String, reason: String },
     #[error("unknown demo clip {name:?}")]
     UnknownDemo { name: String },
+    #[error("prepared output parts: {reason}")]
+    Parts { reason: String },
 }
 
 impl WorkspaceError {
@@ -41,6 +45,7 @@ impl WorkspaceError {
             WorkspaceError::DuplicateJob { .. } => "workspace.duplicate_job",
             WorkspaceError::FilterFile { .. } => "filter.file",
             WorkspaceError::UnknownDemo { .. } => "workspace.unknown_demo",
+            WorkspaceError::Parts { .. } => "workspace.parts",
         }
     }
 }
@@ -298,6 +303,14 @@ impl Workspace {
         let options = files::apply_options(self.filter(filter_id)?, alpha, speed);
         self.prepared(filter_id, clip_id)?
             .output_into(&options, values)
+    }
+
+    /// The parts that rebuild the pair's prepared output elsewhere (the
+    /// page: [`local::LocalOutput`]), the deltas computed on first use.
+    pub fn output_parts(&mut self, filter_id: &str, clip_id: &str) -> Result<AppliedParts, Error> {
+        self.prepared(filter_id, clip_id)?;
+        let applied = &self.applied[&(filter_id.to_string(), clip_id.to_string())];
+        Ok(AppliedParts::new(self.filter(filter_id)?, applied))
     }
 
     /// The filtered clip as BVH text with its file name: what

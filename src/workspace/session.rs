@@ -5,6 +5,7 @@
 
 use super::{TrainingStep, Workspace};
 use crate::demo::{demo_clip, demo_name, find_demo, DEMO_CATALOG};
+use crate::motion::{frames_f32, frames_f32_into};
 use crate::protocol::{
     parse_request, ErrorPayload, Incoming, Kind, ProgressPayload, Reply, Request,
 };
@@ -19,6 +20,8 @@ pub enum Bulk {
     Frames(Vec<f32>),
     /// A file's bytes (filter JSON, exported BVH).
     Bytes(Vec<u8>),
+    /// f64 numbers the page rebuilds from (a prepared output's parts).
+    Values(Vec<f64>),
 }
 
 /// One message for the page.
@@ -51,10 +54,6 @@ impl Outgoing {
     }
 }
 
-fn frames_f32(values: &[f64]) -> Vec<f32> {
-    values.iter().map(|&v| v as f32).collect()
-}
-
 /// A Worker's session: the workspace plus which request started each job,
 /// so progress reports carry that request's id.
 #[derive(Default)]
@@ -84,6 +83,10 @@ impl Session {
 
     pub fn workspace(&self) -> &Workspace {
         &self.workspace
+    }
+
+    pub fn workspace_mut(&mut self) -> &mut Workspace {
+        &mut self.workspace
     }
 
     /// Validates and handles one request header with its bulk bytes.
@@ -193,8 +196,7 @@ impl Session {
                     Ok(frame_time_secs) => {
                         let channel_count = ws.clip(&clip_id).map_or(0, |c| c.channel_count());
                         let mut frames = std::mem::take(&mut self.spare_frames);
-                        frames.clear();
-                        frames.extend(values.iter().map(|&v| v as f32));
+                        frames_f32_into(values, &mut frames);
                         let reply = Reply::Applied {
                             filter_id,
                             clip_id,
@@ -204,6 +206,19 @@ impl Session {
                             channel_count,
                         };
                         Outgoing::new(id, reply, Bulk::Frames(frames))
+                    }
+                    Err(e) => clip_error(id, &clip_id, &e),
+                }
+            }
+            Request::Prepare { filter_id, clip_id } => {
+                match ws.output_parts(&filter_id, &clip_id) {
+                    Ok(parts) => {
+                        let reply = Reply::Prepared {
+                            filter_id,
+                            clip_id,
+                            parts: parts.header,
+                        };
+                        Outgoing::new(id, reply, Bulk::Values(parts.values))
                     }
                     Err(e) => clip_error(id, &clip_id, &e),
                 }

@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { BACKENDS, checkSkeletonPixels, openPage, outputPixels, skipWithoutShared, useServedBrowser } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, openPage, outputMask, outputPixels, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const SHARED = join(REPO_ROOT, '..', 'shared');
@@ -191,6 +191,64 @@ for (const backend of APP_BACKENDS) {
       assert.deepEqual(errors, []);
     });
 
+    // Issue 5: the α path is the page's own. Every Worker is silenced here
+    // (replies held, posts counted), so a redraw cannot have come from one.
+    test('α redraws from the page alone (Workers silenced), and equals the Worker\'s apply at that α', async () => {
+      const differing = (a, b) => a.reduce((n, v, i) => n + (v !== b[i]), 0);
+      // A still picture: only α may change what is drawn.
+      await page.evaluate(() => { globalThis.stylefilterPlayer.pause(); globalThis.stylefilterPlayer.seekFrame(20); });
+      await settle(page);
+      const atTwo = await outputMask(page);
+      const again = await outputMask(page);
+      await page.evaluate(() => {
+        const { pool } = globalThis.stylefilterApp;
+        const silenced = { held: [], posted: 0, receive: pool.receive, posts: [] };
+        pool.receive = (slot, msg) => silenced.held.push([slot, msg]);
+        for (const slot of pool.slots.filter(Boolean)) {
+          const post = slot.worker.postMessage;
+          silenced.posts.push([slot.worker, post]);
+          slot.worker.postMessage = function (...args) { silenced.posted++; return post.apply(this, args); };
+        }
+        globalThis.silenced = silenced;
+      });
+      const before = await dataset({ page });
+      await page.locator('#alpha').fill('0.3');
+      const moved = await dataset({ page });
+      assert.equal(Number(moved.applied), Number(before.applied) + 1, 'the input event itself put the new output in the player');
+      assert.equal(moved.outputAlpha, '0.3');
+      assert.notEqual(moved.outputChecksum, before.outputChecksum);
+      await settle(page);
+      const atLow = await outputMask(page);
+      const silenced = await page.evaluate(() => ({ posted: globalThis.silenced.posted, held: globalThis.silenced.held.length }));
+      assert.deepEqual(silenced, { posted: 0, held: 0 }, 'no message went to or came from a Worker');
+      const still = differing(atTwo, again);
+      const changed = differing(atTwo, atLow);
+      console.log(`# ${backend}: output pixels changed by α 2 -> 0.3: ${changed} (same α, two screenshots: ${still})`);
+      assert.ok(still <= 20, `a still picture screenshots the same (${still} pixels differ): the measure is not noise`);
+      assert.ok(changed >= 100, `the drawn output moved with α (${changed} pixels differ)`);
+
+      // Workers back; the Worker's own output at α 0.3 is the page's, bit for bit.
+      const same = await page.evaluate(async () => {
+        const app = globalThis.stylefilterApp;
+        const { pool } = app;
+        pool.receive = globalThis.silenced.receive;
+        for (const [worker, post] of globalThis.silenced.posts) worker.postMessage = post;
+        const req = { filterId: document.getElementById('filter').value, clipId: document.getElementById('apply-clip').value, alpha: 0.3, speed: document.getElementById('speed-mode').value };
+        const reply = await pool.request(0, 'apply', req);
+        const mine = app.view.output.frames;
+        const a = new Uint32Array(reply.frames.buffer), b = new Uint32Array(mine.buffer);
+        let diff = a.length === b.length ? 0 : -1;
+        for (let i = 0; diff >= 0 && i < a.length; i++) diff += a[i] !== b[i];
+        globalThis.stylefilterPlayer.play();
+        return { diff, length: a.length };
+      });
+      assert.ok(same.length > 1000, `${same.length} values compared`);
+      assert.equal(same.diff, 0, 'the page\'s frames are the Worker\'s apply reply, bit for bit');
+      await page.locator('#alpha').fill('2');
+      assert.equal((await dataset({ page })).outputAlpha, '2');
+      assert.deepEqual(errors, []);
+    });
+
     test('the exported BVH equals what the CLI writes for the same filter file and clip', async () => {
       const [filterDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#export-filter').click()]);
       assert.equal(filterDownload.suggestedFilename(), 'elderish.filter.json');
@@ -235,10 +293,13 @@ for (const backend of APP_BACKENDS) {
       await page.waitForFunction(() => document.body.dataset.workerRestarts === '1' && document.body.dataset.worker === 'ready', null, { timeout: 20_000 });
       assert.match(await page.locator('#banner').textContent(), /worker: .*deliberate panic/s);
       assert.equal(await page.locator('#clip-rows tr').count(), rows);
-      const applied = Number((await dataset({ page })).applied);
+      // The page's own α path keeps working: it needs no Worker.
       await page.locator('#alpha').fill('0.5');
-      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied, { timeout: 15_000 });
-      assert.equal((await dataset({ page })).outputAlpha, '0.5', 'the restarted Worker got the clip and filter again');
+      assert.equal((await dataset({ page })).outputAlpha, '0.5', 'α moves on the page as the Worker restarts');
+      // A Worker request (the export) needs the clip and filter again: the
+      // restarted Worker gets them from the page.
+      const [bvh] = await Promise.all([page.waitForEvent('download', { timeout: 15_000 }), page.locator('#export-bvh').click()]);
+      assert.equal(bvh.suggestedFilename(), 'dataset-1_run_normal_001.elderish.bvh', 'the restarted Worker got the clip and filter again');
       assert.deepEqual(errors, []);
     });
 

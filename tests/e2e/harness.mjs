@@ -207,6 +207,17 @@ export function countColors({ width, height, rgba }, colors) {
   return n;
 }
 
+/** Per pixel of a screenshot of `selector`, 1 where it has an output colour:
+ *  two masks differ where the drawn output moved. */
+export async function outputMask(page, selector = '#view') {
+  const { width, height, rgba } = decodePng(await page.locator(selector).screenshot());
+  const mask = new Uint8Array(width * height);
+  for (let p = 0; p < width * height; p++) {
+    mask[p] = OUTPUT_COLORS.some((c) => near(rgba, 4 * p, c, MATCH_TOLERANCE)) ? 1 : 0;
+  }
+  return mask;
+}
+
 /** Output-coloured pixels on the canvas `selector` (a screenshot). */
 export async function outputPixels(page, selector = '#view') {
   return countColors(decodePng(await page.locator(selector).screenshot()), OUTPUT_COLORS);

@@ -1,7 +1,8 @@
 // The app's core loop on the page: clips in (drop, picker, demo), roles,
 // training jobs on the Worker pool with progress and cancel, apply with a
-// live strength slider, and exports. The page holds the clip bytes and the
-// filter bytes; Workers only cache parsed forms (see pool.js).
+// live strength slider (computed on this thread: see localOutput), and
+// exports. The page holds the clip bytes and the filter bytes; Workers
+// only cache parsed forms (see pool.js).
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
@@ -73,7 +74,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const output = mode === 'output' && view.output;
     body.dataset.view = output ? 'output' : 'input';
     if (!gpuPlayer) return;
-    if (output) gpuPlayer.setOutput(view.output.skeletonJson, view.output.frameTimeSecs, view.output.frames);
+    if (output) view.output.local.showIn(gpuPlayer);
     else gpuPlayer.clearOutput();
   }
 
@@ -308,6 +309,54 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return { filter, clip, alpha: Number($('alpha').value), speed: $('speed-mode').value };
   }
 
+  // The α path is the page's own (issue 5: redrawn within one frame): one
+  // `prepare` request per (filter, clip) pair brings the Worker's deltas
+  // and the clip as one Float64Array, the page's wasm rebuilds the
+  // prepared output from them (wasm.AlphaOutput, src/workspace/local.rs),
+  // and each α or speed change computes the output here and hands it to
+  // the player, with no Worker round trip: the next animation frame draws
+  // it. The frames equal the Worker's `apply` reply at the same α.
+  const local = { filter: null, clip: null, output: null };
+
+  /** The pair's AlphaOutput, asking the Worker only for a new pair. */
+  async function localOutput(req) {
+    if (local.output && local.filter === req.filter && local.clip === req.clip) return local.output;
+    await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
+    const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
+    const output = new wasm.AlphaOutput(JSON.stringify(msg.parts), msg.values);
+    // The old one goes once nothing shows it (view.output is replaced next).
+    const old = local.output;
+    Object.assign(local, { filter: req.filter, clip: req.clip, output });
+    if (old && view.output?.local === old) view.output = null;
+    old?.free();
+    return output;
+  }
+
+  /** What `show` puts in the player; `frames` (a copy) for the tests. */
+  function outputView(output, req) {
+    return {
+      local: output,
+      skeletonJson: req.clip.summary.skeletonJson,
+      frameTimeSecs: output.frameTimeSecs,
+      get frames() { return output.frames(); },
+    };
+  }
+
+  /** Computes the output at the request's α and speed on this thread and
+   *  shows it (the rAF loop draws it next). */
+  function showAlpha(req, output) {
+    output.compute(req.alpha, req.speed);
+    view.output = outputView(output, req);
+    show('output');
+    const frames = output.frames();
+    body.dataset.outputAlpha = String(output.alpha);
+    body.dataset.outputFrames = String(output.frameCount);
+    body.dataset.outputChecksum = checksum(frames);
+    body.dataset.applied = String(Number(body.dataset.applied ?? 0) + 1);
+    note(`${req.clip.name} filtered by ${req.filter.attribute} at α ${output.alpha}`);
+    return { alpha: output.alpha, frameTimeSecs: output.frameTimeSecs, frameCount: output.frameCount, frames };
+  }
+
   async function applyNow() {
     const req = applyRequest();
     if (!req) {
@@ -320,18 +369,15 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     apply.inFlight = true;
     try {
-      await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
-      const msg = await pool.request(0, MSG.apply, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed });
+      const output = await localOutput(req);
       clearClipNote(req.clip.row);
       showInput(req.clip);
-      view.output = { skeletonJson: req.clip.summary.skeletonJson, frameTimeSecs: msg.frameTimeSecs, frames: msg.frames };
-      show('output');
-      body.dataset.outputAlpha = String(msg.alpha);
-      body.dataset.outputFrames = String(msg.frameCount);
-      body.dataset.outputChecksum = checksum(msg.frames);
-      body.dataset.applied = String(Number(body.dataset.applied ?? 0) + 1);
-      note(`${req.clip.name} filtered by ${req.filter.attribute} at α ${msg.alpha}`);
-      return msg;
+      // The slider may have moved while the parts came: its value now
+      // (another pair chosen meanwhile is applied next, in finally).
+      const now = applyRequest();
+      const same = now && now.filter === req.filter && now.clip === req.clip;
+      if (!same) apply.dirty = true;
+      return showAlpha(same ? now : req, output);
     } catch (e) {
       showClipError(req.clip.row, e);
       note(e.message, e.code ?? '');
@@ -342,6 +388,22 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
         apply.dirty = false;
         applyNow();
       }
+    }
+  }
+
+  /** An α or speed change: at once on this thread when the pair on show
+   *  is prepared, else through applyNow. */
+  function moveAlpha() {
+    if (!view.output) return;
+    const req = applyRequest();
+    if (!req || apply.inFlight || !(local.output && local.filter === req.filter && local.clip === req.clip)) {
+      applyNow();
+      return;
+    }
+    try {
+      showAlpha(req, local.output);
+    } catch (e) {
+      note(e.message, e.code ?? '');
     }
   }
 
@@ -438,9 +500,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   $('apply').addEventListener('click', applyNow);
   $('alpha').addEventListener('input', () => {
     $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
-    if (view.output) applyNow();
+    moveAlpha();
   });
-  $('speed-mode').addEventListener('change', () => { if (view.output) applyNow(); });
+  $('speed-mode').addEventListener('change', moveAlpha);
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
   $('export-filter').addEventListener('click', exportFilter);

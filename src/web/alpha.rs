@@ -1,0 +1,99 @@
+//! The door to [`crate::workspace::local::LocalOutput`]: the page's own α
+//! slider output, rebuilt from a Worker's `prepared` reply and drawn
+//! without leaving wasm memory (`showIn` hands the frames to the
+//! [`Player`] directly).
+//!
+//! JS-facing API: `new AlphaOutput(partsJson, values)` (the reply's
+//! `parts` as JSON text and its Float64Array), `compute(alpha, speed)`
+//! (returns the frame time; `speed` is `frameTime`, `resample` or `keep`),
+//! `showIn(player)`, `frames()` (a fresh Float32Array copy, for checks),
+//! getters `frameTimeSecs`, `frameCount`, `channelCount`, `alpha`,
+//! `skeletonJson`.
+
+use super::js_error;
+use super::player::Player;
+use crate::filter::SpeedMode;
+use crate::workspace::local::LocalOutput;
+use js_sys::Float32Array;
+use wasm_bindgen::prelude::*;
+
+fn error(e: &crate::Error) -> JsValue {
+    js_error(e.code(), &e.to_string())
+}
+
+#[wasm_bindgen]
+pub struct AlphaOutput {
+    local: LocalOutput,
+    /// The skeleton as the player's `setOutput` compares it (the clip
+    /// summary's `skeletonJson` is the same text).
+    skeleton_json: String,
+}
+
+#[wasm_bindgen]
+impl AlphaOutput {
+    #[wasm_bindgen(constructor)]
+    pub fn new(parts_json: &str, values: &[f64]) -> Result<AlphaOutput, JsValue> {
+        let local = LocalOutput::from_json(parts_json, values).map_err(|e| error(&e))?;
+        let skeleton_json = serde_json::to_string(local.skeleton())
+            .map_err(|e| js_error("web.json", &e.to_string()))?;
+        Ok(AlphaOutput {
+            local,
+            skeleton_json,
+        })
+    }
+
+    /// The output at `alpha` (undefined: the filter's default) and speed
+    /// mode `speed`; returns its frame time. On an error the last output
+    /// stays.
+    pub fn compute(&mut self, alpha: Option<f64>, speed: &str) -> Result<f64, JsValue> {
+        let speed: SpeedMode = serde_json::from_value(speed.into()).map_err(|_| {
+            js_error(
+                "param.invalid",
+                &format!("speed must be frameTime, resample or keep, not {speed:?}"),
+            )
+        })?;
+        self.local.compute(alpha, speed).map_err(|e| error(&e))
+    }
+
+    /// Puts the last output in `player` (its `setOutput` without the copy
+    /// out to JS); returns the frame count.
+    #[wasm_bindgen(js_name = showIn)]
+    pub fn show_in(&self, player: &mut Player) -> Result<u32, JsValue> {
+        player.set_output_frames(
+            &self.skeleton_json,
+            self.local.frame_time_secs(),
+            self.local.frames(),
+        )
+    }
+
+    /// The last output's frames, copied into a fresh Float32Array.
+    pub fn frames(&self) -> Float32Array {
+        Float32Array::from(self.local.frames())
+    }
+
+    #[wasm_bindgen(getter, js_name = frameTimeSecs)]
+    pub fn frame_time_secs(&self) -> f64 {
+        self.local.frame_time_secs()
+    }
+
+    #[wasm_bindgen(getter, js_name = frameCount)]
+    pub fn frame_count(&self) -> u32 {
+        self.local.frame_count() as u32
+    }
+
+    #[wasm_bindgen(getter, js_name = channelCount)]
+    pub fn channel_count(&self) -> u32 {
+        self.local.channel_count() as u32
+    }
+
+    /// The α of the last output (NaN before the first).
+    #[wasm_bindgen(getter)]
+    pub fn alpha(&self) -> f64 {
+        self.local.alpha()
+    }
+
+    #[wasm_bindgen(getter, js_name = skeletonJson)]
+    pub fn skeleton_json(&self) -> String {
+        self.skeleton_json.clone()
+    }
+}
