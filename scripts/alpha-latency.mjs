@@ -71,14 +71,24 @@ for (const root of roots) {
       const obs = new MutationObserver(() => { obs.disconnect(); ok(performance.now()); });
       obs.observe(body, { attributes: true, attributeFilter: [attr] });
     });
+    // The animation frames' pace on this machine, for scale: `drawn`
+    // waits for the next one.
+    const gaps = [];
+    for (let i = 0, last = await new Promise(requestAnimationFrame); i < 30; i++) {
+      const now = await new Promise(requestAnimationFrame);
+      gaps.push(now - last);
+      last = now;
+    }
     const slider = document.getElementById('alpha');
-    const ready = [], drawn = [];
+    const ready = [], drawn = [], handler = [];
     for (let i = 0; i < moves; i++) {
       const alpha = (0.5 + (i % 10) * 0.1).toFixed(2);
       const applied = changed('data-applied');
       const t0 = performance.now();
       slider.value = alpha;
       slider.dispatchEvent(new Event('input'));
+      // The input handler itself (on the page's path: all of the work).
+      handler.push(performance.now() - t0);
       const tReady = await applied;
       const tDrawn = await changed('data-frames-drawn');
       ready.push(tReady - t0);
@@ -132,10 +142,11 @@ for (const root of roots) {
       if (!out.frames) throw new Error(out.header);
     }
     session.free();
-    return { ready, drawn, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
+    return { ready, drawn, handler, gaps, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
   }, { files, moves });
   console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
-    `drawn median ${median(result.drawn).toFixed(2)} ms; Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
+    `drawn median ${median(result.drawn).toFixed(2)} ms, input handler median ${median(result.handler).toFixed(2)} ms ` +
+    `(animation frame gap median ${median(result.gaps).toFixed(1)} ms); Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
     `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
     `${result.compute.length ? `, page AlphaOutput.compute median ${median(result.compute).toFixed(2)} ms, showIn median ${median(result.showIn).toFixed(2)} ms` : ''}` +
     `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);

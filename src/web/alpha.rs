@@ -6,7 +6,8 @@
 //! JS-facing API: `new AlphaOutput(partsJson, values)` (the reply's
 //! `parts` as JSON text and its Float64Array), `compute(alpha, speed)`
 //! (returns the frame time; `speed` is `frameTime`, `resample` or `keep`),
-//! `showIn(player)`, `frames()` (a fresh Float32Array copy, for checks),
+//! `showIn(player)`, `checksum()`, `frames()` (a fresh Float32Array copy,
+//! for checks),
 //! getters `frameTimeSecs`, `frameCount`, `channelCount`, `alpha`,
 //! `skeletonJson`.
 
@@ -64,6 +65,12 @@ impl AlphaOutput {
             self.local.frame_time_secs(),
             self.local.frames(),
         )
+    }
+
+    /// `Σ frames[i] · (i mod 7 + 1)` over the last output's f32 frames, as
+    /// the page's `checksum` of a Float32Array sums them (no copy).
+    pub fn checksum(&self) -> f64 {
+        self.local.checksum()
     }
 
     /// The last output's frames, copied into a fresh Float32Array.

@@ -89,6 +89,16 @@ impl LocalOutput {
         &self.frames
     }
 
+    /// An order-sensitive sum of the last frames in f64, each value times
+    /// `(i mod 7) + 1` for its index `i`, summed in order: the e2e tests
+    /// tell outputs apart by it without the page copying the frames out
+    /// on every α move.
+    pub fn checksum(&self) -> f64 {
+        self.frames.iter().enumerate().fold(0.0, |sum, (i, &v)| {
+            sum + f64::from(v) * ((i % 7) + 1) as f64
+        })
+    }
+
     /// The last output's channels as computed (f64).
     pub fn values(&self) -> &[f64] {
         &self.values
@@ -243,6 +253,22 @@ mod tests {
     fn s_apply_values(s: &mut Session, alpha: f64, speed: SpeedMode, out: &mut Vec<f64>) -> f64 {
         let ws = s.workspace_mut();
         ws.apply_into("f", "r", Some(alpha), speed, out).unwrap()
+    }
+
+    #[test]
+    fn the_checksum_weights_each_frame_value_by_its_index_mod_7() {
+        let mut s = session_with_filter();
+        let (json, values) = prepared(&mut s, "r");
+        let mut local = LocalOutput::from_json(&json, &values).unwrap();
+        local.compute(Some(0.5), SpeedMode::Keep).unwrap();
+        let mut sum = 0.0;
+        for (i, &v) in local.frames().iter().enumerate() {
+            sum += f64::from(v) * ((i % 7) + 1) as f64;
+        }
+        assert_eq!(local.checksum().to_bits(), sum.to_bits());
+        let at_half = local.checksum();
+        local.compute(Some(1.5), SpeedMode::Keep).unwrap();
+        assert_ne!(local.checksum(), at_half, "another α, another checksum");
     }
 
     #[test]

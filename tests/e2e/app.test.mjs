@@ -236,13 +236,18 @@ for (const backend of APP_BACKENDS) {
         const req = { filterId: document.getElementById('filter').value, clipId: document.getElementById('apply-clip').value, alpha: 0.3, speed: document.getElementById('speed-mode').value };
         const reply = await pool.request(0, 'apply', req);
         const mine = app.view.output.frames;
+        // The page's checksum (summed in wasm) is Σ frames[i] · (i mod 7 + 1).
+        let sum = 0;
+        for (let i = 0; i < mine.length; i++) sum += mine[i] * ((i % 7) + 1);
+        const checksumAgrees = sum.toPrecision(12) === document.body.dataset.outputChecksum;
         const a = new Uint32Array(reply.frames.buffer), b = new Uint32Array(mine.buffer);
         let diff = a.length === b.length ? 0 : -1;
         for (let i = 0; diff >= 0 && i < a.length; i++) diff += a[i] !== b[i];
         globalThis.stylefilterPlayer.play();
-        return { diff, length: a.length };
+        return { diff, length: a.length, checksumAgrees };
       });
       assert.ok(same.length > 1000, `${same.length} values compared`);
+      assert.ok(same.checksumAgrees, 'data-output-checksum sums the frames on show');
       assert.equal(same.diff, 0, 'the page\'s frames are the Worker\'s apply reply, bit for bit');
       await page.locator('#alpha').fill('2');
       assert.equal((await dataset({ page })).outputAlpha, '2');

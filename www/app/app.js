@@ -37,13 +37,6 @@ export function prefetchDemo(pool, params) {
   pool.ensureClip(0, { id: first.name, name: first.name, source: demoSource(first) }).catch(() => {});
 }
 
-/** An order-sensitive sum of the frames: tests compare outputs with it. */
-function checksum(frames) {
-  let sum = 0;
-  for (let i = 0; i < frames.length; i++) sum += frames[i] * ((i % 7) + 1);
-  return sum.toPrecision(12);
-}
-
 export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
   const clips = new Map(); // id -> {id, name, source, row, summary, role, frames}
@@ -348,13 +341,14 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     output.compute(req.alpha, req.speed);
     view.output = outputView(output, req);
     show('output');
-    const frames = output.frames();
     body.dataset.outputAlpha = String(output.alpha);
     body.dataset.outputFrames = String(output.frameCount);
-    body.dataset.outputChecksum = checksum(frames);
+    // An order-sensitive sum of the frames (tests tell outputs apart by
+    // it), summed in wasm: no copy of the frames per move.
+    body.dataset.outputChecksum = output.checksum().toPrecision(12);
     body.dataset.applied = String(Number(body.dataset.applied ?? 0) + 1);
     note(`${req.clip.name} filtered by ${req.filter.attribute} at α ${output.alpha}`);
-    return { alpha: output.alpha, frameTimeSecs: output.frameTimeSecs, frameCount: output.frameCount, frames };
+    return { alpha: output.alpha, frameTimeSecs: output.frameTimeSecs, frameCount: output.frameCount };
   }
 
   async function applyNow() {
