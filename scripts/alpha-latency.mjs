@@ -7,12 +7,15 @@
 // slider is moved ROUNDS times. Per move: `ready`, from the slider's input
 // event to the player holding the new output (the page's data-applied
 // counter, seen by a MutationObserver, not a polling loop), and `drawn`,
-// to the first frame presented after that. Prints medians per copy. Since
-// issue 5's page-side α path (www/app/app.js, src/workspace/local.rs) the
-// page computes the output itself in the input event, so `ready` is that
-// work and `drawn` adds the wait for the next animation frame; a copy from
-// before sends each move to the Worker (its round trip is timed apart
-// below, as are the page's own compute and showIn when the copy has them).
+// to the first frame presented after that, with which frame after the
+// input that was (1: the next frame). Each move comes after a random
+// delay of up to one frame gap, as a person's input does. Prints medians
+// per copy. Since issue 5's page-side α path (www/app/app.js,
+// src/workspace/local.rs) the page computes the output itself in the
+// input event, so `ready` is that work and `drawn` adds the wait for the
+// next animation frame; a copy from before sends each move to the Worker
+// (its round trip is timed apart below, as are the page's own compute and
+// showIn when the copy has them).
 //
 //   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu] [ROOT...]
 //
@@ -79,11 +82,17 @@ for (const root of roots) {
       gaps.push(now - last);
       last = now;
     }
+    const gap = [...gaps].sort((a, b) => a - b)[Math.floor(gaps.length / 2)];
     const slider = document.getElementById('alpha');
-    const ready = [], drawn = [], handler = [];
+    const ready = [], drawn = [], handler = [], framesLate = [];
     for (let i = 0; i < moves; i++) {
       const alpha = (0.5 + (i % 10) * 0.1).toFixed(2);
+      // A person's input comes at any time in a frame, not just after one
+      // was drawn (where the last move's wait left off): a random delay of
+      // up to one frame gap before each move.
+      await new Promise((ok) => setTimeout(ok, Math.random() * gap));
       const applied = changed('data-applied');
+      const framesAtInput = Number(body.dataset.framesDrawn);
       const t0 = performance.now();
       slider.value = alpha;
       slider.dispatchEvent(new Event('input'));
@@ -93,6 +102,9 @@ for (const root of roots) {
       const tDrawn = await changed('data-frames-drawn');
       ready.push(tReady - t0);
       drawn.push(tDrawn - t0);
+      // Which frame after the input first showed the new output (1: the
+      // next one, i.e. within one frame).
+      framesLate.push(Number(body.dataset.framesDrawn) - framesAtInput);
     }
     // The parts: the Worker's apply round trip alone, and the Player's
     // setOutput alone, each timed on its own.
@@ -113,6 +125,8 @@ for (const root of roots) {
         set.push(performance.now() - t0);
       }
     }
+    const pageWasm = await import('/pkg/stylefilter.js');
+    const wasmHasAlphaOutput = typeof pageWasm.AlphaOutput === 'function';
     // The page-side path's two parts (copies with wasm.AlphaOutput).
     const compute = [], showIn = [];
     const local = app.view.output?.local ?? null;
@@ -124,6 +138,23 @@ for (const root of roots) {
         local.showIn(player);
         compute.push(t1 - t0);
         showIn.push(performance.now() - t1);
+      }
+    }
+    // Once per (filter, clip) pair on the page-side path: the Worker's
+    // `prepare` reply (the pair is cached there: its parts copied out and
+    // transferred) and the page's rebuild of the prepared output from it.
+    const prepareTrip = [], rebuild = [];
+    let partsBytes = 0;
+    if (wasmHasAlphaOutput) {
+      for (let i = 0; i < Math.min(moves, 10); i++) {
+        const t0 = performance.now();
+        const parts = await app.pool.request(0, 'prepare', { filterId, clipId: clip.id });
+        const t1 = performance.now();
+        const output = new pageWasm.AlphaOutput(JSON.stringify(parts.parts), parts.values);
+        rebuild.push(performance.now() - t1);
+        prepareTrip.push(t1 - t0);
+        partsBytes = parts.values.byteLength;
+        output.free();
       }
     }
     // The Worker's wasm work alone: the same session API on this thread.
@@ -142,14 +173,17 @@ for (const root of roots) {
       if (!out.frames) throw new Error(out.header);
     }
     session.free();
-    return { ready, drawn, handler, gaps, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
+    return { prepareTrip, rebuild, partsBytes, ready, drawn, handler, gaps, framesLate, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
   }, { files, moves });
   console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
     `drawn median ${median(result.drawn).toFixed(2)} ms, input handler median ${median(result.handler).toFixed(2)} ms ` +
-    `(animation frame gap median ${median(result.gaps).toFixed(1)} ms); Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
+    `(animation frame gap median ${median(result.gaps).toFixed(1)} ms), drawn in frame ${median(result.framesLate)} after the input (median; ` +
+    `within the next frame ${result.framesLate.filter((n) => n <= 1).length} of ${result.framesLate.length}); Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
     `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
     `${result.compute.length ? `, page AlphaOutput.compute median ${median(result.compute).toFixed(2)} ms, showIn median ${median(result.showIn).toFixed(2)} ms` : ''}` +
-    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
+    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms` +
+    `${result.rebuild.length ? `; once per pair: prepare round trip median ${median(result.prepareTrip).toFixed(2)} ms (${result.partsBytes} bytes of parts), page rebuild median ${median(result.rebuild).toFixed(2)} ms` : ''}` +
+    `; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
   if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
   await browser.close();
   server.close();
