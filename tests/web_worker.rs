@@ -2,7 +2,7 @@
 //! app (demo generation) runs there with no DOM.
 #![cfg(target_arch = "wasm32")]
 
-use stylefilter::web::{demo_clip, demo_names, version, WorkerSession};
+use stylefilter::web::{demo_clip, demo_names, version, AlphaOutput, WorkerSession};
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
@@ -58,4 +58,91 @@ fn the_worker_session_answers_headers_with_transferable_bulk() {
     assert_eq!(header["code"], "protocol.version");
     // No such job: stepping ends.
     assert!(session.step("none", 1, 0.0).is_none());
+}
+
+fn header_of(out: &js_sys::Object) -> serde_json::Value {
+    serde_json::from_str(&get(out, "header").as_string().unwrap()).unwrap()
+}
+
+/// The α slider's page-side path through the JS-facing types: a trained
+/// filter's `prepared` reply carries its values as a Float64Array that owns
+/// its buffer (transferable), and an `AlphaOutput` rebuilt from it gives the
+/// frames of the session's own `apply` reply at the same α, bit for bit.
+#[wasm_bindgen_test]
+fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
+    let v = stylefilter::protocol::PROTOCOL_VERSION;
+    let h = |id: u32, kind: &str, fields: &str| {
+        format!(r#"{{"v":{v},"id":{id},"type":"{kind}"{fields}}}"#)
+    };
+    let mut session = WorkerSession::new();
+    for (id, name) in [
+        ("n", "demo_walk_neutral"),
+        ("o", "demo_walk_old"),
+        ("r", "demo_run_neutral"),
+    ] {
+        let out = session.handle(
+            &h(
+                1,
+                "demoClip",
+                &format!(r#","clipId":"{id}","name":"{name}""#),
+            ),
+            None,
+        );
+        assert_eq!(header_of(&out)["type"], "clipLoaded");
+    }
+    let train = r#","jobId":"j","clips":[{"clipId":"n","role":"neutral"},{"clipId":"o","role":"styled","attribute":"elderish"}],"params":{"preset":"unified","gpCycles":3,"maxGpRows":60}"#;
+    session.handle(&h(2, "train", train), None);
+    let filter_bytes = loop {
+        let out = session.step("j", 50, 0.0).expect("the job runs");
+        let header = header_of(&out);
+        if header["type"] == "trained" {
+            break get(&out, "bytes")
+                .dyn_into::<js_sys::Uint8Array>()
+                .unwrap()
+                .to_vec();
+        }
+        assert_eq!(header["type"], "progress", "{header}");
+    };
+    let out = session.handle(
+        &h(3, "loadFilter", r#","filterId":"f""#),
+        Some(filter_bytes),
+    );
+    assert_eq!(header_of(&out)["type"], "filterLoaded");
+
+    let out = session.handle(&h(4, "prepare", r#","filterId":"f","clipId":"r""#), None);
+    let header = header_of(&out);
+    assert_eq!(header["type"], "prepared", "{header}");
+    let values: js_sys::Float64Array = get(&out, "values").dyn_into().unwrap();
+    assert_eq!(
+        values.byte_length(),
+        values.buffer().byte_length(),
+        "owns its buffer"
+    );
+    let mut local = AlphaOutput::new(&header["parts"].to_string(), &values.to_vec()).unwrap();
+    local.compute(Some(0.8), "frameTime").unwrap();
+
+    let out = session.handle(
+        &h(
+            5,
+            "apply",
+            r#","filterId":"f","clipId":"r","alpha":0.8,"speed":"frameTime""#,
+        ),
+        None,
+    );
+    let frames: js_sys::Float32Array = get(&out, "frames").dyn_into().unwrap();
+    let (worker, page) = (frames.to_vec(), local.frames().to_vec());
+    assert!(!page.is_empty());
+    assert!(
+        worker
+            .iter()
+            .map(|x| x.to_bits())
+            .eq(page.iter().map(|x| x.to_bits())),
+        "the page's frames are the Worker's"
+    );
+    assert_eq!(
+        local.frame_time_secs(),
+        header_of(&out)["frameTimeSecs"].as_f64().unwrap()
+    );
+    // A speed mode that is not one is an error value, not a panic.
+    assert!(local.compute(Some(0.8), "fast").is_err());
 }
