@@ -38,28 +38,6 @@ fn get(object: &js_sys::Object, key: &str) -> wasm_bindgen::JsValue {
     js_sys::Reflect::get(object, &key.into()).unwrap()
 }
 
-#[wasm_bindgen_test]
-fn the_worker_session_answers_headers_with_transferable_bulk() {
-    let v = stylefilter::protocol::PROTOCOL_VERSION;
-    let mut session = WorkerSession::new();
-    let out = session.handle(
-        &format!(r#"{{"v":{v},"id":1,"type":"demoClip","clipId":"n","name":"demo_walk_neutral"}}"#),
-        None,
-    );
-    let header: serde_json::Value =
-        serde_json::from_str(&get(&out, "header").as_string().unwrap()).unwrap();
-    assert_eq!(header["type"], "clipLoaded");
-    let frames: js_sys::Float32Array = get(&out, "frames").dyn_into().unwrap();
-    assert_eq!(frames.byte_length(), frames.buffer().byte_length());
-    // A bad header is an error reply, not a throw.
-    let out = session.handle(r#"{"v":0,"id":2,"type":"hello"}"#, None);
-    let header: serde_json::Value =
-        serde_json::from_str(&get(&out, "header").as_string().unwrap()).unwrap();
-    assert_eq!(header["code"], "protocol.version");
-    // No such job: stepping ends.
-    assert!(session.step("none", 1, 0.0).is_none());
-}
-
 fn header_of(out: &js_sys::Object) -> serde_json::Value {
     serde_json::from_str(&get(out, "header").as_string().unwrap()).unwrap()
 }
@@ -145,4 +123,26 @@ fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
     );
     // A speed mode that is not one is an error value, not a panic.
     assert!(local.compute(Some(0.8), "fast").is_err());
+}
+
+#[wasm_bindgen_test]
+fn the_worker_session_answers_headers_with_transferable_bulk() {
+    let v = stylefilter::protocol::PROTOCOL_VERSION;
+    let mut session = WorkerSession::new();
+    let out = session.handle(
+        &format!(r#"{{"v":{v},"id":1,"type":"demoClip","clipId":"n","name":"demo_walk_neutral"}}"#),
+        None,
+    );
+    let header: serde_json::Value =
+        serde_json::from_str(&get(&out, "header").as_string().unwrap()).unwrap();
+    assert_eq!(header["type"], "clipLoaded");
+    let frames: js_sys::Float32Array = get(&out, "frames").dyn_into().unwrap();
+    assert_eq!(frames.byte_length(), frames.buffer().byte_length());
+    // A bad header is an error reply, not a throw.
+    let out = session.handle(r#"{"v":0,"id":2,"type":"hello"}"#, None);
+    let header: serde_json::Value =
+        serde_json::from_str(&get(&out, "header").as_string().unwrap()).unwrap();
+    assert_eq!(header["code"], "protocol.version");
+    // No such job: stepping ends.
+    assert!(session.step("none", 1, 0.0).is_none());
 }
