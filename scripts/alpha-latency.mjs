@@ -7,7 +7,15 @@
 // slider is moved ROUNDS times. Per move: `ready`, from the slider's input
 // event to the player holding the new output (the page's data-applied
 // counter, seen by a MutationObserver, not a polling loop), and `drawn`,
-// to the first frame presented after that. Prints medians per copy.
+// to the first frame presented after that, with which frame after the
+// input that was (1: the next frame). Each move comes after a random
+// delay of up to one frame gap, as a person's input does. Prints medians
+// per copy. Since issue 5's page-side α path (www/app/app.js,
+// src/workspace/local.rs) the page computes the output itself in the
+// input event, so `ready` is that work and `drawn` adds the wait for the
+// next animation frame; a copy from before sends each move to the Worker
+// (its round trip is timed apart below, as are the page's own compute and
+// showIn when the copy has them).
 //
 //   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu] [ROOT...]
 //
@@ -16,7 +24,7 @@ import { readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { launch, waitForFrames } from '../tests/e2e/harness.mjs';
 import { DATASET_DIR, startServer } from './serve.mjs';
-import { takeOption } from './args.mjs';
+import { median, takeOption } from './args.mjs';
 
 const args = process.argv.slice(2);
 const option = (name, fallback) => takeOption(args, name, fallback);
@@ -41,7 +49,6 @@ const files = [
   { name: 'walk_1000f.bvh', text: repeatedBvh(WALKS[0], FRAMES), test: true },
 ];
 
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 for (const root of roots) {
   const { server, url } = await startServer({ root });
   const browser = await launch(backend);
@@ -67,18 +74,37 @@ for (const root of roots) {
       const obs = new MutationObserver(() => { obs.disconnect(); ok(performance.now()); });
       obs.observe(body, { attributes: true, attributeFilter: [attr] });
     });
+    // The animation frames' pace on this machine, for scale: `drawn`
+    // waits for the next one.
+    const gaps = [];
+    for (let i = 0, last = await new Promise(requestAnimationFrame); i < 30; i++) {
+      const now = await new Promise(requestAnimationFrame);
+      gaps.push(now - last);
+      last = now;
+    }
+    const gap = [...gaps].sort((a, b) => a - b)[Math.floor(gaps.length / 2)];
     const slider = document.getElementById('alpha');
-    const ready = [], drawn = [];
+    const ready = [], drawn = [], handler = [], framesLate = [];
     for (let i = 0; i < moves; i++) {
       const alpha = (0.5 + (i % 10) * 0.1).toFixed(2);
+      // A person's input comes at any time in a frame, not just after one
+      // was drawn (where the last move's wait left off): a random delay of
+      // up to one frame gap before each move.
+      await new Promise((ok) => setTimeout(ok, Math.random() * gap));
       const applied = changed('data-applied');
+      const framesAtInput = Number(body.dataset.framesDrawn);
       const t0 = performance.now();
       slider.value = alpha;
       slider.dispatchEvent(new Event('input'));
+      // The input handler itself (on the page's path: all of the work).
+      handler.push(performance.now() - t0);
       const tReady = await applied;
       const tDrawn = await changed('data-frames-drawn');
       ready.push(tReady - t0);
       drawn.push(tDrawn - t0);
+      // Which frame after the input first showed the new output (1: the
+      // next one, i.e. within one frame).
+      framesLate.push(Number(body.dataset.framesDrawn) - framesAtInput);
     }
     // The parts: the Worker's apply round trip alone, and the Player's
     // setOutput alone, each timed on its own.
@@ -99,10 +125,43 @@ for (const root of roots) {
         set.push(performance.now() - t0);
       }
     }
+    const pageWasm = await import('/pkg/stylefilter.js');
+    const wasmHasAlphaOutput = typeof pageWasm.AlphaOutput === 'function';
+    // The page-side path's two parts (copies with wasm.AlphaOutput).
+    const compute = [], showIn = [];
+    const local = app.view.output?.local ?? null;
+    if (local && player) {
+      for (let i = 0; i < moves; i++) {
+        const t0 = performance.now();
+        local.compute(0.5 + (i % 10) * 0.1, 'frameTime');
+        const t1 = performance.now();
+        local.showIn(player);
+        compute.push(t1 - t0);
+        showIn.push(performance.now() - t1);
+      }
+    }
+    // Once per (filter, clip) pair on the page-side path: the Worker's
+    // `prepare` reply (the pair is cached there: its parts copied out and
+    // transferred) and the page's rebuild of the prepared output from it.
+    const prepareTrip = [], rebuild = [];
+    let partsBytes = 0;
+    if (wasmHasAlphaOutput) {
+      for (let i = 0; i < Math.min(moves, 10); i++) {
+        const t0 = performance.now();
+        const parts = await app.pool.request(0, 'prepare', { filterId, clipId: clip.id });
+        const t1 = performance.now();
+        const output = new pageWasm.AlphaOutput(JSON.stringify(parts.parts), parts.values);
+        rebuild.push(performance.now() - t1);
+        prepareTrip.push(t1 - t0);
+        partsBytes = parts.values.byteLength;
+        output.free();
+      }
+    }
     // The Worker's wasm work alone: the same session API on this thread.
     const wasm = await import('/pkg/stylefilter.js');
     const session = new wasm.WorkerSession();
-    const header = (type, id, fields) => JSON.stringify({ v: 2, id, type, ...fields });
+    const { PROTOCOL_VERSION } = await import('/www/protocol.js');
+    const header = (type, id, fields) => JSON.stringify({ v: PROTOCOL_VERSION, id, type, ...fields });
     const clipBytes = new Uint8Array(clip.source.bytes);
     session.handle(header('loadClip', 1, { clipId: 'c', name: clip.name }), clipBytes);
     session.handle(header('loadFilter', 2, { filterId: 'f' }), new Uint8Array(app.filters.get(filterId).bytes));
@@ -114,12 +173,17 @@ for (const root of roots) {
       if (!out.frames) throw new Error(out.header);
     }
     session.free();
-    return { ready, drawn, trip, set, handle, frames: body.dataset.outputFrames };
+    return { prepareTrip, rebuild, partsBytes, ready, drawn, handler, gaps, framesLate, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
   }, { files, moves });
   console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
-    `drawn median ${median(result.drawn).toFixed(2)} ms; Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
+    `drawn median ${median(result.drawn).toFixed(2)} ms, input handler median ${median(result.handler).toFixed(2)} ms ` +
+    `(animation frame gap median ${median(result.gaps).toFixed(1)} ms), drawn in frame ${median(result.framesLate)} after the input (median; ` +
+    `within the next frame ${result.framesLate.filter((n) => n <= 1).length} of ${result.framesLate.length}); Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +
     `${result.set.length ? `, setOutput median ${median(result.set).toFixed(2)} ms` : ''}` +
-    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
+    `${result.compute.length ? `, page AlphaOutput.compute median ${median(result.compute).toFixed(2)} ms, showIn median ${median(result.showIn).toFixed(2)} ms` : ''}` +
+    `, session apply on the page's thread median ${median(result.handle).toFixed(2)} ms` +
+    `${result.rebuild.length ? `; once per pair: prepare round trip median ${median(result.prepareTrip).toFixed(2)} ms (${result.partsBytes} bytes of parts), page rebuild median ${median(result.rebuild).toFixed(2)} ms` : ''}` +
+    `; ready ${result.ready.map((x) => x.toFixed(1)).join(' ')}`);
   if (errors.length) console.log(`  page errors: ${errors.join('; ')}`);
   await browser.close();
   server.close();
