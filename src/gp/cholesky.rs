@@ -98,36 +98,86 @@ pub fn cholesky_with_jitter(a: &DMatrix<f64>) -> Result<(Cholesky, JitterReport)
 /// Returns false when a pivot is not positive and finite.
 ///
 /// Works on the column-major slice: column `j` is `a[j n .. (j + 1) n]`,
-/// so the trailing update is an axpy per column.
-fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
+/// so the trailing update is an axpy per column. Every entry receives its
+/// updates `− L_ij L_kj` one at a time in ascending `j`, whatever the
+/// loop blocking ([`factor_columns`]), so the factor is the same bits as
+/// the plain right-looking loop's; natively the loops are compiled for
+/// AVX2 when the CPU has it (no FMA: each product and difference still
+/// rounds on its own).
+pub(crate) fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
     let n = m.nrows();
     if n == 0 {
         return true;
     }
     let a = m.as_mut_slice();
-    for j in 0..n {
-        let (left, right) = a.split_at_mut((j + 1) * n);
-        let col_j = &mut left[j * n..];
-        let pivot = col_j[j];
-        if !(pivot > 0.0 && pivot.is_finite()) {
-            return false;
-        }
-        let d = pivot.sqrt();
-        col_j[j] = d;
-        for v in &mut col_j[j + 1..] {
-            *v /= d;
-        }
-        // Trailing update A[i,k] -= L[i,j] L[k,j] for j < k <= i.
-        for (c, col_k) in right.chunks_exact_mut(n).enumerate() {
-            let k = j + 1 + c;
-            let l_kj = col_j[k];
-            if l_kj == 0.0 {
-                continue;
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { factor_columns_avx2(a, n) };
+    }
+    factor_columns(a, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn factor_columns_avx2(a: &mut [f64], n: usize) -> bool {
+    factor_columns(a, n)
+}
+
+/// Columns of one panel: the trailing columns are updated by a whole
+/// panel at once, so each of their entries is loaded and stored once per
+/// panel instead of once per column.
+const PANEL: usize = 4;
+
+/// Right-looking factorisation by panels of [`PANEL`] columns. Inside a
+/// panel the columns are finished one after another exactly as the
+/// unblocked loop does; then every column to the right takes the panel's
+/// updates in ascending column order, entry by entry.
+#[inline(always)]
+fn factor_columns(a: &mut [f64], n: usize) -> bool {
+    let mut j0 = 0;
+    while j0 < n {
+        let width = PANEL.min(n - j0);
+        let (left, right) = a.split_at_mut((j0 + width) * n);
+        let panel = &mut left[j0 * n..];
+        // Finish the panel's columns (updates from inside the panel only;
+        // columns left of the panel were applied before).
+        for c in 0..width {
+            let j = j0 + c;
+            let (done, rest) = panel.split_at_mut((c + 1) * n);
+            let col_j = &mut done[c * n..];
+            let pivot = col_j[j];
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return false;
             }
-            for (x, l) in col_k[k..].iter_mut().zip(&col_j[k..]) {
-                *x -= l * l_kj;
+            let d = pivot.sqrt();
+            col_j[j] = d;
+            for v in &mut col_j[j + 1..] {
+                *v /= d;
+            }
+            for (cc, col_k) in rest.chunks_exact_mut(n).enumerate() {
+                let k = j + 1 + cc;
+                let l_kj = col_j[k];
+                if l_kj == 0.0 {
+                    continue;
+                }
+                for (x, l) in col_k[k..].iter_mut().zip(&col_j[k..]) {
+                    *x -= l * l_kj;
+                }
             }
         }
+        let panel: &[f64] = panel;
+        for (cc, col_k) in right.chunks_exact_mut(n).enumerate() {
+            let k = j0 + width + cc;
+            if width == PANEL {
+                update_by_full_panel(col_k, panel, n, k);
+            } else {
+                for c in 0..width {
+                    update_by_column(col_k, &panel[c * n..(c + 1) * n], k);
+                }
+            }
+        }
+        j0 += width;
     }
     for j in 1..n {
         for v in &mut a[j * n..j * n + j] {
@@ -137,7 +187,52 @@ fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
     true
 }
 
+/// `col_k[i] -= L_ij L_kj` for i ≥ k, one source column.
+#[inline(always)]
+fn update_by_column(col_k: &mut [f64], col_j: &[f64], k: usize) {
+    let l_kj = col_j[k];
+    if l_kj == 0.0 {
+        return;
+    }
+    for (x, l) in col_k[k..].iter_mut().zip(&col_j[k..]) {
+        *x -= l * l_kj;
+    }
+}
+
+/// The four columns of a full panel applied to `col_k` in column order.
+/// A zero `L_kj` is skipped as the unblocked loop skips it (subtracting
+/// `l · 0` could turn −0 into +0, and the bits must match).
+#[inline(always)]
+fn update_by_full_panel(col_k: &mut [f64], panel: &[f64], n: usize, k: usize) {
+    let cols: [&[f64]; PANEL] = std::array::from_fn(|c| &panel[c * n + k..(c + 1) * n]);
+    let l_k: [f64; PANEL] = std::array::from_fn(|c| cols[c][0]);
+    if l_k.contains(&0.0) {
+        for col in &cols {
+            let l_kj = col[0];
+            if l_kj != 0.0 {
+                for (x, l) in col_k[k..].iter_mut().zip(*col) {
+                    *x -= l * l_kj;
+                }
+            }
+        }
+        return;
+    }
+    let x = &mut col_k[k..];
+    let len = x.len();
+    let (c0, c1, c2, c3) = (
+        &cols[0][..len],
+        &cols[1][..len],
+        &cols[2][..len],
+        &cols[3][..len],
+    );
+    for i in 0..len {
+        x[i] = (((x[i] - c0[i] * l_k[0]) - c1[i] * l_k[1]) - c2[i] * l_k[2]) - c3[i] * l_k[3];
+    }
+}
+
 /// `Σ a_i b_i` with four partial sums, which the compiler can vectorise.
+/// Inlined so that AVX2-compiled callers vectorise it too.
+#[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let len = a.len().min(b.len());
     let (a, b) = (&a[..len], &b[..len]);
@@ -271,6 +366,71 @@ mod tests {
             ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         });
         &b * b.transpose() + DMatrix::identity(n, n) * (n as f64)
+    }
+
+    /// The plain right-looking loop the panel form must reproduce bit for
+    /// bit (the filters are pinned to its rounding).
+    fn unblocked(m: &mut DMatrix<f64>) -> bool {
+        let n = m.nrows();
+        let a = m.as_mut_slice();
+        for j in 0..n {
+            let (left, right) = a.split_at_mut((j + 1) * n);
+            let col_j = &mut left[j * n..];
+            let pivot = col_j[j];
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return false;
+            }
+            let d = pivot.sqrt();
+            col_j[j] = d;
+            for v in &mut col_j[j + 1..] {
+                *v /= d;
+            }
+            for (c, col_k) in right.chunks_exact_mut(n).enumerate() {
+                let k = j + 1 + c;
+                let l_kj = col_j[k];
+                if l_kj == 0.0 {
+                    continue;
+                }
+                for (x, l) in col_k[k..].iter_mut().zip(&col_j[k..]) {
+                    *x -= l * l_kj;
+                }
+            }
+        }
+        for j in 1..n {
+            for v in &mut a[j * n..j * n + j] {
+                *v = 0.0;
+            }
+        }
+        true
+    }
+
+    #[test]
+    fn panel_factor_is_bit_identical_to_the_unblocked_loop() {
+        for n in [1, 2, 3, 4, 5, 7, 8, 9, 16, 31, 64, 181] {
+            let mut a = spd(n, n as u64 + 3);
+            // Exact zeros off the diagonal (block-diagonal parts) take the
+            // skip path.
+            for j in 0..n {
+                for i in j + 1..n {
+                    if (i + 2 * j) % 5 == 0 {
+                        a[(i, j)] = 0.0;
+                        a[(j, i)] = 0.0;
+                    }
+                }
+            }
+            a += DMatrix::identity(n, n) * n as f64;
+            let (mut ours, mut reference) = (a.clone(), a.clone());
+            assert!(factor_lower_in_place(&mut ours));
+            assert!(unblocked(&mut reference));
+            let same = ours
+                .iter()
+                .zip(reference.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "n = {n}");
+        }
+        let mut indefinite = spd(9, 4);
+        indefinite[(6, 6)] = -1.0;
+        assert!(!factor_lower_in_place(&mut indefinite));
     }
 
     #[test]

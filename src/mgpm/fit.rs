@@ -216,25 +216,12 @@ impl MgpmFitter {
             };
             let layout = self.objective.layout;
             let frame = self.phase_frame.as_ref();
-            if self.scg.is_none() {
-                let options = ScgOptions {
-                    tol_x: self.options.tol_x,
-                    tol_f: self.options.tol_f,
-                    max_cycles: limit.max(1),
-                };
+            let starting = self.scg.is_none();
+            if starting {
                 self.held_centre = held_centres(layout, &self.current, frame);
-                let mut masked = Masked::new(
-                    &mut self.objective,
-                    &mut self.current,
-                    &self.free,
-                    frame,
-                    &self.held_centre,
-                );
-                let x0 = masked.gather();
-                self.scg = Some(Scg::new(&mut masked, x0, options));
             }
-            let Some(scg) = self.scg.as_mut() else { break };
-            let before = scg.cycles();
+            // One view of the objective per pass serves both the start
+            // (SCG's first value and gradient) and the cycles.
             let mut masked = Masked::new(
                 &mut self.objective,
                 &mut self.current,
@@ -242,6 +229,17 @@ impl MgpmFitter {
                 frame,
                 &self.held_centre,
             );
+            if starting {
+                let options = ScgOptions {
+                    tol_x: self.options.tol_x,
+                    tol_f: self.options.tol_f,
+                    max_cycles: limit.max(1),
+                };
+                let x0 = masked.gather();
+                self.scg = Some(Scg::new(&mut masked, x0, options));
+            }
+            let Some(scg) = self.scg.as_mut() else { break };
+            let before = scg.cycles();
             let stopped = scg.step(&mut masked, remaining);
             remaining = remaining.saturating_sub((scg.cycles() - before).max(1));
             if stopped.is_some() {

@@ -19,8 +19,10 @@
 //!   centred and scaled per clip).
 //! - [`steady`]: the steady part of a clip (frames that repeat a cycle
 //!   away), the rows the fit uses.
+//! - `blocks`: the kernel build and the gradient's pair sums, by motion run.
 //! - [`cycle`]: cycle length and phase-offset estimation used to initialise.
 
+mod blocks;
 pub mod coords;
 pub mod cycle;
 pub mod data;

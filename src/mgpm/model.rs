@@ -15,8 +15,12 @@
 //! O(N²) contractions per parameter block, never a matrix product per
 //! parameter (the style block goes through the M × M sums P_jk below).
 
+use super::blocks::{build_kernel, pair_sums, MotionRuns, PairSums, Phases};
 use super::data::MgpmData;
-use super::products::{g_and_b, kernel_exp_in_place, solve_lower_in_place, ProductForm};
+use super::products::{
+    ensure_shape, g_and_b_into, solve_lower_in_place, ProductForm, ProductScratch,
+};
+use crate::gp::cholesky::factor_lower_in_place;
 use crate::gp::{cholesky_with_jitter, Cholesky};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -120,21 +124,53 @@ pub(crate) fn clamped_exp(ln_value: f64) -> f64 {
 }
 
 /// What one factorisation of K leaves for the gradient at the same point.
+/// The buffers are kept between evaluations (SCG asks for hundreds), so
+/// an evaluation allocates nothing once the shapes are set.
 #[derive(Clone, Debug)]
 struct Factored {
+    /// The point the rest describes (meaningful when `valid`).
     params: Vec<f64>,
+    valid: bool,
     value: f64,
-    chol: Option<Cholesky>,
-    /// R_nn' = exp(−γ(1 − cos(φ_n − φ_n'))), N × N.
+    /// Whether `l` holds K's Cholesky factor (K was positive definite).
+    factored: bool,
+    /// K's lower triangle, then its factor L (N × N).
+    l: DMatrix<f64>,
+    /// R_nn' = exp(−γ(1 − cos(φ_n − φ_n'))), N × N, lower triangle.
     r: DMatrix<f64>,
     /// ξ_mᵀ ξ_m', M × M.
     style_gram: DMatrix<f64>,
     cos_phi: Vec<f64>,
     sin_phi: Vec<f64>,
     /// L⁻¹ Ŷ from the value (N × D), so the gradient gets B = K⁻¹ Ŷ by
-    /// one back substitution instead of a product with K⁻¹. Empty when K
-    /// was not factored.
+    /// one back substitution instead of a product with K⁻¹.
     l_inv_yhat: DMatrix<f64>,
+}
+
+impl Factored {
+    fn empty() -> Factored {
+        Factored {
+            params: Vec::new(),
+            valid: false,
+            value: f64::INFINITY,
+            factored: false,
+            l: DMatrix::zeros(0, 0),
+            r: DMatrix::zeros(0, 0),
+            style_gram: DMatrix::zeros(0, 0),
+            cos_phi: Vec::new(),
+            sin_phi: Vec::new(),
+            l_inv_yhat: DMatrix::zeros(0, 0),
+        }
+    }
+}
+
+/// The gradient's own buffers, kept between evaluations.
+#[derive(Clone, Debug)]
+struct GradientScratch {
+    yhat: DMatrix<f64>,
+    products: ProductScratch,
+    p: DMatrix<f64>,
+    d_phi: Vec<f64>,
 }
 
 /// The objective over the full parameter vector. It remembers the last
@@ -145,7 +181,9 @@ pub struct MgpmObjective {
     pub data: MgpmData,
     pub layout: Layout,
     pub priors: Priors,
-    last: Option<Factored>,
+    runs: MotionRuns,
+    last: Factored,
+    scratch: GradientScratch,
 }
 
 impl MgpmObjective {
@@ -156,64 +194,63 @@ impl MgpmObjective {
             dims: data.dims(),
         };
         MgpmObjective {
+            runs: MotionRuns::of(&data.motion_of_row),
             data,
             layout,
             priors,
-            last: None,
+            last: Factored::empty(),
+            scratch: GradientScratch {
+                yhat: DMatrix::zeros(0, 0),
+                products: ProductScratch::default(),
+                p: DMatrix::zeros(0, 0),
+                d_phi: Vec::new(),
+            },
         }
     }
 
     /// L at `params`; +inf where K is not positive definite or L is not
     /// finite.
     pub fn value(&mut self, params: &[f64]) -> f64 {
-        cached(
-            &mut self.last,
-            &self.data,
-            &self.layout,
-            &self.priors,
-            params,
-        )
-        .value
+        self.cached(params);
+        self.last.value
     }
 
     /// ∂L/∂params (zeros where L is +inf). Returns L.
     pub fn gradient(&mut self, params: &[f64], grad: &mut [f64]) -> f64 {
-        let f = cached(
-            &mut self.last,
-            &self.data,
-            &self.layout,
-            &self.priors,
-            params,
-        );
+        self.cached(params);
         grad.iter_mut().for_each(|g| *g = 0.0);
-        if let (Some(chol), true) = (f.chol.as_ref(), f.value.is_finite()) {
-            if !gradient_from(
+        let f = &self.last;
+        if f.factored
+            && f.value.is_finite()
+            && !gradient_from(
                 &self.data,
                 &self.layout,
                 &self.priors,
+                &self.runs,
                 params,
                 f,
-                chol,
+                &mut self.scratch,
                 grad,
-            ) {
-                grad.iter_mut().for_each(|g| *g = 0.0);
-            }
+            )
+        {
+            grad.iter_mut().for_each(|g| *g = 0.0);
         }
         f.value
     }
-}
 
-fn cached<'a>(
-    last: &'a mut Option<Factored>,
-    data: &MgpmData,
-    layout: &Layout,
-    priors: &Priors,
-    params: &[f64],
-) -> &'a Factored {
-    if !matches!(last, Some(f) if f.params == params) {
-        *last = None;
+    /// Makes `last` describe `params`, factoring K unless it already does.
+    fn cached(&mut self, params: &[f64]) {
+        if !(self.last.valid && self.last.params == params) {
+            factor_into(
+                &mut self.last,
+                &self.data,
+                &self.layout,
+                &self.priors,
+                &self.runs,
+                params,
+            );
+        }
     }
-    last.get_or_insert_with(|| factor_at(data, layout, priors, params))
 }
 
 /// The factor of K, or None where K is not positive definite as it
@@ -227,18 +264,22 @@ pub(crate) fn factor_spd(k: &DMatrix<f64>) -> Option<Cholesky> {
     }
 }
 
-fn phases(data: &MgpmData, layout: &Layout, params: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let n = data.rows();
-    let mut cos_phi = Vec::with_capacity(n);
-    let mut sin_phi = Vec::with_capacity(n);
-    for row in 0..n {
+fn phases_into(
+    data: &MgpmData,
+    layout: &Layout,
+    params: &[f64],
+    cos_phi: &mut Vec<f64>,
+    sin_phi: &mut Vec<f64>,
+) {
+    cos_phi.clear();
+    sin_phi.clear();
+    for row in 0..data.rows() {
         let m = data.motion_of_row[row];
         let phi =
             params[layout.theta0(m)] + data.frame_of_row[row] as f64 * params[layout.dtheta(m)];
         cos_phi.push(phi.cos());
         sin_phi.push(phi.sin());
     }
-    (cos_phi, sin_phi)
 }
 
 fn style_gram(layout: &Layout, params: &[f64]) -> DMatrix<f64> {
@@ -249,39 +290,45 @@ fn style_gram(layout: &Layout, params: &[f64]) -> DMatrix<f64> {
     })
 }
 
-fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) -> Factored {
+/// Evaluates L at `params` into `f`'s buffers. K is factored in place
+/// without the jitter ladder: a factor that needs jitter counts as a
+/// failure here anyway ([`factor_spd`]), and a non-finite entry of K's
+/// lower triangle always reaches a pivot and fails it.
+fn factor_into(
+    f: &mut Factored,
+    data: &MgpmData,
+    layout: &Layout,
+    priors: &Priors,
+    runs: &MotionRuns,
+    params: &[f64],
+) {
     let n = data.rows();
     let dims = data.dims() as f64;
     let ln_gamma = params[layout.ln_gamma()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
     let ln_beta = params[layout.ln_beta()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
     let gamma = ln_gamma.exp();
     let beta = ln_beta.exp();
-    let (cos_phi, sin_phi) = phases(data, layout, params);
-    let gram = style_gram(layout, params);
+    f.valid = false;
+    phases_into(data, layout, params, &mut f.cos_phi, &mut f.sin_phi);
+    f.style_gram = style_gram(layout, params);
 
-    // cos(φ_n − φ_n') from per-frame cos and sin: N² products, N trig
-    // calls. Lower triangles only (the factorisation and the gradient read
-    // nothing else), column by column: the exponents, then one exp pass
-    // (`kernel_exp_in_place`: fastexp in wasm, libm natively), then K.
-    let mut r = DMatrix::zeros(n, n);
-    let mut k = DMatrix::zeros(n, n);
-    {
-        let (rs, ks) = (r.as_mut_slice(), k.as_mut_slice());
-        for j in 0..n {
-            let mj = data.motion_of_row[j];
-            let (cj, sj) = (cos_phi[j], sin_phi[j]);
-            let r_col = &mut rs[j * n + j..(j + 1) * n];
-            for ((r_ij, c), s) in r_col.iter_mut().zip(&cos_phi[j..]).zip(&sin_phi[j..]) {
-                *r_ij = -gamma * (1.0 - (c * cj + s * sj));
-            }
-            kernel_exp_in_place(r_col);
-            let k_col = &mut ks[j * n + j..(j + 1) * n];
-            for ((k_ij, r_ij), mi) in k_col.iter_mut().zip(&*r_col).zip(&data.motion_of_row[j..]) {
-                *k_ij = gram[(*mi, mj)] * r_ij;
-            }
-            k_col[0] += 1.0 / beta;
-        }
-    }
+    ensure_shape(&mut f.r, n, n);
+    ensure_shape(&mut f.l, n, n);
+    // Lower triangles only (the factorisation and the gradient read
+    // nothing else); blocks.rs builds them column by column.
+    build_kernel(
+        runs,
+        &data.motion_of_row,
+        &Phases {
+            cos_phi: &f.cos_phi,
+            sin_phi: &f.sin_phi,
+            gamma,
+        },
+        1.0 / beta,
+        &f.style_gram,
+        f.r.as_mut_slice(),
+        f.l.as_mut_slice(),
+    );
 
     let prior = ln_gamma
         + ln_beta
@@ -295,57 +342,52 @@ fn factor_at(data: &MgpmData, layout: &Layout, priors: &Priors, params: &[f64]) 
             .sum::<f64>()
             / (2.0 * priors.kappa2);
 
-    let chol = factor_spd(&k);
-    let mut l_inv_yhat = DMatrix::zeros(0, 0);
-    let value = match chol.as_ref() {
-        None => f64::INFINITY,
-        Some(chol) => {
-            let l = chol.l();
-            let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
-            l_inv_yhat = scaled_data(data, layout, params);
-            let yhat = &mut l_inv_yhat;
-            // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
-            solve_lower_in_place(l, yhat);
-            let quad = yhat.norm_squared();
-            let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
-            let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w
-                + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln();
-            data_term + prior
-        }
+    f.factored = factor_lower_in_place(&mut f.l);
+    let value = if f.factored {
+        let l = &f.l;
+        let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
+        scaled_data_into(data, layout, params, &mut f.l_inv_yhat);
+        let yhat = &mut f.l_inv_yhat;
+        // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
+        solve_lower_in_place(l, yhat);
+        let quad = yhat.norm_squared();
+        let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
+        let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w
+            + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln();
+        data_term + prior
+    } else {
+        f64::INFINITY
     };
-    Factored {
-        params: params.to_vec(),
-        value: if value.is_finite() {
-            value
-        } else {
-            f64::INFINITY
-        },
-        chol,
-        r,
-        style_gram: gram,
-        cos_phi,
-        sin_phi,
-        l_inv_yhat,
-    }
+    f.value = if value.is_finite() {
+        value
+    } else {
+        f64::INFINITY
+    };
+    f.params.clear();
+    f.params.extend_from_slice(params);
+    f.valid = true;
 }
 
-fn scaled_data(data: &MgpmData, layout: &Layout, params: &[f64]) -> DMatrix<f64> {
-    let mut yhat = data.y.clone();
+/// Ŷ = Y W into `out`.
+fn scaled_data_into(data: &MgpmData, layout: &Layout, params: &[f64], out: &mut DMatrix<f64>) {
+    ensure_shape(out, data.y.nrows(), data.y.ncols());
+    out.copy_from(&data.y);
     for d in 0..layout.dims {
         let w = params[layout.ln_w(d)].exp();
-        yhat.column_mut(d).iter_mut().for_each(|v| *v *= w);
+        out.column_mut(d).iter_mut().for_each(|v| *v *= w);
     }
-    yhat
 }
 
 /// Fills `grad` (method.md §1.6). Returns false if a number went bad.
+#[allow(clippy::too_many_arguments)]
 fn gradient_from(
     data: &MgpmData,
     layout: &Layout,
     priors: &Priors,
+    runs: &MotionRuns,
     params: &[f64],
     f: &Factored,
-    chol: &Cholesky,
+    scratch: &mut GradientScratch,
     grad: &mut [f64],
 ) -> bool {
     let n = data.rows();
@@ -356,41 +398,46 @@ fn gradient_from(
     let gamma = clamped_exp(raw_ln_gamma);
     let beta = clamped_exp(raw_ln_beta);
 
-    let yhat = scaled_data(data, layout, params);
+    scaled_data_into(data, layout, params, &mut scratch.yhat);
+    let yhat = &scratch.yhat;
     if f.l_inv_yhat.shape() != yhat.shape() {
         return false;
     }
-    let (g, b) = g_and_b(
-        chol.l(),
+    g_and_b_into(
+        &f.l,
         &f.l_inv_yhat,
-        &yhat,
+        yhat,
         dims,
         ProductForm::FOR_TARGET,
+        &mut scratch.products,
     );
+    let (g, b) = (&scratch.products.g, &scratch.products.b);
 
-    let mut d_ln_gamma = 0.0;
-    let mut p = DMatrix::<f64>::zeros(m_count, m_count);
-    let mut d_phi = vec![0.0; n];
-    for j in 0..n {
-        let mj = data.motion_of_row[j];
-        p[(mj, mj)] += g[(j, j)] * f.r[(j, j)];
-        for i in (j + 1)..n {
-            let mi = data.motion_of_row[i];
-            let g_ij = g[(i, j)];
-            let r_ij = f.r[(i, j)];
-            let kf = f.style_gram[(mi, mj)] * r_ij;
-            let cos_diff = f.cos_phi[i] * f.cos_phi[j] + f.sin_phi[i] * f.sin_phi[j];
-            let sin_diff = f.sin_phi[i] * f.cos_phi[j] - f.cos_phi[i] * f.sin_phi[j];
-            // Each off-diagonal pair appears twice in the full sums.
-            d_ln_gamma += 2.0 * g_ij * kf * (-gamma * (1.0 - cos_diff));
-            let gr = g_ij * r_ij;
-            p[(mi, mj)] += gr;
-            p[(mj, mi)] += gr;
-            let dphi = 2.0 * g_ij * kf * (-gamma * sin_diff);
-            d_phi[i] += dphi;
-            d_phi[j] -= dphi;
-        }
-    }
+    ensure_shape(&mut scratch.p, m_count, m_count);
+    scratch.p.fill(0.0);
+    scratch.d_phi.clear();
+    scratch.d_phi.resize(n, 0.0);
+    let mut sums = PairSums {
+        d_ln_gamma: 0.0,
+        p: &mut scratch.p,
+        d_phi: &mut scratch.d_phi,
+    };
+    pair_sums(
+        runs,
+        &data.motion_of_row,
+        &Phases {
+            cos_phi: &f.cos_phi,
+            sin_phi: &f.sin_phi,
+            gamma,
+        },
+        &f.style_gram,
+        g.as_slice(),
+        f.r.as_slice(),
+        &mut sums,
+    );
+    let d_ln_gamma = sums.d_ln_gamma;
+    let p = &scratch.p;
+    let d_phi = &scratch.d_phi;
 
     for mj in 0..m_count {
         for k in 0..layout.style_dim {
@@ -401,12 +448,7 @@ fn gradient_from(
             grad[layout.xi(mj, k)] = 2.0 * s + priors.style_weight * params[layout.xi(mj, k)];
         }
     }
-    for ((&m, &t), &dphi) in data
-        .motion_of_row
-        .iter()
-        .zip(&data.frame_of_row)
-        .zip(&d_phi)
-    {
+    for ((&m, &t), &dphi) in data.motion_of_row.iter().zip(&data.frame_of_row).zip(d_phi) {
         grad[layout.theta0(m)] += dphi;
         grad[layout.dtheta(m)] += t as f64 * dphi;
     }

@@ -45,47 +45,172 @@ pub(crate) fn kernel_exp_in_place(values: &mut [f64]) {
     }
 }
 
-/// `(G, B)`: G = (D/2) K⁻¹ − ½ B Bᵀ (its lower triangle and diagonal are
-/// valid in both forms; `Gemm` fills the upper too) and B = K⁻¹ Ŷ, given
-/// K's factor `l`, `l_inv_yhat` = L⁻¹ Ŷ and `yhat` = Ŷ.
-pub(crate) fn g_and_b(
+/// The gradient's products and their scratch, kept between evaluations
+/// so that SCG's hundreds of gradients allocate nothing (the buffers are
+/// N × N and N × D).
+#[derive(Clone, Debug)]
+pub(crate) struct ProductScratch {
+    /// G = (D/2) K⁻¹ − ½ B Bᵀ: lower triangle and diagonal valid in both
+    /// forms (`Gemm` fills the upper too).
+    pub g: DMatrix<f64>,
+    /// B = K⁻¹ Ŷ.
+    pub b: DMatrix<f64>,
+    l_inv: DMatrix<f64>,
+    l_inv_t: DMatrix<f64>,
+    a: DMatrix<f64>,
+    b_t: DMatrix<f64>,
+}
+
+impl Default for ProductScratch {
+    fn default() -> Self {
+        let empty = DMatrix::zeros(0, 0);
+        ProductScratch {
+            g: empty.clone(),
+            b: empty.clone(),
+            l_inv: empty.clone(),
+            l_inv_t: empty.clone(),
+            a: empty.clone(),
+            b_t: empty,
+        }
+    }
+}
+
+/// `m` as a zero `rows × cols` matrix unless it has that shape already
+/// (then its contents are left for the caller to overwrite).
+pub(crate) fn ensure_shape(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
+    if m.shape() != (rows, cols) {
+        *m = DMatrix::zeros(rows, cols);
+    }
+}
+
+/// Fills `scratch.g` and `scratch.b` (see [`ProductScratch`]) given K's
+/// factor `l`, `l_inv_yhat` = L⁻¹ Ŷ and `yhat` = Ŷ. The `Gemm` form makes
+/// the same nalgebra/matrixmultiply calls as products formed with `*`, so
+/// its bits do not depend on the buffers being reused.
+pub(crate) fn g_and_b_into(
     l: &DMatrix<f64>,
     l_inv_yhat: &DMatrix<f64>,
     yhat: &DMatrix<f64>,
     dims: f64,
     form: ProductForm,
-) -> (DMatrix<f64>, DMatrix<f64>) {
+    scratch: &mut ProductScratch,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { g_and_b_avx2(l, l_inv_yhat, yhat, dims, form, scratch) };
+    }
+    g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch)
+}
+
+/// [`g_and_b_into`] with its own loops compiled for AVX2 (no FMA, so the
+/// same bits: elementwise updates and four-sum dots round lane by lane
+/// as the SSE2 code does; matrixmultiply picks its own kernel).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn g_and_b_avx2(
+    l: &DMatrix<f64>,
+    l_inv_yhat: &DMatrix<f64>,
+    yhat: &DMatrix<f64>,
+    dims: f64,
+    form: ProductForm,
+    scratch: &mut ProductScratch,
+) {
+    g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch)
+}
+
+#[inline(always)]
+fn g_and_b_body(
+    l: &DMatrix<f64>,
+    l_inv_yhat: &DMatrix<f64>,
+    yhat: &DMatrix<f64>,
+    dims: f64,
+    form: ProductForm,
+    scratch: &mut ProductScratch,
+) {
     let n = l.nrows();
+    let d = yhat.ncols();
+    let s = scratch;
+    ensure_shape(&mut s.g, n, n);
+    ensure_shape(&mut s.b, n, d);
+    ensure_shape(&mut s.l_inv, n, n);
+    ensure_shape(&mut s.b_t, d, n);
     match form {
         ProductForm::Gemm => {
-            let l_inv = DMatrix::from_vec(n, n, lower_inverse(l));
-            let a = l_inv.transpose() * &l_inv;
-            let b = &a * yhat;
-            let mut g = a * (0.5 * dims);
-            g.gemm(-0.5, &b, &b.transpose(), 1.0);
-            (g, b)
+            ensure_shape(&mut s.l_inv_t, n, n);
+            ensure_shape(&mut s.a, n, n);
+            lower_inverse_into(l, s.l_inv.as_mut_slice());
+            s.l_inv.transpose_to(&mut s.l_inv_t);
+            s.a.gemm(1.0, &s.l_inv_t, &s.l_inv, 0.0);
+            s.b.gemm(1.0, &s.a, yhat, 0.0);
+            let half_dims = 0.5 * dims;
+            for (g, a) in s.g.as_mut_slice().iter_mut().zip(s.a.as_slice()) {
+                *g = a * half_dims;
+            }
+            s.b.transpose_to(&mut s.b_t);
+            s.g.gemm(-0.5, &s.b, &s.b_t, 1.0);
         }
         ProductForm::Triangular => {
-            let mut b = l_inv_yhat.clone();
-            solve_upper_transposed_in_place(l, &mut b);
-            let mut g = inverse_lower_from_factor(l);
-            // Rows of B contiguous, so each (B Bᵀ)_ij is one dot.
-            let d = b.ncols();
-            let b_rows = b.transpose();
-            let br = b_rows.as_slice();
+            s.b.copy_from(l_inv_yhat);
+            solve_upper_transposed_in_place(l, &mut s.b);
+            lower_inverse_into(l, s.l_inv.as_mut_slice());
+            inverse_lower_into(s.l_inv.as_slice(), n, s.g.as_mut_slice());
+            // Rows of B contiguous, so each (B Bᵀ)_ij is one dot; four
+            // rows i at a time share the loads of row j.
+            s.b.transpose_to(&mut s.b_t);
+            let br = s.b_t.as_slice();
             let half_dims = 0.5 * dims;
-            let gs = g.as_mut_slice();
+            let gs = s.g.as_mut_slice();
+            let row = |i: usize| &br[i * d..(i + 1) * d];
             for j in 0..n {
-                let bj = &br[j * d..(j + 1) * d];
-                for i in j..n {
-                    let bi = &br[i * d..(i + 1) * d];
-                    let v = &mut gs[j * n + i];
-                    *v = half_dims * *v - 0.5 * dot(bi, bj);
+                let bj = row(j);
+                let g_col = &mut gs[j * n..(j + 1) * n];
+                let mut i = j;
+                while i + 4 <= n {
+                    let sums = dots4(bj, [row(i), row(i + 1), row(i + 2), row(i + 3)]);
+                    for (v, s) in g_col[i..i + 4].iter_mut().zip(sums) {
+                        *v = half_dims * *v - 0.5 * s;
+                    }
+                    i += 4;
+                }
+                for (i, v) in g_col.iter_mut().enumerate().skip(i) {
+                    *v = half_dims * *v - 0.5 * dot(row(i), bj);
                 }
             }
-            (g, b)
         }
     }
+}
+
+/// Four dots against one shared vector, each exactly as [`dot`] forms it
+/// (the same four partial sums, the same tail and final additions, and
+/// `x·y = y·x`), so the results are [`dot`]'s bits; `a` is loaded once
+/// for the four.
+#[inline(always)]
+fn dots4(a: &[f64], bs: [&[f64]; 4]) -> [f64; 4] {
+    let len = bs.iter().fold(a.len(), |len, b| len.min(b.len()));
+    let a = &a[..len];
+    let bs: [&[f64]; 4] = std::array::from_fn(|k| &bs[k][..len]);
+    let mut acc = [[0.0f64; 4]; 4];
+    let whole = len - len % 4;
+    let mut c = 0;
+    while c < whole {
+        let ca = &a[c..c + 4];
+        for k in 0..4 {
+            let cb = &bs[k][c..c + 4];
+            for r in 0..4 {
+                acc[k][r] += ca[r] * cb[r];
+            }
+        }
+        c += 4;
+    }
+    std::array::from_fn(|k| {
+        let tail: f64 = a[whole..]
+            .iter()
+            .zip(&bs[k][whole..])
+            .map(|(x, y)| x * y)
+            .sum();
+        (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]) + tail
+    })
 }
 
 /// Solves L X = B in place by column-wise forward substitution on the
@@ -93,6 +218,22 @@ pub(crate) fn g_and_b(
 /// inner loop; reads only the lower triangle). About 3x faster here than
 /// nalgebra's generic triangular solve.
 pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { solve_lower_avx2(l, rhs) };
+    }
+    solve_lower_body(l, rhs)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn solve_lower_avx2(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
+    solve_lower_body(l, rhs)
+}
+
+#[inline(always)]
+fn solve_lower_body(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     let n = l.nrows();
     let ls = l.as_slice();
     for column in rhs.as_mut_slice().chunks_exact_mut(n) {
@@ -109,13 +250,15 @@ pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     }
 }
 
-/// L⁻¹, column-major. Column j solves L x = e_j and is zero above row j,
-/// so its forward substitution starts at row j (N³/6 flops).
-fn lower_inverse(l: &DMatrix<f64>) -> Vec<f64> {
+/// L⁻¹ into `l_inv` (column-major, N × N). Column j solves L x = e_j and
+/// is zero above row j, so its forward substitution starts at row j
+/// (N³/6 flops). Every entry is written, so a reused buffer is fine.
+#[inline(always)]
+fn lower_inverse_into(l: &DMatrix<f64>, l_inv: &mut [f64]) {
     let n = l.nrows();
     let ls = l.as_slice();
-    let mut l_inv = vec![0.0; n * n];
     for (j, column) in l_inv.chunks_exact_mut(n).enumerate() {
+        column.fill(0.0);
         column[j] = 1.0;
         for k in j..n {
             let x_k = column[k] / ls[k * n + k];
@@ -126,29 +269,54 @@ fn lower_inverse(l: &DMatrix<f64>) -> Vec<f64> {
             }
         }
     }
-    l_inv
 }
 
-/// The lower triangle of K⁻¹ = L⁻ᵀ L⁻¹ (the upper is left zero: the
-/// gradient reads only i ≥ j): (K⁻¹)_ij for i ≥ j is one dot of columns
-/// i and j of L⁻¹ over rows k ≥ i, so N³/6 + N³/6 flops in all.
-fn inverse_lower_from_factor(l: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = l.nrows();
-    let l_inv = lower_inverse(l);
-    let mut a = DMatrix::<f64>::zeros(n, n);
-    let out = a.as_mut_slice();
-    for j in 0..n {
-        let cj = &l_inv[j * n..(j + 1) * n];
+/// The lower triangle of K⁻¹ = L⁻ᵀ L⁻¹ into `out` (entries above the
+/// diagonal are left as they are: the gradient reads only i ≥ j):
+/// (K⁻¹)_ij for i ≥ j is one dot of columns i and j of L⁻¹ over rows
+/// k ≥ i, so N³/6 + N³/6 flops with the inverse.
+#[inline(always)]
+fn inverse_lower_into(l_inv: &[f64], n: usize, out: &mut [f64]) {
+    let col = |i: usize| &l_inv[i * n..(i + 1) * n];
+    // Four columns j at a time share the loads of column i (every dot of
+    // row i starts at row i, so each keeps [`dot`]'s chunking).
+    let mut j = 0;
+    while j + 4 <= n {
         for i in j..n {
-            let ci = &l_inv[i * n..(i + 1) * n];
-            out[j * n + i] = dot(&ci[i..], &cj[i..]);
+            let ci = &col(i)[i..];
+            if i < j + 3 {
+                // Row i is above the diagonal of columns i+1.. of the four.
+                for jj in j..=i {
+                    out[jj * n + i] = dot(ci, &col(jj)[i..]);
+                }
+                continue;
+            }
+            let sums = dots4(
+                ci,
+                [
+                    &col(j)[i..],
+                    &col(j + 1)[i..],
+                    &col(j + 2)[i..],
+                    &col(j + 3)[i..],
+                ],
+            );
+            for (k, s) in sums.into_iter().enumerate() {
+                out[(j + k) * n + i] = s;
+            }
+        }
+        j += 4;
+    }
+    for j in j..n {
+        let cj = col(j);
+        for i in j..n {
+            out[j * n + i] = dot(&col(i)[i..], &cj[i..]);
         }
     }
-    a
 }
 
 /// Solves Lᵀ X = B in place (back substitution per column; row j of Lᵀ
 /// is column j of L below the diagonal, contiguous).
+#[inline(always)]
 fn solve_upper_transposed_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     let n = l.nrows();
     let ls = l.as_slice();
@@ -182,7 +350,10 @@ mod tests {
         let k = spd(n, &mut rng);
         let chol = factor_spd(&k).unwrap();
         let dense = k.clone().try_inverse().unwrap();
-        let lower = inverse_lower_from_factor(chol.l());
+        let mut l_inv = vec![0.0; n * n];
+        lower_inverse_into(chol.l(), &mut l_inv);
+        let mut lower = DMatrix::<f64>::zeros(n, n);
+        inverse_lower_into(&l_inv, n, lower.as_mut_slice());
         let scale = dense.amax();
         for j in 0..n {
             for i in 0..n {
@@ -198,6 +369,60 @@ mod tests {
         assert!((x - &want).amax() <= 1e-12 * want.amax());
     }
 
+    #[test]
+    fn dots4_gives_dot_bits_for_every_length() {
+        let mut rng = Lcg(8);
+        for len in 0..23 {
+            let a: Vec<f64> = (0..len).map(|_| rng.next()).collect();
+            let bs: Vec<Vec<f64>> = (0..4)
+                .map(|_| (0..len).map(|_| rng.next()).collect())
+                .collect();
+            let got = dots4(&a, [&bs[0], &bs[1], &bs[2], &bs[3]]);
+            for k in 0..4 {
+                assert_eq!(got[k].to_bits(), dot(&bs[k], &a).to_bits(), "len {len}");
+            }
+        }
+    }
+
+    /// The blocked triangular products give the plain loops' bits (one
+    /// dot per entry, as the wasm build had them).
+    #[test]
+    fn blocked_triangular_products_match_the_plain_loops_bit_for_bit() {
+        let mut rng = Lcg(13);
+        for (n, d) in [(1, 1), (3, 2), (4, 5), (9, 7), (17, 4), (30, 11)] {
+            let k = spd(n, &mut rng);
+            let chol = factor_spd(&k).unwrap();
+            let yhat = DMatrix::from_fn(n, d, |_, _| rng.next());
+            let mut l_inv_yhat = yhat.clone();
+            solve_lower_in_place(chol.l(), &mut l_inv_yhat);
+            let mut tri = ProductScratch::default();
+            g_and_b_into(
+                chol.l(),
+                &l_inv_yhat,
+                &yhat,
+                d as f64,
+                ProductForm::Triangular,
+                &mut tri,
+            );
+            let mut l_inv = vec![0.0; n * n];
+            lower_inverse_into(chol.l(), &mut l_inv);
+            let mut b = l_inv_yhat.clone();
+            solve_upper_transposed_in_place(chol.l(), &mut b);
+            let b_rows = b.transpose();
+            let br = b_rows.as_slice();
+            for j in 0..n {
+                for i in j..n {
+                    let ci = &l_inv[i * n..(i + 1) * n];
+                    let cj = &l_inv[j * n..(j + 1) * n];
+                    let a_ij = dot(&ci[i..], &cj[i..]);
+                    let bb = dot(&br[i * d..(i + 1) * d], &br[j * d..(j + 1) * d]);
+                    let want = 0.5 * d as f64 * a_ij - 0.5 * bb;
+                    assert_eq!(tri.g[(i, j)].to_bits(), want.to_bits(), "n {n} ({i}, {j})");
+                }
+            }
+        }
+    }
+
     /// The wasm form (`Triangular`) gives the native form's G (lower
     /// triangle) and B within 1e-12 of their largest entries, so the
     /// native gradient tests vouch for both.
@@ -210,15 +435,30 @@ mod tests {
         let yhat = DMatrix::from_fn(n, d, |_, _| rng.next());
         let mut l_inv_yhat = yhat.clone();
         solve_lower_in_place(chol.l(), &mut l_inv_yhat);
-        let (g_gemm, b_gemm) = g_and_b(chol.l(), &l_inv_yhat, &yhat, d as f64, ProductForm::Gemm);
-        let (g_tri, b_tri) = g_and_b(
+        let mut gemm = ProductScratch::default();
+        g_and_b_into(
             chol.l(),
             &l_inv_yhat,
             &yhat,
             d as f64,
-            ProductForm::Triangular,
+            ProductForm::Gemm,
+            &mut gemm,
         );
-        assert!((&b_gemm - &b_tri).amax() <= 1e-12 * b_gemm.amax());
+        let (g_gemm, b_gemm) = (&gemm.g, &gemm.b);
+        let mut tri = ProductScratch::default();
+        // A reused buffer with stale contents gives the same products.
+        for _ in 0..2 {
+            g_and_b_into(
+                chol.l(),
+                &l_inv_yhat,
+                &yhat,
+                d as f64,
+                ProductForm::Triangular,
+                &mut tri,
+            );
+        }
+        let (g_tri, b_tri) = (&tri.g, &tri.b);
+        assert!((b_gemm - b_tri).amax() <= 1e-12 * b_gemm.amax());
         let scale = g_gemm.amax();
         for j in 0..n {
             for i in j..n {
