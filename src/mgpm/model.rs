@@ -371,10 +371,16 @@ fn factor_into(
 /// Ŷ = Y W into `out`.
 fn scaled_data_into(data: &MgpmData, layout: &Layout, params: &[f64], out: &mut DMatrix<f64>) {
     ensure_shape(out, data.y.nrows(), data.y.ncols());
-    out.copy_from(&data.y);
-    for d in 0..layout.dims {
+    let rows = data.y.nrows().max(1);
+    let columns = out.as_mut_slice().chunks_exact_mut(rows);
+    for (d, (column, y)) in columns
+        .zip(data.y.as_slice().chunks_exact(rows))
+        .enumerate()
+    {
         let w = params[layout.ln_w(d)].exp();
-        out.column_mut(d).iter_mut().for_each(|v| *v *= w);
+        for (v, y) in column.iter_mut().zip(y) {
+            *v = y * w;
+        }
     }
 }
 

@@ -189,28 +189,33 @@ fn g_and_b_body(
 fn dots4(a: &[f64], bs: [&[f64]; 4]) -> [f64; 4] {
     let len = bs.iter().fold(a.len(), |len, b| len.min(b.len()));
     let a = &a[..len];
-    let bs: [&[f64]; 4] = std::array::from_fn(|k| &bs[k][..len]);
-    let mut acc = [[0.0f64; 4]; 4];
-    let whole = len - len % 4;
-    let mut c = 0;
-    while c < whole {
-        let ca = &a[c..c + 4];
-        for k in 0..4 {
-            let cb = &bs[k][c..c + 4];
-            for r in 0..4 {
-                acc[k][r] += ca[r] * cb[r];
-            }
+    let (b0, b1, b2, b3) = (&bs[0][..len], &bs[1][..len], &bs[2][..len], &bs[3][..len]);
+    let (mut s0, mut s1, mut s2, mut s3) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+    let chunks = a
+        .chunks_exact(4)
+        .zip(b0.chunks_exact(4))
+        .zip(b1.chunks_exact(4))
+        .zip(b2.chunks_exact(4))
+        .zip(b3.chunks_exact(4));
+    for ((((ca, c0), c1), c2), c3) in chunks {
+        for r in 0..4 {
+            s0[r] += ca[r] * c0[r];
+            s1[r] += ca[r] * c1[r];
+            s2[r] += ca[r] * c2[r];
+            s3[r] += ca[r] * c3[r];
         }
-        c += 4;
     }
-    std::array::from_fn(|k| {
-        let tail: f64 = a[whole..]
-            .iter()
-            .zip(&bs[k][whole..])
-            .map(|(x, y)| x * y)
-            .sum();
-        (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]) + tail
-    })
+    let whole = len - len % 4;
+    let finish = |acc: [f64; 4], b: &[f64]| {
+        let tail: f64 = a[whole..].iter().zip(&b[whole..]).map(|(x, y)| x * y).sum();
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    };
+    [
+        finish(s0, b0),
+        finish(s1, b1),
+        finish(s2, b2),
+        finish(s3, b3),
+    ]
 }
 
 /// Solves L X = B in place by column-wise forward substitution on the
@@ -236,17 +241,15 @@ unsafe fn solve_lower_avx2(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
 fn solve_lower_body(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
     let n = l.nrows();
     let ls = l.as_slice();
-    for column in rhs.as_mut_slice().chunks_exact_mut(n) {
-        for k in 0..n {
-            let x_k = column[k] / ls[k * n + k];
-            column[k] = x_k;
-            if x_k != 0.0 {
-                let below = &ls[k * n + k + 1..(k + 1) * n];
-                for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
-                    *c -= x_k * l_ik;
-                }
-            }
-        }
+    if n == 0 {
+        return;
+    }
+    let mut groups = rhs.as_mut_slice().chunks_exact_mut(4 * n);
+    for four in &mut groups {
+        forward_substitute4::<true>(ls, n, four, 0);
+    }
+    for column in groups.into_remainder().chunks_exact_mut(n) {
+        forward_substitute::<true>(ls, n, column, 0);
     }
 }
 
@@ -257,17 +260,128 @@ fn solve_lower_body(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
 fn lower_inverse_into(l: &DMatrix<f64>, l_inv: &mut [f64]) {
     let n = l.nrows();
     let ls = l.as_slice();
-    for (j, column) in l_inv.chunks_exact_mut(n).enumerate() {
+    let mut j = 0;
+    // Four columns at a time from the first one's row j: the others'
+    // rows j.. above their own start are +0 and stay +0 (x = +0/d, and
+    // +0 − (±0) = +0), so each column takes exactly its own operations.
+    while j + 4 <= n {
+        let four = &mut l_inv[j * n..(j + 4) * n];
+        four.fill(0.0);
+        for c in 0..4 {
+            four[c * n + j + c] = 1.0;
+        }
+        forward_substitute4::<false>(ls, n, four, j);
+        j += 4;
+    }
+    for (j, column) in l_inv.chunks_exact_mut(n).enumerate().skip(j) {
         column.fill(0.0);
         column[j] = 1.0;
-        for k in j..n {
-            let x_k = column[k] / ls[k * n + k];
-            column[k] = x_k;
-            let below = &ls[k * n + k + 1..(k + 1) * n];
-            for (c, l_ik) in column[k + 1..].iter_mut().zip(below) {
-                *c -= x_k * l_ik;
+        forward_substitute::<false>(ls, n, column, j);
+    }
+}
+
+/// [`forward_substitute`] (plain, row by row) on four columns at once
+/// (`cols` holds them one after another, N each): their four divisions
+/// per row overlap and each L entry is loaded once for the four. Every
+/// column takes the same operations in the same order as alone. With
+/// `SKIP_ZERO` a row where some unknown is exactly 0 goes column by
+/// column, so the skip is the plain loop's.
+#[inline(always)]
+fn forward_substitute4<const SKIP_ZERO: bool>(
+    ls: &[f64],
+    n: usize,
+    cols: &mut [f64],
+    start: usize,
+) {
+    let (c0, rest) = cols.split_at_mut(n);
+    let (c1, rest) = rest.split_at_mut(n);
+    let (c2, c3) = rest.split_at_mut(n);
+    let c3 = &mut c3[..n];
+    for k in start..n {
+        let d = ls[k * n + k];
+        let x = [c0[k] / d, c1[k] / d, c2[k] / d, c3[k] / d];
+        c0[k] = x[0];
+        c1[k] = x[1];
+        c2[k] = x[2];
+        c3[k] = x[3];
+        let below = &ls[k * n + k + 1..(k + 1) * n];
+        if SKIP_ZERO && x.contains(&0.0) {
+            for (c, x_k) in [&mut *c0, &mut *c1, &mut *c2, &mut *c3].into_iter().zip(x) {
+                if x_k != 0.0 {
+                    for (ci, l_ik) in c[k + 1..].iter_mut().zip(below) {
+                        *ci -= x_k * l_ik;
+                    }
+                }
+            }
+            continue;
+        }
+        let len = below.len();
+        let (t0, t1) = (&mut c0[k + 1..k + 1 + len], &mut c1[k + 1..k + 1 + len]);
+        let (t2, t3) = (&mut c2[k + 1..k + 1 + len], &mut c3[k + 1..k + 1 + len]);
+        for i in 0..len {
+            let l_ik = below[i];
+            t0[i] -= x[0] * l_ik;
+            t1[i] -= x[1] * l_ik;
+            t2[i] -= x[2] * l_ik;
+            t3[i] -= x[3] * l_ik;
+        }
+    }
+}
+
+/// Forward substitution L x = c in place from row `start` (rows above are
+/// left alone), by panels of four rows: the panel's unknowns are solved
+/// one after another, then every row below takes the four updates
+/// `− x_k L_ik` in ascending k in one pass, so each entry is loaded and
+/// stored once per panel. Every entry takes the same operations in the
+/// same order as the plain row-by-row loop, so the bits are the same.
+/// `SKIP_ZERO`: skip the updates of an unknown that is exactly 0, as the
+/// right-hand-side solve always did (subtracting `0 · l` can turn −0
+/// into +0); the inverse never skipped.
+#[inline(always)]
+fn forward_substitute<const SKIP_ZERO: bool>(ls: &[f64], n: usize, c: &mut [f64], start: usize) {
+    let mut k0 = start;
+    while k0 < n {
+        let width = 4.min(n - k0);
+        let mut xs = [0.0; 4];
+        for (p, x_slot) in xs.iter_mut().enumerate().take(width) {
+            let k = k0 + p;
+            let x_k = c[k] / ls[k * n + k];
+            c[k] = x_k;
+            *x_slot = x_k;
+            if SKIP_ZERO && x_k == 0.0 {
+                continue;
+            }
+            let below = &ls[k * n + k + 1..k * n + k0 + width];
+            for (ci, l_ik) in c[k + 1..k0 + width].iter_mut().zip(below) {
+                *ci -= x_k * l_ik;
             }
         }
+        let rest = k0 + width;
+        if width == 4 && !(SKIP_ZERO && xs.contains(&0.0)) {
+            let l0 = &ls[k0 * n + rest..(k0 + 1) * n];
+            let l1 = &ls[(k0 + 1) * n + rest..(k0 + 2) * n];
+            let l2 = &ls[(k0 + 2) * n + rest..(k0 + 3) * n];
+            let l3 = &ls[(k0 + 3) * n + rest..(k0 + 4) * n];
+            let tail = &mut c[rest..n];
+            let len = tail.len();
+            let (l0, l1, l2, l3) = (&l0[..len], &l1[..len], &l2[..len], &l3[..len]);
+            for i in 0..len {
+                tail[i] =
+                    (((tail[i] - xs[0] * l0[i]) - xs[1] * l1[i]) - xs[2] * l2[i]) - xs[3] * l3[i];
+            }
+        } else {
+            for (p, &x_k) in xs.iter().enumerate().take(width) {
+                if SKIP_ZERO && x_k == 0.0 {
+                    continue;
+                }
+                let k = k0 + p;
+                let below = &ls[k * n + rest..(k + 1) * n];
+                for (ci, l_ik) in c[rest..n].iter_mut().zip(below) {
+                    *ci -= x_k * l_ik;
+                }
+            }
+        }
+        k0 = rest;
     }
 }
 
@@ -367,6 +481,96 @@ mod tests {
         solve_upper_transposed_in_place(chol.l(), &mut x);
         let want = &dense * &rhs;
         assert!((x - &want).amax() <= 1e-12 * want.amax());
+    }
+
+    /// The panel forward substitution gives the plain row-by-row loop's
+    /// bits, with and without the zero skip (zero right-hand sides and a
+    /// zero start exercise it).
+    #[test]
+    fn panel_forward_substitution_matches_the_plain_loop_bit_for_bit() {
+        let mut rng = Lcg(29);
+        for n in [1, 2, 3, 4, 5, 8, 11, 33] {
+            let k = spd(n, &mut rng);
+            let chol = factor_spd(&k).unwrap();
+            let ls = chol.l().as_slice();
+            for start in [0, n / 2, n - 1] {
+                let mut rhs: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+                for (i, v) in rhs.iter_mut().enumerate() {
+                    if i % 3 == 1 || i < start + 2 {
+                        *v = 0.0;
+                    }
+                }
+                for skip in [true, false] {
+                    let mut want = rhs.clone();
+                    for k in start..n {
+                        let x_k = want[k] / ls[k * n + k];
+                        want[k] = x_k;
+                        if skip && x_k == 0.0 {
+                            continue;
+                        }
+                        for i in k + 1..n {
+                            want[i] -= x_k * ls[k * n + i];
+                        }
+                    }
+                    let mut got = rhs.clone();
+                    if skip {
+                        forward_substitute::<true>(ls, n, &mut got, start);
+                    } else {
+                        forward_substitute::<false>(ls, n, &mut got, start);
+                    }
+                    let same = got
+                        .iter()
+                        .zip(&want)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "n {n}, start {start}, skip {skip}");
+                    // Four columns at once: this one, a sign-flipped copy,
+                    // an all-zero one and this one again.
+                    let flipped: Vec<f64> = rhs.iter().map(|v| -v).collect();
+                    let mut four = [rhs.clone(), flipped, vec![0.0; n], rhs.clone()].concat();
+                    let mut wants = Vec::new();
+                    for c in 0..4 {
+                        let mut w = four[c * n..(c + 1) * n].to_vec();
+                        if skip {
+                            forward_substitute::<true>(ls, n, &mut w, start);
+                        } else {
+                            forward_substitute::<false>(ls, n, &mut w, start);
+                        }
+                        wants.extend(w);
+                    }
+                    if skip {
+                        forward_substitute4::<true>(ls, n, &mut four, start);
+                    } else {
+                        forward_substitute4::<false>(ls, n, &mut four, start);
+                    }
+                    let same = four
+                        .iter()
+                        .zip(&wants)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "four columns: n {n}, start {start}, skip {skip}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lower_inverse_by_four_columns_matches_one_by_one_bit_for_bit() {
+        let mut rng = Lcg(31);
+        for n in [1, 3, 4, 6, 9, 17] {
+            let chol = factor_spd(&spd(n, &mut rng)).unwrap();
+            let ls = chol.l().as_slice();
+            let mut got = vec![7.0; n * n];
+            lower_inverse_into(chol.l(), &mut got);
+            let mut want = vec![0.0; n * n];
+            for (j, column) in want.chunks_exact_mut(n).enumerate() {
+                column[j] = 1.0;
+                forward_substitute::<false>(ls, n, column, j);
+            }
+            let same = got
+                .iter()
+                .zip(&want)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "n {n}");
+        }
     }
 
     #[test]
