@@ -150,7 +150,7 @@ for (const root of roots) {
         const t0 = performance.now();
         const parts = await app.pool.request(0, 'prepare', { filterId, clipId: clip.id });
         const t1 = performance.now();
-        const output = new pageWasm.AlphaOutput(JSON.stringify(parts.parts), parts.values);
+        const output = new pageWasm.AlphaOutput(parts.parts, parts.values);
         rebuild.push(performance.now() - t1);
         prepareTrip.push(t1 - t0);
         partsBytes = parts.values.byteLength;

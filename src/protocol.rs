@@ -13,7 +13,7 @@
 //! validated here ([`parse_request`]): a wrong version, an unknown kind or a
 //! missing field is an error value with a stable code, never a panic.
 
-use crate::filter::{LearnProgress, LearnStage, PartsHeader, Preset, SpeedMode};
+use crate::filter::{LearnProgress, LearnStage, Preset, SpeedMode};
 use crate::roles::Role;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -352,11 +352,12 @@ pub enum Reply {
         channel_count: usize,
     },
     /// Bulk: the parts' values (Float64Array: the clip's channels, then
-    /// the deltas; `parts` says how many of each).
+    /// the deltas; `parts`, a `filter::PartsHeader` as JSON text, says how
+    /// many of each).
     Prepared {
         filter_id: String,
         clip_id: String,
-        parts: PartsHeader,
+        parts: String,
     },
     /// Bulk: the file's bytes.
     Exported {

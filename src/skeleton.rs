@@ -112,6 +112,38 @@ impl Skeleton {
         self.joints.iter().map(|j| j.channels.len()).sum()
     }
 
+    /// Why this skeleton could not have come from the BVH parser, if it
+    /// could not: a parent that does not precede its joint, a joint with
+    /// more than six channels, or a `first_channel` other than the sum of
+    /// the channels before it. For skeletons that arrive as data (JSON
+    /// from a Worker or a page) before code that indexes rows by them.
+    pub fn layout_error(&self) -> Option<String> {
+        let mut first = 0;
+        for (i, joint) in self.joints.iter().enumerate() {
+            if joint.parent.is_some_and(|p| p >= i) {
+                return Some(format!(
+                    "joint {i} ({}) has a parent that does not precede it",
+                    joint.name
+                ));
+            }
+            if joint.channels.len() > 6 {
+                return Some(format!(
+                    "joint {i} ({}) has {} channels",
+                    joint.name,
+                    joint.channels.len()
+                ));
+            }
+            if joint.first_channel != first {
+                return Some(format!(
+                    "joint {i} ({}) starts at channel {}, expected {first}",
+                    joint.name, joint.first_channel
+                ));
+            }
+            first += joint.channels.len();
+        }
+        None
+    }
+
     pub fn find(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }

@@ -96,7 +96,7 @@ fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
         values.buffer().byte_length(),
         "owns its buffer"
     );
-    let mut local = AlphaOutput::new(&header["parts"].to_string(), &values.to_vec()).unwrap();
+    let mut local = AlphaOutput::new(header["parts"].as_str().unwrap(), &values.to_vec()).unwrap();
     local.compute(Some(0.8), "frameTime").unwrap();
 
     let out = session.handle(

@@ -28,6 +28,8 @@ pub struct LocalOutput {
     /// The last output's channels (f64, radians) and the same narrowed to
     /// f32 (what the player draws and the Worker would have sent).
     values: Vec<f64>,
+    /// The next output's buffer (the previous one's, recycled).
+    spare: Vec<f64>,
     frames: Vec<f32>,
     frame_time_secs: f64,
     alpha: f64,
@@ -49,6 +51,7 @@ impl LocalOutput {
             skeleton: header.skeleton.clone(),
             default_alpha: header.spec.default_alpha,
             values: Vec::new(),
+            spare: Vec::new(),
             frames: Vec::new(),
             frame_time_secs: header.frame_time_secs,
             alpha: f64::NAN,
@@ -64,24 +67,14 @@ impl LocalOutput {
             alpha: alpha.unwrap_or(self.default_alpha),
             speed,
         };
-        let mut values = std::mem::take(&mut self.values);
-        match self.applied.output_into(&options, &mut values) {
-            Ok(frame_time_secs) => {
-                frames_f32_into(&values, &mut self.frames);
-                self.values = values;
-                self.frame_time_secs = frame_time_secs;
-                self.alpha = options.alpha;
-                Ok(frame_time_secs)
-            }
-            Err(e) => {
-                // The f32 frames still hold the last good output; make the
-                // f64 ones agree with them again.
-                values.clear();
-                values.extend(self.frames.iter().map(|&v| f64::from(v)));
-                self.values = values;
-                Err(e)
-            }
-        }
+        // Into the spare buffer, swapped in on success, so a failed move
+        // leaves the last good output (f64 and f32) as it was.
+        let frame_time_secs = self.applied.output_into(&options, &mut self.spare)?;
+        std::mem::swap(&mut self.values, &mut self.spare);
+        frames_f32_into(&self.values, &mut self.frames);
+        self.frame_time_secs = frame_time_secs;
+        self.alpha = options.alpha;
+        Ok(frame_time_secs)
     }
 
     /// The last output's frames, `frame_count × channel_count` f32.
@@ -190,7 +183,13 @@ mod tests {
         let Bulk::Values(values) = out.bulk else {
             panic!("prepared carries its values as f64 bulk");
         };
-        (v["parts"].to_string(), values)
+        (
+            v["parts"]
+                .as_str()
+                .expect("parts is the header's JSON text")
+                .to_string(),
+            values,
+        )
     }
 
     #[test]

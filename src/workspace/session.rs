@@ -85,7 +85,9 @@ impl Session {
         &self.workspace
     }
 
-    pub fn workspace_mut(&mut self) -> &mut Workspace {
+    /// For tests that set a session's workspace up directly.
+    #[cfg(test)]
+    pub(crate) fn workspace_mut(&mut self) -> &mut Workspace {
         &mut self.workspace
     }
 
@@ -211,14 +213,25 @@ impl Session {
                 }
             }
             Request::Prepare { filter_id, clip_id } => {
-                match ws.output_parts(&filter_id, &clip_id) {
-                    Ok(parts) => {
+                // The header travels as its own JSON text, read back by
+                // the page's wasm as written (a JS parse and re-stringify
+                // would turn -0.0 into 0).
+                let parts = ws.output_parts(&filter_id, &clip_id).and_then(|parts| {
+                    let header = serde_json::to_string(&parts.header).map_err(|e| {
+                        Error::from(super::WorkspaceError::Parts {
+                            reason: format!("header: {e}"),
+                        })
+                    })?;
+                    Ok((header, parts.values))
+                });
+                match parts {
+                    Ok((parts, values)) => {
                         let reply = Reply::Prepared {
                             filter_id,
                             clip_id,
-                            parts: parts.header,
+                            parts,
                         };
-                        Outgoing::new(id, reply, Bulk::Values(parts.values))
+                        Outgoing::new(id, reply, Bulk::Values(values))
                     }
                     Err(e) => clip_error(id, &clip_id, &e),
                 }

@@ -273,6 +273,15 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function addFilterEntry(id, attribute, bytes, label, meta = {}) {
     // A retrained job replaces its filter; Workers reload it on next use.
     for (const slot of pool.slots) slot?.filters.delete(id);
+    // The page's own output of the replaced filter goes with it, so the
+    // player never shows frames of a filter no longer listed.
+    if (local.filter?.id === id) {
+      const shown = view.output?.local === local.output;
+      if (shown) view.output = null;
+      local.output?.free();
+      Object.assign(local, { filter: null, clip: null, output: null });
+      if (shown) show(view.mode);
+    }
     filters.set(id, { id, attribute, bytes, ...meta });
     const select = $('filter');
     let option = [...select.options].find((o) => o.value === id);
@@ -316,7 +325,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (local.output && local.filter === req.filter && local.clip === req.clip) return local.output;
     await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
     const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
-    const output = new wasm.AlphaOutput(JSON.stringify(msg.parts), msg.values);
+    const output = new wasm.AlphaOutput(msg.parts, msg.values);
     // The old one goes once nothing shows it (view.output is replaced next).
     const old = local.output;
     Object.assign(local, { filter: req.filter, clip: req.clip, output });
@@ -370,8 +379,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       // (another pair chosen meanwhile is applied next, in finally).
       const now = applyRequest();
       const same = now && now.filter === req.filter && now.clip === req.clip;
-      if (!same) apply.dirty = true;
-      return showAlpha(same ? now : req, output);
+      // Another pair (or a retrained filter) is applied next, in finally;
+      // this pair's output is not drawn meanwhile.
+      if (!same) {
+        apply.dirty = true;
+        return null;
+      }
+      return showAlpha(now, output);
     } catch (e) {
       showClipError(req.clip.row, e);
       note(e.message, e.code ?? '');

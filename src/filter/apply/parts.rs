@@ -97,8 +97,12 @@ pub struct PartsHeader {
 impl PartsHeader {
     /// Length of [`AppliedParts::values`]: the clip's channels, then the
     /// deltas.
-    pub fn values_len(&self) -> usize {
-        self.frame_count * (self.skeleton.channel_count() + self.spec.dim())
+    /// `None` where that count overflows (a hostile header).
+    pub fn values_len(&self) -> Option<usize> {
+        self.skeleton
+            .channel_count()
+            .checked_add(self.spec.dim())?
+            .checked_mul(self.frame_count)
     }
 }
 
@@ -142,8 +146,16 @@ impl Applied {
     /// given. Values of the wrong length, a skeleton lacking the filter's
     /// joints or a bad frame time are errors, as in `prepare`.
     pub fn from_parts(header: &PartsHeader, values: &[f64]) -> Result<Applied, Error> {
+        if let Some(reason) = header.skeleton.layout_error() {
+            return Err(FilterError::Param {
+                name: "parts",
+                reason: format!("skeleton: {reason}"),
+            }
+            .into());
+        }
         let expected = header.values_len();
-        if values.len() != expected {
+        if expected != Some(values.len()) {
+            let expected = expected.map_or("more than fit".to_string(), |n| n.to_string());
             return Err(FilterError::Param {
                 name: "parts",
                 reason: format!(
@@ -196,7 +208,7 @@ mod tests {
         let predictor = FilterPredictor::new(filter).unwrap();
         let applied = predictor.prepare(clip).unwrap();
         let parts = through_json(&AppliedParts::new(filter, &applied));
-        assert_eq!(parts.values.len(), parts.header.values_len());
+        assert_eq!(parts.values.len(), parts.header.values_len().unwrap());
         let rebuilt = parts.rebuild().unwrap();
         assert_eq!(rebuilt.frame_count(), applied.frame_count());
         let (mut a, mut b) = (Vec::new(), Vec::new());
@@ -285,5 +297,19 @@ mod tests {
         let e = parts.rebuild().unwrap_err();
         assert_eq!(e.code(), "filter.skeleton_mismatch", "{e}");
         assert!(e.to_string().contains("NoSuchJoint"), "{e}");
+        // A hostile header: a row layout the parser never makes, or a
+        // frame count whose value count overflows.
+        let mut parts = AppliedParts::new(&filter, &applied);
+        parts.header.skeleton.joints[2].first_channel += 1;
+        let e = parts.rebuild().unwrap_err();
+        assert_eq!(e.code(), "filter.param");
+        assert!(e.to_string().contains("starts at channel"), "{e}");
+        let mut parts = AppliedParts::new(&filter, &applied);
+        parts.header.skeleton.joints[1].parent = Some(5);
+        assert!(parts.rebuild().unwrap_err().to_string().contains("precede"));
+        let mut parts = AppliedParts::new(&filter, &applied);
+        parts.header.frame_count = usize::MAX / 2;
+        let e = parts.rebuild().unwrap_err();
+        assert!(e.to_string().contains("more than fit"), "{e}");
     }
 }

@@ -176,4 +176,24 @@ fn a_non_finite_filtered_pose_is_an_error_naming_frame_and_dimension() {
     );
     // α = 0 still adds 0 · NaN: the same error, not a silent NaN channel.
     assert!(applied.output_values_into(0.0, &mut values).is_err());
+    // Output runs in chunks of frames: a bad frame in a later chunk, and
+    // in the last (partial) one, is still named by its own frame number.
+    let long = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 3);
+    let frames = long.frame_count();
+    assert!(frames > 40 && frames % 32 != 0, "{frames} frames");
+    for (frame, k) in [(33, 7), (frames - 1, 4)] {
+        let mut applied = FilterPredictor::new(&filter)
+            .unwrap()
+            .prepare(&long)
+            .unwrap();
+        applied.deltas[frame * dim + k] = f64::NAN;
+        let err = applied.output_values_into(1.0, &mut values).unwrap_err();
+        assert_eq!(
+            err,
+            crate::features::FeatureError::NonFinitePose {
+                frame,
+                dim: applied.dim_map[k]
+            }
+        );
+    }
 }

@@ -76,9 +76,11 @@ impl Simd for Portable {
 /// One 256-bit AVX register per lane. Only instantiated inside functions
 /// compiled with `target_feature(enable = "avx2")` that run after
 /// `is_x86_feature_detected!("avx2")`; these helpers are always inlined
-/// there, so the intrinsics meet a caller with the feature.
+/// there, so the intrinsics meet a caller with the feature. Private to
+/// `lanes`: code elsewhere cannot name it and so cannot run AVX2
+/// instructions without the detection.
 #[cfg(target_arch = "x86_64")]
-pub(crate) struct Avx;
+pub(in crate::gp::lanes) struct Avx;
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
