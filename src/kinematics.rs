@@ -16,7 +16,7 @@
 use crate::motion::Clip;
 use crate::rotation::euler_to_quaternion;
 use crate::skeleton::{Joint, Skeleton};
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// Joint and end-site placement for one frame, indexed like `skeleton.joints`.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,69 +101,6 @@ pub fn pose_into(clip: &Clip, frame: usize, pose: &mut Pose) {
         let first = joint.first_channel;
         let values = row.get(first..first + joint.channels.len()).unwrap_or(&[]);
         local_transform(joint, values)
-    });
-}
-
-/// One frame's rotation half-angles and their sines and cosines, reused
-/// by [`pose_into_batched`] from frame to frame.
-#[derive(Clone, Debug, Default)]
-pub struct TrigScratch {
-    half_rad: Vec<f64>,
-    sin: Vec<f64>,
-    cos: Vec<f64>,
-}
-
-/// [`pose_into`] with the frame's rotation half-angles sent through
-/// [`crate::trig::sin_cos_slice`] in one batch: vectorised, where libm's
-/// `sin_cos` per channel is a software call in wasm (the α slider refills
-/// the preview track of all frames on every move). Each sine is within
-/// 1e-15 of libm's, so positions agree with [`pose_into`] to rounding, not
-/// bit for bit: this is for drawing; features use [`pose_into`].
-pub fn pose_into_batched(clip: &Clip, frame: usize, pose: &mut Pose, scratch: &mut TrigScratch) {
-    let frames = clip.frame_count();
-    if frames == 0 {
-        *pose = rest_pose(&clip.skeleton);
-        return;
-    }
-    let row = clip.frame(frame.min(frames - 1));
-    let joint_values = |joint: &Joint| {
-        let first = joint.first_channel;
-        row.get(first..first + joint.channels.len()).unwrap_or(&[])
-    };
-    // The same channels `local_transform` turns: rotations, six at most.
-    let TrigScratch { half_rad, sin, cos } = scratch;
-    half_rad.clear();
-    for joint in &clip.skeleton.joints {
-        let rotations = joint.channels.iter().zip(joint_values(joint));
-        half_rad.extend(
-            rotations
-                .filter(|(c, _)| c.is_rotation())
-                .take(6)
-                .map(|(_, &v)| 0.5 * v),
-        );
-    }
-    sin.resize(half_rad.len(), 0.0);
-    cos.resize(half_rad.len(), 0.0);
-    crate::trig::sin_cos_slice(half_rad, sin, cos);
-    let mut at = 0;
-    fill_pose(&clip.skeleton, pose, |joint, _| {
-        let mut t = joint.offset;
-        let mut rotation = UnitQuaternion::identity();
-        let mut n_rot = 0;
-        for (&channel, &value) in joint.channels.iter().zip(joint_values(joint)) {
-            if !channel.is_rotation() {
-                t[channel.axis()] = value;
-            } else if n_rot < 6 {
-                // `rotation::axis_quaternion` with the batched half-angle.
-                let mut v = [0.0; 3];
-                v[channel.axis()] = sin[at];
-                let q = Quaternion::new(cos[at], v[0], v[1], v[2]);
-                rotation *= UnitQuaternion::new_unchecked(q);
-                at += 1;
-                n_rot += 1;
-            }
-        }
-        Isometry3::from_parts(Translation3::new(t[0], t[1], t[2]), rotation)
     });
 }
 

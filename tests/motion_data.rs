@@ -8,7 +8,7 @@ mod common;
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use stylefilter::features::{FeatureOptions, Features};
-use stylefilter::kinematics::{local_transform, pose_into, pose_into_batched, Pose, TrigScratch};
+use stylefilter::kinematics::{local_transform, pose_into, Pose};
 use stylefilter::{bvh, Clip};
 
 const ROUND_TRIP_TOLERANCE: f64 = 1e-9;
@@ -221,43 +221,4 @@ fn retiming_real_files_follows_the_frame_rule_and_stays_between_input_frames() {
             "expected the 120 fps dialect files, checked {checked}"
         );
     }
-}
-
-/// The preview's forward kinematics (batched trig) against the features'
-/// (libm per channel) on every dialect file (other channel orders,
-/// three-channel joints) and a few dataset clips: within 1e-9 file units
-/// for every joint and end site, on every fifth frame.
-#[test]
-fn batched_trig_forward_kinematics_matches_per_channel_on_every_dialect() {
-    let files: Vec<_> = common::all_bvh_files()
-        .into_iter()
-        .filter(|p| {
-            let name = p.file_name().unwrap().to_string_lossy();
-            !name.starts_with("dataset-1_") || name.contains("_walk_normal_00")
-        })
-        .collect();
-    assert!(files.len() > 2, "{} files", files.len());
-    let mut worst = 0.0f64;
-    for path in &files {
-        let clip = load(path);
-        let (mut a, mut b) = (
-            Pose::with_capacity_for(&clip.skeleton),
-            Pose::with_capacity_for(&clip.skeleton),
-        );
-        let mut trig = TrigScratch::default();
-        for frame in (0..clip.frame_count()).step_by(5) {
-            pose_into(&clip, frame, &mut a);
-            pose_into_batched(&clip, frame, &mut b, &mut trig);
-            for (x, y) in a.joint_positions().zip(b.joint_positions()) {
-                worst = worst.max((x - y).norm());
-            }
-            for (x, y) in a.end_site_positions.iter().zip(&b.end_site_positions) {
-                assert_eq!(x.is_some(), y.is_some(), "{}", clip.name);
-                if let (Some(x), Some(y)) = (x, y) {
-                    worst = worst.max((x - y).norm());
-                }
-            }
-        }
-    }
-    assert!(worst < 1e-9, "worst joint gap {worst}");
 }

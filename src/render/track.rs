@@ -6,7 +6,7 @@
 //! frames of 22 joints).
 
 use super::geometry::Aabb;
-use crate::kinematics::{pose_into_batched, Pose, TrigScratch};
+use crate::kinematics::{pose_into, Pose};
 use crate::motion::Clip;
 use nalgebra::Point3;
 
@@ -61,10 +61,8 @@ impl PoseTrack {
         self.joints_world.reserve(frames * joints);
         self.end_sites_world.reserve(frames * joints);
         let mut bounds = Aabb::default();
-        // Per refill, not per frame: a few hundred bytes.
-        let mut trig = TrigScratch::default();
         for frame in 0..frames {
-            pose_into_batched(clip, frame, pose, &mut trig);
+            pose_into(clip, frame, pose);
             for t in &pose.world_from_joint {
                 let p = Point3::from(t.translation.vector);
                 bounds.include(&p);
@@ -156,20 +154,10 @@ mod tests {
         for frame in [0, 7, clip.frame_count() - 1] {
             let expected = pose_at(&clip, frame);
             let view = track.pose(frame).unwrap();
-            // Batched trig: equal to rounding (1e-15 per sine), not bits.
             for (a, b) in view.joints_world.iter().zip(expected.joint_positions()) {
                 assert!((a - b).norm() < 1e-12, "frame {frame}");
             }
-            let ends = view
-                .end_sites_world
-                .iter()
-                .zip(&expected.end_site_positions);
-            for (a, b) in ends {
-                match (a, b) {
-                    (Some(a), Some(b)) => assert!((a - b).norm() < 1e-12, "frame {frame}"),
-                    (a, b) => assert_eq!(a.is_some(), b.is_some(), "frame {frame}"),
-                }
-            }
+            assert_eq!(view.end_sites_world, &expected.end_site_positions[..]);
         }
     }
 
