@@ -282,12 +282,17 @@ fn phases_into(
     }
 }
 
-fn style_gram(layout: &Layout, params: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_fn(layout.motions, layout.motions, |a, b| {
-        (0..layout.style_dim)
-            .map(|k| params[layout.xi(a, k)] * params[layout.xi(b, k)])
-            .sum()
-    })
+/// ξ_mᵀ ξ_m' for every pair of motions, into `gram` (reused, like the
+/// evaluation's other buffers).
+fn style_gram_into(layout: &Layout, params: &[f64], gram: &mut DMatrix<f64>) {
+    ensure_shape(gram, layout.motions, layout.motions);
+    for b in 0..layout.motions {
+        for a in 0..layout.motions {
+            gram[(a, b)] = (0..layout.style_dim)
+                .map(|k| params[layout.xi(a, k)] * params[layout.xi(b, k)])
+                .sum();
+        }
+    }
 }
 
 /// Evaluates L at `params` into `f`'s buffers. K is factored in place
@@ -310,7 +315,7 @@ fn factor_into(
     let beta = ln_beta.exp();
     f.valid = false;
     phases_into(data, layout, params, &mut f.cos_phi, &mut f.sin_phi);
-    f.style_gram = style_gram(layout, params);
+    style_gram_into(layout, params, &mut f.style_gram);
 
     ensure_shape(&mut f.r, n, n);
     ensure_shape(&mut f.l, n, n);
