@@ -7,82 +7,18 @@
 //! - our E at every point NETLAB's pointlog visited: 1e-12 relative;
 //! - first 20 cycles: f and β to 1e-8, the point to 1e-6 relative (see
 //!   [`TRAJ_F_REL`]: SCG's curvature probe amplifies 1e-15 gradient rounding
-//!   differences, so no non-bit-identical port stays within 1e-9);
+//!   differences, so no non-bit-identical port stays within 1e-9;
+//!   `tests/netlab_scg_noise.rs` measures it: ±1 ulp of gradient noise
+//!   moves these cycles as far as our port is from NETLAB);
 //! - converged case B: E_final to 1e-6, w_final to 1e-3, predictions 1e-6;
 //! - cycle-limited cases A and C: E_final and predictions to 1e-3;
 //! - predictions at NETLAB's own final parameters: 1e-6, all cases;
 //! - Rosenbrock: every logged cycle to 1e-10 relative, counts exact.
 
-use std::path::PathBuf;
+mod netlab_fixtures;
 
-use nalgebra::{DMatrix, DVector};
-use serde_json::Value;
+use netlab_fixtures::*;
 use stylefilter::gp::{GpModel, GpParams, Objective, Prior, Scg, ScgOptions, ScgStop, Widths};
-
-fn fixtures_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/fixtures/netlab"
-    ));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("NETLAB fixtures missing at {} (CI is set)", dir.display());
-    }
-    eprintln!(
-        "note: {} missing; NETLAB fixture test skipped",
-        dir.display()
-    );
-    None
-}
-
-/// Header and numeric rows of a plain CSV (no quoting in these files).
-fn read_csv(path: &PathBuf) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header = lines
-        .next()
-        .expect("csv header")
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
-    let rows = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| {
-                    v.trim()
-                        .parse::<f64>()
-                        .unwrap_or_else(|e| panic!("{v}: {e}"))
-                })
-                .collect()
-        })
-        .collect();
-    (header, rows)
-}
-
-fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
-    let c = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name}"));
-    rows.iter().map(|r| r[c]).collect()
-}
-
-fn inputs(header: &[String], rows: &[Vec<f64>]) -> DMatrix<f64> {
-    let cols: Vec<Vec<f64>> = (1..=5)
-        .map(|l| column(header, rows, &format!("x{l}")))
-        .collect();
-    DMatrix::from_fn(rows.len(), 5, |i, l| cols[l][i])
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("array")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect()
-}
 
 /// Measured SCG trajectory agreement over the first 20 cycles (see the
 /// module docs): rounding differences of ~1e-15 in the gradient are
@@ -100,86 +36,6 @@ const TRAJ_X_REL: f64 = 1e-6;
 const FINAL_E_CUT_OFF: f64 = 1e-3;
 const FINAL_W_CUT_OFF: f64 = 0.5;
 const FINAL_PRED_CUT_OFF: f64 = 1e-3;
-
-/// Relative deviation, absolute below magnitude 1.
-fn rel_dev(actual: f64, expected: f64) -> f64 {
-    (actual - expected).abs() / expected.abs().max(1.0)
-}
-
-fn close(actual: f64, expected: f64, rel: f64) -> bool {
-    (actual - expected).abs() <= rel * expected.abs().max(1.0)
-}
-
-fn assert_all_close(actual: &[f64], expected: &[f64], rel: f64, what: &str) {
-    assert_eq!(actual.len(), expected.len(), "{what}: length");
-    for (i, (a, e)) in actual.iter().zip(expected).enumerate() {
-        assert!(
-            close(*a, *e, rel),
-            "{what}[{i}]: {a:e} vs NETLAB {e:e} (tol {rel:e})"
-        );
-    }
-}
-
-struct Fixtures {
-    dir: PathBuf,
-    json: Value,
-    x_train: DMatrix<f64>,
-    t_train: DVector<f64>,
-    test_header: Vec<String>,
-    test_rows: Vec<Vec<f64>>,
-}
-
-fn load() -> Option<Fixtures> {
-    let dir = fixtures_dir()?;
-    let text = std::fs::read_to_string(dir.join("netlab_gp_scg_fixtures.json")).expect("json");
-    let json: Value = serde_json::from_str(&text).expect("fixture json parses");
-    let (h, rows) = read_csv(&dir.join("gp_train.csv"));
-    let x_train = inputs(&h, &rows);
-    let t_train = DVector::from_vec(column(&h, &rows, "t"));
-    let (test_header, test_rows) = read_csv(&dir.join("gp_test.csv"));
-    Some(Fixtures {
-        dir,
-        json,
-        x_train,
-        t_train,
-        test_header,
-        test_rows,
-    })
-}
-
-fn case<'a>(f: &'a Fixtures, name: &str) -> &'a Value {
-    f.json["gp_cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| c["name"] == name)
-        .unwrap_or_else(|| panic!("no case {name}"))
-}
-
-fn prior_of(name: &str) -> Prior {
-    if name.contains("prior1") {
-        Prior::Gaussian {
-            mean: 0.0,
-            var: 1.0,
-        }
-    } else {
-        Prior::None
-    }
-}
-
-fn model(f: &Fixtures, w: &[f64], prior: Prior) -> GpModel {
-    let params = GpParams::from_packed(w, 5, Widths::Ard).unwrap();
-    GpModel::new(f.x_train.clone(), f.t_train.clone(), params, prior).unwrap()
-}
-
-fn scg_options(c: &Value) -> ScgOptions {
-    let o = floats(&c["options_in"]);
-    ScgOptions {
-        tol_x: o[1],
-        tol_f: o[2],
-        max_cycles: o[13] as usize,
-    }
-}
 
 fn check_case(name: &str, pred_prefix: &str) {
     let Some(f) = load() else { return };
