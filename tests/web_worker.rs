@@ -192,3 +192,55 @@ fn lockstep_gp_training_equals_single_runs_bit_for_bit_in_wasm() {
         }
     }
 }
+
+/// In wasm the MGPM gradient's products and L⁻¹ Ŷ run in simd128
+/// register tiles (`mgpm::products::tiled`, `ProductForm::Tiled`); the
+/// analytic gradient must still match central differences there (h =
+/// 1e-6, within 1e-5 · max(1, |g|), as the native model tests), at a
+/// size that is not a multiple of the tile (51 rows, 5 dimensions).
+#[wasm_bindgen_test]
+fn mgpm_gradient_from_tiled_products_matches_central_differences_in_wasm() {
+    use nalgebra::DMatrix;
+    use stylefilter::mgpm::{MgpmData, MgpmObjective, Priors};
+    let specs = [(17usize, 0usize, 0.0f64), (15, 0, 0.6), (19, 1, -0.5)];
+    let motions: Vec<DMatrix<f64>> = specs
+        .iter()
+        .map(|&(frames, group, phase0)| {
+            DMatrix::from_fn(frames, 5, |t, d| {
+                let phi = phase0 + std::f64::consts::TAU * t as f64 / frames as f64;
+                let wobble = ((t * 7 + d * 3) % 11) as f64 / 110.0;
+                (phi + d as f64).sin() + 0.3 * group as f64 * d as f64 + wobble
+            })
+        })
+        .collect();
+    let groups: Vec<usize> = specs.iter().map(|s| s.1).collect();
+    let data = MgpmData::new(&motions, &groups, 1).unwrap();
+    let mut objective = MgpmObjective::new(data, 2, Priors::default());
+    let layout = objective.layout;
+    let mut params = vec![0.0; layout.len()];
+    for m in 0..layout.motions {
+        for k in 0..layout.style_dim {
+            params[layout.xi(m, k)] = if k == 0 { 1.0 } else { 0.0 } + 0.1 * (m + k) as f64;
+        }
+        params[layout.theta0(m)] = 0.2 * m as f64;
+        params[layout.dtheta(m)] = 0.37 + 0.02 * m as f64;
+    }
+    params[layout.ln_gamma()] = 0.1;
+    params[layout.ln_beta()] = 2.1;
+    for d in 0..layout.dims {
+        params[layout.ln_w(d)] = 0.05 * d as f64;
+    }
+    let mut grad = vec![0.0; params.len()];
+    assert!(objective.gradient(&params, &mut grad).is_finite());
+    let h = 1e-6;
+    for (i, g) in grad.iter().enumerate() {
+        let (mut plus, mut minus) = (params.clone(), params.clone());
+        plus[i] += h;
+        minus[i] -= h;
+        let central = (objective.value(&plus) - objective.value(&minus)) / (2.0 * h);
+        assert!(
+            (g - central).abs() <= 1e-5 * g.abs().max(1.0),
+            "param {i}: analytic {g}, central {central}"
+        );
+    }
+}

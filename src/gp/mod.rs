@@ -17,7 +17,8 @@
 pub mod batch;
 pub mod cholesky;
 pub mod error;
-mod lanes;
+// pub(crate): mgpm's wasm tiles (mgpm/products/tiled.rs) use its `isa::Simd`.
+pub(crate) mod lanes;
 mod lockstep;
 pub mod multi;
 pub mod objective;

@@ -18,9 +18,9 @@
 use super::blocks::{build_kernel, pair_sums, MotionRuns, PairSums, Phases};
 use super::data::MgpmData;
 use super::products::{
-    ensure_shape, g_and_b_into, solve_lower_in_place, ProductForm, ProductScratch,
+    ensure_shape, factor_for_target, g_and_b_into, solve_lower_for_target, ProductForm,
+    ProductScratch, TileScratch,
 };
-use crate::gp::cholesky::factor_lower_in_place;
 use crate::gp::{cholesky_with_jitter, Cholesky};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -145,6 +145,9 @@ struct Factored {
     /// L⁻¹ Ŷ from the value (N × D), so the gradient gets B = K⁻¹ Ŷ by
     /// one back substitution instead of a product with K⁻¹.
     l_inv_yhat: DMatrix<f64>,
+    /// The wasm factor's and forward substitution's padded copies
+    /// (products/tiled.rs).
+    tiles: TileScratch,
 }
 
 impl Factored {
@@ -160,6 +163,7 @@ impl Factored {
             cos_phi: Vec::new(),
             sin_phi: Vec::new(),
             l_inv_yhat: DMatrix::zeros(0, 0),
+            tiles: TileScratch::default(),
         }
     }
 }
@@ -347,14 +351,14 @@ fn factor_into(
             .sum::<f64>()
             / (2.0 * priors.kappa2);
 
-    f.factored = factor_lower_in_place(&mut f.l);
+    f.factored = factor_for_target(&mut f.l, &mut f.tiles);
     let value = if f.factored {
         let l = &f.l;
         let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
         scaled_data_into(data, layout, params, &mut f.l_inv_yhat);
         let yhat = &mut f.l_inv_yhat;
         // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
-        solve_lower_in_place(l, yhat);
+        solve_lower_for_target(l, yhat, &mut f.tiles);
         let quad = yhat.norm_squared();
         let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
         let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w

@@ -1,16 +1,23 @@
 //! The dense products of the MGPM gradient (model.rs): K⁻¹ from the
-//! Cholesky factor, B = K⁻¹ Ŷ and G = (D/2) K⁻¹ − ½ B Bᵀ, in two forms.
+//! Cholesky factor, B = K⁻¹ Ŷ and G = (D/2) K⁻¹ − ½ B Bᵀ, in three forms.
 //!
-//! Why two: natively, matrixmultiply's AVX2/FMA gemm does the full
+//! Why several: natively, matrixmultiply's AVX2/FMA gemm does the full
 //! products (N³ + 2 N²D flops) in fewer cycles than the triangular loops
 //! below do their half (N³/3 + N²D); measured on the four bench walks the
 //! triangular form made phase matching 0.45 -> 0.61 s native (user time).
 //! In wasm matrixmultiply has only its portable kernel, and the triangular
-//! loops (plain slices, four partial sums) vectorise with simd128, so the
-//! browser uses them. Both forms are tested natively against each other.
+//! loops (plain slices, four partial sums) vectorise with simd128; the
+//! browser now runs their sums in 4 × 4 register tiles (`Tiled`,
+//! products/tiled.rs, with wasm's Cholesky and L⁻¹ Ŷ), which took the
+//! bench walks' phase stage from about 1.19 to 0.82 s of CPU in node.
+//! All three forms are tested natively against each other.
 
 use crate::gp::cholesky::dot;
+use crate::gp::lanes::isa::Native;
 use nalgebra::DMatrix;
+pub(crate) use tiled::TileScratch;
+
+mod tiled;
 
 /// How the gradient's products are formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,13 +25,19 @@ pub(crate) enum ProductForm {
     /// Full products through nalgebra's gemm (matrixmultiply).
     Gemm,
     /// Lower triangles only, from L⁻¹ and the kept L⁻¹ Ŷ by substitution.
+    /// The reference for `Tiled` (tests), and wasm's form before it.
+    #[cfg_attr(not(test), allow(dead_code))]
     Triangular,
+    /// `Triangular`'s sums in 4 × 4 register tiles on padded copies
+    /// (`tiled.rs`): the wasm form.
+    #[cfg_attr(not(any(test, target_arch = "wasm32")), allow(dead_code))]
+    Tiled,
 }
 
 impl ProductForm {
     /// The faster form on the target being built (module notes).
     pub(crate) const FOR_TARGET: ProductForm = if cfg!(target_arch = "wasm32") {
-        ProductForm::Triangular
+        ProductForm::Tiled
     } else {
         ProductForm::Gemm
     };
@@ -59,6 +72,7 @@ pub(crate) struct ProductScratch {
     l_inv_t: DMatrix<f64>,
     a: DMatrix<f64>,
     b_t: DMatrix<f64>,
+    tiles: TileScratch,
 }
 
 impl Default for ProductScratch {
@@ -71,6 +85,7 @@ impl Default for ProductScratch {
             l_inv_t: empty.clone(),
             a: empty.clone(),
             b_t: empty,
+            tiles: TileScratch::default(),
         }
     }
 }
@@ -131,6 +146,11 @@ fn g_and_b_body(
     let n = l.nrows();
     let d = yhat.ncols();
     let s = scratch;
+    if form == ProductForm::Tiled {
+        // Its own padded buffers; g and b shaped there.
+        tiled::g_and_b::<Native>(l, l_inv_yhat, dims, &mut s.g, &mut s.b, &mut s.tiles);
+        return;
+    }
     ensure_shape(&mut s.g, n, n);
     ensure_shape(&mut s.b, n, d);
     ensure_shape(&mut s.l_inv, n, n);
@@ -178,6 +198,7 @@ fn g_and_b_body(
                 }
             }
         }
+        ProductForm::Tiled => {}
     }
 }
 
@@ -216,6 +237,33 @@ fn dots4(a: &[f64], bs: [&[f64]; 4]) -> [f64; 4] {
         finish(s2, b2),
         finish(s3, b3),
     ]
+}
+
+/// Factors K in place (lower triangle read; L below, zeros above; false
+/// where a pivot is not positive and finite): `cholesky`'s factor
+/// natively, the register tiles of `tiled.rs` in wasm (the same bits but
+/// for signed zeros, see there).
+pub(crate) fn factor_for_target(k: &mut DMatrix<f64>, tiles: &mut TileScratch) -> bool {
+    if cfg!(target_arch = "wasm32") {
+        tiled::factor_lower::<Native>(k, tiles)
+    } else {
+        crate::gp::cholesky::factor_lower_in_place(k)
+    }
+}
+
+/// Solves L X = B in place: [`solve_lower_in_place`] natively, the
+/// register tiles of `tiled.rs` in wasm (the same bits but for signed
+/// zeros, see there).
+pub(crate) fn solve_lower_for_target(
+    l: &DMatrix<f64>,
+    rhs: &mut DMatrix<f64>,
+    tiles: &mut TileScratch,
+) {
+    if cfg!(target_arch = "wasm32") {
+        tiled::solve_lower::<Native>(l, rhs, tiles);
+    } else {
+        solve_lower_in_place(l, rhs);
+    }
 }
 
 /// Solves L X = B in place by column-wise forward substitution on the
