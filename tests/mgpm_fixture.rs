@@ -139,7 +139,7 @@ fn model_at(fixture: &Fixture, params: Vec<f64>) -> MgpmModel {
     let mut objective = objective(fixture);
     let value = objective.value(&params);
     MgpmModel {
-        data: objective.data.clone(),
+        data: objective.data().clone(),
         layout: objective.layout,
         priors: objective.priors,
         params,

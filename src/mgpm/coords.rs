@@ -306,7 +306,7 @@ mod tests {
         for steps_free in [true, false] {
             let mut objective = objective();
             let layout = objective.layout;
-            let frame = PhaseFrame::of(&objective.data);
+            let frame = PhaseFrame::of(objective.data());
             let mut full = params(layout);
             let free = free(layout, steps_free);
             let held = held_centres(layout, &full, Some(&frame));
@@ -334,7 +334,7 @@ mod tests {
     fn gather_then_scatter_gives_back_the_parameters_within_1e_12() {
         let mut objective = objective();
         let layout = objective.layout;
-        let frame = PhaseFrame::of(&objective.data);
+        let frame = PhaseFrame::of(objective.data());
         let original = params(layout);
         let mut full = original.clone();
         let free = free(layout, true);

@@ -126,7 +126,7 @@ impl MgpmFitter {
         };
         let objective = MgpmObjective::new(data, style_dim, options.priors);
         let layout = objective.layout;
-        let gauge = objective.data.gauge_motion();
+        let gauge = objective.data().gauge_motion();
 
         let mut start = vec![0.0; layout.len()];
         for (m, &group) in groups.iter().enumerate() {
@@ -168,7 +168,7 @@ impl MgpmFitter {
 
         let phase_frame = match options.phase_coordinates {
             PhaseCoordinates::Raw => None,
-            PhaseCoordinates::Centred => Some(PhaseFrame::of(&objective.data)),
+            PhaseCoordinates::Centred => Some(PhaseFrame::of(objective.data())),
         };
         let mut fitter = MgpmFitter {
             phase_frame,
@@ -192,7 +192,7 @@ impl MgpmFitter {
         self.objective.layout
     }
     pub fn data(&self) -> &MgpmData {
-        &self.objective.data
+        self.objective.data()
     }
     /// The cycle lengths (frames) used to initialise Δθ.
     pub fn cycle_lengths_frames(&self) -> &[f64] {
@@ -249,7 +249,7 @@ impl MgpmFitter {
                     regauge(
                         layout,
                         &mut self.current,
-                        self.objective.data.gauge_motion(),
+                        self.objective.data().gauge_motion(),
                     );
                 }
                 self.scg = None;
@@ -285,7 +285,7 @@ impl MgpmFitter {
                 None => self.current.clone(),
             };
             if self.phase_frame.is_some() {
-                regauge(layout, &mut current, self.objective.data.gauge_motion());
+                regauge(layout, &mut current, self.objective.data().gauge_motion());
             }
             let value = self.objective.value(&current);
             if candidate.as_ref().is_none_or(|(best, _)| value < *best) {
@@ -294,7 +294,7 @@ impl MgpmFitter {
         }
         match candidate {
             Some((objective, params)) if objective.is_finite() => Ok(MgpmModel {
-                data: self.objective.data.clone(),
+                data: self.objective.data().clone(),
                 layout: self.objective.layout,
                 priors: self.objective.priors,
                 params,
@@ -323,7 +323,7 @@ impl MgpmFitter {
         self.current = self.start.clone();
         if restart > 0 {
             let layout = self.objective.layout;
-            let data = &self.objective.data;
+            let data = self.objective.data();
             let gauge = data.gauge_motion();
             let gauge_group = data.groups[gauge];
             let single_group = data.groups.iter().all(|&g| g == gauge_group);
@@ -350,7 +350,7 @@ impl MgpmFitter {
 
     fn set_free(&mut self) {
         let layout = self.objective.layout;
-        let gauge = self.objective.data.gauge_motion();
+        let gauge = self.objective.data().gauge_motion();
         self.free = (0..layout.len())
             .filter(|&i| {
                 let gauge_held = self.options.fix_gauge && i == layout.theta0(gauge);

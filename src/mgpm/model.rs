@@ -182,7 +182,8 @@ struct GradientScratch {
 /// Cholesky from its value.
 #[derive(Clone, Debug)]
 pub struct MgpmObjective {
-    pub data: MgpmData,
+    /// Private: `runs` is built from it once, in `new`.
+    data: MgpmData,
     pub layout: Layout,
     pub priors: Priors,
     runs: MotionRuns,
@@ -192,6 +193,13 @@ pub struct MgpmObjective {
 
 impl MgpmObjective {
     pub fn new(data: MgpmData, style_dim: usize, priors: Priors) -> MgpmObjective {
+        // Every row needs its motion: the kernel blocks and the gradient's
+        // pair sums index both by row.
+        assert_eq!(
+            data.motion_of_row.len(),
+            data.y.nrows(),
+            "MgpmData: one motion per row"
+        );
         let layout = Layout {
             motions: data.motions(),
             style_dim,
@@ -210,6 +218,11 @@ impl MgpmObjective {
                 d_phi: Vec::new(),
             },
         }
+    }
+
+    /// The training rows the objective was built on.
+    pub fn data(&self) -> &MgpmData {
+        &self.data
     }
 
     /// L at `params`; +inf where K is not positive definite or L is not

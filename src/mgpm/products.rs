@@ -146,6 +146,13 @@ fn g_and_b_body(
     let n = l.nrows();
     let d = yhat.ncols();
     let s = scratch;
+    if n == 0 {
+        // No rows (the fitter never builds such data): empty products, and
+        // no kernel below has to handle a zero-sized panel.
+        ensure_shape(&mut s.g, 0, 0);
+        ensure_shape(&mut s.b, 0, d);
+        return;
+    }
     if form == ProductForm::Tiled {
         // Its own padded buffers; g and b shaped there.
         tiled::g_and_b::<Native>(l, l_inv_yhat, dims, &mut s.g, &mut s.b, &mut s.tiles);
