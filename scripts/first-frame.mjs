@@ -67,6 +67,10 @@ for (let round = 1; round <= rounds; round++) {
       for (const load of ['first load', 'reload']) {
         if (load === 'first load') await page.goto(`${url}?backend=${backend}${query ? `&${query}` : ''}${own ? `&${own}` : ''}`);
         else await page.reload();
+        // The requested backend's first frame, and the first skeleton frame
+        // (body[data-first-frame-ms], main.js), which may come later.
+        await waitForFrames(page, 1);
+        await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error, null, { timeout: 60_000 });
         const state = await waitForFrames(page, 1);
         const detail = await page.evaluate(() => {
           const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))

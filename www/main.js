@@ -15,13 +15,14 @@
 import init, * as wasm from '../pkg/stylefilter.js';
 import { MSG } from './protocol.js';
 import { WorkerPool } from './app/pool.js';
-import { prefetchDemo, startApp } from './app/app.js';
+import { firstDemo, prefetchDemo, startApp } from './app/app.js';
 import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
 import { DEFAULT_BASE_URL } from './app/dataset.js';
 import { offerEarlyGpu } from './app/early-gpu.js';
-import { startPlayer } from './app/gpu-start.js';
+import { prepareStart, startPlayer } from './app/gpu-start.js';
 
+performance.mark('stylefilter:main-module');
 const params = new URLSearchParams(location.search);
 const body = document.body;
 const banner = document.getElementById('banner');
@@ -84,16 +85,34 @@ function fitCanvas() {
 const BACKEND_LABELS = { webgpu: 'WebGPU', webgl2: 'WebGL2' };
 
 /**
- * `auto` becomes WebGPU when the adapter index.html asked for at once
- * exists, else WebGL2: wgpu's own detection would ask for one more adapter,
- * which costs up to seconds under swiftshader.
+ * `auto` becomes WebGPU when the adapter index.html asks for exists, else
+ * WebGL2: wgpu's own detection would ask for one more adapter, which costs
+ * up to seconds under swiftshader.
  */
 async function chooseBackend(requested) {
-  const adapter = await (globalThis.stylefilterAdapter ?? null);
+  const gpuAsked = globalThis.stylefilterRequestGpu?.();
+  const adapter = await (gpuAsked?.adapter ?? null);
   const backend = requested !== 'auto' ? requested : adapter ? 'webgpu' : 'webgl2';
-  // wgpu's requests get the adapter and device index.html already has.
-  if (backend === 'webgpu') offerEarlyGpu(navigator.gpu, adapter, await (globalThis.stylefilterDevice ?? null));
+  // wgpu's requests get the adapter and device index.html asked for.
+  if (backend === 'webgpu') offerEarlyGpu(navigator.gpu, adapter, await (gpuAsked?.device ?? null));
   return backend;
+}
+
+/**
+ * The demo clip the page shows first, made here (the same call the Worker
+ * answers with, so the same values): the first frame then waits on the
+ * wasm and the GPU only, not on the Worker's start (measured 0.5 to 1 s
+ * after the WebGL2 player was ready, scripts/first-frame.mjs). The app
+ * shows the Worker's copy when it arrives (the transport keeps its place).
+ */
+function firstClip() {
+  const demo = firstDemo(params);
+  if (!demo) return null;
+  try {
+    return wasm.demoClip(demo.name, demo.cycles);
+  } catch {
+    return null; // an unknown ?demo= name: the app says so
+  }
 }
 
 async function main() {
@@ -101,17 +120,28 @@ async function main() {
   // The Worker starts while the page's wasm compiles, and runs that module.
   const workerReady = pool.start(0);
   prefetchDemo(pool, params);
+  // The WebGL2 context opens while the wasm compiles (www/app/gpu-start.js).
+  fitCanvas();
+  const requested = params.get('backend') ?? 'auto';
+  const earlyStart = params.get('early') !== '0';
+  const prepared = prepareStart({ canvas, requested, earlyStart });
   // index.html started compiling the wasm as the page began.
   await init({ module_or_path: await globalThis.stylefilterWasm });
   body.dataset.wasm = 'ready';
   // Marks of the way to the first frame: tests/e2e/load.test.mjs prints them.
   performance.mark('stylefilter:wasm-ready');
+  const pageClip = firstClip();
 
   // Nothing but the preview waits for the GPU: opening it takes seconds on
   // WebGPU under swiftshader, and the clip list, drops and training work
   // meanwhile (the app shows its input once the player exists). Wiring
   // the app only after the GPU opened lost files picked in that window.
   fitCanvas();
+  // Resolved once the first frame was drawn and the next animation frame
+  // came (so that frame reached the screen): WebGPU opens only then when
+  // WebGL2 draws first (www/app/gpu-start.js says why).
+  let drawnFirst;
+  const firstDrawn = new Promise((resolve) => { drawnFirst = resolve; });
   // WebGL2 draws at once on a stacked canvas while WebGPU opens, then hands
   // over (www/app/gpu-start.js); body[data-backend] and data-frames-drawn
   // (what the tests wait on) tell of the requested backend only, and the
@@ -119,23 +149,28 @@ async function main() {
   gpu = startPlayer({
     wasm,
     canvas,
-    requested: params.get('backend') ?? 'auto',
+    requested,
     chooseBackend,
-    // Not when index.html's device request has already been answered:
-    // WebGPU opens at once then, and a WebGL2 context would only hold the
-    // main thread (getContext waits on the GPU process).
-    earlyStart: params.get('early') !== '0' && performance.getEntriesByName('stylefilter:device-warm').length === 0,
+    earlyStart,
+    openAfter: firstDrawn,
+    prepared,
   });
   const playerReady = gpu.player;
   // The tests reach the app through this handle (e.g. to make a Worker panic).
   const app = startApp({ pool, player: playerReady, params, setStatus, wasm });
   globalThis.stylefilterApp = app;
   workerReady.then((hello) => {
+    performance.mark('stylefilter:worker-ready');
     body.dataset.worker = 'ready';
     setStatus(`stylefilter ${hello.version} · ${pool.size} workers`);
   }, (e) => showBanner(e?.code ?? 'worker', String(e?.message ?? e)));
 
   const player = await playerReady;
+  performance.mark('stylefilter:player');
+  // The app may have shown the Worker's clip already (it answered first).
+  if (pageClip && player.frameCount === 0) {
+    player.setInput(pageClip.name, pageClip.skeletonJson, pageClip.frameTimeSecs, pageClip.frames);
+  }
   // Measurements reach the player through this (scripts/alpha-latency.mjs).
   globalThis.stylefilterPlayer = player;
   // WebGL2 was first on the stacked canvas: said until the handover.
@@ -168,12 +203,16 @@ async function main() {
   });
   if (params.get('paper') === 'run') paper.start();
 
+  let shownOne = false;
   const tick = (nowMs) => {
     if (mainPanicked) return;
     const [w, h] = fitCanvas();
     player.resize(w, h);
-    player.tick(nowMs / 1000);
+    const drew = player.tick(nowMs / 1000);
     preview.update();
+    // The animation frame after the first drawn one: that one was shown.
+    if (shownOne) drawnFirst();
+    shownOne = player.framesDrawn > 0;
     // 0 while only the stacked WebGL2 canvas draws.
     body.dataset.framesDrawn = String(framesBefore === null ? 0 : player.framesDrawn - framesBefore);
     if (framesBefore !== null) {
@@ -184,11 +223,14 @@ async function main() {
       }
     }
     // Milliseconds from navigation start (performance's time origin) to the
-    // first presented frame, whichever backend drew it:
-    // tests/e2e/load.test.mjs reads and prints it.
-    if (body.dataset.firstFrameMs === undefined && player.framesDrawn > 0) {
+    // first presented frame that shows a skeleton (an input clip, drawn:
+    // a frame of only the background and grid does not count), whichever
+    // backend drew it: tests/e2e/load.test.mjs and scripts/first-frame.mjs
+    // read it.
+    if (body.dataset.firstFrameMs === undefined && drew && player.frameCount > 0 && params.get('nodraw') !== '1') {
       body.dataset.firstFrameMs = performance.now().toFixed(1);
       body.dataset.firstFrameBackend = player.backend();
+      body.dataset.firstFrameClip = player.inputName;
       performance.mark('stylefilter:first-frame');
     }
     requestAnimationFrame(tick);

@@ -1,10 +1,12 @@
 // Time from navigation to the first presented frame of the default page on
 // localhost, on both backends: main.js stamps performance.now() (relative to
 // the navigation's time origin) into body[data-first-frame-ms] at the first
-// drawn frame. Printed, not asserted against a goal (machine-dependent);
-// asserted only to be a finite positive time after the document arrived.
-// On WebGPU the page asks for one adapter and one device, both at once
-// (index.html), and wgpu draws with those.
+// drawn frame that shows a skeleton (the demo walk, which the page makes
+// itself: body[data-first-frame-clip]). Printed, not asserted against a goal
+// (machine-dependent); asserted only to be a finite positive time after the
+// document arrived. On WebGPU the page asks for one adapter and one device
+// (index.html, once WebGL2 has drawn: www/app/gpu-start.js), and wgpu draws
+// with those.
 import { before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { BACKENDS, openPage, useServedBrowser, waitForFrames } from './harness.mjs';
@@ -30,8 +32,12 @@ for (const backend of BACKENDS) {
       const times = [];
       for (const label of ['first load', 'reload']) {
         if (label === 'reload') await page.reload();
+        await waitForFrames(page, 1);
+        await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error);
         const state = await waitForFrames(page, 1);
         assert.equal(state.error, undefined, `banner: ${state.banner}`);
+        // The frame counted showed the demo clip, not only the background.
+        assert.equal(state.firstFrameClip, 'demo_walk_neutral', label);
         const firstFrameMs = Number(state.firstFrameMs);
         const nav = await page.evaluate(() => {
           const n = performance.getEntriesByType('navigation')[0];

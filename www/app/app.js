@@ -25,6 +25,8 @@ const DEMO_CLIPS = [
 ];
 
 const demoSource = (d) => ({ kind: 'demo', name: d.name, cycles: 3 });
+/** Gait cycles of the clip `?demo=NAME` shows. */
+const NAMED_DEMO_CYCLES = 2;
 
 /**
  * Starts generating the first demo clip on Worker 0 while the page still
@@ -35,6 +37,18 @@ export function prefetchDemo(pool, params) {
   if (params.get('demo') || params.get('output') || params.get('nodemo') === '1' || linkInLocation()) return;
   const first = DEMO_CLIPS[0];
   pool.ensureClip(0, { id: first.name, name: first.name, source: demoSource(first) }).catch(() => {});
+}
+
+/**
+ * The demo clip this page will show first, `{name, cycles}` as the app asks
+ * the Worker for it (so the page can draw the same clip before the Worker
+ * answers: main.js), or null when the page starts with no demo clip.
+ */
+export function firstDemo(params) {
+  if (params.get('output') || linkInLocation()) return null;
+  if (params.get('demo')) return { name: params.get('demo'), cycles: NAMED_DEMO_CYCLES };
+  if (params.get('nodemo') === '1') return null;
+  return { name: DEMO_CLIPS[0].name, cycles: demoSource(DEMO_CLIPS[0]).cycles };
 }
 
 export function startApp({ pool, player, params, setStatus, wasm }) {
@@ -83,6 +97,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     if (!gpuPlayer) return;
     gpuPlayer.setInput(clip.name, clip.summary.skeletonJson, clip.summary.frameTimeSecs, clip.frames);
+    performance.mark('stylefilter:input-set');
     inputShown();
   }
 
@@ -571,7 +586,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // A broken link shows its message; the page then starts as without one.
     shareOpen.open(link).then((ok) => { if (!ok) startDefault(); });
   } else if (demo) {
-    addClip(demo, { kind: 'demo', name: demo, cycles: 2 }).then((clip) => {
+    addClip(demo, { kind: 'demo', name: demo, cycles: NAMED_DEMO_CYCLES }).then((clip) => {
       if (clip) showInput(clip);
       else setStatus(`no demo clip ${demo}`);
     });

@@ -1,4 +1,4 @@
-// The preview's GPU start: WebGL2 may draw first while WebGPU opens.
+// The preview's GPU start: WebGL2 draws first while WebGPU opens.
 //
 // Measured (scripts/gpu-startup.mjs, fresh profile, headless swiftshader,
 // a loaded 2-core machine): a bare page gets its WebGPU device 5 to 50 ms
@@ -6,18 +6,21 @@
 // asks for, but the app's page waits 0.5 to 1.5 s for it, and so does a
 // page with only the app's markup and stylesheet and none of its scripts
 // (1,029 ms; without the app panel 706 ms, as the bare page): the GPU
-// process is busy with the page's first paint then. A WebGL2 context is
-// often ready sooner. So when WebGPU may be used and index.html's device
-// request has not been answered yet, both open at once: the requested
-// renderer on #view, and a WebGL2 player on a canvas stacked over it.
-// Whichever is first draws; when WebGL2 was first, it hands its player
-// over when WebGPU opens (`Player.setRenderer`: clips, transport and
-// camera stay) and the stacked canvas leaves. The cost: getContext waits
-// on the GPU process on the main thread, so WebGPU's own first frame came
-// about 0.3 s later than without the WebGL2 start (scripts/first-frame.mjs
-// with `.` and `.?early=0`). The page says which backend draws (main.js).
+// process is busy with the page's first paint then. So when WebGPU may be
+// used, a WebGL2 player on a canvas stacked over #view draws first, and
+// the requested renderer opens on #view only once that player has shown a
+// frame (`openAfter`, main.js): asked for at once, Dawn's adapter and
+// device (0.2 to 2 s of the GPU process here) held back the WebGL2
+// player's start by 0.6 to 2.9 s (getContext and the first WebGL calls wait
+// on the GPU process; 0.2 to 0.5 s with WebGPU asked for later, measured
+// with scripts/first-frame.mjs), at the cost of WebGPU's own first frame
+// coming later. When WebGPU opens, the WebGL2 player is handed over
+// (`Player.setRenderer`: clips, transport and camera stay) and the stacked
+// canvas leaves. The page says which backend draws (main.js).
 //
-// Usage: const gpu = startPlayer({ wasm, canvas, requested, chooseBackend });
+// Usage: const prepared = prepareStart({ canvas, requested, earlyStart });
+//   (before the wasm is ready), then
+//   const gpu = startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart, openAfter, prepared });
 //   gpu.player: the Player (resolves as soon as it can draw);
 //   gpu.final: resolves with {backend, framesBefore} once the requested
 //   backend draws on `canvas` (at once when there is no handover;
@@ -41,24 +44,56 @@ function stackedCanvas(canvas) {
   return early;
 }
 
-export function startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart = true }) {
+/** Does this page open WebGPU behind a WebGL2 start (the stacked canvas)? */
+function stacks({ requested, earlyStart }) {
+  return earlyStart && requested !== 'webgl2' && Boolean(navigator.gpu);
+}
+
+/**
+ * Called before the wasm is ready: the canvas WebGL2 will draw on first
+ * (the stacked one when WebGPU opens behind it; `canvas` itself when WebGL2
+ * alone draws) gets its WebGL2 context now, with the options wgpu asks for
+ * (wgpu-hal's gles/web.rs: antialias off), so wgpu's own getContext later
+ * returns this same context at once. Creating it waits on the GPU process
+ * (0.25 to 0.9 s in headless chromium with the WebGPU flags, where ANGLE
+ * runs on SwiftShader's Vulkan; 10 to 40 ms without them, measured with
+ * scripts/first-frame.mjs): here that wait overlaps the wasm's download
+ * and compile instead of following them. Returns what startPlayer takes.
+ */
+export function prepareStart({ canvas, requested, earlyStart = true }) {
+  const stacked = stacks({ requested, earlyStart });
+  // WebGPU alone (?early=0): #view must stay free for its context.
+  const webglOnly = requested === 'webgl2' || (requested === 'auto' && !navigator.gpu);
+  if (!stacked && !webglOnly) return { stacked: null };
+  const target = stacked ? stackedCanvas(canvas) : canvas;
+  // A null context (no WebGL2 here) is left for wgpu to report.
+  target.getContext('webgl2', { antialias: false });
+  performance.mark('stylefilter:webgl-context');
+  return { stacked: stacked ? target : null };
+}
+
+export function startPlayer({ wasm, canvas, requested, chooseBackend, earlyStart = true, openAfter = Promise.resolve(), prepared = null }) {
   // `?backend=webgl2`, or no WebGPU in this browser: one renderer, as before.
-  if (!earlyStart || requested === 'webgl2' || !navigator.gpu) {
+  if (!stacks({ requested, earlyStart })) {
     const player = chooseBackend(requested).then((b) => wasm.createPlayer(canvas, b));
     return { player, final: player.then((p) => ({ backend: p.backend(), framesBefore: 0 })), early: false, fit() {} };
   }
-  // Both open at once: the requested renderer on #view, WebGL2 on the
-  // stacked canvas. Whichever is first makes the player; when the
-  // requested one wins, the WebGL2 one is not used at all.
-  let early = stackedCanvas(canvas);
+  // Both open: the requested renderer on #view (once `openAfter`
+  // resolves), WebGL2 on the stacked canvas. Whichever is first makes the
+  // player; when the requested one wins, the WebGL2 one is not used at all.
+  let early = prepared?.stacked ?? stackedCanvas(canvas);
   const dropEarly = () => {
     early?.remove();
     early = null;
   };
+  const earlyPlayer = wasm.createPlayer(early, 'webgl2').catch(() => null);
+  // The requested backend opens once `openAfter` resolves (main.js: the
+  // WebGL2 player showed its first frame), or at once if WebGL2 failed.
   // `null` when the choice fell to WebGL2 (no adapter or device): the
   // stacked canvas's player is then the only one, with no second context.
-  const opening = chooseBackend(requested).then((b) => (b === 'webgl2' ? null : wasm.openRenderer(canvas, b)));
-  const earlyPlayer = wasm.createPlayer(early, 'webgl2').catch(() => null);
+  const gate = Promise.race([openAfter, earlyPlayer.then((p) => (p ? openAfter : undefined))]);
+  const opening = gate.then(() => chooseBackend(requested))
+    .then((b) => (b === 'webgl2' ? null : wasm.openRenderer(canvas, b)));
   const first = Promise.race([
     opening.then((renderer) => ({ renderer, answered: true }), (error) => ({ error, answered: true })),
     earlyPlayer.then((p) => ({ p })),
