@@ -102,20 +102,16 @@ pub struct TrainClipSpec {
 }
 
 /// A request from the page. Bulk data (clip or filter bytes) comes beside
-/// the header, not in it.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(
-    tag = "type",
-    rename_all = "camelCase",
-    rename_all_fields = "camelCase"
-)]
+/// the header, not in it. On the wire each field is camelCase
+/// (`clip_id` is `clipId`); read by `protocol_decode.rs`.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Request {
     Hello,
     /// Generate a demo clip (`src/demo.rs`) and keep it as `clip_id`.
     DemoClip {
         clip_id: String,
         name: String,
-        #[serde(default = "default_cycles")]
+        /// 2 when absent.
         cycles: u32,
     },
     /// Parse BVH bytes (bulk) named `name` and keep the clip as `clip_id`.
@@ -141,7 +137,7 @@ pub enum Request {
     Apply {
         filter_id: String,
         clip_id: String,
-        #[serde(default)]
+        /// Absent or null: none.
         alpha: Option<f64>,
         speed: SpeedMode,
     },
@@ -156,7 +152,7 @@ pub enum Request {
     ExportBvh {
         filter_id: String,
         clip_id: String,
-        #[serde(default)]
+        /// Absent or null: none.
         alpha: Option<f64>,
         speed: SpeedMode,
     },
@@ -475,17 +471,18 @@ pub fn parse_request(json: &str) -> Result<Incoming, ProtocolError> {
             format!("{name:?} is sent by a Worker, not to one"),
         ));
     }
-    let request = Request::deserialize(&value).map_err(|e| {
-        let text = e.to_string();
-        let code = if text.starts_with("missing field") {
-            "protocol.missing_field"
-        } else {
-            "protocol.bad_field"
+    let request = decode::request(kind, map).map_err(|e| {
+        let code = match e {
+            decode::FieldError::Missing(_) => "protocol.missing_field",
+            decode::FieldError::Bad(..) => "protocol.bad_field",
         };
-        protocol_error(id, code, format!("{name}: {text}"))
+        protocol_error(id, code, format!("{name}: {e}"))
     })?;
     Ok(Incoming { id, request })
 }
+
+#[path = "protocol_decode.rs"]
+mod decode;
 
 #[cfg(test)]
 #[path = "protocol_tests.rs"]

@@ -218,3 +218,85 @@ fn a_prepare_request_names_its_pair_and_needs_both_ids() {
         "prepared is the Worker's reply"
     );
 }
+
+// Field by field as the serde derive read them (protocol_decode.rs).
+#[test]
+fn request_fields_keep_the_derives_defaults_and_codes() {
+    let demo = parse_request(&header(
+        "demoClip",
+        r#","clipId":"c","name":"demo_walk_neutral","extra":1"#,
+    ))
+    .unwrap();
+    assert_eq!(
+        demo.request,
+        Request::DemoClip {
+            clip_id: "c".into(),
+            name: "demo_walk_neutral".into(),
+            cycles: 2
+        },
+        "cycles defaults to 2 and unknown fields are ignored"
+    );
+    let apply = |alpha: &str| {
+        parse_request(&header(
+            "apply",
+            &format!(r#","filterId":"f","clipId":"c","speed":"keep"{alpha}"#),
+        ))
+    };
+    let alpha_of = |alpha: &str| match apply(alpha).unwrap().request {
+        Request::Apply { alpha, .. } => alpha,
+        other => panic!("not apply: {other:?}"),
+    };
+    assert_eq!(alpha_of(""), None);
+    assert_eq!(alpha_of(r#","alpha":null"#), None);
+    assert_eq!(
+        alpha_of(r#","alpha":1"#),
+        Some(1.0),
+        "an integer is a number"
+    );
+    assert_eq!(alpha_of(r#","alpha":0.25"#), Some(0.25));
+    let e = apply(r#","alpha":"big""#).unwrap_err();
+    assert_eq!(e.payload.code, "protocol.bad_field");
+    assert!(e.payload.message.contains("alpha"), "{}", e.payload.message);
+    for cycles in ["-1", "2.5", "4294967296", "null", r#""3""#] {
+        let json = header(
+            "demoClip",
+            &format!(r#","clipId":"c","name":"n","cycles":{cycles}"#),
+        );
+        assert_eq!(code_of(&json), "protocol.bad_field", "cycles {cycles}");
+    }
+    for clip_id in ["1", "null", "[]"] {
+        let json = header("loadClip", &format!(r#","clipId":{clip_id},"name":"n""#));
+        let e = parse_request(&json).unwrap_err();
+        assert_eq!(e.payload.code, "protocol.bad_field", "clipId {clip_id}");
+        assert!(
+            e.payload.message.contains("clipId"),
+            "{}",
+            e.payload.message
+        );
+    }
+    let missing = parse_request(&header("apply", r#","filterId":"f","clipId":"c""#)).unwrap_err();
+    assert_eq!(missing.payload.code, "protocol.missing_field");
+    assert!(
+        missing.payload.message.contains("speed"),
+        "{}",
+        missing.payload.message
+    );
+    let bad_clips = header(
+        "train",
+        r#","jobId":"j","clips":[{"clipId":"a"}],"params":{"preset":"unified"}"#,
+    );
+    assert_eq!(
+        code_of(&bad_clips),
+        "protocol.bad_field",
+        "a clip without a role"
+    );
+    let bad_params = header(
+        "train",
+        r#","jobId":"j","clips":[],"params":{"preset":"unified","x":1}"#,
+    );
+    assert_eq!(
+        code_of(&bad_params),
+        "protocol.bad_field",
+        "params deny unknown fields"
+    );
+}
