@@ -27,9 +27,9 @@
 //   framesBefore: the frames the stacked WebGL2 canvas drew);
 //   gpu.fit(width, height): keeps the stacked canvas's size with #view's.
 
-/** A canvas laid over `canvas` (its static position), pointer events passing through. */
-function stackedCanvas(canvas) {
-  const early = document.createElement('canvas');
+/** A canvas laid over `canvas` (its static position), pointer events passing through; `made`: one made before (index.html's). */
+function stackedCanvas(canvas, made = null) {
+  const early = made ?? document.createElement('canvas');
   early.id = 'view-early';
   early.setAttribute('aria-hidden', 'true');
   early.width = canvas.width;
@@ -51,21 +51,22 @@ function stacks({ requested, earlyStart }) {
 
 /**
  * Called before the wasm is ready: the canvas WebGL2 will draw on first
- * (the stacked one when WebGPU opens behind it; `canvas` itself when WebGL2
- * alone draws) gets its WebGL2 context now, with the options wgpu asks for
+ * (the stacked one when WebGPU opens behind it: the canvas index.html made
+ * and opened a context on, when it did; `canvas` itself when WebGL2 alone
+ * draws) has its WebGL2 context opened now, with the options wgpu asks for
  * (wgpu-hal's gles/web.rs: antialias off), so wgpu's own getContext later
- * returns this same context at once. Creating it waits on the GPU process
- * (0.25 to 0.9 s in headless chromium with the WebGPU flags, where ANGLE
- * runs on SwiftShader's Vulkan; 10 to 40 ms without them, measured with
- * scripts/first-frame.mjs): here that wait overlaps the wasm's download
- * and compile instead of following them. Returns what startPlayer takes.
+ * returns this same context. Opening it waits on the GPU process (0.25 to
+ * 0.9 s in headless chromium with the WebGPU flags, where ANGLE runs on
+ * SwiftShader's Vulkan; 10 to 40 ms without them, measured with
+ * scripts/first-frame.mjs): so that wait overlaps the wasm's download and
+ * compile instead of following them. Returns what startPlayer takes.
  */
 export function prepareStart({ canvas, requested, earlyStart = true }) {
   const stacked = stacks({ requested, earlyStart });
   // WebGPU alone (?early=0): #view must stay free for its context.
   const webglOnly = requested === 'webgl2' || (requested === 'auto' && !navigator.gpu);
   if (!stacked && !webglOnly) return { stacked: null };
-  const target = stacked ? stackedCanvas(canvas) : canvas;
+  const target = stacked ? stackedCanvas(canvas, globalThis.stylefilterEarlyCanvas) : canvas;
   // A null context (no WebGL2 here) is left for wgpu to report.
   target.getContext('webgl2', { antialias: false });
   performance.mark('stylefilter:webgl-context');
