@@ -1,5 +1,6 @@
 #!/usr/bin/env node
-// Navigation-to-first-frame of the default page, for one or more copies of
+// Navigation-to-first-frame of the default page (the first frame that shows
+// a skeleton: body[data-first-frame-ms], www/main.js), for one or more copies of
 // the app (each a folder with index.html, www/ and a built pkg/), measured
 // in alternation so a busy machine slows every copy alike: for each round,
 // backend and copy, a fresh browser profile loads the page, then reloads it.
