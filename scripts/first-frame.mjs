@@ -1,5 +1,6 @@
 #!/usr/bin/env node
-// Navigation-to-first-frame of the default page, for one or more copies of
+// Navigation-to-first-frame of the default page (the first frame that shows
+// a skeleton: body[data-first-frame-ms], www/main.js), for one or more copies of
 // the app (each a folder with index.html, www/ and a built pkg/), measured
 // in alternation so a busy machine slows every copy alike: for each round,
 // backend and copy, a fresh browser profile loads the page, then reloads it.
@@ -67,6 +68,10 @@ for (let round = 1; round <= rounds; round++) {
       for (const load of ['first load', 'reload']) {
         if (load === 'first load') await page.goto(`${url}?backend=${backend}${query ? `&${query}` : ''}${own ? `&${own}` : ''}`);
         else await page.reload();
+        // The requested backend's first frame, and the first skeleton frame
+        // (body[data-first-frame-ms], main.js), which may come later.
+        await waitForFrames(page, 1);
+        await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error, null, { timeout: 60_000 });
         const state = await waitForFrames(page, 1);
         const detail = await page.evaluate(() => {
           const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
