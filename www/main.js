@@ -21,6 +21,7 @@ import { attachPaper } from './app/paper.js';
 import { DEFAULT_BASE_URL } from './app/dataset.js';
 import { offerEarlyGpu } from './app/early-gpu.js';
 import { startPlayer } from './app/gpu-start.js';
+import { attachKeys } from './app/keys.js';
 
 const params = new URLSearchParams(location.search);
 const body = document.body;
@@ -156,6 +157,7 @@ async function main() {
   });
 
   const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
+  attachKeys(player, canvas);
   if (params.get('layout')) player.setLayout(params.get('layout'));
   const paper = attachPaper({
     container: document.getElementById('paper'),
@@ -164,7 +166,10 @@ async function main() {
     // The same folder the app's dataset button fetches from.
     baseUrl: params.get('dataset') ?? DEFAULT_BASE_URL,
     showError: showBanner,
-    onOpen: () => canvas.scrollIntoView({ block: 'nearest' }),
+    onOpen: (cell) => {
+      canvas.scrollIntoView({ block: 'nearest' });
+      app.gridShown(cell);
+    },
   });
   if (params.get('paper') === 'run') paper.start();
 

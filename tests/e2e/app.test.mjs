@@ -127,6 +127,20 @@ for (const backend of APP_BACKENDS) {
       assert.equal(await walk.locator('.attribute').inputValue(), 'elderish');
       assert.equal(await row(PICKED[0]).locator('.role-select').inputValue(), 'neutral');
 
+      // With no demo, what was loaded is on show at once (not an empty canvas).
+      assert.ok([...PICKED, ...DROPPED, DIALECT].includes(await page.evaluate(() => document.body.dataset.clip)), 'a loaded clip is the input');
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the loaded clip is drawn before any Apply');
+      // Roles are guessed over the list: a name's neutral or styled guess
+      // holds only where the list has both kinds of that content (the
+      // walks); the run and the other skeleton's clip are to be filtered.
+      assert.equal(await row(TEST_CLIP).locator('.role-select').inputValue(), 'test');
+      assert.equal(await row(DIALECT).locator('.role-select').inputValue(), 'test');
+      assert.match(await page.locator('#apply-clip option:checked').textContent(), / \(test\)$/, 'Apply offers a test clip first');
+      // α before any output says what it needs instead of doing nothing.
+      await page.locator('#alpha').fill('1.5');
+      assert.equal(await page.locator('#app-status').getAttribute('data-code'), 'app.alpha_no_output');
+      await page.locator('#alpha').fill('1');
+
       const broken = row(BROKEN.name);
       assert.equal(await broken.getAttribute('data-state'), 'error');
       assert.match(await broken.locator('td.status').textContent(), /broken\.bvh:4:\d+: .*not a number/);
@@ -143,6 +157,10 @@ for (const backend of APP_BACKENDS) {
       await page.locator('#preset').selectOption('paper');
       await page.locator('#gp-cycles').fill('');
       await page.locator('#train').click();
+      // Pressed again while the set trains: no second job of the same work.
+      await page.locator('#train').click();
+      assert.equal(await page.locator('#jobs li').count(), 1, 'one job for one training set');
+      assert.equal(await page.locator('#app-status').getAttribute('data-code'), 'app.already_training');
       const job = page.locator('#jobs li').first();
       await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 3, null, { timeout: 20_000 });
       assert.equal(await job.getAttribute('data-state'), 'running');

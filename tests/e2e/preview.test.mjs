@@ -171,6 +171,33 @@ for (const backend of BACKENDS) {
       assert.deepEqual(errors, []);
     });
 
+    test('keys: Space pauses and plays, arrows step a frame (Shift: ten), Home goes to the first; the page stays put', async () => {
+      const { page, errors } = await open();
+      const counter = (f) => page.waitForFunction((n) => document.getElementById('frame-counter').dataset.frame === String(n), f, { timeout: 10_000 });
+      await page.locator('#view').click();
+      assert.equal(await page.evaluate(() => document.activeElement?.id), 'view', 'a click on the canvas gives it the keys');
+      const scrollY = await page.evaluate(() => scrollY);
+      await page.keyboard.press('Space');
+      await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 10_000 });
+      await page.keyboard.press('Home');
+      await counter(0);
+      await page.keyboard.press('ArrowRight');
+      await counter(1);
+      await page.keyboard.press('Shift+ArrowRight');
+      await counter(11);
+      await page.keyboard.press('ArrowLeft');
+      await counter(10);
+      assert.equal(await page.evaluate(() => scrollY), scrollY, 'Space and the arrows do not scroll the page');
+      await page.keyboard.press('Space');
+      await page.waitForFunction(() => document.getElementById('frame-counter').dataset.frame !== '10', null, { timeout: 10_000 });
+      // In a form control the keys keep their own meaning.
+      await page.locator('#speed').focus();
+      await page.keyboard.press('Space');
+      await settle(page);
+      assert.equal(await page.locator('#play').textContent(), 'Pause', 'Space on the speed select does not pause');
+      assert.deepEqual(errors, []);
+    });
+
     test('pause stops the frames changing and play resumes them', async () => {
       const { page, errors } = await open();
       await pause(page);

@@ -273,6 +273,11 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
 
   test('the designer edits scales, practice, attention checks and demo clips, and the link carries them', async () => {
     const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#design`);
+    // Before a link exists, the participant-view link says so (in a banner that stays in sight).
+    await page.waitForFunction(() => document.body.dataset.wasm === 'ready');
+    await page.click('#open-link');
+    assert.equal(await page.evaluate(() => document.body.dataset.error), 'study.no_link');
+    assert.equal(await page.locator('#banner').evaluate((b) => getComputedStyle(b).position), 'sticky');
     await page.fill('#paper-inputs', `walk ${live.base}dataset/dataset-1_walk_normal_002.bvh`);
     await page.fill('#paper-filters', `old old ${side.url}filters/old.json 2`);
     await page.click('#paper-design');

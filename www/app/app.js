@@ -4,11 +4,12 @@
 // exports. The page holds the clip bytes and the filter bytes; Workers
 // only cache parsed forms (see pool.js).
 import { MSG } from '../protocol.js';
-import { addClipRow, clearClipNote, showClipError, showSummary } from './clips.js';
+import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
 import { sessionStudyLink } from './to-study.js';
+import { rolesFromNames, sameRole } from './roles.js';
 
 // The dataset button's files: every walk (neutral and styled, the training
 // set) and the neutral take of each test content.
@@ -46,6 +47,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   let nextJob = 1;
   const view = { mode: 'input', input: null, output: null };
   const apply = { inFlight: false, dirty: false };
+  // Whether the user (or the app on their behalf) picked the apply clip;
+  // until then the list's first test clip is offered (refreshSelects).
+  let clipChosen = false;
 
   // --- the player shows the input, and the filtered output beside or over it ---
   let inputShown;
@@ -95,9 +99,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // --- clips ---
   function addClip(name, source, role) {
     const id = source.kind === 'demo' ? source.name : `c${nextClip++}`;
-    const clip = { id, name, source, summary: null, role: role ?? null, frames: null };
+    // roleSource: 'given' (demo, dataset button, recipe), 'name' (guessed
+    // from the file name over the whole list: roles.js) or 'user' (edited).
+    const clip = { id, name, source, summary: null, role: role ?? null, roleSource: role ? 'given' : 'name', frames: null };
     clip.row = addClipRow($('clip-rows'), clip, (clipId, r) => {
-      clips.get(clipId).role = r;
+      const edited = clips.get(clipId);
+      edited.role = r;
+      edited.roleSource = 'user';
       refreshSelects();
     });
     clips.set(id, clip);
@@ -106,8 +114,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       clip.frames = msg.frames;
       clip.role ??= msg.summary.role;
       showSummary(clip.row, msg.summary, clip.role);
+      guessRoles();
       refreshSelects();
       body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
+      // Dropped files show at once when nothing else is on show (no demo,
+      // no grid cell, no link's clip yet): a user sees what they loaded.
+      if (!view.input && !gpuPlayer?.inputName) showInput(clip);
       shareOpen.clipLoaded(clip).catch((e) => note(e.message, e.code ?? 'share'));
       return clip;
     }, (e) => {
@@ -131,6 +143,21 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return addFiles(files);
   }
 
+  /** Name-guessed roles, revised now the list has changed (roles.js). */
+  function guessRoles() {
+    for (const [c, role] of rolesFromNames(clips.values())) {
+      if (sameRole(c.role, role)) continue;
+      c.role = role;
+      setRole(c.row, role);
+    }
+  }
+
+  /** Puts `clipId` in the apply select as the user's choice. */
+  function chooseClip(clipId) {
+    $('apply-clip').value = clipId;
+    clipChosen = true;
+  }
+
   function refreshSelects() {
     const select = $('apply-clip');
     const current = select.value;
@@ -144,7 +171,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       option.textContent = `${c.name} (${c.role?.role ?? '?'})`;
       select.append(option);
     }
-    if (ready.some((c) => c.id === current)) select.value = current;
+    // A test clip is what Apply is for, until the user picks another.
+    const keep = ready.some((c) => c.id === current) && (clipChosen || clips.get(current).role?.role === 'test' || ready[0].role?.role !== 'test');
+    if (keep) select.value = current;
   }
 
   // --- training ---
@@ -214,7 +243,16 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
       return [];
     }
-    return sets.map(({ attribute, specs }) => newJob(attribute, specs));
+    // Train pressed again while a set still trains would only queue the
+    // same work twice: that set is left to its running job.
+    const key = (attribute, specs) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null])]);
+    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs)));
+    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs)));
+    if (fresh.length < sets.length) {
+      const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
+      note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
+    }
+    return fresh.map(({ attribute, specs }) => newJob(attribute, specs));
   }
 
   /** A job row for `specs`; `params` fixes its training parameters (a
@@ -300,7 +338,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   /** Selects a filter and a clip and applies (a shared link's clips). */
   function applyTo(filterId, clipId) {
     $('filter').value = filterId;
-    $('apply-clip').value = clipId;
+    chooseClip(clipId);
     return applyNow();
   }
 
@@ -402,7 +440,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   /** An α or speed change: at once on this thread when the pair on show
    *  is prepared, else through applyNow. */
   function moveAlpha() {
-    if (!view.output) return;
+    if (!view.output) {
+      // Said, not silent: the slider sits under the preview, whatever shows.
+      note('α and speed act on a filtered clip: choose a filter and a clip, then Apply.', 'app.alpha_no_output');
+      return;
+    }
     const req = applyRequest();
     if (!req || apply.inFlight || !(local.output && local.filter === req.filter && local.clip === req.clip)) {
       applyNow();
@@ -505,7 +547,20 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (e.dataTransfer?.files?.length) addFileList(e.dataTransfer.files);
   });
   $('train').addEventListener('click', startTraining);
-  $('apply').addEventListener('click', applyNow);
+  $('apply').addEventListener('click', () => {
+    // The preview is above the panel: bring it into sight to show the result.
+    if (applyRequest()) document.getElementById('view').scrollIntoView({ block: 'nearest' });
+    applyNow();
+  });
+  // Picking a clip shows it at once (its output comes with Apply).
+  $('apply-clip').addEventListener('change', () => {
+    clipChosen = true;
+    const clip = clips.get($('apply-clip').value);
+    if (clip?.summary) {
+      showInput(clip);
+      show('input');
+    }
+  });
   $('alpha').addEventListener('input', () => {
     $('alpha-value').textContent = Number($('alpha').value).toFixed(2);
     moveAlpha();
@@ -534,12 +589,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     const others = await Promise.all(rest.map((d) => addClip(d.name, demoSource(d), d.role)));
     refreshSelects();
-    $('apply-clip').value = first.name;
+    chooseClip(first.name);
     const [jobId] = startTraining();
     if (!jobId) return;
     const filter = await jobs.get(jobId).done;
     if (filter && clips.has(first.name)) {
-      $('apply-clip').value = first.name;
+      chooseClip(first.name);
       const msg = await applyNow();
       if (msg) {
         await inputPromise;
@@ -579,5 +634,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     startDefault();
   }
 
-  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, inputShown: inputPromise };
+  /** The paper grid put one of its cells in the player (www/app/paper.js). */
+  function gridShown(cell) {
+    body.dataset.view = 'output';
+    $('view-mode').value = 'output';
+    note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply).`, 'app.grid_cell');
+  }
+
+  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, inputShown: inputPromise };
 }

@@ -260,7 +260,14 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
         el('button', { id: 'embed-clips', onclick: embedClips }, 'Embed input clips in the link'),
         el('button', { id: 'download-design', onclick: () => attempt(() => { readEditor(); download(`${design.id}.design.json`, JSON.stringify(design, null, 2), 'application/json'); }) }, 'Download design JSON')),
       linkOut, linkInfo,
-      el('p', {}, el('a', { id: 'open-link', href: '#', onclick: (e) => { e.preventDefault(); if (linkOut.value) window.open(linkOut.value, '_blank', 'noopener'); } }, 'Open the participant view'))),
+      el('p', {}, el('a', { id: 'open-link', href: '#', onclick: (e) => {
+        e.preventDefault();
+        // Said, not silent, before a link exists.
+        attempt(() => {
+          if (!linkOut.value) throw Object.assign(new Error('no study link yet: press Make study link first'), { code: 'study.no_link' });
+          window.open(linkOut.value, '_blank', 'noopener');
+        });
+      } }, 'Open the participant view'))),
   );
   renderEditor();
   if (initialLink) {
