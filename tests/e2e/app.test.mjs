@@ -145,6 +145,7 @@ for (const backend of APP_BACKENDS) {
       assert.equal(await broken.getAttribute('data-state'), 'error');
       assert.match(await broken.locator('td.status').textContent(), /broken\.bvh:4:\d+: .*not a number/);
       assert.equal(await broken.locator('td.status').getAttribute('data-code'), 'bvh.not_a_number');
+      assert.equal(await broken.locator('.role-select').isVisible(), false, 'a file that did not load offers no role');
 
       // The run is what we filter: make it a test clip (a role edit).
       await row(TEST_CLIP).locator('.role-select').selectOption('test');

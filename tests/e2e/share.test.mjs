@@ -22,6 +22,8 @@ import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 const DIALECTS = join(REPO_ROOT, '..', 'shared', 'data', 'bvh-dialects');
 const DIALECT = 'bvh-python_test_mocapbank.bvh'; // Collar/Hip/Knee names, no spine or toes
 const TEST_CLIP = 'dataset-1_run_normal_001.bvh';
+// A version-1 link kept in the repository (src/codec tests read it too).
+const TINY_LINK = readFileSync(join(REPO_ROOT, 'tests', 'share_vectors', 'v1_tiny.link'), 'utf8').trim();
 // The dataset button loads every walk; one attribute trains (the others
 // become test clips) so the step stays short. 15 GP cycles: quick, and
 // sharing does not depend on how well the filter is trained.
@@ -337,7 +339,9 @@ describe('share links', { skip }, () => {
   test('a hostile link shows its message as text and the page keeps working', async () => {
     for (const [fragment, code, message] of [
       ['#f=AAAAAAAAAAAA', 'codec.magic', /not a style filter link/],
-      ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url/],
+      ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url.*incomplete or altered: copy the whole link again/],
+      // A link cut short when copied: the page says what to do about it.
+      [`#f=${TINY_LINK.split('#f=')[1].slice(0, -1)}`, 'codec.truncated', /cut short.*incomplete or altered: copy the whole link again\.$/],
     ]) {
       const opened = await openPage(live.browser.context, `${live.base}?backend=webgl2${fragment}`);
       const p = opened.page;

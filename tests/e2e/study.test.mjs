@@ -186,9 +186,14 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
     const want = { 'walk+old': paired('walk+old', 'age', 'less'), 'walk+happy': paired('walk+happy', 'emotion', 'greater') };
 
     const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#analyse`);
+    // Analyse with nothing given says what it needs.
+    await page.waitForSelector('#analysis-run');
+    await page.click('#analysis-run');
+    assert.equal(await page.textContent('#analysis-hint'), 'Analysis needs the study’s design (its link or JSON) and at least one result file (CSV or JSON).');
     await page.fill('#analysis-design', `${live.base}study.html#s=${studyFragment(design)}`);
     await page.setInputFiles('#analysis-files', files);
     await page.waitForSelector('#analysis-tests tbody tr');
+    assert.equal(await page.textContent('#analysis-hint'), '', 'the hint goes once both are there');
     const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b)), `${what}: page ${a}, test ${b}`);
     for (const [stimulus, w] of Object.entries(want)) {
       const row = page.locator(`#analysis-tests tr[data-stimulus="${stimulus}"]`);

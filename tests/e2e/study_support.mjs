@@ -131,6 +131,11 @@ export async function rateTrial(page, position, levels, timeout = 20_000) {
   await page.waitForFunction((p) => document.body.dataset.phase === 'trial' && document.body.dataset.trial === String(p)
     && document.querySelector('button.level:not([disabled])') !== null, position, { timeout });
   const stimulus = await page.evaluate(() => document.body.dataset.stimulus);
+  // Every trial screen is made of its parts only: no stray "null" or
+  // "undefined" text where an optional part (an attention note) is absent.
+  const stray = await page.evaluate(() => [...document.getElementById('study-root').querySelectorAll('*')].concat(document.getElementById('study-root'))
+    .flatMap((n) => [...n.childNodes]).filter((n) => n.nodeType === 3 && /^(null|undefined)$/.test(n.textContent.trim())).length);
+  if (stray) throw new Error(`trial ${position} (${stimulus}) shows ${stray} stray null/undefined text node(s)`);
   const chosen = levels(stimulus);
   for (const [scaleId, level] of Object.entries(chosen)) {
     await page.click(`button.level[data-scale="${scaleId}"][data-level="${level}"]`);

@@ -86,8 +86,14 @@ export function showClipError(row, error) {
   const status = row.querySelector('.status');
   status.textContent = error.message;
   status.dataset.code = error.code ?? '';
-  if (row.dataset.state === 'loading') row.dataset.state = 'error';
-  else row.dataset.state = 'mismatch';
+  if (row.dataset.state === 'loading') {
+    row.dataset.state = 'error';
+    // A file that did not load has no role to offer (a disabled "neutral"
+    // read as if it would train).
+    row.querySelector('.role-select').hidden = true;
+  } else {
+    row.dataset.state = 'mismatch';
+  }
 }
 
 /** Clears a per-clip note (e.g. an earlier mismatch) once it applies fine. */

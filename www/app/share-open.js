@@ -20,6 +20,9 @@ export function linkInLocation(hash = location.hash) {
   return /^#[fr]=/.test(hash) ? hash : null;
 }
 
+// Decoder codes of a link damaged on the way (src/codec/envelope.rs).
+const DAMAGED_CODES = new Set(['codec.base64', 'codec.truncated', 'codec.inflate']);
+
 function status(text, code = '') {
   const line = $('share-status');
   line.textContent = text;
@@ -103,7 +106,10 @@ export function attachShareOpen({ wasm, app }) {
     try {
       opened = wasm.shareOpenLink(link);
     } catch (e) {
-      status(`This share link cannot be opened: ${e.message}`, e.code ?? 'share.link');
+      // Most such links were cut short when copied (a chat wrapping it, a
+      // partial selection): say so, beside the decoder's exact reason.
+      const hint = DAMAGED_CODES.has(e.code) ? ' The link looks incomplete or altered: copy the whole link again.' : '';
+      status(`This share link cannot be opened: ${String(e.message).replace(/\.$/, '')}.${hint}`, e.code ?? 'share.link');
       body.dataset.shareError = e.code ?? 'share.link';
       return false;
     }

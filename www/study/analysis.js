@@ -36,6 +36,8 @@ export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
   const checksInput = el('input', { id: 'analysis-max-failed', type: 'number', min: '0', step: '1', value: '0' });
   const fileList = el('ul', { id: 'analysis-file-list' });
   const out = el('div', { id: 'analysis-output' });
+  // What Analyse still needs, said rather than a button that does nothing.
+  const hint = el('p', { id: 'analysis-hint', 'aria-live': 'polite' });
   const drop = el('div', { class: 'dropzone', id: 'analysis-drop', tabindex: '0' }, 'Drop result files (CSV or JSON) or a design here, or ', fileInput);
 
   async function addFiles(list) {
@@ -57,7 +59,9 @@ export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
 
   function analyse() {
     fileList.replaceChildren(...[...files.keys()].map((n) => el('li', {}, n)));
-    if (files.size === 0 || !designBox.value.trim()) return;
+    const missing = [!designBox.value.trim() && 'the study’s design (its link or JSON)', files.size === 0 && 'at least one result file (CSV or JSON)'].filter(Boolean);
+    hint.textContent = missing.length ? `Analysis needs ${missing.join(' and ')}.` : '';
+    if (missing.length) return;
     let report;
     try {
       const designJson = designFrom(wasm, designBox.value);
@@ -83,6 +87,7 @@ export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
       el('label', {}, 'Attention-check failures allowed ', checksInput),
       el('button', { id: 'analysis-run', onclick: analyse }, 'Analyse'),
       el('button', { onclick: () => { files.clear(); out.replaceChildren(); fileList.replaceChildren(); } }, 'Clear files')),
+    hint,
     fileList,
     out,
   );

@@ -96,7 +96,9 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     return player;
   }
 
-  const show = (...children) => screen.replaceChildren(...children);
+  // Absent parts (null: no attention note) leave no trace; replaceChildren
+  // would write them as the text "null".
+  const show = (...children) => screen.replaceChildren(...children.filter((c) => c !== null && c !== undefined && c !== false));
 
   async function render() {
     const phase = JSON.parse(session.phase()).phase;
