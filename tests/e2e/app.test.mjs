@@ -187,8 +187,19 @@ for (const backend of APP_BACKENDS) {
 
     test('apply shows input and output skeletons and α changes the output', async () => {
       await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      // Picking the clip shows it at once, before any Apply.
+      await page.waitForFunction((name) => document.body.dataset.clip === name, TEST_CLIP);
+      // Every line the status shows on the way, to see the wait is said.
+      await page.evaluate(() => {
+        const line = document.getElementById('app-status');
+        globalThis.statusLines = [];
+        new MutationObserver(() => globalThis.statusLines.push(line.textContent)).observe(line, { childList: true, characterData: true, subtree: true });
+      });
       await page.locator('#apply').click();
       await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
+      const lines = await page.evaluate(() => globalThis.statusLines);
+      assert.equal(lines[0], `Preparing ${TEST_CLIP} for elderish…`, JSON.stringify(lines));
+      assert.match(lines.at(-1), new RegExp(`^${TEST_CLIP.replace(/\./g, '\\.')} filtered by elderish at α 1$`));
       await settle(page);
       assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn');
       const out = await outputPixels(page);

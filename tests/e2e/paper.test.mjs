@@ -60,8 +60,7 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
     await page.waitForFunction(() => document.body.dataset.output === 'elderish|run');
     assert.equal(await page.evaluate(() => document.body.dataset.clip), 'dataset-1_run_normal_001.bvh');
     // The app's panel says what is on show and what its α acts on.
-    assert.equal(await page.locator('#app-status').getAttribute('data-code'), 'app.grid_cell');
-    assert.match(await page.locator('#app-status').textContent(), /elderish filter on dataset-1_run_normal_001\.bvh/);
+    assert.match(await page.locator('#app-status').textContent(), /^Showing the grid's elderish filter on dataset-1_run_normal_001\.bvh; α, speed and show act on/);
     const drawn = Number(await page.evaluate(() => document.body.dataset.framesDrawn));
     await waitForFrames(page, drawn + 3);
     assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the input is drawn');

@@ -410,6 +410,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     apply.inFlight = true;
     try {
+      // A new pair needs a Worker round trip (seconds while that Worker
+      // also trains): said meanwhile, replaced by the result's line.
+      if (!(local.output && local.filter === req.filter && local.clip === req.clip)) {
+        // (No code: a code marks a failure, and tests wait on that.)
+        note(`Preparing ${req.clip.name} for ${req.filter.attribute}…`);
+      }
       const output = await localOutput(req);
       clearClipNote(req.clip.row);
       showInput(req.clip);
@@ -638,7 +644,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function gridShown(cell) {
     body.dataset.view = 'output';
     $('view-mode').value = 'output';
-    note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply).`, 'app.grid_cell');
+    note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply).`);
   }
 
   return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, inputShown: inputPromise };
