@@ -361,6 +361,29 @@ for (const backend of APP_BACKENDS) {
       for (const i of [before, before + 1]) assert.equal(await jobs.nth(i).getAttribute('data-state'), 'done');
       assert.deepEqual(errors, []);
     });
+
+    test('in an 800 x 600 window long clip names and messages wrap: no sideways scrolling', async () => {
+      // Underscores give no line break: this name and its mismatch message
+      // (a list of joints) pushed the page 275 px wider than the window.
+      const name = 'pymo_AV_8Walk_Meredith_HVHA_Rep1.bvh';
+      await page.locator('#file-input').setInputFiles([{ name, mimeType: 'text/plain', buffer: readFileSync(join(SHARED, 'data', 'bvh-dialects', name)) }]);
+      await page.waitForFunction((n) => document.querySelector(`#clip-rows tr[data-state="ok"] td.name`) && [...document.querySelectorAll('#clip-rows td.name')].some((td) => td.textContent === n && td.parentElement.dataset.state === 'ok'), name, { timeout: 20_000 });
+      await page.locator('#apply-clip').selectOption({ label: `${name} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => [...document.querySelectorAll('#clip-rows tr[data-state="mismatch"] td.name')].some((td) => td.textContent === n), name, { timeout: 20_000 });
+      await page.setViewportSize({ width: 800, height: 600 });
+      try {
+        const widths = await page.evaluate(() => ({ page: document.documentElement.scrollWidth, window: document.documentElement.clientWidth }));
+        assert.ok(widths.page <= widths.window, `page ${widths.page} px wide in a ${widths.window} px window`);
+        // Preview, transport and α row fit the window's height together
+        // (Apply scrolls the preview's top into sight).
+        const span = await page.evaluate(() => document.getElementById('output-controls').getBoundingClientRect().bottom - document.getElementById('view').getBoundingClientRect().top);
+        assert.ok(span <= 600, `canvas top to α row bottom: ${span} px`);
+      } finally {
+        await page.setViewportSize({ width: 1000, height: 700 });
+      }
+      assert.deepEqual(errors, []);
+    });
   });
 }
 
