@@ -230,9 +230,13 @@ describe('share links', { skip }, () => {
       assert.match(listing, /dataset-1_walk_old_001\.bvh \(styled:elderish\)/);
       assert.match(listing, /motion root Hips and 20 joints: Spine, Chest, .*Toes_R/);
       assert.equal(await rpage.evaluate(() => document.body.dataset.demo), undefined, 'no demo training');
+      // Nothing to play yet: the transport is disabled, not offering Pause.
+      await rpage.waitForSelector('#play:disabled', { timeout: 20_000 });
+      assert.equal(await rpage.locator('#scrub').isDisabled(), true);
       await drop(rpage, [{ name: TEST_CLIP, url: `${live.base}dataset/${TEST_CLIP}` }]);
       await rpage.waitForFunction(() => document.body.dataset.view === 'output' || document.querySelector('#app-status').dataset.code, null, { timeout: 20_000 });
       assert.equal(await rpage.evaluate(() => document.body.dataset.view), 'output', await rpage.locator('#app-status').textContent());
+      await rpage.waitForSelector('#play:enabled', { timeout: 5_000 });
       const got = await outputFrames(rpage);
       assert.equal(got.length, sent.frames.length);
       let worst = 0;

@@ -83,6 +83,9 @@ export function attachPreview(player, canvas, container) {
       const frame = player.frame, count = player.frameCount, playing = player.playing;
       if (count !== shownCount) {
         scrub.max = String(Math.max(0, count - 1));
+        // Nothing loaded yet (a link's filter waiting for a clip, no demo):
+        // the transport says so instead of offering Pause on an empty view.
+        for (const b of [playButton, back, fwd, scrub]) b.disabled = count === 0;
         shownCount = count;
         shownFrame = -1;
       }
