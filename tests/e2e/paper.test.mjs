@@ -109,4 +109,21 @@ describe('paper grid on webgpu (the view opens)', () => {
     assert.match(await page.locator('#paper .licence').textContent(), /CC BY-NC 4\.0/);
     assert.deepEqual(errors, []);
   });
+
+  test('a dataset folder that is not there: the status counts the failed cells, each missing file listed once', async () => {
+    const { page, errors } = await openPage(live.browser.context, `${live.base}?backend=webgpu&nodemo=1&dataset=${live.base}nowhere/`);
+    await page.waitForSelector('#paper-run');
+    await page.click('#paper-run');
+    await page.waitForFunction(() => document.body.dataset.paper === 'done', null, { timeout: 20_000 });
+    assert.equal(await page.locator('#paper-grid td.cell[data-state="failed"]').count(), 36);
+    const listed = await page.locator('#paper-file-errors li').allTextContents();
+    const names = listed.map((t) => t.split(':')[0]);
+    assert.equal(new Set(names).size, names.length, `each file once: ${names.join(', ')}`);
+    assert.ok(names.length > 0 && listed.every((t) => /HTTP 404/.test(t)), listed[0]);
+    assert.match(await page.locator('#paper-status').textContent(),
+      new RegExp(`^0 / 36 cells in [\\d.]+ s on \\d worker\\(s\\) · 36 failed \\(${names.length} dataset files could not be read: listed above the grid\\)$`));
+    assert.equal(await page.evaluate(() => document.body.dataset.paperFailed), '36');
+    // The browser logs each refused fetch itself; nothing else may be logged.
+    assert.deepEqual(errors.filter((e) => !/404|Failed to load resource/.test(e)), []);
+  });
 });

@@ -219,7 +219,10 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     const startMs = performance.now();
     const progressOf = new Map();
     const timing = {};
-    let done = 0, cellsDone = 0;
+    let done = 0, cellsDone = 0, cellsFailed = 0;
+    // Each Worker fetches the files its rows need, so one missing file can
+    // be reported by several: listed once.
+    const fileErrorNames = new Set();
     body.dataset.paper = 'running';
     body.dataset.paperCells = '0';
     runButton.disabled = true;
@@ -238,11 +241,15 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
         const waiter = pending.get(msg.id);
         switch (msg.type) {
           case PAPER_MSG.paperFile:
-            if (!msg.ok) fileErrors.append(el('li', {}, `${msg.name}: ${msg.code ?? 'error'}: ${msg.error}`));
+            if (!msg.ok && !fileErrorNames.has(msg.name)) {
+              fileErrorNames.add(msg.name);
+              fileErrors.append(el('li', {}, `${msg.name}: ${msg.code ?? 'error'}: ${msg.error}`));
+            }
             break;
           case PAPER_MSG.paperCell:
             fillCell(msg.cell);
             cellsDone++;
+            if (!msg.cell.ok) cellsFailed++;
             body.dataset.paperCells = String(cellsDone);
             break;
           case PAPER_MSG.paperProgress: {
@@ -265,7 +272,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
               body.dataset.paperSecs = secs.toFixed(2);
               // The slowest worker's fetch, training and apply+closure times.
               body.dataset.paperTiming = JSON.stringify(timing);
-              setStatus(`${cellsDone} / 36 cells in ${secs.toFixed(1)} s on ${shares.length} worker(s)`);
+              body.dataset.paperFailed = String(cellsFailed);
+              // A failed cell is not a finished one: "36 / 36" after every
+              // fetch failed read as success.
+              const failed = cellsFailed ? ` · ${cellsFailed} failed${fileErrorNames.size ? ` (${fileErrorNames.size} dataset files could not be read: listed above the grid)` : ''}` : '';
+              setStatus(`${cellsDone - cellsFailed} / 36 cells in ${secs.toFixed(1)} s on ${shares.length} worker(s)${failed}`);
               runButton.disabled = false;
               cancelButton.disabled = true;
             }
