@@ -96,6 +96,18 @@ for (const backend of APP_BACKENDS) {
       assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the demo input is drawn');
       const out = await outputPixels(opened.page);
       assert.ok(out > MIN_OUTPUT_PIXELS, `the filtered demo is drawn (${out} output pixels)`);
+
+      // Then the user's own walks: they take over training from the demo's
+      // (another skeleton, which made the job fail), the demo clips stay as test clips.
+      await opened.page.locator('#file-input').setInputFiles(PICKED.map((name) => ({ name, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, name)) })));
+      await opened.page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 6, null, { timeout: 20_000 });
+      const roleOf = (name) => opened.page.locator(`#clip-rows tr:has(td.name:text-is("${name}")) .role-select`).inputValue();
+      assert.equal(await roleOf('demo_walk_neutral'), 'test');
+      assert.equal(await roleOf('demo_walk_old'), 'test');
+      assert.equal(await roleOf(PICKED[0]), 'neutral');
+      await opened.page.locator('#train').click();
+      const specs = await opened.page.evaluate(() => [...globalThis.stylefilterApp.jobs.values()].at(-1).specs.map((s) => `${s.clip.name}:${s.role}`));
+      assert.deepEqual(specs, [`${PICKED[0]}:neutral`, `${PICKED[1]}:styled`]);
       assert.deepEqual(opened.errors, []);
       await opened.page.close();
     });

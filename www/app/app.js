@@ -150,6 +150,16 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       c.role = role;
       setRole(c.row, role);
     }
+    // The user's own training clips take over from the demo's: left in,
+    // the demo walker (another skeleton) joined their training set and
+    // the job failed on a skeleton mismatch. Roles the user set stay.
+    const training = (c) => c.role?.role === 'neutral' || c.role?.role === 'styled';
+    if (![...clips.values()].some((c) => c.summary && c.source.kind !== 'demo' && training(c))) return;
+    for (const c of clips.values()) {
+      if (c.source.kind !== 'demo' || c.roleSource === 'user' || !training(c)) continue;
+      c.role = { role: 'test' };
+      if (c.summary) setRole(c.row, c.role);
+    }
   }
 
   /** Puts `clipId` in the apply select as the user's choice. */
