@@ -123,6 +123,9 @@ describe('paper grid on webgpu (the view opens)', () => {
     assert.match(await page.locator('#paper-status').textContent(),
       new RegExp(`^0 / 36 cells in [\\d.]+ s on \\d worker\\(s\\) · 36 failed \\(${names.length} dataset files could not be read: listed above the grid\\)$`));
     assert.equal(await page.evaluate(() => document.body.dataset.paperFailed), '36');
+    // Nothing was made: no filter to export, no grid to make a study of.
+    assert.equal(await page.locator('#paper-grid button.export-filter:enabled').count(), 0);
+    assert.equal(await page.locator('#paper-study').isDisabled(), true);
     // The browser logs each refused fetch itself; nothing else may be logged.
     assert.deepEqual(errors.filter((e) => !/404|Failed to load resource/.test(e)), []);
   });

@@ -280,8 +280,14 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
               runButton.disabled = false;
               cancelButton.disabled = true;
             }
-            for (const r of msg.rows) rowExports.get(axes.attributes[r].attribute).disabled = false;
-            studyButton.disabled = axes.attributes.some((a) => !workerOf.has(a.attribute)) || done !== shares.length;
+            // A row's filter exists once any of its cells was made; a study
+            // of the grid needs every cell (a failed run offered both, and
+            // they only answered with an error banner).
+            for (const r of msg.rows) {
+              const attribute = axes.attributes[r].attribute;
+              rowExports.get(attribute).disabled = !axes.contents.some((c) => cells.get(`${attribute}|${c.content}`).td.dataset.state === 'done');
+            }
+            studyButton.disabled = axes.attributes.some((a) => !workerOf.has(a.attribute)) || done !== shares.length || cellsFailed > 0;
             break;
           case PAPER_MSG.paperExported:
             pending.delete(msg.id);
