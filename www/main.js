@@ -21,6 +21,7 @@ import { attachPaper } from './app/paper.js';
 import { DEFAULT_BASE_URL } from './app/dataset.js';
 import { offerEarlyGpu } from './app/early-gpu.js';
 import { prepareStart, startPlayer } from './app/gpu-start.js';
+import { attachKeys } from './app/keys.js';
 
 performance.mark('stylefilter:main-module');
 const params = new URLSearchParams(location.search);
@@ -191,6 +192,7 @@ async function main() {
   });
 
   const preview = attachPreview(player, canvas, document.getElementById('preview-controls'));
+  attachKeys(player, canvas);
   if (params.get('layout')) player.setLayout(params.get('layout'));
   const paper = attachPaper({
     container: document.getElementById('paper'),
@@ -199,7 +201,10 @@ async function main() {
     // The same folder the app's dataset button fetches from.
     baseUrl: params.get('dataset') ?? DEFAULT_BASE_URL,
     showError: showBanner,
-    onOpen: () => canvas.scrollIntoView({ block: 'nearest' }),
+    onOpen: (cell) => {
+      canvas.scrollIntoView({ block: 'nearest' });
+      app.gridShown(cell);
+    },
   });
   if (params.get('paper') === 'run') paper.start();
 

@@ -96,6 +96,18 @@ for (const backend of APP_BACKENDS) {
       assert.ok((await checkSkeletonPixels(opened.page)).hasSkeleton, 'the demo input is drawn');
       const out = await outputPixels(opened.page);
       assert.ok(out > MIN_OUTPUT_PIXELS, `the filtered demo is drawn (${out} output pixels)`);
+
+      // Then the user's own walks: they take over training from the demo's
+      // (another skeleton, which made the job fail), the demo clips stay as test clips.
+      await opened.page.locator('#file-input').setInputFiles(PICKED.map((name) => ({ name, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, name)) })));
+      await opened.page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 6, null, { timeout: 20_000 });
+      const roleOf = (name) => opened.page.locator(`#clip-rows tr:has(td.name:text-is("${name}")) .role-select`).inputValue();
+      assert.equal(await roleOf('demo_walk_neutral'), 'test');
+      assert.equal(await roleOf('demo_walk_old'), 'test');
+      assert.equal(await roleOf(PICKED[0]), 'neutral');
+      await opened.page.locator('#train').click();
+      const specs = await opened.page.evaluate(() => [...globalThis.stylefilterApp.jobs.values()].at(-1).specs.map((s) => `${s.clip.name}:${s.role}`));
+      assert.deepEqual(specs, [`${PICKED[0]}:neutral`, `${PICKED[1]}:styled`]);
       assert.deepEqual(opened.errors, []);
       await opened.page.close();
     });
@@ -127,10 +139,25 @@ for (const backend of APP_BACKENDS) {
       assert.equal(await walk.locator('.attribute').inputValue(), 'elderish');
       assert.equal(await row(PICKED[0]).locator('.role-select').inputValue(), 'neutral');
 
+      // With no demo, what was loaded is on show at once (not an empty canvas).
+      assert.ok([...PICKED, ...DROPPED, DIALECT].includes(await page.evaluate(() => document.body.dataset.clip)), 'a loaded clip is the input');
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the loaded clip is drawn before any Apply');
+      // Roles are guessed over the list: a name's neutral or styled guess
+      // holds only where the list has both kinds of that content (the
+      // walks); the run and the other skeleton's clip are to be filtered.
+      assert.equal(await row(TEST_CLIP).locator('.role-select').inputValue(), 'test');
+      assert.equal(await row(DIALECT).locator('.role-select').inputValue(), 'test');
+      assert.match(await page.locator('#apply-clip option:checked').textContent(), / \(test\)$/, 'Apply offers a test clip first');
+      // α before any output says what it needs instead of doing nothing.
+      await page.locator('#alpha').fill('1.5');
+      assert.equal(await page.locator('#app-status').getAttribute('data-code'), 'app.alpha_no_output');
+      await page.locator('#alpha').fill('1');
+
       const broken = row(BROKEN.name);
       assert.equal(await broken.getAttribute('data-state'), 'error');
       assert.match(await broken.locator('td.status').textContent(), /broken\.bvh:4:\d+: .*not a number/);
       assert.equal(await broken.locator('td.status').getAttribute('data-code'), 'bvh.not_a_number');
+      assert.equal(await broken.locator('.role-select').isVisible(), false, 'a file that did not load offers no role');
 
       // The run is what we filter: make it a test clip (a role edit).
       await row(TEST_CLIP).locator('.role-select').selectOption('test');
@@ -143,6 +170,10 @@ for (const backend of APP_BACKENDS) {
       await page.locator('#preset').selectOption('paper');
       await page.locator('#gp-cycles').fill('');
       await page.locator('#train').click();
+      // Pressed again while the set trains: no second job of the same work.
+      await page.locator('#train').click();
+      assert.equal(await page.locator('#jobs li').count(), 1, 'one job for one training set');
+      assert.equal(await page.locator('#app-status').getAttribute('data-code'), 'app.already_training');
       const job = page.locator('#jobs li').first();
       await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 3, null, { timeout: 20_000 });
       assert.equal(await job.getAttribute('data-state'), 'running');
@@ -168,8 +199,19 @@ for (const backend of APP_BACKENDS) {
 
     test('apply shows input and output skeletons and α changes the output', async () => {
       await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      // Picking the clip shows it at once, before any Apply.
+      await page.waitForFunction((name) => document.body.dataset.clip === name, TEST_CLIP);
+      // Every line the status shows on the way, to see the wait is said.
+      await page.evaluate(() => {
+        const line = document.getElementById('app-status');
+        globalThis.statusLines = [];
+        new MutationObserver(() => globalThis.statusLines.push(line.textContent)).observe(line, { childList: true, characterData: true, subtree: true });
+      });
       await page.locator('#apply').click();
       await page.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
+      const lines = await page.evaluate(() => globalThis.statusLines);
+      assert.equal(lines[0], `Preparing ${TEST_CLIP} for elderish…`, JSON.stringify(lines));
+      assert.match(lines.at(-1), new RegExp(`^${TEST_CLIP.replace(/\./g, '\\.')} filtered by elderish at α 1$`));
       await settle(page);
       assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'input drawn');
       const out = await outputPixels(page);
@@ -329,6 +371,29 @@ for (const backend of APP_BACKENDS) {
         { timeout: 30_000 },
       );
       for (const i of [before, before + 1]) assert.equal(await jobs.nth(i).getAttribute('data-state'), 'done');
+      assert.deepEqual(errors, []);
+    });
+
+    test('in an 800 x 600 window long clip names and messages wrap: no sideways scrolling', async () => {
+      // Underscores give no line break: this name and its mismatch message
+      // (a list of joints) pushed the page 275 px wider than the window.
+      const name = 'pymo_AV_8Walk_Meredith_HVHA_Rep1.bvh';
+      await page.locator('#file-input').setInputFiles([{ name, mimeType: 'text/plain', buffer: readFileSync(join(SHARED, 'data', 'bvh-dialects', name)) }]);
+      await page.waitForFunction((n) => document.querySelector(`#clip-rows tr[data-state="ok"] td.name`) && [...document.querySelectorAll('#clip-rows td.name')].some((td) => td.textContent === n && td.parentElement.dataset.state === 'ok'), name, { timeout: 20_000 });
+      await page.locator('#apply-clip').selectOption({ label: `${name} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => [...document.querySelectorAll('#clip-rows tr[data-state="mismatch"] td.name')].some((td) => td.textContent === n), name, { timeout: 20_000 });
+      await page.setViewportSize({ width: 800, height: 600 });
+      try {
+        const widths = await page.evaluate(() => ({ page: document.documentElement.scrollWidth, window: document.documentElement.clientWidth }));
+        assert.ok(widths.page <= widths.window, `page ${widths.page} px wide in a ${widths.window} px window`);
+        // Preview, transport and α row fit the window's height together
+        // (Apply scrolls the preview's top into sight).
+        const span = await page.evaluate(() => document.getElementById('output-controls').getBoundingClientRect().bottom - document.getElementById('view').getBoundingClientRect().top);
+        assert.ok(span <= 600, `canvas top to α row bottom: ${span} px`);
+      } finally {
+        await page.setViewportSize({ width: 1000, height: 700 });
+      }
       assert.deepEqual(errors, []);
     });
   });

@@ -186,9 +186,14 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
     const want = { 'walk+old': paired('walk+old', 'age', 'less'), 'walk+happy': paired('walk+happy', 'emotion', 'greater') };
 
     const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#analyse`);
+    // Analyse with nothing given says what it needs.
+    await page.waitForSelector('#analysis-run');
+    await page.click('#analysis-run');
+    assert.equal(await page.textContent('#analysis-hint'), 'Analysis needs the study’s design (its link or JSON) and at least one result file (CSV or JSON).');
     await page.fill('#analysis-design', `${live.base}study.html#s=${studyFragment(design)}`);
     await page.setInputFiles('#analysis-files', files);
     await page.waitForSelector('#analysis-tests tbody tr');
+    assert.equal(await page.textContent('#analysis-hint'), '', 'the hint goes once both are there');
     const close = (a, b, what) => assert.ok(Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b)), `${what}: page ${a}, test ${b}`);
     for (const [stimulus, w] of Object.entries(want)) {
       const row = page.locator(`#analysis-tests tr[data-stimulus="${stimulus}"]`);
@@ -273,6 +278,11 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
 
   test('the designer edits scales, practice, attention checks and demo clips, and the link carries them', async () => {
     const { page, errors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#design`);
+    // Before a link exists, the participant-view link says so (in a banner that stays in sight).
+    await page.waitForFunction(() => document.body.dataset.wasm === 'ready');
+    await page.click('#open-link');
+    assert.equal(await page.evaluate(() => document.body.dataset.error), 'study.no_link');
+    assert.equal(await page.locator('#banner').evaluate((b) => getComputedStyle(b).position), 'sticky');
     await page.fill('#paper-inputs', `walk ${live.base}dataset/dataset-1_walk_normal_002.bvh`);
     await page.fill('#paper-filters', `old old ${side.url}filters/old.json 2`);
     await page.click('#paper-design');
