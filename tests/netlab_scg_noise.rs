@@ -7,8 +7,8 @@
 //! 20 cycles. If these moves stayed below 1e-9, the 1e-9 goal would be a
 //! matter of our arithmetic and this test would fail, pointing back at it.
 //!
-//! Measured (worst of 8 seeds): case A f 4.1e-9, point 4.5e-8; case B
-//! f 8.5e-9, point 5.3e-9; case C f 1.0e-9, point 2.7e-8. Our port against
+//! Measured (worst of 8 seeds): case A f 5.8e-9, point 2.3e-8; case B
+//! f 5.5e-9, point 3.3e-9; case C f 1.3e-9, point 3.6e-8. Our port against
 //! NETLAB over the same cycles: A f 5.0e-9, point 9.7e-8; B 3.6e-9, 2.2e-9;
 //! C 1.2e-9, 3.7e-8.
 
@@ -17,7 +17,7 @@ mod netlab_fixtures;
 use netlab_fixtures::*;
 use stylefilter::gp::{Objective, Scg};
 
-/// An objective whose gradients are moved by up to ±`ulps` ulps.
+/// An objective whose gradients are moved by −`ulps`, 0 or +`ulps` ulps.
 struct UlpNoise<O: Objective> {
     inner: O,
     ulps: u64,
@@ -39,10 +39,28 @@ impl<O: Objective> Objective for UlpNoise<O> {
                 .wrapping_add(0x9E37_79B9_7F4A_7C15)
                 .wrapping_mul(0xBF58_476D_1CE4_E5B9);
             h ^= h >> 31;
-            let step = (h % (2 * self.ulps + 1)) as i64 - self.ulps as i64;
-            *g = f64::from_bits((g.to_bits() as i64 + step) as u64);
+            for _ in 0..self.ulps {
+                *g = match h % 3 {
+                    0 => ulp_step(*g, false),
+                    1 => *g,
+                    _ => ulp_step(*g, true),
+                };
+            }
         }
     }
+}
+
+/// The neighbouring float of a finite `g` towards +inf (`up`) or -inf
+/// (f64::next_up is newer than this crate's MSRV); a zero moves to the
+/// smallest subnormal, never to a NaN.
+fn ulp_step(g: f64, up: bool) -> f64 {
+    if g == 0.0 {
+        let tiny = f64::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let away_from_zero = (g > 0.0) == up;
+    let bits = g.to_bits();
+    f64::from_bits(if away_from_zero { bits + 1 } else { bits - 1 })
 }
 
 /// (f, β, point) of each of the first 20 logged cycles.
@@ -64,7 +82,14 @@ fn trajectory(f: &Fixtures, name: &str, ulps: u64, seed: u64) -> Trajectory {
         .expect("log requested")
         .into_iter()
         .take(20)
-        .map(|cycle| (cycle.f_now, cycle.beta, cycle.x))
+        .map(|cycle| {
+            // f64::max would pass over a NaN deviation unseen.
+            assert!(
+                cycle.f_now.is_finite() && cycle.x.iter().all(|v| v.is_finite()),
+                "{name}: a non-finite cycle"
+            );
+            (cycle.f_now, cycle.beta, cycle.x)
+        })
         .collect()
 }
 

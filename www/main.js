@@ -142,7 +142,12 @@ async function main() {
   // came (so that frame reached the screen): WebGPU opens only then when
   // WebGL2 draws first (www/app/gpu-start.js says why).
   let drawnFirst;
-  const firstDrawn = new Promise((resolve) => { drawnFirst = resolve; });
+  // Or after 3 s regardless: a WebGL2 player that never draws (a lost
+  // context, a canvas of no size) must not keep WebGPU from opening.
+  const firstDrawn = new Promise((resolve) => {
+    drawnFirst = resolve;
+    setTimeout(resolve, 3000);
+  });
   // WebGL2 draws at once on a stacked canvas while WebGPU opens, then hands
   // over (www/app/gpu-start.js); body[data-backend] and data-frames-drawn
   // (what the tests wait on) tell of the requested backend only, and the

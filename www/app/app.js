@@ -268,11 +268,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
       return [];
     }
-    // Train pressed again while a set still trains would only queue the
-    // same work twice: that set is left to its running job.
-    const key = (attribute, specs) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null])]);
-    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs)));
-    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs)));
+    // Train pressed again while a set still trains with the same settings
+    // would only queue the same work twice: that set is left to its
+    // running job (new preset or cycles train anew).
+    const key = (attribute, specs, params) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null]), params]);
+    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs, j.runParams)));
+    const params = trainParams();
+    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs, params)));
     if (fresh.length < sets.length) {
       const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
       note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
@@ -306,6 +308,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     job.row.querySelector('.job-text').textContent = 'starting…';
     const startedMs = performance.now();
     const params = job.params ?? trainParams();
+    job.runParams = params;
     const done = pool.train(runId, job.specs, params, (p) => {
       if (job.row.dataset.runId === runId) showProgress(job.row, p);
     });
@@ -410,6 +413,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   /** Computes the output at the request's α and speed on this thread and
    *  shows it (the rAF loop draws it next). */
   function showAlpha(req, output) {
+    // The output beside its own input: the paper grid or a picked clip
+    // may have put another in the player meanwhile.
+    showInput(req.clip);
     output.compute(req.alpha, req.speed);
     view.output = outputView(output, req);
     show('output');
@@ -443,15 +449,15 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       }
       const output = await localOutput(req);
       clearClipNote(req.clip.row);
-      showInput(req.clip);
-      // The slider may have moved while the parts came: its value now
-      // (another pair chosen meanwhile is applied next, in finally).
+      // The slider may have moved while the parts came: its value now.
       const now = applyRequest();
       const same = now && now.filter === req.filter && now.clip === req.clip;
-      // Another pair (or a retrained filter) is applied next, in finally;
-      // this pair's output is not drawn meanwhile.
+      // This pair's output is not drawn once another pair is chosen. A
+      // filter retrained for the same clip is applied next (in finally); a
+      // clip picked meanwhile stays on show as the input and waits for
+      // Apply (or an α move), which set `dirty` themselves.
       if (!same) {
-        apply.dirty = true;
+        if (now && now.clip === req.clip) apply.dirty = true;
         return null;
       }
       return showAlpha(now, output);
@@ -667,6 +673,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   /** The paper grid put one of its cells in the player (www/app/paper.js). */
   function gridShown(cell) {
+    // The player now holds the grid's clips: what this app had on show is
+    // no longer there (α and show start again from the app's own Apply).
+    view.input = null;
+    view.output = null;
+    view.mode = 'output';
     body.dataset.view = 'output';
     $('view-mode').value = 'output';
     note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply).`);
