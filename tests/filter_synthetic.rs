@@ -10,8 +10,8 @@ use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
 use stylefilter::bvh;
 use stylefilter::filter::{
-    ApplyOptions, FilterPredictor, LearnParams, Learner, Preset, SpeedMode, StyleFilter,
-    TrainingClip,
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
+    StyleFilter, TrainingClip,
 };
 use stylefilter::roles::Role;
 use stylefilter::Clip;
@@ -162,7 +162,25 @@ fn train(preset: Preset) -> StyleFilter {
 fn train_uncached(preset: Preset) -> StyleFilter {
     let mut learner = Learner::new(&training_clips(), LearnParams::preset(preset))
         .expect("synthetic training clips are valid");
-    learner.run().expect("training runs");
+    // Stepped as the Worker steps it: the fraction the progress bar shows
+    // never goes back (it did when the MGPM fit freed Δθ and its own cycle
+    // count started again at 0) and ends at 1.
+    let mut last = 0.0;
+    loop {
+        let p = learner.step(7).expect("training runs");
+        assert!(
+            p.fraction_done >= last,
+            "{preset:?}: progress went back from {last} to {} ({:?} cycle {})",
+            p.fraction_done,
+            p.stage,
+            p.cycle
+        );
+        last = p.fraction_done;
+        if p.stage == LearnStage::Done {
+            break;
+        }
+    }
+    assert_eq!(last, 1.0);
     learner.finish().expect("training finished")
 }
 

@@ -16,7 +16,9 @@ use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::dtw::dtw_mean_motions;
 use crate::features::FeatureOptions;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use crate::mgpm::{cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions};
+use crate::mgpm::{
+    cycle_length_frames, synthesize, FitProgress, FitStage, MeanMotions, MgpmFitter, MgpmOptions,
+};
 use crate::motion::Clip;
 use crate::roles::Role;
 use crate::Error;
@@ -475,11 +477,11 @@ impl Learner {
         let mgpm_share = 0.5;
         match self.stage {
             LearnStage::PhaseMatching => {
-                let (cycle, objective) = self.fitter.as_ref().map_or((0, f64::NAN), |f| {
-                    (fitter_cycles(f), f.progress().objective)
-                });
-                let per = (self.params.mgpm.cycles + self.params.mgpm.stage1_cycles).max(1) as f64;
-                let within = (cycle as f64 / per).min(1.0);
+                let (cycle, objective, within) =
+                    self.fitter.as_ref().map_or((0, f64::NAN, 0.0), |f| {
+                        let p = f.progress();
+                        (p.cycle, p.objective, fit_fraction(&p, &self.params.mgpm))
+                    });
                 LearnProgress {
                     stage: self.stage,
                     unit: self.group,
@@ -569,8 +571,19 @@ impl Learner {
     }
 }
 
-fn fitter_cycles(fitter: &MgpmFitter) -> usize {
-    fitter.progress().cycle
+/// How far one content's MGPM fit is, 0 to 1, over all its stages and
+/// starts: the stage's own cycle count restarts at 0 when Δθ is freed, and
+/// the progress bar must not go back with it.
+fn fit_fraction(p: &FitProgress, options: &MgpmOptions) -> f64 {
+    let per_start = options.stage1_cycles + options.cycles;
+    let total = (per_start * (options.restarts + 1)).max(1);
+    let before_stage = match p.stage {
+        FitStage::FixedStep => 0,
+        FitStage::Full => options.stage1_cycles,
+        FitStage::Done => return 1.0,
+    };
+    let done = p.restart * per_start + before_stage + p.cycle;
+    (done as f64 / total as f64).min(1.0)
 }
 
 /// DTW phase matching of one content. A clip with no detectable cycle (a
