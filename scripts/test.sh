@@ -52,7 +52,9 @@ step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-node --test --test-concurrency=1 tests/e2e/ 2>&1 | tee "$log" || status=$?
+# The test files by name: node's directory scan would also walk a
+# crashed run's leftover browser profiles in tests/e2e/.profiles.
+node --test --test-concurrency=1 tests/e2e/*.test.mjs 2>&1 | tee "$log" || status=$?
 passed=$(awk '/^# pass / { print $3 }' "$log")
 failed=$(awk '/^# fail / { print $3 }' "$log")
 echo "e2e: ${passed:-0} passed, ${failed:-?} failed (total ${SECONDS}s)"
