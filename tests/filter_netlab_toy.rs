@@ -8,40 +8,11 @@
 //! 1e-3 absolute (the toy's deltas are about 0.1-0.5).
 
 use nalgebra::DMatrix;
-use std::path::PathBuf;
 use stylefilter::gp::{MultiGpConfig, MultiGpTrainer};
 
-fn fixture_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/fixtures/netlab"
-    ));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("shared fixtures missing under CI: {}", dir.display());
-    }
-    eprintln!("note: {} missing; skipping", dir.display());
-    None
-}
+mod netlab_fixtures;
 
-fn csv_rows(dir: &std::path::Path, name: &str) -> Vec<Vec<f64>> {
-    let text = std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    text.lines()
-        .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            l.split(',')
-                .map(|v| {
-                    v.trim()
-                        .parse()
-                        .unwrap_or_else(|e| panic!("{name}: {v}: {e}"))
-                })
-                .collect()
-        })
-        .collect()
-}
+use netlab_fixtures::{fixtures_dir, read_csv};
 
 fn columns(rows: &[Vec<f64>], first: usize) -> DMatrix<f64> {
     DMatrix::from_fn(rows.len(), 3, |r, c| rows[r][first + c])
@@ -49,9 +20,9 @@ fn columns(rows: &[Vec<f64>], first: usize) -> DMatrix<f64> {
 
 #[test]
 fn gp_stage_on_fixture_mean_motions_reproduces_filter_motion1_loosely() {
-    let Some(dir) = fixture_dir() else { return };
-    let synth = csv_rows(&dir, "mgpm_synth.csv");
-    let motion1 = csv_rows(&dir, "filter_motion1.csv");
+    let Some(dir) = fixtures_dir() else { return };
+    let (_, synth) = read_csv(&dir.join("mgpm_synth.csv"));
+    let (_, motion1) = read_csv(&dir.join("filter_motion1.csv"));
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("mgpm_fixture.json")).unwrap())
             .unwrap();
