@@ -114,16 +114,7 @@ fn tile_by_columns<S: Simd, const SUB: bool>(
     let columns = a[ks.start * np..ks.end * np].chunks_exact(np);
     let xs = x0.iter().zip(x1).zip(x2).zip(x3);
     for (column, (((&a0, &a1), &a2), &a3)) in columns.zip(xs) {
-        let v = S::load(lane_at(column, i0));
-        let xk = [a0, a1, a2, a3];
-        for c in 0..TILE {
-            let p = S::mul(v, S::splat(xk[c]));
-            acc[c] = if SUB {
-                S::sub(acc[c], p)
-            } else {
-                S::add(acc[c], p)
-            };
-        }
+        accumulate::<S, SUB>(acc, S::load(lane_at(column, i0)), &[a0, a1, a2, a3]);
     }
 }
 
@@ -144,16 +135,21 @@ fn tile_by_rows<S: Simd, const SUB: bool>(
         "tile rows inside the padded matrix"
     );
     for column in a[ks.start * np..ks.end * np].chunks_exact(np) {
-        let v = S::load(lane_at(column, i0));
-        let w = lane_at(column, j0);
-        for c in 0..TILE {
-            let p = S::mul(v, S::splat(w[c]));
-            acc[c] = if SUB {
-                S::sub(acc[c], p)
-            } else {
-                S::add(acc[c], p)
-            };
-        }
+        accumulate::<S, SUB>(acc, S::load(lane_at(column, i0)), lane_at(column, j0));
+    }
+}
+
+/// `acc[c] ∓= v · x[c]` for the tile's four columns (subtracting when
+/// `SUB`): the one step both tile loops repeat per k.
+#[inline(always)]
+fn accumulate<S: Simd, const SUB: bool>(acc: &mut [S::V; TILE], v: S::V, x: &Lane) {
+    for c in 0..TILE {
+        let p = S::mul(v, S::splat(x[c]));
+        acc[c] = if SUB {
+            S::sub(acc[c], p)
+        } else {
+            S::add(acc[c], p)
+        };
     }
 }
 
