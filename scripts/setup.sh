@@ -26,18 +26,25 @@ for component in rustfmt clippy; do
   fi
 done
 
+# `--locked` first (reproducible); when the registry no longer holds a locked
+# dependency (wasm-bindgen-cli 0.2.130's webpki-roots 1.0.11 went), resolve
+# afresh rather than leave the machine without the tool.
+install_crate() {
+  cargo install --locked "$@" || { echo "setup: --locked failed; resolving $1 afresh"; cargo install "$@"; }
+}
+
 # The CLI must match the wasm-bindgen crate exactly; Cargo.lock is the truth.
 want_bindgen=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
 have_bindgen=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{print $2}')
 if [ "$have_bindgen" != "$want_bindgen" ]; then
   echo "setup: wasm-bindgen-cli $want_bindgen (found '${have_bindgen:-none}')"
-  cargo install --locked wasm-bindgen-cli --version "$want_bindgen"
+  install_crate wasm-bindgen-cli --version "$want_bindgen"
 fi
 
 # CI builds the fuzz target (scripts/fuzz-bvh.sh); cargo-fuzz only when missing.
 if ! cargo fuzz --version >/dev/null 2>&1; then
   echo "setup: cargo install cargo-fuzz"
-  cargo install --locked cargo-fuzz
+  install_crate cargo-fuzz
 fi
 
 # npm ci only when node_modules is missing or older than the lock file.
