@@ -36,6 +36,10 @@ pub struct BenchResult {
     pub throughput_mb_per_s: Option<f64>,
     /// Set when the workload failed; then nothing was timed.
     pub error: Option<String>,
+    /// Cold timing with several calls: the slowest call's seconds
+    /// (`secs_per_iter` is then the fastest), so a reader sees the spread
+    /// a loaded machine put between them.
+    pub slowest_secs: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -75,6 +79,7 @@ pub fn run_one(
         secs_per_iter: f64::NAN,
         throughput_mb_per_s: None,
         error: None,
+        slowest_secs: None,
     };
     if let Err(e) = (workload.body)() {
         result.error = Some(e);

@@ -89,32 +89,49 @@ pub fn filter_suite(walks: Vec<Clip>) -> Result<Vec<Workload<'static>>, Error> {
     bench::filter_workloads(training, Preset::Paper, &apply_to)
 }
 
-/// Times `workload` as [`bench::run_one`] does, or, when `cold`, exactly one
-/// call with no warm-up: the quick mode CI uses, where each training
-/// workload (seconds per call) would otherwise run twice on each side.
-/// A failing call is reported in `error`, untimed.
+/// Times `workload` as [`bench::run_one`] does, or, with `cold_calls:
+/// Some(n)`, as `n` separately timed calls with no warm-up, reporting the
+/// fastest (and the slowest in `slowest_secs`): the quick mode CI uses,
+/// where each training workload takes about a second per call. The fastest
+/// of a few calls is the figure a shared, noisy machine disturbs least;
+/// with `n = 1` it is the first, cold call. A failing call is reported in
+/// `error`, untimed.
 pub fn time_workload(
     workload: &mut Workload<'_>,
     config: &BenchConfig,
-    cold: bool,
+    cold_calls: Option<u32>,
     now_secs: &mut dyn FnMut() -> f64,
 ) -> BenchResult {
-    if !cold {
+    let Some(calls) = cold_calls else {
         return bench::run_one(workload, config, now_secs);
+    };
+    let mut fastest = f64::INFINITY;
+    let mut slowest = 0.0_f64;
+    let mut error = None;
+    let mut timed = 0_u64;
+    for _ in 0..calls.max(1) {
+        let start = now_secs();
+        let outcome = (workload.body)();
+        let secs = now_secs() - start;
+        if let Err(e) = outcome {
+            error = Some(e);
+            break;
+        }
+        timed += 1;
+        fastest = fastest.min(secs);
+        slowest = slowest.max(secs);
     }
-    let start = now_secs();
-    let outcome = (workload.body)();
-    let secs = now_secs() - start;
-    let ok = outcome.is_ok();
+    let ok = error.is_none();
     BenchResult {
         name: workload.name.clone(),
-        iterations: u64::from(ok),
-        secs_per_iter: if ok { secs } else { f64::NAN },
+        iterations: if ok { timed } else { 0 },
+        secs_per_iter: if ok { fastest } else { f64::NAN },
         throughput_mb_per_s: workload
             .bytes_per_iter
-            .filter(|_| ok && secs > 0.0)
-            .map(|b| b as f64 / 1e6 / secs),
-        error: outcome.err(),
+            .filter(|_| ok && fastest > 0.0)
+            .map(|b| b as f64 / 1e6 / fastest),
+        error,
+        slowest_secs: (ok && timed > 1).then_some(slowest),
     }
 }
 
@@ -164,19 +181,44 @@ mod tests {
                 Ok(())
             }),
         };
-        let r = time_workload(&mut workload, &BenchConfig::default(), true, &mut || {
+        let r = time_workload(&mut workload, &BenchConfig::default(), Some(1), &mut || {
             clock.get()
         });
         assert_eq!((calls.get(), r.iterations), (1, 1));
         assert!((r.secs_per_iter - 0.5).abs() < 1e-12);
         assert!((r.throughput_mb_per_s.unwrap() - 4.0).abs() < 1e-9);
+        assert_eq!(r.slowest_secs, None);
         let mut failing = Workload {
             name: "bad".into(),
             bytes_per_iter: None,
             body: Box::new(|| Err("broken".into())),
         };
-        let r = time_workload(&mut failing, &BenchConfig::default(), true, &mut || 0.0);
+        let r = time_workload(&mut failing, &BenchConfig::default(), Some(3), &mut || 0.0);
         assert_eq!((r.iterations, r.error.as_deref()), (0, Some("broken")));
+    }
+
+    #[test]
+    fn several_cold_calls_report_the_fastest_and_the_slowest() {
+        // Calls take 0.5, 0.3 and 0.4 s on the fake clock.
+        let durations = [0.5, 0.3, 0.4];
+        let calls = std::cell::Cell::new(0);
+        let clock = std::cell::Cell::new(0.0);
+        let mut workload = Workload {
+            name: "varying".into(),
+            bytes_per_iter: Some(3_000_000),
+            body: Box::new(|| {
+                clock.set(clock.get() + durations[calls.get()]);
+                calls.set(calls.get() + 1);
+                Ok(())
+            }),
+        };
+        let r = time_workload(&mut workload, &BenchConfig::default(), Some(3), &mut || {
+            clock.get()
+        });
+        assert_eq!((calls.get(), r.iterations), (3, 3));
+        assert!((r.secs_per_iter - 0.3).abs() < 1e-12, "{}", r.secs_per_iter);
+        assert!((r.slowest_secs.unwrap() - 0.5).abs() < 1e-12);
+        assert!((r.throughput_mb_per_s.unwrap() - 10.0).abs() < 1e-9);
     }
 
     #[test]

@@ -98,3 +98,24 @@ fn bench_cold_times_every_workload_exactly_once() {
         assert!(r["secs_per_iter"].as_f64().unwrap() >= 0.0, "{r}");
     }
 }
+
+#[test]
+fn bench_cold_n_times_n_calls_and_reports_fastest_and_slowest() {
+    let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
+    let out = Command::new(BIN)
+        .args(["bench", "--json", "--cold", "3", "--data", seeds])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for r in json["results"].as_array().unwrap() {
+        assert_eq!(r["iterations"], 3, "{r}");
+        let fastest = r["secs_per_iter"].as_f64().unwrap();
+        let slowest = r["slowest_secs"].as_f64().unwrap();
+        assert!(0.0 <= fastest && fastest <= slowest, "{r}");
+    }
+}

@@ -2,10 +2,10 @@
 // (www/bench-worker.js), spelled once; envelopes come from protocol.js.
 export const BENCH_MSG = Object.freeze({
   // page -> worker
-  run: 'bench.run', // {baseUrl, largest, walks, minSecs, cold}
+  run: 'bench.run', // {baseUrl, largest, walks, minSecs, cold: separately timed calls, 0 = warm mode}
   // worker -> page
   stage: 'bench.stage', // {stage, detail}
-  result: 'bench.result', // {result: {name, iterations, secs_per_iter, throughput_mb_per_s, error}}
+  result: 'bench.result', // {result: {name, iterations, secs_per_iter, throughput_mb_per_s, error, slowest_secs}}
   done: 'bench.done', // {setupSecs, names}
   error: 'error', // {code, message}
 });

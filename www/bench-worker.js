@@ -33,7 +33,7 @@ async function run(msg) {
     walks.map((w) => w.name),
     walks.map((w) => new Uint8Array(w.bytes)),
     msg.minSecs,
-    Boolean(msg.cold),
+    Number(msg.cold) || 0,
   );
   const setupSecs = (performance.now() - setupStart) / 1000;
   const names = session.names();

@@ -2,7 +2,8 @@
 // same workloads `stylefilter bench` runs natively) inside a Worker and
 // prints each figure as it arrives. Query parameters: dataset=<folder URL>
 // (default: the public copy), min_secs=<seconds timed per workload,
-// default 1>, cold=1 (each workload timed once, no warm-up: quick runs).
+// default 1>, cold=N (each workload timed as N separate calls with no
+// warm-up, the fastest shown: quick runs; cold=1 is the first call alone).
 // When finished, body[data-bench="done"] is set and
 // window.benchFigures holds {setupSecs, results} for tests/e2e/bench.test.mjs.
 import { message, checkEnvelope } from './protocol.js';
@@ -12,7 +13,7 @@ import { BENCH_WALKS, DEFAULT_BASE_URL, ATTRIBUTION, SOURCE_URL } from './app/da
 const params = new URLSearchParams(location.search);
 const baseUrl = params.get('dataset') ?? DEFAULT_BASE_URL;
 const minSecs = Number(params.get('min_secs') ?? 1);
-const cold = params.get('cold') === '1';
+const cold = Math.max(0, Math.floor(Number(params.get('cold') ?? 0)) || 0);
 const body = document.body;
 const statusLine = document.getElementById('status');
 const banner = document.getElementById('banner');
@@ -21,7 +22,7 @@ const rows = document.querySelector('#figures tbody');
 document.getElementById('about').textContent =
   `Inputs from ${baseUrl}: ${BENCH_LARGEST} (parse, write, kinematics, features) and the walks ` +
   `${BENCH_WALKS.join(', ')} (one elderish filter, paper preset). ` +
-  (cold ? 'Each workload timed once, cold (no warm-up)' : `Each workload: one untimed warm-up, then at least ${minSecs} s timed`) +
+  (cold === 1 ? 'Each workload timed once, cold (no warm-up)' : cold > 1 ? `Each workload timed as ${cold} calls with no warm-up, the fastest shown (slowest in brackets)` : `Each workload: one untimed warm-up, then at least ${minSecs} s timed`) +
   '; figures are time per iteration inside a Worker.';
 document.getElementById('licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
 
@@ -47,7 +48,7 @@ function addRow(result) {
     : [
         result.name,
         String(result.iterations),
-        (result.secs_per_iter * 1e3).toFixed(3),
+        (result.secs_per_iter * 1e3).toFixed(3) + (result.slowest_secs == null ? '' : ` (${(result.slowest_secs * 1e3).toFixed(3)})`),
         result.throughput_mb_per_s == null ? '–' : result.throughput_mb_per_s.toFixed(1),
         perSecond(result),
       ];

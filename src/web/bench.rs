@@ -37,7 +37,7 @@ pub struct BenchSession {
     workloads: Vec<Workload<'static>>,
     next: usize,
     config: BenchConfig,
-    cold: bool,
+    cold_calls: Option<u32>,
     performance: web_sys::Performance,
 }
 
@@ -49,7 +49,8 @@ impl BenchSession {
     /// them for errors). Training the filter the apply workloads use happens
     /// here, untimed, so this call takes one training's time. Each workload
     /// is timed for at least `minSecs` (after one untimed warm-up call), or,
-    /// when `cold`, exactly once with no warm-up (as `stylefilter bench --cold`).
+    /// when `coldCalls` is 1 or more, as that many separately timed calls
+    /// with no warm-up, the fastest reported (as `stylefilter bench --cold N`).
     #[wasm_bindgen(constructor)]
     pub fn new(
         largest_name: String,
@@ -57,7 +58,7 @@ impl BenchSession {
         walk_names: Vec<String>,
         walks: Array,
         min_secs: f64,
-        cold: bool,
+        cold_calls: u32,
     ) -> Result<BenchSession, JsValue> {
         if walks.length() as usize != walk_names.len() {
             return Err(js_error(
@@ -90,7 +91,7 @@ impl BenchSession {
                 min_secs,
                 ..BenchConfig::default()
             },
-            cold,
+            cold_calls: (cold_calls > 0).then_some(cold_calls),
             performance: performance()?,
         })
     }
@@ -111,7 +112,8 @@ impl BenchSession {
         self.next += 1;
         let performance = &self.performance;
         let mut now_secs = || performance.now() / 1e3;
-        let result = bench_suite::time_workload(workload, &self.config, self.cold, &mut now_secs);
+        let result =
+            bench_suite::time_workload(workload, &self.config, self.cold_calls, &mut now_secs);
         JsValue::from_serde(&result).map_err(|e| js_error("web.json", &e.to_string()))
     }
 }

@@ -13,10 +13,13 @@ import { openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
-// CI default: each workload timed once, cold, on both sides (training takes
-// seconds per call; a warm-up would double it). BENCH_COLD=0 with
+// CI default: each workload timed as three separate calls with no warm-up
+// on both sides, the fastest kept (training takes about a second per call;
+// one cold call alone swung the training ratio from 1.37 to 1.73 between
+// runs). BENCH_CALLS=<n> changes the count; BENCH_COLD=0 with
 // BENCH_MIN_SECS=<s> gives warmed, repeated figures instead.
 const COLD = process.env.BENCH_COLD !== '0';
+const CALLS = Math.max(1, Number(process.env.BENCH_CALLS ?? 3));
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
 // The release CLI (scripts/test.sh builds it before this suite):
@@ -44,7 +47,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   await access(NATIVE_BIN).catch(() => {
     throw new Error(`${NATIVE_BIN} missing: build it with cargo build --release --bin stylefilter (scripts/test.sh does)`);
   });
-  const { page, errors } = await openPage(live.browser.context, `${live.base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? '&cold=1' : ''}`);
+  const { page, errors } = await openPage(live.browser.context, `${live.base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? `&cold=${CALLS}` : ''}`);
   await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
     timeout: 240_000,
   });
@@ -61,7 +64,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   assert.ok(state.figures.setupSecs > 0);
 
   // Same folder as the page's /dataset/ route: same largest file, same walks.
-  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS), ...(COLD ? ['--cold'] : [])], {
+  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS), ...(COLD ? ['--cold', String(CALLS)] : [])], {
     maxBuffer: 1 << 20,
   });
   const nativeReport = JSON.parse(stdout);
@@ -70,12 +73,12 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   checkFigures('native', native);
   assert.deepEqual(wasm.map((r) => r.name), native.map((r) => r.name));
 
-  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, ${COLD ? 'each timed once, cold' : `warm-up then min ${MIN_SECS} s each`}:`];
-  lines.push(`${'workload'.padEnd(30)} ${'wasm ms'.padStart(12)} ${'native ms'.padStart(12)} ${'wasm/native'.padStart(12)}`);
+  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, ${COLD ? `fastest of ${CALLS} calls, no warm-up (slowest in brackets)` : `warm-up then min ${MIN_SECS} s each`}:`];
+  lines.push(`${'workload'.padEnd(30)} ${'wasm ms'.padStart(22)} ${'native ms'.padStart(22)} ${'wasm/native'.padStart(12)}`);
+  const ms = (r) => (r.secs_per_iter * 1e3).toFixed(3) + (r.slowest_secs == null ? '' : ` (${(r.slowest_secs * 1e3).toFixed(1)})`);
   for (let i = 0; i < wasm.length; i++) {
-    const w = wasm[i].secs_per_iter * 1e3;
-    const n = native[i].secs_per_iter * 1e3;
-    lines.push(`${wasm[i].name.padEnd(30)} ${w.toFixed(3).padStart(12)} ${n.toFixed(3).padStart(12)} ${(w / n).toFixed(2).padStart(12)}`);
+    const ratio = wasm[i].secs_per_iter / native[i].secs_per_iter;
+    lines.push(`${wasm[i].name.padEnd(30)} ${ms(wasm[i]).padStart(22)} ${ms(native[i]).padStart(22)} ${ratio.toFixed(2).padStart(12)}`);
   }
   console.log(lines.join('\n'));
   assert.deepEqual(errors, []);
