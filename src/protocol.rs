@@ -18,8 +18,10 @@ use crate::roles::Role;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-/// Bumped whenever a kind or a payload changes meaning.
-pub const PROTOCOL_VERSION: u32 = 3;
+/// Bumped whenever a kind or a payload changes meaning (4: `removeClip` and
+/// `clipRemoved` came; a page and a Worker of different releases now say so
+/// instead of one ignoring the other's removals).
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Who sends a kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,6 +54,7 @@ kinds! {
     Hello = "hello", ToWorker;
     DemoClip = "demoClip", ToWorker;
     LoadClip = "loadClip", ToWorker;
+    RemoveClip = "removeClip", ToWorker;
     Train = "train", ToWorker;
     Cancel = "cancel", ToWorker;
     LoadFilter = "loadFilter", ToWorker;
@@ -61,6 +64,7 @@ kinds! {
     DebugPanic = "debugPanic", ToWorker;
     Ready = "ready", ToPage;
     ClipLoaded = "clipLoaded", ToPage;
+    ClipRemoved = "clipRemoved", ToPage;
     Progress = "progress", ToPage;
     Trained = "trained", ToPage;
     FilterLoaded = "filterLoaded", ToPage;
@@ -118,6 +122,12 @@ pub enum Request {
     LoadClip {
         clip_id: String,
         name: String,
+    },
+    /// Forget clip `clip_id` and every prepared output made from it (the
+    /// user took it out of the list). Filters trained from it stay, and a
+    /// running training job keeps the copies it took when it started.
+    RemoveClip {
+        clip_id: String,
     },
     /// Start training `job_id`; the Worker then steps it and posts progress.
     Train {
@@ -317,6 +327,12 @@ pub enum Reply {
     ClipLoaded {
         summary: ClipSummary,
     },
+    /// The clip is gone from this Worker; `prepared_dropped` (filter, clip)
+    /// pairs of prepared output went with it.
+    ClipRemoved {
+        clip_id: String,
+        prepared_dropped: usize,
+    },
     Progress {
         job_id: String,
         progress: ProgressPayload,
@@ -367,6 +383,7 @@ impl Reply {
         match self {
             Reply::Ready { .. } => Kind::Ready,
             Reply::ClipLoaded { .. } => Kind::ClipLoaded,
+            Reply::ClipRemoved { .. } => Kind::ClipRemoved,
             Reply::Progress { .. } => Kind::Progress,
             Reply::Trained { .. } => Kind::Trained,
             Reply::FilterLoaded { .. } => Kind::FilterLoaded,

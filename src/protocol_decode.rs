@@ -99,6 +99,9 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
             clip_id: f.string("clipId")?,
             name: f.string("name")?,
         },
+        Kind::RemoveClip => Request::RemoveClip {
+            clip_id: f.string("clipId")?,
+        },
         Kind::Train => Request::Train {
             job_id: f.string("jobId")?,
             clips: f.parsed("clips")?,
@@ -130,6 +133,7 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
         // parse_request lets only kinds sent to a Worker through.
         Kind::Ready
         | Kind::ClipLoaded
+        | Kind::ClipRemoved
         | Kind::Progress
         | Kind::Trained
         | Kind::FilterLoaded

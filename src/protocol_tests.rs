@@ -300,3 +300,55 @@ fn request_fields_keep_the_derives_defaults_and_codes() {
         "params deny unknown fields"
     );
 }
+
+#[test]
+fn a_remove_clip_request_names_its_clip_and_its_reply_goes_to_the_page() {
+    let incoming = parse_request(&header("removeClip", r#","clipId":"c3""#)).unwrap();
+    assert_eq!(incoming.id, Some(7));
+    assert_eq!(
+        incoming.request,
+        Request::RemoveClip {
+            clip_id: "c3".into()
+        }
+    );
+    let e = parse_request(&header("removeClip", "")).unwrap_err();
+    assert_eq!(e.payload.code, "protocol.missing_field");
+    assert!(
+        e.payload.message.contains("clipId"),
+        "{}",
+        e.payload.message
+    );
+    assert_eq!(e.id, Some(7), "the page can tell which removal failed");
+    assert_eq!(
+        code_of(&header("removeClip", r#","clipId":3"#)),
+        "protocol.bad_field"
+    );
+    assert_eq!(
+        code_of(&header("clipRemoved", r#","clipId":"c3""#)),
+        "protocol.direction",
+        "clipRemoved is the Worker's reply"
+    );
+    let wrong_version = format!(r#"{{"v":3,"id":1,"type":"removeClip","clipId":"c"}}"#);
+    assert_eq!(
+        code_of(&wrong_version),
+        "protocol.version",
+        "a page of the release before removal is told so"
+    );
+
+    let reply = Reply::ClipRemoved {
+        clip_id: "c3".into(),
+        prepared_dropped: 2,
+    };
+    assert_eq!(reply.kind(), Kind::ClipRemoved);
+    assert_eq!(reply.kind().direction(), Direction::ToPage);
+    let v: Value = serde_json::from_str(&reply.to_json(Some(5))).unwrap();
+    assert_eq!(
+        (&v["type"], &v["id"], &v["clipId"], &v["preparedDropped"]),
+        (
+            &Value::from("clipRemoved"),
+            &Value::from(5),
+            &Value::from("c3"),
+            &Value::from(2)
+        )
+    );
+}

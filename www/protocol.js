@@ -6,13 +6,14 @@
 // `bytes` (ArrayBuffer: clip or filter file), `frames` (Float32Array) or
 // `values` (Float64Array: a prepared output's parts, rebuilt on the page).
 
-export const PROTOCOL_VERSION = 3;
+export const PROTOCOL_VERSION = 4;
 
 export const MSG = Object.freeze({
   // main -> worker
   hello: 'hello',
   demoClip: 'demoClip',
   loadClip: 'loadClip',
+  removeClip: 'removeClip',
   train: 'train',
   cancel: 'cancel',
   loadFilter: 'loadFilter',
@@ -23,6 +24,7 @@ export const MSG = Object.freeze({
   // worker -> main
   ready: 'ready',
   clipLoaded: 'clipLoaded',
+  clipRemoved: 'clipRemoved',
   progress: 'progress',
   trained: 'trained',
   filterLoaded: 'filterLoaded',

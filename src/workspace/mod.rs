@@ -150,10 +150,32 @@ impl Workspace {
         &entry.summary
     }
 
-    /// Forgets a clip and its prepared outputs; false when it was not there.
-    pub fn drop_clip(&mut self, clip_id: &str) -> bool {
+    /// Forgets a clip and its prepared outputs, returning how many prepared
+    /// (filter, clip) pairs went with it; None when it was not there.
+    /// Filters trained from the clip stay (they hold what they learnt), and
+    /// so do running jobs: [`Workspace::start_training`] gave each learner
+    /// its own copy of the clips.
+    pub fn drop_clip(&mut self, clip_id: &str) -> Option<usize> {
+        let before = self.applied.len();
         self.applied.retain(|(_, c), _| c != clip_id);
-        self.clips.remove(clip_id).is_some()
+        let dropped = before - self.applied.len();
+        self.clips.remove(clip_id).map(|_| dropped)
+    }
+
+    /// [`Workspace::drop_clip`] for a request: an unknown id is an error.
+    pub fn remove_clip(&mut self, clip_id: &str) -> Result<usize, Error> {
+        self.drop_clip(clip_id)
+            .ok_or_else(|| WorkspaceError::UnknownClip { id: clip_id.into() }.into())
+    }
+
+    /// How many clips are loaded.
+    pub fn clip_count(&self) -> usize {
+        self.clips.len()
+    }
+
+    /// How many (filter, clip) pairs hold prepared output.
+    pub fn prepared_count(&self) -> usize {
+        self.applied.len()
     }
 
     pub fn clip(&self, clip_id: &str) -> Result<&Clip, Error> {
@@ -180,6 +202,9 @@ impl Workspace {
         let clips = specs
             .iter()
             .map(|s| {
+                // A copy: the learner owns its clips (and then only their
+                // features), so a clip removed from the list meanwhile
+                // leaves the job running.
                 let clip = self.clip(&s.clip_id)?.clone();
                 Ok(files::training_clip(
                     clip,

@@ -143,6 +143,17 @@ impl Session {
                     Err(e) => clip_error(id, &clip_id, &e),
                 }
             }
+            Request::RemoveClip { clip_id } => match ws.remove_clip(&clip_id) {
+                Ok(prepared_dropped) => Outgoing::new(
+                    id,
+                    Reply::ClipRemoved {
+                        clip_id,
+                        prepared_dropped,
+                    },
+                    Bulk::None,
+                ),
+                Err(e) => clip_error(id, &clip_id, &e),
+            },
             Request::Train {
                 job_id,
                 clips,

@@ -452,3 +452,92 @@ fn a_filter_file_that_is_not_utf8_or_not_json_is_an_error_naming_the_file() {
         );
     }
 }
+
+#[test]
+fn remove_clip_forgets_the_clip_and_its_prepared_outputs_and_keeps_the_rest() {
+    let mut s = Session::new();
+    for (id, (clip, name)) in [("n", "demo_walk_neutral"), ("o", "demo_walk_old")]
+        .into_iter()
+        .enumerate()
+    {
+        let json = format!(r#","clipId":"{clip}","name":"{name}""#);
+        let out = s.handle_json(&header("demoClip", id as u64 + 1, &json), None);
+        assert_eq!(out.kind, Kind::ClipLoaded);
+    }
+    let (_, bytes, _) = train(s.workspace_mut(), "j");
+    let load = header("loadFilter", 3, r#","filterId":"f""#);
+    assert_eq!(s.handle_json(&load, Some(&bytes)).kind, Kind::FilterLoaded);
+    for (id, clip) in [(4, "n"), (5, "o")] {
+        let json = format!(r#","filterId":"f","clipId":"{clip}""#);
+        let out = s.handle_json(&header("prepare", id, &json), None);
+        assert_eq!(out.kind, Kind::Prepared, "{}", out.json);
+    }
+    assert_eq!(s.workspace().prepared_count(), 2);
+
+    let out = s.handle_json(&header("removeClip", 6, r#","clipId":"o""#), None);
+    assert_eq!(out.kind, Kind::ClipRemoved, "{}", out.json);
+    assert_eq!(out.bulk, Bulk::None);
+    let v = parse(&out.json);
+    assert_eq!(
+        (v["id"].as_u64(), v["clipId"].as_str()),
+        (Some(6), Some("o"))
+    );
+    assert_eq!(v["preparedDropped"], 1, "the removed clip's pair went");
+    assert_eq!(s.workspace().clip_count(), 1);
+    assert_eq!(s.workspace().prepared_count(), 1, "the other pair stays");
+    assert!(s.workspace().summary("o").is_none());
+    assert!(s.workspace().filter("f").is_ok(), "the filter stays");
+
+    // The removed clip is refused by every request that names it.
+    let apply = header("apply", 7, r#","filterId":"f","clipId":"o","speed":"keep""#);
+    let v = parse(&s.handle_json(&apply, None).json);
+    assert_eq!(
+        (v["code"].as_str(), v["clipId"].as_str()),
+        (Some("workspace.unknown_clip"), Some("o"))
+    );
+    let again = s.handle_json(&header("removeClip", 8, r#","clipId":"o""#), None);
+    assert_eq!(again.kind, Kind::Error);
+    let v = parse(&again.json);
+    assert_eq!(
+        (v["code"].as_str(), v["clipId"].as_str(), v["id"].as_u64()),
+        (Some("workspace.unknown_clip"), Some("o"), Some(8)),
+        "an unknown id is an error naming it"
+    );
+    assert_eq!(
+        s.workspace().clip_count(),
+        1,
+        "a failed removal changes nothing"
+    );
+
+    // The clip that stays still applies.
+    let apply = header("apply", 9, r#","filterId":"f","clipId":"n","speed":"keep""#);
+    assert_eq!(s.handle_json(&apply, None).kind, Kind::Applied);
+}
+
+#[test]
+fn a_job_keeps_training_after_its_clips_are_removed() {
+    let mut ws = workspace_with_walks();
+    ws.start_training("j", &specs(), &quick()).unwrap();
+    assert_eq!(ws.drop_clip("n"), Some(0));
+    assert_eq!(ws.drop_clip("o"), Some(0));
+    assert_eq!(ws.drop_clip("o"), None);
+    assert_eq!(ws.clip_count(), 0);
+    let filter = loop {
+        match ws
+            .step_training("j", 2)
+            .unwrap()
+            .expect("the job is still there")
+        {
+            TrainingStep::Running(_) => {}
+            TrainingStep::Done { filter, .. } => break filter,
+        }
+    };
+    assert_eq!(filter.attribute, "elderish");
+    // The same clips trained while loaded give the same filter: the job
+    // worked from its own copies, not from what is left in the workspace.
+    let (same, _, _) = train(&mut workspace_with_walks(), "k");
+    assert_eq!(
+        files::filter_file_bytes(&filter).unwrap(),
+        files::filter_file_bytes(&same).unwrap()
+    );
+}
