@@ -330,6 +330,18 @@ impl Player {
         Ok(count)
     }
 
+    /// Shows no clip, as a page with none loaded: the last clip on show
+    /// was removed from the list. Keeps play/pause, loop and speed for the
+    /// next `setInput`; the transport reads 0 frames meanwhile.
+    #[wasm_bindgen(js_name = clearInput)]
+    pub fn clear_input(&mut self) {
+        self.playback.set_clip(0, 1.0 / 30.0);
+        self.input = None;
+        self.input_name.clear();
+        self.clear_output();
+        self.camera_moved = false;
+    }
+
     /// The first API: `setInput("loaded", ...)`.
     #[wasm_bindgen(js_name = loadClip)]
     pub fn load_clip(
