@@ -5,6 +5,7 @@
 // only cache parsed forms (see pool.js).
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
+import { addJobRow, showProgress } from './job-rows.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
@@ -224,44 +225,6 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return params;
   }
 
-  function jobRow(jobId, attribute) {
-    const li = document.createElement('li');
-    li.dataset.jobId = jobId;
-    const label = document.createElement('span');
-    label.className = 'job-label';
-    label.textContent = attribute;
-    const bar = document.createElement('progress');
-    bar.max = 1;
-    bar.value = 0;
-    const text = document.createElement('span');
-    text.className = 'job-text';
-    const cancel = document.createElement('button');
-    cancel.className = 'job-cancel';
-    cancel.textContent = 'Cancel';
-    cancel.addEventListener('click', () => {
-      pool.cancel(li.dataset.runId).then((ms) => {
-        if (ms !== null) li.dataset.cancelAckMs = ms.toFixed(1);
-      }, () => {});
-    });
-    const retrain = document.createElement('button');
-    retrain.className = 'job-retrain';
-    retrain.textContent = 'Retrain';
-    retrain.addEventListener('click', () => runJob(jobId));
-    li.append(label, bar, text, cancel, retrain);
-    $('jobs').append(li);
-    return li;
-  }
-
-  function showProgress(row, p) {
-    row.querySelector('progress').value = p.fractionDone;
-    const parts = [p.stage, `iteration ${p.iteration}`];
-    if (p.objective !== null && p.objective !== undefined) parts.push(`objective ${p.objective.toPrecision(6)}`);
-    if (p.estimatedRemainingSecs !== null && p.estimatedRemainingSecs !== undefined) parts.push(`about ${p.estimatedRemainingSecs.toFixed(1)} s left`);
-    row.querySelector('.job-text').textContent = parts.join(' · ');
-    row.dataset.fraction = String(p.fractionDone);
-    row.dataset.progressCount = String(Number(row.dataset.progressCount ?? 0) + 1);
-  }
-
   function startTraining() {
     const sets = trainingSets();
     if (!sets.length) {
@@ -286,7 +249,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
    *  recipe's), else each run reads the preset and cycles fields. */
   function newJob(attribute, specs, params = null) {
     const jobId = `j${nextJob++}`;
-    jobs.set(jobId, { attribute, specs, params, row: jobRow(jobId, attribute) });
+    jobs.set(jobId, { attribute, specs, params, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
     runJob(jobId);
     return jobId;
   }
