@@ -6,6 +6,7 @@
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { addJobRow, showProgress } from './job-rows.js';
+import { attachRemoval } from './remove.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
@@ -123,22 +124,26 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       edited.role = r;
       edited.roleSource = 'user';
       refreshSelects();
-    });
+    }, (clipId) => removal.removeClip(clipId));
     clips.set(id, clip);
+    removal.listChanged();
     const loaded = pool.ensureClip(0, clip).then((msg) => {
+      // Removed while it loaded: the Worker dropped it too (pool.removeClip).
+      if (clip.removed) return null;
       clip.summary = msg.summary;
       clip.frames = msg.frames;
       clip.role ??= msg.summary.role;
       showSummary(clip.row, msg.summary, clip.role);
       guessRoles();
       refreshSelects();
-      body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
+      countLoaded();
       // Dropped files show at once when nothing else is on show (no demo,
       // no grid cell, no link's clip yet): a user sees what they loaded.
       if (!view.input && !gpuPlayer?.inputName) showInput(clip);
       shareOpen.clipLoaded(clip).catch((e) => note(e.message, e.code ?? 'share'));
       return clip;
     }, (e) => {
+      if (clip.removed) return null;
       showClipError(clip.row, e);
       body.dataset.clipErrors = String(Number(body.dataset.clipErrors ?? 0) + 1);
       return null;
@@ -158,6 +163,42 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const files = await Promise.all([...fileList].map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
     return addFiles(files);
   }
+
+  function countLoaded() {
+    body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
+  }
+
+  /** `clip` left the list (remove.js): nothing on the page shows or uses
+   *  it from now on. If it was on show, `next` (a loaded clip) is shown
+   *  instead, else no clip, as on a page with none loaded. */
+  function clipGone(clip, next) {
+    if (local.clip === clip) {
+      if (view.output?.local === local.output) view.output = null;
+      local.output?.free();
+      Object.assign(local, { filter: null, clip: null, output: null });
+    }
+    if (view.input?.id === clip.id) {
+      if (next) {
+        showInput(next);
+        show('input');
+      } else {
+        view.input = null;
+        view.output = null;
+        delete body.dataset.clip;
+        show('input');
+        gpuPlayer?.clearInput();
+      }
+    }
+    // The apply list's pick follows the preview to the clip shown instead.
+    const picked = $('apply-clip').value === clip.id;
+    if (picked) clipChosen = false;
+    guessRoles();
+    refreshSelects();
+    if (picked && next && view.input?.id === next.id) chooseClip(next.id);
+    countLoaded();
+  }
+
+  const removal = attachRemoval({ pool, clips, clipGone, note });
 
   /** Name-guessed roles, revised now the list has changed (roles.js). */
   function guessRoles() {
@@ -290,7 +331,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       if (job.row.dataset.runId !== runId) return null;
       job.row.dataset.state = e.code === 'filter.cancelled' ? 'cancelled' : 'failed';
       job.row.dataset.code = e.code ?? '';
-      job.row.querySelector('.job-text').textContent = e.code === 'filter.cancelled' ? 'cancelled' : `failed: ${e.message}`;
+      // A retrain of a set one of whose clips was removed (pool.js refuses
+      // to send it again): Train trains the list as it is now.
+      const hint = e.code === 'app.clip_removed' ? '; Train trains on the list as it is now' : '';
+      job.row.querySelector('.job-text').textContent = e.code === 'filter.cancelled' ? 'cancelled' : `failed: ${e.message}${hint}`;
       return null;
     });
     // The demo waits on the first run of its job.
@@ -411,6 +455,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
         note(`Preparing ${req.clip.name} for ${req.filter.attribute}…`);
       }
       const output = await localOutput(req);
+      // Removed while its parts came: its output goes with it.
+      if (req.clip.removed) {
+        clipGone(req.clip, null);
+        return null;
+      }
       clearClipNote(req.clip.row);
       // The slider may have moved while the parts came: its value now.
       const now = applyRequest();
@@ -425,6 +474,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       }
       return showAlpha(now, output);
     } catch (e) {
+      // A clip removed meanwhile: its removal said so already.
+      if (req.clip.removed) return null;
       showClipError(req.clip.row, e);
       note(e.message, e.code ?? '');
       return null;

@@ -1,5 +1,6 @@
-// The clip list: one table row per clip with its summary, warnings and an
-// editable role. Everything from a file is set as text (never innerHTML).
+// The clip list: one table row per clip with its summary, warnings, an
+// editable role and a Remove button. Everything from a file is set as
+// text (never innerHTML).
 
 const ROLES = [
   ['neutral', 'neutral'],
@@ -15,8 +16,10 @@ function cell(row, className, text = '') {
   return td;
 }
 
-/** A new row for `clip` ({id, name}), in the loading state. */
-export function addClipRow(tbody, clip, onRoleChange) {
+/** A new row for `clip` ({id, name}), in the loading state; its Remove
+ *  button calls `onRemove(clipId)` (from the start: a wrong file can go
+ *  before it has loaded). */
+export function addClipRow(tbody, clip, onRoleChange, onRemove) {
   const row = document.createElement('tr');
   row.dataset.clipId = clip.id;
   row.dataset.state = 'loading';
@@ -46,6 +49,13 @@ export function addClipRow(tbody, clip, onRoleChange) {
   select.disabled = true;
   attribute.hidden = true;
   cell(row, 'status', 'loading…');
+  const remove = document.createElement('button');
+  remove.className = 'clip-remove';
+  remove.textContent = '×';
+  remove.title = 'Remove from the list (trained filters stay)';
+  remove.setAttribute('aria-label', `Remove ${clip.name}`);
+  remove.addEventListener('click', () => onRemove(clip.id));
+  cell(row, 'remove').append(remove);
   tbody.append(row);
   return row;
 }

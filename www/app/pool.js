@@ -5,12 +5,19 @@
 //
 // The page owns everything a Worker holds (clip bytes, filter bytes): a
 // Worker that panics is restarted with empty caches, and `ensureClip` /
-// `ensureFilter` re-send what the next request needs.
+// `ensureFilter` re-send what the next request needs. A clip the user
+// removed (`removeClip`) is marked so on the page's clip object, and
+// `ensureClip` refuses it: no path (a retrain, a restarted Worker, a late
+// apply) can send it to a Worker again.
 import { MSG, message, checkEnvelope } from '../protocol.js';
 
 /** Pool size from the machine: every core, at least 2, at most 8. */
 export function poolSize(hardwareConcurrency = navigator.hardwareConcurrency) {
   return Math.max(2, Math.min(8, Number(hardwareConcurrency) || 2));
+}
+
+function removedError(clip) {
+  return Object.assign(new Error(`${clip.name} was removed from the clip list`), { code: 'app.clip_removed', clipId: clip.id });
 }
 
 export class WorkerPool {
@@ -127,6 +134,7 @@ export class WorkerPool {
    * the page's bytes is transferred, so the page keeps its own.
    */
   ensureClip(i, clip) {
+    if (clip.removed) return Promise.reject(removedError(clip));
     const slot = this.slot(i);
     let loaded = slot.clips.get(clip.id);
     if (!loaded) {
@@ -140,6 +148,40 @@ export class WorkerPool {
       loaded.catch(() => slot.clips.delete(clip.id));
     }
     return loaded;
+  }
+
+  /**
+   * Takes clip `clip` out of every Worker that holds it or is loading it
+   * (a `removeClip` queued behind the `loadClip` still in that Worker's
+   * queue removes what it loads), and marks it removed so ensureClip never
+   * sends it again. Slots that never had it, or a Worker restarted since,
+   * get nothing: theirs is already clean. Resolves with
+   * [{slot, preparedDropped}] once every Worker has answered; a slot whose
+   * load failed (a broken file) answers `workspace.unknown_clip`, which
+   * counts as removed.
+   */
+  removeClip(clip) {
+    clip.removed = true;
+    const replies = [];
+    for (const slot of this.slots) {
+      if (!slot?.clips.has(clip.id)) continue;
+      slot.clips.delete(clip.id);
+      const reply = this.request(slot.index, MSG.removeClip, { clipId: clip.id }).then(
+        (msg) => ({ slot: slot.index, preparedDropped: msg.preparedDropped }),
+        (e) => {
+          // Not there (its load failed) or its Worker restarted: gone either way.
+          if (e.code === 'workspace.unknown_clip' || e.code === 'worker.restarted') return { slot: slot.index, preparedDropped: 0 };
+          throw e;
+        },
+      );
+      replies.push(reply);
+    }
+    return Promise.all(replies);
+  }
+
+  /** Which slots the page believes hold clip `clipId` (tests). */
+  slotsHolding(clipId) {
+    return this.slots.filter((s) => s?.clips.has(clipId)).map((s) => s.index);
   }
 
   /** Makes sure slot `i` holds filter `filter` ({id, bytes}). */
@@ -181,6 +223,9 @@ export class WorkerPool {
     });
     try {
       await Promise.all(clips.map((c) => this.ensureClip(i, c.clip)));
+      // Removed while its bytes went to the Worker: the removal went first.
+      const gone = clips.find((c) => c.clip.removed);
+      if (gone) throw removedError(gone.clip);
     } catch (e) {
       this.endJob(jobId, { type: MSG.error, message: e.message, code: e.code });
       return done;

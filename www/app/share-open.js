@@ -169,10 +169,17 @@ export function attachShareOpen({ wasm, app }) {
   }
 
   async function decide(clip, mapping) {
+    // Taken out of the list while an earlier prompt waited: not asked.
+    if (clip.removed) return;
     body.dataset.mappingPrompt = clip.name;
     const choice = await ask(clip, mapping);
     clearPrompt();
     body.dataset.mappingChoice = choice;
+    // Removed while asked: Go on would bring it back as a fitted copy.
+    if (clip.removed) {
+      status(`${clip.name} was removed from the list: not filtered`, 'share.mapping_removed');
+      return;
+    }
     if (choice === 'stop') {
       status(`Stopped: ${clip.name} was not filtered`, 'share.mapping_stopped');
       return;
