@@ -190,6 +190,28 @@ fn every_reply_kind_serialises_under_its_kind_name() {
 }
 
 #[test]
+fn the_estimate_can_come_from_the_fraction_when_the_clock_was_read() {
+    let progress = |fraction_done| LearnProgress {
+        stage: LearnStage::Regression,
+        unit: 0,
+        units: 1,
+        cycle: 4,
+        objective: f64::NAN,
+        fraction_done,
+    };
+    let p = ProgressPayload::new(&progress(0.5), 1.0);
+    assert_eq!(p.estimated_remaining_secs, Some(1.0));
+    let earlier = p.clone().estimated_from(Some(0.25));
+    assert_eq!(earlier.estimated_remaining_secs, Some(3.0));
+    assert_eq!(
+        earlier.fraction_done, 0.5,
+        "the shown fraction is the step's"
+    );
+    assert_eq!(p.clone().estimated_from(None), p);
+    assert_eq!(p.estimated_from(Some(0.0)).estimated_remaining_secs, None);
+}
+
+#[test]
 fn remaining_time_extrapolates_linearly_once_progress_is_measurable() {
     assert_eq!(estimate_remaining_secs(0.0, 1.0), None);
     assert_eq!(estimate_remaining_secs(0.01, 1.0), None);

@@ -16,9 +16,7 @@ use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::dtw::dtw_mean_motions;
 use crate::features::FeatureOptions;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use crate::mgpm::{
-    cycle_length_frames, synthesize, FitProgress, FitStage, MeanMotions, MgpmFitter, MgpmOptions,
-};
+use crate::mgpm::{cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions, RowPlan};
 use crate::motion::Clip;
 use crate::roles::Role;
 use crate::Error;
@@ -28,10 +26,12 @@ use serde::{Deserialize, Serialize};
 mod noise_floor;
 mod parts;
 mod prepare;
+mod progress;
 
 pub use noise_floor::NoiseFloor;
 pub use parts::BodyParts;
 use prepare::{prepare_groups, ContentGroup};
+pub use progress::{WorkPlan, WorkUnit};
 
 /// Named parameter sets. `Paper` is the paper's method exactly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -224,7 +224,9 @@ pub struct LearnProgress {
     /// Optimiser cycle within the unit.
     pub cycle: usize,
     pub objective: f64,
-    /// Rough fraction of the total optimiser work done, 0 to 1.
+    /// Fraction of the training's estimated cost done, 0 to 1: the
+    /// units' costs come from the problem's sizes (`progress`), so it
+    /// tracks time. Never goes back; 1 exactly at Done.
     pub fraction_done: f64,
 }
 
@@ -239,6 +241,11 @@ pub struct Learner {
     stage: LearnStage,
     group: usize,
     fitter: Option<MgpmFitter>,
+    /// Each content's MGPM rows, planned at build to size its cost and
+    /// handed to its fitter (None with DTW, or if planning failed: the
+    /// fitter then plans again and reports the error).
+    row_plans: Vec<Option<RowPlan>>,
+    plan: WorkPlan,
     means: Vec<MeanMotions>,
     gp: Option<GpStage>,
     step_sums: [f64; 2],
@@ -292,6 +299,20 @@ impl Learner {
             phase_steps_rad: Vec::new(),
             notes: Vec::new(),
         };
+        let row_plans: Vec<Option<RowPlan>> = prepared
+            .groups
+            .iter()
+            .map(|g| match params.phase_matcher {
+                PhaseMatcher::Mgpm => RowPlan::new(&g.motions, &params.mgpm).ok(),
+                PhaseMatcher::Dtw => None,
+            })
+            .collect();
+        let plan = WorkPlan::new(
+            &prepared.groups,
+            &row_plans,
+            &params,
+            &prepared.layout_names.1,
+        );
         Ok(Learner {
             params,
             attribute: prepared.attribute,
@@ -302,6 +323,8 @@ impl Learner {
             stage: LearnStage::PhaseMatching,
             group: 0,
             fitter: None,
+            row_plans,
+            plan,
             means: Vec::new(),
             gp: None,
             step_sums: [0.0; 2],
@@ -344,11 +367,16 @@ impl Learner {
         }
         let fitter = match self.fitter.as_mut() {
             Some(fitter) => fitter,
-            None => self.fitter.insert(MgpmFitter::new(
-                &group.motions,
-                &group.labels,
-                self.params.mgpm.clone(),
-            )?),
+            None => {
+                let options = self.params.mgpm.clone();
+                let fitter = match self.row_plans.get_mut(self.group).and_then(Option::take) {
+                    Some(plan) => {
+                        MgpmFitter::with_plan(&group.motions, &group.labels, options, plan)?
+                    }
+                    None => MgpmFitter::new(&group.motions, &group.labels, options)?,
+                };
+                self.fitter.insert(fitter)
+            }
         };
         fitter.step(budget);
         if fitter.is_done() {
@@ -420,13 +448,7 @@ impl Learner {
                 t.column_mut(d).add_scalar_mut(-o);
             }
         }
-        let parts = match self.params.regression {
-            Regression::BodyParts => {
-                BodyParts::for_layout(&self.layout_names.1, self.params.include_root_tilt).dims()
-            }
-            Regression::WholePose => vec![((0..dim).collect(), (0..dim).collect())],
-            Regression::None => Vec::new(),
-        };
+        let parts = progress::gp_parts(&self.params, &self.layout_names.1, dim);
         let config = MultiGpConfig {
             widths: self.params.widths,
             coupling: self.params.coupling,
@@ -470,55 +492,6 @@ impl Learner {
             self.stage = LearnStage::Done;
         }
         Ok(())
-    }
-
-    pub fn progress(&self) -> LearnProgress {
-        let groups = self.groups.len().max(1);
-        let mgpm_share = 0.5;
-        match self.stage {
-            LearnStage::PhaseMatching => {
-                let (cycle, objective, within) =
-                    self.fitter.as_ref().map_or((0, f64::NAN, 0.0), |f| {
-                        let p = f.progress();
-                        (p.cycle, p.objective, fit_fraction(&p, &self.params.mgpm))
-                    });
-                LearnProgress {
-                    stage: self.stage,
-                    unit: self.group,
-                    units: self.groups.len(),
-                    cycle,
-                    objective,
-                    fraction_done: mgpm_share * (self.group as f64 + within) / groups as f64,
-                }
-            }
-            LearnStage::Regression => {
-                let gp = self.gp.as_ref();
-                let total_parts = gp.map_or(1, |g| g.parts.len()).max(1);
-                let done_parts = gp.map_or(0, |g| g.done.len());
-                let p = gp.and_then(|g| g.trainers.first()).map(|t| t.progress());
-                let (run, runs, cycle, f) =
-                    p.map_or((0, 1, 0, f64::NAN), |p| (p.run, p.runs, p.cycle, p.f_now));
-                let within = (run as f64 + (cycle as f64 / self.params.gp_cycles as f64).min(1.0))
-                    / runs.max(1) as f64;
-                LearnProgress {
-                    stage: self.stage,
-                    unit: run,
-                    units: runs,
-                    cycle,
-                    objective: f,
-                    fraction_done: mgpm_share
-                        + (1.0 - mgpm_share) * (done_parts as f64 + within) / total_parts as f64,
-                }
-            }
-            LearnStage::Done => LearnProgress {
-                stage: self.stage,
-                unit: 0,
-                units: 0,
-                cycle: 0,
-                objective: f64::NAN,
-                fraction_done: 1.0,
-            },
-        }
     }
 
     /// Runs to the end.
@@ -569,21 +542,6 @@ impl Learner {
             provenance: self.provenance,
         })
     }
-}
-
-/// How far one content's MGPM fit is, 0 to 1, over all its stages and
-/// starts: the stage's own cycle count restarts at 0 when Δθ is freed, and
-/// the progress bar must not go back with it.
-fn fit_fraction(p: &FitProgress, options: &MgpmOptions) -> f64 {
-    let per_start = options.stage1_cycles + options.cycles;
-    let total = (per_start * (options.restarts + 1)).max(1);
-    let before_stage = match p.stage {
-        FitStage::FixedStep => 0,
-        FitStage::Full => options.stage1_cycles,
-        FitStage::Done => return 1.0,
-    };
-    let done = p.restart * per_start + before_stage + p.cycle;
-    (done as f64 / total as f64).min(1.0)
 }
 
 /// DTW phase matching of one content. A clip with no detectable cycle (a

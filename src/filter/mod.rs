@@ -22,6 +22,7 @@ pub use apply::{
 };
 pub use learn::{
     LearnParams, LearnProgress, LearnStage, Learner, NoiseFloor, Preset, Regression, TrainingClip,
+    WorkPlan, WorkUnit,
 };
 pub use model::{FilterModel, ModelPart};
 

@@ -79,44 +79,33 @@ impl MgpmFitter {
     ) -> Result<MgpmFitter, MgpmError> {
         validate_motions(motions, groups)?;
         options.check(motions.len())?;
-        let cycle_lengths = match &options.cycle_lengths_frames {
-            Some(lengths) => lengths.clone(),
-            None => cycle_lengths_frames(motions)?,
-        };
-        let spans: Vec<(usize, usize)> = motions
-            .iter()
-            .zip(&cycle_lengths)
-            .map(|(m, &cycle)| match options.steady_only {
-                true => steady_span(m, cycle),
-                false => (0, m.nrows()),
-            })
-            .collect();
-        let total: usize = spans.iter().map(|(start, end)| end - start).sum();
-        let strides: Vec<usize> = match options.subsample {
-            Subsample::Shared => {
-                let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
-                let stride = subsample_stride(
-                    total,
-                    options.max_frames,
-                    shortest_cycle,
-                    options.min_samples_per_cycle,
-                );
-                vec![stride; motions.len()]
-            }
-            Subsample::PerMotion if options.max_frames == 0 || total <= options.max_frames => {
-                vec![1; motions.len()]
-            }
-            Subsample::PerMotion => {
-                let share = (options.max_frames / motions.len()).max(1);
-                spans
-                    .iter()
-                    .zip(&cycle_lengths)
-                    .map(|(&(start, end), &cycle)| {
-                        subsample_stride(end - start, share, cycle, options.min_samples_per_cycle)
-                    })
-                    .collect()
-            }
-        };
+        let plan = RowPlan::new(motions, &options)?;
+        MgpmFitter::with_plan(motions, groups, options, plan)
+    }
+
+    /// As [`MgpmFitter::new`] with the rows already planned (by
+    /// [`RowPlan::new`] on the same motions and options), so a caller that
+    /// sized the fit beforehand does not estimate the cycles twice.
+    pub fn with_plan(
+        motions: &[DMatrix<f64>],
+        groups: &[usize],
+        options: MgpmOptions,
+        plan: RowPlan,
+    ) -> Result<MgpmFitter, MgpmError> {
+        validate_motions(motions, groups)?;
+        options.check(motions.len())?;
+        let RowPlan {
+            cycle_lengths,
+            spans,
+            strides,
+        } = plan;
+        if cycle_lengths.len() != motions.len() {
+            return Err(MgpmError::Shape(format!(
+                "a row plan for {} motions, given {}",
+                cycle_lengths.len(),
+                motions.len()
+            )));
+        }
         let data = MgpmData::with_spans(motions, groups, &strides, &spans)?;
 
         let labels = distinct_labels(groups);
@@ -383,6 +372,80 @@ impl MgpmFitter {
     }
 }
 
+/// Which frames of each motion the fit uses: the cycle lengths (frames)
+/// that start Δθ, each clip's fitted span and its stride. Known before the
+/// fit runs, so the cost of the fit (cubic in the rows) is too.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowPlan {
+    cycle_lengths: Vec<f64>,
+    spans: Vec<(usize, usize)>,
+    strides: Vec<usize>,
+}
+
+impl RowPlan {
+    pub fn new(motions: &[DMatrix<f64>], options: &MgpmOptions) -> Result<RowPlan, MgpmError> {
+        options.check(motions.len())?;
+        let cycle_lengths = match &options.cycle_lengths_frames {
+            Some(lengths) => lengths.clone(),
+            None => cycle_lengths_frames(motions)?,
+        };
+        let spans: Vec<(usize, usize)> = motions
+            .iter()
+            .zip(&cycle_lengths)
+            .map(|(m, &cycle)| match options.steady_only {
+                true => steady_span(m, cycle),
+                false => (0, m.nrows()),
+            })
+            .collect();
+        let total: usize = spans.iter().map(|(start, end)| end - start).sum();
+        let strides: Vec<usize> = match options.subsample {
+            Subsample::Shared => {
+                let shortest_cycle = cycle_lengths.iter().copied().fold(f64::INFINITY, f64::min);
+                let stride = subsample_stride(
+                    total,
+                    options.max_frames,
+                    shortest_cycle,
+                    options.min_samples_per_cycle,
+                );
+                vec![stride; motions.len()]
+            }
+            Subsample::PerMotion if options.max_frames == 0 || total <= options.max_frames => {
+                vec![1; motions.len()]
+            }
+            Subsample::PerMotion => {
+                let share = (options.max_frames / motions.len()).max(1);
+                spans
+                    .iter()
+                    .zip(&cycle_lengths)
+                    .map(|(&(start, end), &cycle)| {
+                        subsample_stride(end - start, share, cycle, options.min_samples_per_cycle)
+                    })
+                    .collect()
+            }
+        };
+        Ok(RowPlan {
+            cycle_lengths,
+            spans,
+            strides,
+        })
+    }
+
+    /// Training rows N: every stride-th frame of each span
+    /// (`MgpmData::with_spans` keeps exactly these).
+    pub fn rows(&self) -> usize {
+        self.spans
+            .iter()
+            .zip(&self.strides)
+            .map(|(&(start, end), &stride)| (end - start).div_ceil(stride.max(1)))
+            .sum()
+    }
+
+    /// The cycle lengths (frames) that start Δθ, one per motion.
+    pub fn cycle_lengths_frames(&self) -> &[f64] {
+        &self.cycle_lengths
+    }
+}
+
 /// Fits to the end and returns the model.
 pub fn fit(
     motions: &[DMatrix<f64>],
@@ -571,6 +634,37 @@ mod tests {
         let err = MgpmFitter::new(&flat, &[0, 1], MgpmOptions::default()).unwrap_err();
         assert_eq!(err.code(), "mgpm.no_cycle");
         assert!(err.to_string().contains("motion 0"), "{err}");
+    }
+
+    /// The plan's row count is the fitter's N (the cost model reads it),
+    /// for every way of thinning, and a plan made beforehand gives the
+    /// same fit as planning inside `new`.
+    #[test]
+    fn planned_rows_are_the_fit_rows_and_a_given_plan_fits_the_same() {
+        let (motions, groups, _) = walks();
+        for (max_frames, subsample) in [
+            (0, Subsample::PerMotion),
+            (150, Subsample::PerMotion),
+            (120, Subsample::PerMotion),
+            (120, Subsample::Shared),
+        ] {
+            let options = MgpmOptions {
+                max_frames,
+                subsample,
+                ..quick()
+            };
+            let plan = RowPlan::new(&motions, &options).unwrap();
+            let mut planned =
+                MgpmFitter::with_plan(&motions, &groups, options.clone(), plan.clone()).unwrap();
+            let mut own = MgpmFitter::new(&motions, &groups, options).unwrap();
+            assert_eq!(plan.rows(), own.data().rows(), "{max_frames} {subsample:?}");
+            planned.step(12);
+            own.step(12);
+            assert_eq!(planned.model().unwrap().params, own.model().unwrap().params);
+        }
+        let plan = RowPlan::new(&motions[..3], &quick()).unwrap();
+        let err = MgpmFitter::with_plan(&motions, &groups, quick(), plan).unwrap_err();
+        assert_eq!(err.code(), "mgpm.shape");
     }
 
     #[test]

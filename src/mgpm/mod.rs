@@ -37,7 +37,7 @@ pub mod synth;
 pub use coords::PhaseCoordinates;
 pub use cycle::{circular_phase_offset_rad, cycle_length_frames, cycle_lengths_frames};
 pub use data::MgpmData;
-pub use fit::{fit, FitProgress, FitStage, MgpmFitter};
+pub use fit::{fit, FitProgress, FitStage, MgpmFitter, RowPlan};
 pub use model::{Layout, MgpmModel, MgpmObjective, Priors};
 pub use multi::{AttributeMeans, MatchPhase, MatchProgress, MeanMotionFitter, PhaseMatcher};
 pub use options::{MgpmOptions, StyleInit, Subsample};

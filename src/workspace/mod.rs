@@ -231,6 +231,11 @@ impl Workspace {
         self.jobs.remove(job_id).is_some()
     }
 
+    /// A running job's `fraction_done` now, before its next step.
+    pub fn training_fraction(&self, job_id: &str) -> Option<f64> {
+        self.jobs.get(job_id).map(|l| l.progress().fraction_done)
+    }
+
     pub fn running_jobs(&self) -> usize {
         self.jobs.len()
     }

@@ -265,6 +265,8 @@ impl Session {
     /// (cancelled): the Worker stops stepping it.
     pub fn step(&mut self, job_id: &str, budget: usize, elapsed_secs: f64) -> Option<Outgoing> {
         let id = self.job_requests.get(job_id).copied().flatten();
+        // Where the job was when the Worker read `elapsed_secs`.
+        let fraction_at_elapsed = self.workspace.training_fraction(job_id);
         match self.workspace.step_training(job_id, budget) {
             Ok(None) => {
                 self.job_requests.remove(job_id);
@@ -274,7 +276,8 @@ impl Session {
                 id,
                 Reply::Progress {
                     job_id: job_id.to_string(),
-                    progress: ProgressPayload::new(&p, elapsed_secs),
+                    progress: ProgressPayload::new(&p, elapsed_secs)
+                        .estimated_from(fraction_at_elapsed),
                 },
                 Bulk::None,
             )),

@@ -333,6 +333,7 @@ fn the_session_speaks_the_protocol_end_to_end() {
     assert_eq!(out.kind, Kind::Progress, "{}", out.json);
     assert_eq!(out.start_job.as_deref(), Some("j"));
     let mut budget = 1;
+    let mut fraction_before = 0.0;
     let filter_bytes = loop {
         let out = s.step("j", budget, 0.5).expect("running");
         let v = parse(&out.json);
@@ -340,7 +341,16 @@ fn the_session_speaks_the_protocol_end_to_end() {
         match out.kind {
             Kind::Progress => {
                 let f = v["progress"]["fractionDone"].as_f64().unwrap();
-                assert!((0.0..=1.0).contains(&f));
+                assert!((fraction_before..=1.0).contains(&f));
+                // The elapsed time was read before the step: the estimate
+                // pairs it with the fraction reached by then.
+                assert_eq!(
+                    v["progress"]["estimatedRemainingSecs"].as_f64(),
+                    crate::protocol::estimate_remaining_secs(fraction_before, 0.5),
+                    "{}",
+                    out.json
+                );
+                fraction_before = f;
             }
             Kind::Trained => {
                 assert_eq!(v["attribute"], "elderish");
