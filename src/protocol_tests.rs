@@ -350,9 +350,9 @@ fn a_remove_clip_request_names_its_clip_and_its_reply_goes_to_the_page() {
         "protocol.direction",
         "clipRemoved is the Worker's reply"
     );
-    let wrong_version = format!(r#"{{"v":3,"id":1,"type":"removeClip","clipId":"c"}}"#);
+    let wrong_version = r#"{"v":3,"id":1,"type":"removeClip","clipId":"c"}"#;
     assert_eq!(
-        code_of(&wrong_version),
+        code_of(wrong_version),
         "protocol.version",
         "a page of the release before removal is told so"
     );
