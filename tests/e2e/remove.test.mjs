@@ -97,6 +97,11 @@ for (const backend of SUITE_BACKENDS) {
     });
 
     test('a training clip removed while its job runs: the job finishes, its filter stays, every Worker forgets the clip', async () => {
+      // The paper preset at 100 GP cycles (seconds here): the query's 15
+      // cycles of the unified preset can end before the removal reaches
+      // the Worker (seen in CI), and then nothing ran on after it.
+      await page.locator('#preset').selectOption('paper');
+      await page.locator('#gp-cycles').fill('100');
       await page.locator('#train').click();
       const job = page.locator('#jobs li').first();
       await page.waitForFunction(() => Number(document.querySelector('#jobs li')?.dataset.progressCount) >= 1, null, { timeout: 20_000 });
@@ -123,6 +128,9 @@ for (const backend of SUITE_BACKENDS) {
       for (const a of answers) assert.equal(a.code, 'workspace.unknown_clip', `Worker ${a.slot} no longer has the clip`);
       const kept = await askEveryWorker(page, ids[NEUTRAL[0]]);
       assert.ok(kept.some((a) => a.slot === slot && a.code === 'applied'), `the clips left still apply on Worker ${slot}: ${JSON.stringify(kept)}`);
+      // The later steps train quickly again.
+      await page.locator('#preset').selectOption('unified');
+      await page.locator('#gp-cycles').fill('15'); // the query's
       assert.deepEqual(errors, []);
     });
 
