@@ -181,6 +181,12 @@ pub fn expected_joints(filter: &StyleFilter) -> Vec<String> {
     names
 }
 
+/// [`expected_joints`] of a filter file (the page's own filters: a clip
+/// with another skeleton is mapped onto them as onto a shared one).
+pub fn filter_file_expected_joints(file_name: &str, bytes: &[u8]) -> Result<Vec<String>, Error> {
+    Ok(expected_joints(&read_filter_file(file_name, bytes)?))
+}
+
 /// Decodes a link (the whole URL, its fragment or a bare `f=`/`r=` value).
 pub fn open_link(link: &str) -> Result<Opened, Error> {
     Ok(match decode_link(link)? {

@@ -283,6 +283,21 @@ fn a_clip_with_other_names_is_mapped_and_fitted_so_the_filter_applies() {
     assert!(moved > 1e-3, "the filter moves the fitted clip ({moved})");
 }
 
+/// The page's own filters list their joints from the filter file, as a
+/// link does; a damaged file is an error naming it, not an empty list.
+#[test]
+fn a_filter_file_lists_the_joints_a_link_would() {
+    let filter = demo_filter();
+    let bytes = filter_file_bytes(filter).unwrap();
+    assert_eq!(
+        filter_file_expected_joints("elderish.filter.json", &bytes).unwrap(),
+        expected_joints(filter)
+    );
+    let err =
+        filter_file_expected_joints("broken.filter.json", &bytes[..bytes.len() / 2]).unwrap_err();
+    assert!(err.to_string().contains("broken.filter.json"), "{err}");
+}
+
 #[test]
 fn a_clip_with_the_filters_own_names_needs_no_fitting() {
     let filter = demo_filter();

@@ -5,8 +5,8 @@
 use super::{js_error, set};
 use crate::codec::joint_map::JointMapping;
 use crate::codec::page::{
-    filter_file_share, fit_clip, job_recipe, job_recipe_share, map_clip_joints, open_link, JobClip,
-    LinkShare, Opened,
+    filter_file_expected_joints, filter_file_share, fit_clip, job_recipe, job_recipe_share,
+    map_clip_joints, open_link, JobClip, LinkShare, Opened,
 };
 use crate::codec::recipe::{Recipe, RecipeRole};
 use crate::codec::QR_FORM_MAX_RMS_DEG;
@@ -183,6 +183,16 @@ pub fn share_map_joints(expected: Vec<String>, clip_joints: Vec<String>) -> Obje
         &expected,
         &clip_joints,
     ))
+}
+
+/// The joints a clip needs for the filter file `bytes` (motion root
+/// first), as `shareOpenLink` lists a shared filter's: the page maps a
+/// mismatched clip onto one of its own filters with them.
+#[wasm_bindgen(js_name = filterExpectedJoints)]
+pub fn filter_expected_joints(file_name: &str, bytes: &[u8]) -> Result<Array, JsValue> {
+    filter_file_expected_joints(file_name, bytes)
+        .map(strings)
+        .map_err(|e| error(&e))
 }
 
 /// The user chose "Go on": the clip (BVH bytes) fitted to the filter's

@@ -334,6 +334,45 @@ for (const backend of APP_BACKENDS) {
       assert.deepEqual(errors, []);
     });
 
+    test('Map joints fits the mismatched clip to the filter: Stop leaves it, Go on filters a mapped copy', async () => {
+      const dialect = row(DIALECT);
+      const mapped = DIALECT.replace('.bvh', '.mapped.bvh');
+      const prompt = page.locator('#clip-mapping');
+      const applied = Number((await dataset({ page })).applied);
+      const rows = await page.locator('#clip-rows tr').count();
+      await dialect.locator('.clip-map').click();
+      await page.waitForFunction((n) => document.body.dataset.mappingPrompt === n, DIALECT, { timeout: 10_000 });
+      assert.equal(await prompt.isVisible(), true);
+      assert.match(await prompt.locator('.mapping-head').textContent(), /another skeleton than the elderish filter expects/);
+      // Mixamo's names (src/codec/joint_map.rs): every Bandai joint found.
+      assert.match(await prompt.locator('.mapping-pairs').textContent(), /UpperLeg_R ← mixamorig:RightUpLeg/);
+      assert.equal(await prompt.locator('.mapping-unmapped').getAttribute('data-count'), '0');
+      await prompt.locator('.mapping-stop').click();
+      await page.waitForFunction(() => document.querySelector('#app-status').dataset.code === 'app.mapping_stopped');
+      assert.equal(await prompt.isVisible(), false);
+      assert.equal(Number((await dataset({ page })).applied), applied, 'Stop applies nothing');
+      assert.equal(await page.locator('#clip-rows tr').count(), rows, 'Stop adds no clip');
+
+      await dialect.locator('.clip-map').click();
+      await prompt.locator('.mapping-go').click();
+      await page.waitForFunction((n) => document.body.dataset.clip === n && document.body.dataset.view === 'output', mapped, { timeout: 20_000 });
+      assert.equal(Number((await dataset({ page })).applied), applied + 1);
+      assert.equal(await row(mapped).getAttribute('data-state'), 'ok');
+      assert.equal(await dialect.getAttribute('data-state'), 'mismatch', 'the original row stays as it was');
+      await settle(page);
+      assert.ok(await outputPixels(page) > MIN_OUTPUT_PIXELS, 'the mapped copy\'s output is drawn');
+      // Mapped again: the same copy is filtered, no second row.
+      await dialect.locator('.clip-map').click();
+      await prompt.locator('.mapping-go').click();
+      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied + 1, { timeout: 20_000 });
+      assert.equal(await page.locator('#clip-rows tr').count(), rows + 1);
+      // The steps after this one export the test clip's output.
+      await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied + 2, { timeout: 10_000 });
+      assert.deepEqual(errors, []);
+    });
+
     test('a Worker made to panic restarts and the page keeps its clips and filter', async () => {
       const rows = await page.locator('#clip-rows tr').count();
       await page.evaluate(() => globalThis.stylefilterApp.pool.post(0, 'debugPanic'));

@@ -7,6 +7,7 @@ import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { addJobRow, showProgress } from './job-rows.js';
 import { attachRemoval } from './remove.js';
+import { attachMapJoints } from './map-joints.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
@@ -199,6 +200,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   }
 
   const removal = attachRemoval({ pool, clips, clipGone, note });
+  // A clip whose skeleton a filter lacks joints of: "Map joints…" in its
+  // row fits a copy to the filter (map-joints.js), as a shared link does.
+  const mapJoints = attachMapJoints({ wasm, box: $('clip-mapping'), status: note, addFiles, applyTo, clips });
 
   /** Name-guessed roles, revised now the list has changed (roles.js). */
   function guessRoles() {
@@ -477,6 +481,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       // A clip removed meanwhile: its removal said so already.
       if (req.clip.removed) return null;
       showClipError(req.clip.row, e);
+      if (e.code === 'filter.skeleton_mismatch') mapJoints.offer(req.clip, req.filter);
       note(e.message, e.code ?? '');
       return null;
     } finally {

@@ -5,6 +5,7 @@
 // recipe's clips and retrains in a Worker. A broken link shows its message
 // as text; the caller then carries on as if there were no link.
 import { fetchFile } from './dataset.js';
+import { askMapping, clearMapping, jointNames } from './map-joints.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -27,11 +28,6 @@ function status(text, code = '') {
   const line = $('share-status');
   line.textContent = text;
   line.dataset.code = code;
-}
-
-/** The clip's joint names from its summary's skeleton JSON. */
-function jointNames(clip) {
-  return JSON.parse(clip.summary.skeletonJson).joints.map((j) => j.name);
 }
 
 export function attachShareOpen({ wasm, app }) {
@@ -124,34 +120,7 @@ export function attachShareOpen({ wasm, app }) {
     return true;
   }
 
-  function clearPrompt() {
-    $('share-mapping').replaceChildren();
-    $('share-mapping').hidden = true;
-  }
-
-  /** Asks whether to filter `clip` through `mapping`; resolves 'go' | 'stop'. */
-  function ask(clip, mapping) {
-    const box = $('share-mapping');
-    box.replaceChildren();
-    box.dataset.clipId = clip.id;
-    const mappedBy = mapping.pairs.filter(([f, c]) => f !== c);
-    box.append(el('p', 'mapping-head', `${clip.name} has another skeleton than the shared filter expects.`));
-    box.append(el('p', 'mapping-pairs', mappedBy.length
-      ? `Mapped by name: ${mappedBy.map(([f, c]) => `${f} ← ${c}`).join(', ')}`
-      : 'No joint needed another name.'));
-    const unmapped = el('p', 'mapping-unmapped', mapping.unmapped.length
-      ? `Unmapped (held still at their rest pose): ${mapping.unmapped.join(', ')}`
-      : 'Every joint the filter needs was found.');
-    unmapped.dataset.count = String(mapping.unmapped.length);
-    const go = el('button', 'mapping-go', 'Go on');
-    const stop = el('button', 'mapping-stop', 'Stop');
-    box.append(unmapped, go, stop);
-    box.hidden = false;
-    return new Promise((resolve) => {
-      go.addEventListener('click', () => resolve('go'), { once: true });
-      stop.addEventListener('click', () => resolve('stop'), { once: true });
-    });
-  }
+  const clearPrompt = () => clearMapping($('share-mapping'));
 
   /** After a clip loads with a shared filter open: map, ask, then apply. */
   async function clipLoaded(clip) {
@@ -172,7 +141,7 @@ export function attachShareOpen({ wasm, app }) {
     // Taken out of the list while an earlier prompt waited: not asked.
     if (clip.removed) return;
     body.dataset.mappingPrompt = clip.name;
-    const choice = await ask(clip, mapping);
+    const choice = await askMapping($('share-mapping'), clip, mapping, 'the shared filter');
     clearPrompt();
     body.dataset.mappingChoice = choice;
     // Removed while asked: Go on would bring it back as a fitted copy.

@@ -1,0 +1,121 @@
+// A clip with another skeleton than a filter's, mapped onto the filter's
+// joints by name and alias (src/codec/joint_map.rs): the prompt both doors
+// use (a shared link's filter, share-open.js, and the app's own filters
+// here), and for the app's filters the "Map joints…" offer in the row of a
+// clip whose Apply failed with filter.skeleton_mismatch. "Go on" loads the
+// clip fitted to the filter (mapped joints renamed, unmapped ones added as
+// still leaves) as a test clip `NAME.mapped.bvh` and applies the filter to
+// it; the original clip and its row stay as they were.
+
+function el(tag, className, text = '') {
+  const node = document.createElement(tag);
+  if (className) node.className = className;
+  if (text) node.textContent = text;
+  return node;
+}
+
+/** The clip's joint names from its summary's skeleton JSON. */
+export function jointNames(clip) {
+  return JSON.parse(clip.summary.skeletonJson).joints.map((j) => j.name);
+}
+
+/**
+ * Shows in `box` how `mapping` ({pairs: [[filterJoint, clipJoint]],
+ * unmapped}) fits `clip` to `against` (e.g. "the shared filter"), with Go
+ * on and Stop; resolves 'go' | 'stop'. Everything from a file is text.
+ */
+export function askMapping(box, clip, mapping, against) {
+  box.replaceChildren();
+  box.dataset.clipId = clip.id;
+  const mappedBy = mapping.pairs.filter(([f, c]) => f !== c);
+  box.append(el('p', 'mapping-head', `${clip.name} has another skeleton than ${against} expects.`));
+  box.append(el('p', 'mapping-pairs', mappedBy.length
+    ? `Mapped by name: ${mappedBy.map(([f, c]) => `${f} ← ${c}`).join(', ')}`
+    : 'No joint needed another name.'));
+  const unmapped = el('p', 'mapping-unmapped', mapping.unmapped.length
+    ? `Unmapped (held still at their rest pose): ${mapping.unmapped.join(', ')}`
+    : 'Every joint the filter needs was found.');
+  unmapped.dataset.count = String(mapping.unmapped.length);
+  const go = el('button', 'mapping-go', 'Go on');
+  const stop = el('button', 'mapping-stop', 'Stop');
+  box.append(unmapped, go, stop);
+  box.hidden = false;
+  go.focus();
+  return new Promise((resolve) => {
+    go.addEventListener('click', () => resolve('go'), { once: true });
+    stop.addEventListener('click', () => resolve('stop'), { once: true });
+  });
+}
+
+export function clearMapping(box) {
+  box.replaceChildren();
+  box.hidden = true;
+  delete box.dataset.clipId;
+}
+
+/**
+ * The app's side. `box` is the prompt's element, `status(text, code)`
+ * says what happened, `addFiles` / `applyTo` / `clips` are the app's.
+ * `offer(clip, filter)` puts "Map joints…" in the clip's row (after a
+ * skeleton mismatch there); a clip with no file (a demo clip) gets none.
+ */
+export function attachMapJoints({ wasm, box, status, addFiles, applyTo, clips }) {
+  let asking = null; // the clip whose prompt is open
+
+  async function map(clip, filter) {
+    if (asking) clearMapping(box);
+    let expected;
+    let mapping;
+    try {
+      expected = wasm.filterExpectedJoints(`${filter.attribute}.filter.json`, new Uint8Array(filter.bytes));
+      mapping = wasm.shareMapJoints(expected, jointNames(clip));
+    } catch (e) {
+      status(e.message, e.code ?? 'app.map');
+      return null;
+    }
+    asking = clip;
+    document.body.dataset.mappingPrompt = clip.name;
+    const choice = await askMapping(box, clip, mapping, `the ${filter.attribute} filter`);
+    if (asking !== clip) return null; // another clip's prompt took the box
+    asking = null;
+    clearMapping(box);
+    document.body.dataset.mappingChoice = choice;
+    if (clip.removed) {
+      status(`${clip.name} was removed from the list: not mapped`, 'app.mapping_removed');
+      return null;
+    }
+    if (choice === 'stop') {
+      status(`${clip.name} was not mapped`, 'app.mapping_stopped');
+      return null;
+    }
+    let fitted;
+    try {
+      fitted = wasm.shareFitClip(clip.name, new Uint8Array(clip.source.bytes), expected);
+    } catch (e) {
+      status(e.message, e.code ?? 'app.map');
+      return null;
+    }
+    // Mapped before onto a filter of the same joints: that copy again.
+    let copy = [...clips.values()].find((c) => c.name === fitted.name && c.summary && !c.removed);
+    if (!copy) {
+      const bytes = new TextEncoder().encode(fitted.bvh).buffer;
+      [copy] = await addFiles([{ name: fitted.name, bytes, role: { role: 'test' } }]);
+    }
+    if (!copy) return null; // its row says why it did not load
+    status(`${clip.name} goes through the joint mapping as ${copy.name}`);
+    return applyTo(filter.id, copy.id);
+  }
+
+  function offer(clip, filter) {
+    if (!clip.source?.bytes || !filter) return;
+    const cell = clip.row.querySelector('.status');
+    const button = el('button', 'clip-map', 'Map joints…');
+    button.title = `Fit ${clip.name} to the ${filter.attribute} filter's joints by name`;
+    button.addEventListener('click', () => {
+      map(clip, filter).catch((e) => status(e.message, e.code ?? 'app.map'));
+    });
+    cell.append(' ', button);
+  }
+
+  return { offer, map };
+}
