@@ -90,7 +90,8 @@ pub fn filter_suite(walks: Vec<Clip>) -> Result<Vec<Workload<'static>>, Error> {
 }
 
 /// Times `workload` as [`bench::run_one`] does, or, with `cold_calls:
-/// Some(n)`, as `n` separately timed calls with no warm-up, reporting the
+/// Some(n)`, as `n` separately timed calls with no untimed warm-up run
+/// (the first call is cold; the later ones are warmed by it), reporting the
 /// fastest (and the slowest in `slowest_secs`): the quick mode CI uses,
 /// where each training workload takes about a second per call. The fastest
 /// of a few calls is the figure a shared, noisy machine disturbs least;

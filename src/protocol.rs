@@ -256,8 +256,8 @@ impl ProgressPayload {
     /// fraction, the estimate fell short by the step's time × (1 − f) / f,
     /// 0.27 s at 10 % with 30 ms steps, and "0 s left" after a first step
     /// that did a whole DTW matching. The estimate is then one step old
-    /// when shown (at most a step's time too high). `None`: no earlier
-    /// fraction (the first report), and the estimate stays as it was.
+    /// when shown (at most a step's time too high). `None` (the job is
+    /// not running) leaves the estimate as it was.
     pub fn estimated_from(mut self, fraction_at_elapsed: Option<f64>) -> ProgressPayload {
         if let (Some(f), false) = (fraction_at_elapsed, self.stage == LearnStage::Done) {
             self.estimated_remaining_secs = estimate_remaining_secs(f, self.elapsed_secs);

@@ -22,7 +22,7 @@ const rows = document.querySelector('#figures tbody');
 document.getElementById('about').textContent =
   `Inputs from ${baseUrl}: ${BENCH_LARGEST} (parse, write, kinematics, features) and the walks ` +
   `${BENCH_WALKS.join(', ')} (one elderish filter, paper preset). ` +
-  (cold === 1 ? 'Each workload timed once, cold (no warm-up)' : cold > 1 ? `Each workload timed as ${cold} calls with no warm-up, the fastest shown (slowest in brackets)` : `Each workload: one untimed warm-up, then at least ${minSecs} s timed`) +
+  (cold === 1 ? 'Each workload timed once, cold (no warm-up)' : cold > 1 ? `Each workload timed as ${cold} separate calls, the first cold (no warm-up run), the fastest shown (slowest in brackets)` : `Each workload: one untimed warm-up, then at least ${minSecs} s timed`) +
   '; figures are time per iteration inside a Worker.';
 document.getElementById('licence').textContent = `${ATTRIBUTION} Source: ${SOURCE_URL}`;
 

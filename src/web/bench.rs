@@ -50,7 +50,8 @@ impl BenchSession {
     /// here, untimed, so this call takes one training's time. Each workload
     /// is timed for at least `minSecs` (after one untimed warm-up call), or,
     /// when `coldCalls` is 1 or more, as that many separately timed calls
-    /// with no warm-up, the fastest reported (as `stylefilter bench --cold N`).
+    /// with no untimed warm-up (the first is cold), the fastest reported
+    /// (as `stylefilter bench --cold N`).
     #[wasm_bindgen(constructor)]
     pub fn new(
         largest_name: String,

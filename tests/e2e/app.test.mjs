@@ -366,6 +366,12 @@ for (const backend of APP_BACKENDS) {
       await prompt.locator('.mapping-go').click();
       await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied + 1, { timeout: 20_000 });
       assert.equal(await page.locator('#clip-rows tr').count(), rows + 1);
+      // A prompt about a clip that leaves the list closes with it.
+      await dialect.locator('.clip-map').click();
+      await page.waitForFunction(() => !document.getElementById('clip-mapping').hidden);
+      await page.getByRole('button', { name: `Remove ${DIALECT}`, exact: true }).click();
+      await page.waitForFunction(() => document.getElementById('clip-mapping').hidden && document.body.dataset.mappingChoice === 'cancel', null, { timeout: 5_000 });
+      assert.equal(await page.locator('#clip-rows tr').count(), rows, 'the original went, its mapped copy stays');
       // The steps after this one export the test clip's output.
       await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
       await page.locator('#apply').click();

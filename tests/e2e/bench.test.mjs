@@ -13,13 +13,14 @@ import { openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
-// CI default: each workload timed as three separate calls with no warm-up
-// on both sides, the fastest kept (training takes about a second per call;
-// one cold call alone swung the training ratio from 1.37 to 1.73 between
+// CI default: each workload timed as three separate calls on both sides,
+// the first cold (no warm-up run), the fastest kept: usually a later call,
+// warmed by the ones before (training takes about a second per call; one
+// cold call alone swung the training ratio from 1.37 to 1.73 between
 // runs). BENCH_CALLS=<n> changes the count; BENCH_COLD=0 with
 // BENCH_MIN_SECS=<s> gives warmed, repeated figures instead.
 const COLD = process.env.BENCH_COLD !== '0';
-const CALLS = Math.max(1, Number(process.env.BENCH_CALLS ?? 3));
+const CALLS = Math.max(1, Math.floor(Number(process.env.BENCH_CALLS ?? 3)) || 3);
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
 // The release CLI (scripts/test.sh builds it before this suite):

@@ -87,11 +87,22 @@ for (const backend of SUITE_BACKENDS) {
       for (const name of [...LOADED, BROKEN.name]) assert.equal(await removeButton(name).count(), 1, `a Remove button named for ${name}`);
       assert.equal(await page.locator('#clear-clips').isVisible(), true);
 
+      const before = (await seen()).length;
       await removeButton(BROKEN.name).click();
       assert.equal(await row(BROKEN.name).count(), 0, 'the broken row is gone');
       assert.deepEqual(await rowNames(), LOADED);
       assert.deepEqual(await page.evaluate((id) => globalThis.stylefilterApp.pool.slotsHolding(id), ids[BROKEN.name]), []);
-      assert.equal((await seen()).filter((m) => m.type === 'clipRemoved').length, 0, 'no Worker held the broken file');
+      // A round trip to every Worker first: a clipRemoved for the broken
+      // file would come before its answer (each Worker replies in order).
+      const workers = await page.evaluate(async () => {
+        const { pool } = globalThis.stylefilterApp;
+        const slots = pool.slots.filter(Boolean);
+        for (const slot of slots) await pool.request(slot.index, 'removeClip', { clipId: 'no-such-clip' }).catch(() => {});
+        return slots.length;
+      });
+      const since = (await seen()).slice(before);
+      assert.equal(since.length, workers, `only the round trip's answers: ${JSON.stringify(since)}`);
+      assert.equal(since.filter((m) => m.type === 'clipRemoved').length, 0, 'no Worker held the broken file');
       assert.equal(await page.locator('#app-status').textContent(), `Removed ${BROKEN.name} from the list.`);
       assert.deepEqual(errors, []);
     });

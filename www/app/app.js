@@ -7,7 +7,7 @@ import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { addJobRow, showProgress } from './job-rows.js';
 import { attachRemoval } from './remove.js';
-import { attachMapJoints } from './map-joints.js';
+import { attachMapJoints, cancelMapping } from './map-joints.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
@@ -173,6 +173,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
    *  it from now on. If it was on show, `next` (a loaded clip) is shown
    *  instead, else no clip, as on a page with none loaded. */
   function clipGone(clip, next) {
+    // A joint-mapping prompt about it closes; queued ones go on.
+    for (const id of ['clip-mapping', 'share-mapping']) cancelMapping($(id), clip.id);
     if (local.clip === clip) {
       if (view.output?.local === local.output) view.output = null;
       local.output?.free();
@@ -202,7 +204,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   const removal = attachRemoval({ pool, clips, clipGone, note });
   // A clip whose skeleton a filter lacks joints of: "Map joints…" in its
   // row fits a copy to the filter (map-joints.js), as a shared link does.
-  const mapJoints = attachMapJoints({ wasm, box: $('clip-mapping'), status: note, addFiles, applyTo, clips });
+  const mapJoints = attachMapJoints({ wasm, box: $('clip-mapping'), status: note, addFiles, applyTo });
 
   /** Name-guessed roles, revised now the list has changed (roles.js). */
   function guessRoles() {

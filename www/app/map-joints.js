@@ -22,9 +22,12 @@ export function jointNames(clip) {
 /**
  * Shows in `box` how `mapping` ({pairs: [[filterJoint, clipJoint]],
  * unmapped}) fits `clip` to `against` (e.g. "the shared filter"), with Go
- * on and Stop; resolves 'go' | 'stop'. Everything from a file is text.
+ * on and Stop; resolves 'go' | 'stop', or 'cancel' when the box is taken
+ * by another prompt or the clip leaves the list (`cancelMapping`).
+ * Everything from a file is text.
  */
 export function askMapping(box, clip, mapping, against) {
+  box.cancelMapping?.();
   box.replaceChildren();
   box.dataset.clipId = clip.id;
   const mappedBy = mapping.pairs.filter(([f, c]) => f !== c);
@@ -44,6 +47,7 @@ export function askMapping(box, clip, mapping, against) {
   return new Promise((resolve) => {
     go.addEventListener('click', () => resolve('go'), { once: true });
     stop.addEventListener('click', () => resolve('stop'), { once: true });
+    box.cancelMapping = () => resolve('cancel');
   });
 }
 
@@ -51,19 +55,30 @@ export function clearMapping(box) {
   box.replaceChildren();
   box.hidden = true;
   delete box.dataset.clipId;
+  delete box.cancelMapping;
+}
+
+/** Closes `box`'s prompt if it asks about clip `clipId` (it left the list):
+ *  its asker gets 'cancel', so queued prompts go on. */
+export function cancelMapping(box, clipId) {
+  if (box.dataset.clipId !== clipId) return;
+  const cancel = box.cancelMapping;
+  clearMapping(box);
+  cancel?.();
 }
 
 /**
  * The app's side. `box` is the prompt's element, `status(text, code)`
- * says what happened, `addFiles` / `applyTo` / `clips` are the app's.
+ * says what happened, `addFiles` / `applyTo` are the app's.
  * `offer(clip, filter)` puts "Map joints…" in the clip's row (after a
  * skeleton mismatch there); a clip with no file (a demo clip) gets none.
  */
-export function attachMapJoints({ wasm, box, status, addFiles, applyTo, clips }) {
-  let asking = null; // the clip whose prompt is open
+export function attachMapJoints({ wasm, box, status, addFiles, applyTo }) {
+  // Fitted copies by source clip and filter joints (a copy fits only the
+  // joints it was fitted to), each the promise of its loaded clip.
+  const copies = new Map();
 
   async function map(clip, filter) {
-    if (asking) clearMapping(box);
     let expected;
     let mapping;
     try {
@@ -73,33 +88,36 @@ export function attachMapJoints({ wasm, box, status, addFiles, applyTo, clips })
       status(e.message, e.code ?? 'app.map');
       return null;
     }
-    asking = clip;
     document.body.dataset.mappingPrompt = clip.name;
     const choice = await askMapping(box, clip, mapping, `the ${filter.attribute} filter`);
-    if (asking !== clip) return null; // another clip's prompt took the box
-    asking = null;
-    clearMapping(box);
+    // Another prompt took the box (it says what happens next).
+    if (choice === 'cancel' && !clip.removed) return null;
+    if (choice !== 'cancel') clearMapping(box);
     document.body.dataset.mappingChoice = choice;
     if (clip.removed) {
       status(`${clip.name} was removed from the list: not mapped`, 'app.mapping_removed');
       return null;
     }
-    if (choice === 'stop') {
+    if (choice !== 'go') {
       status(`${clip.name} was not mapped`, 'app.mapping_stopped');
       return null;
     }
-    let fitted;
-    try {
-      fitted = wasm.shareFitClip(clip.name, new Uint8Array(clip.source.bytes), expected);
-    } catch (e) {
-      status(e.message, e.code ?? 'app.map');
-      return null;
-    }
-    // Mapped before onto a filter of the same joints: that copy again.
-    let copy = [...clips.values()].find((c) => c.name === fitted.name && c.summary && !c.removed);
-    if (!copy) {
+    // Mapped before onto the same joints: that copy again (while it loads
+    // too, so a second Go on adds no second row), unless it was removed.
+    const key = `${clip.id}\n${expected.join('\n')}`;
+    let copy = await copies.get(key);
+    if (!copy || copy.removed) {
+      let fitted;
+      try {
+        fitted = wasm.shareFitClip(clip.name, new Uint8Array(clip.source.bytes), expected);
+      } catch (e) {
+        status(e.message, e.code ?? 'app.map');
+        return null;
+      }
       const bytes = new TextEncoder().encode(fitted.bvh).buffer;
-      [copy] = await addFiles([{ name: fitted.name, bytes, role: { role: 'test' } }]);
+      const loading = addFiles([{ name: fitted.name, bytes, role: { role: 'test' } }]).then(([c]) => c);
+      copies.set(key, loading);
+      copy = await loading;
     }
     if (!copy) return null; // its row says why it did not load
     status(`${clip.name} goes through the joint mapping as ${copy.name}`);

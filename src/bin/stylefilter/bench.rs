@@ -18,8 +18,9 @@ pub struct BenchArgs {
     /// Minimum timed seconds per workload.
     #[arg(long, default_value_t = 1.0)]
     min_secs: f64,
-    /// Time each workload as N separate calls with no warm-up and report
-    /// the fastest (N defaults to 1, the cold call alone): quick CI runs;
+    /// Time each workload as N separate calls, the first cold (no untimed
+    /// warm-up), and report the fastest (N defaults to 1, the cold call
+    /// alone): quick CI runs;
     /// the browser bench page's `cold=N`.
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "1")]
     cold: Option<u32>,

@@ -252,7 +252,8 @@ fn partial_sum(units: &[WorkUnit], whole: usize, within: f64) -> f64 {
     done + within.clamp(0.0, 1.0) * next
 }
 
-/// `part / total`, below 1 until Done says 1 (and 0 for an empty plan).
+/// `part / total` in 0..=1 (0 for an empty plan); it can reach 1 on the
+/// last step before Done, when the last unit's cycles are all run.
 fn share(part: f64, total: f64) -> f64 {
     if total > 0.0 && part.is_finite() {
         (part / total).clamp(0.0, 1.0)
