@@ -56,11 +56,14 @@ fn inspect_rejects_an_unknown_unit_flag() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown unit"));
 }
 
-#[test]
-fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
+/// `stylefilter bench --json ARGS --data fuzz/seeds` (tiny files: the
+/// motion workloads only), which must succeed; its JSON.
+fn bench_json_on_seeds(args: &[&str]) -> serde_json::Value {
     let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
     let out = Command::new(BIN)
-        .args(["bench", "--json", "--min-secs", "0", "--data", seeds])
+        .args(["bench", "--json"])
+        .args(args)
+        .args(["--data", seeds])
         .output()
         .unwrap();
     assert!(
@@ -68,7 +71,12 @@ fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
+    let json = bench_json_on_seeds(&["--min-secs", "0"]);
     assert!(json["input"]
         .as_str()
         .unwrap()
@@ -80,17 +88,7 @@ fn bench_times_the_largest_file_in_a_folder_and_prints_json() {
 
 #[test]
 fn bench_cold_times_every_workload_exactly_once() {
-    let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
-    let out = Command::new(BIN)
-        .args(["bench", "--json", "--cold", "--data", seeds])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let json = bench_json_on_seeds(&["--cold"]);
     let results = json["results"].as_array().unwrap();
     assert!(results.len() >= 4, "{results:?}");
     for r in results {
@@ -101,18 +99,10 @@ fn bench_cold_times_every_workload_exactly_once() {
 
 #[test]
 fn bench_cold_n_times_n_calls_and_reports_fastest_and_slowest() {
-    let seeds = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/seeds");
-    let out = Command::new(BIN)
-        .args(["bench", "--json", "--cold", "3", "--data", seeds])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for r in json["results"].as_array().unwrap() {
+    let json = bench_json_on_seeds(&["--cold", "3"]);
+    let results = json["results"].as_array().unwrap();
+    assert!(results.len() >= 4, "{results:?}");
+    for r in results {
         assert_eq!(r["iterations"], 3, "{r}");
         let fastest = r["secs_per_iter"].as_f64().unwrap();
         let slowest = r["slowest_secs"].as_f64().unwrap();
