@@ -210,6 +210,10 @@ async function main() {
       canvas.scrollIntoView({ block: 'nearest' });
       app.gridShown(cell);
     },
+    onToApp: (taken) => {
+      canvas.scrollIntoView({ block: 'nearest' });
+      return app.fromGrid(taken);
+    },
   });
   if (params.get('paper') === 'run') paper.start();
 

@@ -72,6 +72,25 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
     assert.match(text, /^HIERARCHY\n/);
     assert.match(text, /\nMOTION\nFrames: \d+\nFrame Time: /);
 
+    // α… takes the cell's filter and input clip into the app panel, where
+    // α moves the output and Export writes it.
+    await cell.locator('button.to-app').click();
+    await page.waitForFunction(() => document.body.dataset.view === 'output' && document.body.dataset.clip === 'dataset-1_run_normal_001.bvh' && document.body.dataset.outputAlpha, null, { timeout: 30_000 });
+    assert.equal(await page.locator('#filter option:checked').textContent(), 'elderish (paper grid)');
+    assert.equal(await page.locator('#apply-clip option:checked').textContent(), 'dataset-1_run_normal_001.bvh (test)');
+    const atOne = await page.evaluate(() => document.body.dataset.outputChecksum);
+    await page.locator('#alpha').fill('0.5');
+    await page.waitForFunction(() => document.body.dataset.outputAlpha === '0.5');
+    assert.notEqual(await page.evaluate(() => document.body.dataset.outputChecksum), atOne, 'α moves the output');
+    const [appBvh] = await Promise.all([page.waitForEvent('download'), page.locator('#export-bvh').click()]);
+    assert.equal(appBvh.suggestedFilename(), 'dataset-1_run_normal_001.elderish.bvh');
+    // Taken again: the listed clip is reused, not fetched and listed twice.
+    const clipRows = await page.locator('#clip-rows tr').count();
+    const applied = Number(await page.evaluate(() => document.body.dataset.applied));
+    await cell.locator('button.to-app').click();
+    await page.waitForFunction((n) => Number(document.body.dataset.applied) > n, applied, { timeout: 30_000 });
+    assert.equal(await page.locator('#clip-rows tr').count(), clipRows);
+
     // The grid becomes the paper's questionnaire: the designer opens with
     // its 42 stimuli, filters carried as share links, inputs as dataset URLs.
     await page.click('#paper-study:not([disabled])');

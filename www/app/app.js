@@ -701,8 +701,25 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     view.mode = 'output';
     body.dataset.view = 'output';
     $('view-mode').value = 'output';
-    note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply).`);
+    note(`Showing the grid's ${cell.attribute} filter on ${cell.inputName}; α, speed and show act on the filter and clip chosen here (Apply, or the cell's α… button).`);
   }
 
-  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, inputShown: inputPromise };
+  /** A grid cell's filter and input clip taken into this panel (paper.js
+   *  "α…"): listed as a filter and a test clip (the clip fetched from the
+   *  dataset folder unless a fetched copy is listed) and applied, so α,
+   *  speed, show and Export act on them. */
+  async function fromGrid({ attribute, filterBytes, clipName, baseUrl }) {
+    const id = `grid-${attribute}`;
+    addFilterEntry(id, attribute, filterBytes.slice().buffer, `${attribute} (paper grid)`);
+    let clip = [...clips.values()].find((c) => c.name === clipName && c.source.url && c.summary && !c.removed);
+    if (!clip) {
+      note(`Fetching ${clipName} for the grid's ${attribute} filter…`);
+      const [file] = await loadDataset({ baseUrl, names: [clipName], concurrency: 1 });
+      [clip] = await addFiles([{ ...file, role: { role: 'test' } }]);
+    }
+    if (!clip) return null; // its row says why it did not load
+    return applyTo(id, clip.id);
+  }
+
+  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, fromGrid, inputShown: inputPromise };
 }

@@ -38,8 +38,11 @@ function shareRows(rows, n) {
  * Builds the view in `container`. `player` is the main preview's Player,
  * `onOpen(cell)` is called after a cell was put in it, `showError(code,
  * text)` shows a banner, `baseUrl` is where the dataset's files are.
+ * `onToApp({attribute, filterBytes, clipName, baseUrl})`, when given, takes
+ * a cell's filter (its file, Uint8Array) and input clip into the app's
+ * panel, where α, speed and export act on them (a cell's "α…" button).
  */
-export function attachPaper({ container, wasm, player, baseUrl, showError, onOpen = () => {} }) {
+export function attachPaper({ container, wasm, player, baseUrl, showError, onOpen = () => {}, onToApp = null }) {
   const body = document.body;
   const axes = wasm.paperGridAxes();
   container.replaceChildren();
@@ -133,6 +136,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     bvh.addEventListener('click', () => exportFrom(cell.attribute, 'bvh', cell.content));
     img.addEventListener('click', () => openCell(cell));
     td.append(img, closure, open, bvh);
+    if (onToApp) {
+      const toApp = el('button', { type: 'button', class: 'to-app', title: 'Move α on this cell: its filter and input clip go to the app panel' }, 'α…');
+      toApp.addEventListener('click', () => cellToApp(cell, toApp));
+      td.append(toApp);
+    }
   }
 
   function openCell(cell) {
@@ -144,6 +152,20 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
       onOpen(cell);
     } catch (e) {
       showError(e?.code ?? 'paper.open', String(e?.message ?? e));
+    }
+  }
+
+  async function cellToApp(cell, button) {
+    const worker = workerOf.get(cell.attribute);
+    if (!worker) return;
+    button.disabled = true;
+    try {
+      const reply = await request(worker, PAPER_MSG.paperExport, { what: 'filter', attribute: cell.attribute });
+      await onToApp({ attribute: cell.attribute, filterBytes: reply.bytes, clipName: cell.inputName, baseUrl: baseInput.value });
+    } catch (e) {
+      showError(e?.code ?? 'paper.to_app', String(e?.message ?? e));
+    } finally {
+      button.disabled = false;
     }
   }
 
