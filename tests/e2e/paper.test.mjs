@@ -53,6 +53,10 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
     const grid = decodePng(await page.locator('#paper-grid').screenshot());
     const outputPixels = countColors(grid, OUTPUT_COLORS);
     assert.ok(outputPixels > 36 * 20, `output strokes in the grid: ${outputPixels}`);
+    // The grid (about 1,080 px) scrolls inside its section: the 1,000 px
+    // window does not scroll sideways.
+    const widths = await page.evaluate(() => ({ page: document.documentElement.scrollWidth, window: document.documentElement.clientWidth }));
+    assert.ok(widths.page <= widths.window, `page ${widths.page} px wide in a ${widths.window} px window`);
 
     // Open one cell in the main preview: input and output both drawn.
     const cell = page.locator('#paper-grid td.cell[data-attribute="elderish"][data-content="run"]');
