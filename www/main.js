@@ -33,7 +33,13 @@ const canvas = document.getElementById('view');
 
 let mainPanicked = false;
 
+/** Paints the controls under the preview (index.html held them back). */
+function showControls() {
+  document.documentElement.dataset.ui = 'shown';
+}
+
 function showBanner(code, text) {
+  showControls();
   banner.hidden = false;
   banner.textContent = `Error (${code}): ${text}`;
   body.dataset.error = code;
@@ -132,6 +138,8 @@ async function main() {
   // Marks of the way to the first frame: tests/e2e/load.test.mjs prints them.
   performance.mark('stylefilter:wasm-ready');
   const pageClip = firstClip();
+  // No demo frame comes first (?nodemo=1, ?output=, ?nodraw=1): nothing to wait for.
+  if (!pageClip || params.get('nodraw') === '1') showControls();
 
   // Nothing but the preview waits for the GPU: opening it takes seconds on
   // WebGPU under swiftshader, and the clip list, drops and training work
@@ -218,6 +226,8 @@ async function main() {
   if (params.get('paper') === 'run') paper.start();
 
   let shownOne = false;
+  // Animation frames begun since the first skeleton frame was drawn.
+  let framesSinceFirst = null;
   const tick = (nowMs) => {
     if (mainPanicked) return;
     const [w, h] = fitCanvas();
@@ -246,6 +256,17 @@ async function main() {
       body.dataset.firstFrameBackend = player.backend();
       body.dataset.firstFrameClip = player.inputName;
       performance.mark('stylefilter:first-frame');
+      framesSinceFirst = 0;
+    } else if (framesSinceFirst !== null && ++framesSinceFirst === 2) {
+      // When that frame was on screen: drawn is not shown, and under
+      // swiftshader the first frames' compositing takes 0.1 to 0.5 s (GPU
+      // process trace). Chromium begins no new frame while one still waits
+      // to be swapped, so the second animation frame after the drawn one
+      // begins after it was swapped (traced: 20 ms after the swap that
+      // showed it ended). The figure the load tests print.
+      body.dataset.firstShownMs = performance.now().toFixed(1);
+      performance.mark('stylefilter:first-shown');
+      showControls();
     }
     requestAnimationFrame(tick);
   };
@@ -274,6 +295,7 @@ async function main() {
 }
 
 main().catch((e) => {
+  showControls();
   if (!mainPanicked) {
     setStatus('failed');
     showBanner(e?.code ?? 'startup', String(e?.message ?? e));

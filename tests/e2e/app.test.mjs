@@ -85,7 +85,7 @@ for (const backend of APP_BACKENDS) {
       assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
       const marks = await opened.page.evaluate(() => performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
         .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`).join(', '));
-      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (GPU ready at ${state.playerReadyMs} ms; goal 3,000 ms; ${marks})`);
+      console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (${state.playerReadyMs ? `${backend} ready at ${state.playerReadyMs} ms` : `WebGL2 drawing, ${backend} not open yet`}; goal 3,000 ms; ${marks})`);
       assert.ok(Number(state.demoInputMs) > 0, `the page stamps when the demo plays: ${state.demoInputMs}`);
       assert.equal(state.clip, 'demo_walk_neutral');
       const drawn = Number(state.framesDrawn);

@@ -87,6 +87,29 @@ export async function launch(backend) {
   };
 }
 
+// An ordinary page from elsewhere (another origin, text and a link; no
+// canvas, no script), which a freshly started browser shows before the app
+// in the load figures: the app's first visit then starts in a running
+// browser, as a visitor's does. Measured here: under the WebGPU flags a
+// freshly started chromium takes 0.62 to 0.68 s to first paint even this
+// page (0.12 to 0.14 s on the next navigation; 0.1 s without the Vulkan
+// flags): that is the browser's own start (its compositor's first frames
+// on swiftshader), paid once, not the app's.
+const ORDINARY_PAGE = 'data:text/html,' + encodeURIComponent(
+  '<!doctype html><title>elsewhere</title><h1>Another page</h1><p>Some text with a <a href="#more">link</a>.</p>');
+
+/**
+ * Shows ORDINARY_PAGE in `page` until it has painted, then for `idleMs`
+ * more; resolves to its first contentful paint (ms from its navigation).
+ */
+export async function showOrdinaryPage(page, idleMs = 500) {
+  await page.goto(ORDINARY_PAGE);
+  await page.waitForFunction(() => performance.getEntriesByName('first-contentful-paint').length > 0, null, { timeout: 30_000 });
+  const paintMs = await page.evaluate(() => performance.getEntriesByName('first-contentful-paint')[0].startTime);
+  await new Promise((resolve) => setTimeout(resolve, idleMs));
+  return paintMs;
+}
+
 /** Opens `url` collecting console errors and uncaught exceptions. */
 export async function openPage(context, url) {
   const page = await context.newPage();
