@@ -2,7 +2,7 @@
 // clips: a broken file's row, a training clip while its job runs (the job
 // finishes, its filter stays), the clip on show with a prepared output
 // (the preview falls back to the next clip, focus moves to the next
-// Remove), a retrain that would need a removed clip, a Worker restarted
+// Remove), a clip removed while its output is prepared, a retrain that would need a removed clip, a Worker restarted
 // after a panic (the removed clips stay gone), and Clear list with its
 // confirm step. The Workers' own state is asked directly: a request naming
 // a removed clip is refused with workspace.unknown_clip by every Worker.
@@ -18,6 +18,7 @@ const NEUTRAL = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_normal_002.bvh
 const STYLED = ['dataset-1_walk_old_001.bvh', 'dataset-1_walk_old_002.bvh'];
 const TEST_CLIP = 'dataset-1_run_normal_001.bvh';
 const WRONG = 'dataset-1_bow_normal_001.bvh'; // a file dropped by mistake
+const LATE = 'dataset-1_kick_normal_001.bvh'; // removed while its output is prepared
 const REMOVED_WALK = STYLED[1];
 const BROKEN = { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n' };
 const LOADED = [...NEUTRAL, ...STYLED, TEST_CLIP, WRONG];
@@ -183,6 +184,63 @@ for (const backend of SUITE_BACKENDS) {
       const reply = (await seen()).slice(before).find((m) => m.type === 'clipRemoved' && m.clipId === ids[WRONG]);
       assert.deepEqual([reply.slot, reply.preparedDropped], [0, 1], 'Worker 0 dropped the prepared output with it');
       for (const a of await askEveryWorker(page, ids[WRONG])) assert.equal(a.code, 'workspace.unknown_clip', `Worker ${a.slot}`);
+      assert.deepEqual(errors, []);
+    });
+
+    test('a clip removed while its output is prepared for it: the output on show goes too, nothing stale is drawn', async () => {
+      // The pair on show: the test clip's output.
+      await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      let applied = Number(await page.evaluate(() => document.body.dataset.applied ?? 0));
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => Number(document.body.dataset.applied ?? 0) > n && document.body.dataset.view === 'output', applied, { timeout: 20_000 });
+      await settle(page);
+      assert.ok(await outputPixels(page) >= MIN_OUTPUT_PIXELS, 'the output is drawn');
+      await page.locator('#file-input').setInputFiles([file(LATE)]);
+      await page.waitForFunction((name) => [...globalThis.stylefilterApp.clips.values()].some((c) => c.name === name && c.summary), LATE);
+      const lateId = await page.evaluate((name) => [...globalThis.stylefilterApp.clips.values()].find((c) => c.name === name).id, LATE);
+      // The Worker's prepare reply is held until the clip is gone. The new
+      // pair is asked for the way the paper grid's α… and Map joints… do
+      // (the apply clip set, Apply run), so the old output stays on show
+      // while the new pair is prepared.
+      await page.evaluate(() => {
+        const { pool } = globalThis.stylefilterApp;
+        const request = pool.request;
+        let release;
+        const gate = new Promise((resolve) => { release = resolve; });
+        globalThis.heldPrepare = { sent: false, release, restore: () => { pool.request = request; } };
+        pool.request = function (i, type, ...rest) {
+          const reply = request.call(this, i, type, ...rest);
+          if (type !== 'prepare') return reply;
+          globalThis.heldPrepare.sent = true;
+          return reply.then(async (msg) => { await gate; return msg; });
+        };
+      });
+      applied = Number(await page.evaluate(() => document.body.dataset.applied ?? 0));
+      await page.evaluate((id) => {
+        document.getElementById('apply-clip').value = id;
+        globalThis.stylefilterApp.applyNow();
+      }, lateId);
+      await page.waitForFunction(() => globalThis.heldPrepare.sent);
+      assert.equal(await page.evaluate(() => document.body.dataset.view), 'output', 'the old output is on show meanwhile');
+      await removeButton(LATE).click();
+      assert.equal(await row(LATE).count(), 0);
+      await page.evaluate(() => { globalThis.heldPrepare.release(); globalThis.heldPrepare.restore(); });
+      // Applying ends (its line goes), with nothing shown for the gone clip.
+      await page.waitForFunction(() => !/^Preparing/.test(document.getElementById('app-status').textContent));
+      await settle(page);
+      const state = await page.evaluate(() => ({
+        clip: document.body.dataset.clip,
+        view: document.body.dataset.view,
+        output: globalThis.stylefilterApp.view.output,
+        applied: Number(document.body.dataset.applied ?? 0),
+      }));
+      assert.deepEqual(state, { clip: TEST_CLIP, view: 'input', output: null, applied }, 'the input stays, no output');
+      assert.ok(await outputPixels(page) < MIN_OUTPUT_PIXELS, 'no stale output is drawn');
+      assert.ok((await checkSkeletonPixels(page)).hasSkeleton, 'the input is drawn');
+      // Apply works again afterwards.
+      await page.locator('#apply-clip').selectOption({ label: `${TEST_CLIP} (test)` });
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => Number(document.body.dataset.applied ?? 0) > n && document.body.dataset.view === 'output', applied, { timeout: 20_000 });
       assert.deepEqual(errors, []);
     });
 

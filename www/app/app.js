@@ -405,10 +405,15 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
     const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
     const output = new wasm.AlphaOutput(msg.parts, msg.values);
-    // The old one goes once nothing shows it (view.output is replaced next).
+    // The old one goes, and leaves the player too: the new pair is shown
+    // next unless it was replaced or its clip removed meanwhile, and then
+    // a freed pair's output must not stay drawn with nothing behind it.
     const old = local.output;
     Object.assign(local, { filter: req.filter, clip: req.clip, output });
-    if (old && view.output?.local === old) view.output = null;
+    if (old && view.output?.local === old) {
+      view.output = null;
+      show(view.mode);
+    }
     old?.free();
     return output;
   }
