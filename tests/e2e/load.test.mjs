@@ -96,10 +96,7 @@ for (const backend of BACKENDS) {
       running = await launch(backend);
       await running.context.addInitScript(recordStart);
 
-      const page = await running.context.newPage();
-      const errors = [];
-      page.on('console', (m) => { if (m.type() === 'error') errors.push(`console.error: ${m.text()}`); });
-      page.on('pageerror', (e) => errors.push(`uncaught: ${e.message}`));
+      const { page, errors } = await openPage(running.context, 'about:blank');
       const paintMs = await showOrdinaryPage(page);
       await page.goto(`${live.base}?backend=${backend}`);
       lines.push(await measureLoad(page, backend, 'first visit'));
