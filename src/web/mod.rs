@@ -64,10 +64,20 @@ pub fn demo_names() -> Vec<String> {
 /// (radians for rotations) that the Worker can transfer.
 #[wasm_bindgen(js_name = demoClip)]
 pub fn demo_clip(name: &str, cycles: u32) -> Result<Object, JsValue> {
+    clip_object(&named_demo(name, cycles)?)
+}
+
+/// The same demo clip as BVH text, for what takes a clip as a file (the
+/// app's "Map joints…" fits a demo clip to a filter's skeleton from it).
+#[wasm_bindgen(js_name = demoBvh)]
+pub fn demo_bvh(name: &str, cycles: u32) -> Result<String, JsValue> {
+    Ok(crate::bvh::write(&named_demo(name, cycles)?))
+}
+
+fn named_demo(name: &str, cycles: u32) -> Result<crate::motion::Clip, JsValue> {
     let (content, style) = find_demo(name)
         .ok_or_else(|| js_error("param.invalid", &format!("no demo clip named {name:?}")))?;
-    let clip = make_demo_clip(content, style, cycles.clamp(1, 64) as usize);
-    clip_object(&clip)
+    Ok(make_demo_clip(content, style, cycles.clamp(1, 64) as usize))
 }
 
 /// A clip as JS sees it: `{name, skeletonJson, frameTimeSecs, channelCount,

@@ -71,9 +71,17 @@ export function cancelMapping(box, clipId) {
  * The app's side. `box` is the prompt's element, `status(text, code)`
  * says what happened, `addFiles` / `applyTo` are the app's.
  * `offer(clip, filter)` puts "Map joints…" in the clip's row (after a
- * skeleton mismatch there); a clip with no file (a demo clip) gets none.
+ * skeleton mismatch there): a file's clip is fitted from its bytes, a demo
+ * clip from its BVH text (wasm.demoBvh, the frames the list holds).
  */
 export function attachMapJoints({ wasm, box, status, addFiles, applyTo }) {
+  /** The clip as a BVH file's bytes (a Uint8Array), or null when it has none. */
+  function clipBytes(clip) {
+    if (clip.source?.bytes) return new Uint8Array(clip.source.bytes);
+    if (clip.source?.kind === 'demo') return new TextEncoder().encode(wasm.demoBvh(clip.source.name, clip.source.cycles));
+    return null;
+  }
+
   // Fitted copies by source clip and filter joints (a copy fits only the
   // joints it was fitted to), each the promise of its loaded clip.
   const copies = new Map();
@@ -109,7 +117,7 @@ export function attachMapJoints({ wasm, box, status, addFiles, applyTo }) {
     if (!copy || copy.removed) {
       let fitted;
       try {
-        fitted = wasm.shareFitClip(clip.name, new Uint8Array(clip.source.bytes), expected);
+        fitted = wasm.shareFitClip(clip.name, clipBytes(clip), expected);
       } catch (e) {
         status(e.message, e.code ?? 'app.map');
         return null;
@@ -125,7 +133,7 @@ export function attachMapJoints({ wasm, box, status, addFiles, applyTo }) {
   }
 
   function offer(clip, filter) {
-    if (!clip.source?.bytes || !filter) return;
+    if (!filter || !(clip.source?.bytes || clip.source?.kind === 'demo')) return;
     const cell = clip.row.querySelector('.status');
     const button = el('button', 'clip-map', 'Map joints…');
     button.title = `Fit ${clip.name} to the ${filter.attribute} filter's joints by name`;
