@@ -102,7 +102,7 @@ for (let round = 1; round <= rounds; round++) {
       if (cold) {
         const { browser, page } = await open();
         await page.goto(appUrl);
-        await measure(page, { round, backend, root, load: 'cold browser' });
+        await measure(page, { round, backend, root, load: 'freshly started browser' });
         await browser.close();
       }
       const { browser, page } = await open();
