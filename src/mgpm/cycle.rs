@@ -10,6 +10,41 @@ use std::f64::consts::PI;
 /// Bins of the phase-resampled cycle used for cross-correlation.
 const PHASE_BINS: usize = 64;
 
+/// d(τ) of [`cycle_length_frames`] for τ = 0..T (d(0) = 0): the mean
+/// squared distance between the centred poses τ frames apart.
+fn lag_differences(poses: &DMatrix<f64>) -> Vec<f64> {
+    let t_len = poses.nrows();
+    // The centred poses row-major: each lag compares whole rows, which a
+    // column-major matrix holds strided (and `row(t) - row(t + τ)` built a
+    // vector per pair: T²/2 allocations, 3.6 % of a native bench run's
+    // samples under perf). The sums run in the same order as that code's
+    // `norm_squared`, so the lengths are the same to the bit.
+    let dims = poses.ncols();
+    let mut centred = vec![0.0; t_len * dims];
+    for (d, column) in poses.column_iter().enumerate() {
+        let mean = column.mean();
+        for (t, v) in column.iter().enumerate() {
+            centred[t * dims + d] = v - mean;
+        }
+    }
+    let row = |t: usize| &centred[t * dims..(t + 1) * dims];
+    let mut diff = vec![0.0; t_len];
+    for (tau, diff_tau) in diff.iter_mut().enumerate().skip(1) {
+        let overlap = t_len - tau;
+        let mut sum = 0.0;
+        for t in 0..overlap {
+            let mut squared = 0.0;
+            for (a, b) in row(t).iter().zip(row(t + tau)) {
+                let v = a - b;
+                squared += v * v;
+            }
+            sum += squared;
+        }
+        *diff_tau = sum / overlap as f64;
+    }
+    diff
+}
+
 /// Cycle length in frames (fractional) of a T × D pose sequence.
 ///
 /// Method: the YIN difference function (de Cheveigné & Kawahara 2002) on
@@ -36,20 +71,7 @@ pub fn cycle_length_frames(poses: &DMatrix<f64>) -> Result<f64, MgpmError> {
             needed: 4,
         });
     }
-    let mut centred = poses.clone();
-    for mut column in centred.column_iter_mut() {
-        let mean = column.mean();
-        column.iter_mut().for_each(|v| *v -= mean);
-    }
-    let mut diff = vec![0.0; t_len];
-    for (tau, diff_tau) in diff.iter_mut().enumerate().skip(1) {
-        let overlap = t_len - tau;
-        let mut sum = 0.0;
-        for t in 0..overlap {
-            sum += (centred.row(t) - centred.row(t + tau)).norm_squared();
-        }
-        *diff_tau = sum / overlap as f64;
-    }
+    let diff = lag_differences(poses);
     let mut norm = vec![1.0; t_len];
     let mut cumulative = 0.0;
     for tau in 1..t_len {
@@ -288,6 +310,33 @@ pub(crate) mod tests {
                 + 0.3 * (2.0 * phi + 0.4 * d as f64).cos();
             base + 0.1 * d as f64 + noise * rng.next()
         })
+    }
+
+    #[test]
+    fn lag_differences_equal_the_row_difference_norms_to_the_bit() {
+        // The form the sums had before they went row-major.
+        for (frames, seed) in [(31, 3), (150, 7), (257, 11)] {
+            let poses = walk_like(frames, 29.5, 0.4, 0.05, seed);
+            let mut centred = poses.clone();
+            for mut column in centred.column_iter_mut() {
+                let mean = column.mean();
+                column.iter_mut().for_each(|v| *v -= mean);
+            }
+            let found = lag_differences(&poses);
+            assert_eq!(found.len(), frames);
+            assert_eq!(found[0], 0.0);
+            for (tau, &d) in found.iter().enumerate().skip(1) {
+                let overlap = frames - tau;
+                let sum: f64 = (0..overlap)
+                    .map(|t| (centred.row(t) - centred.row(t + tau)).norm_squared())
+                    .fold(0.0, |acc, v| acc + v);
+                assert_eq!(
+                    d.to_bits(),
+                    (sum / overlap as f64).to_bits(),
+                    "frames {frames}, lag {tau}"
+                );
+            }
+        }
     }
 
     #[test]
