@@ -18,7 +18,7 @@
 // `git archive main | tar -x -C /tmp/base`, build or copy its pkg/, then
 // `node scripts/first-frame.mjs /tmp/base .`.
 import { resolve } from 'node:path';
-import { launch, showOrdinaryPage, waitForFrames } from '../tests/e2e/harness.mjs';
+import { launch, showOrdinaryPage, stylefilterMarks, waitForFrames } from '../tests/e2e/harness.mjs';
 import { startServer } from './serve.mjs';
 import { median, takeOption } from './args.mjs';
 
@@ -68,12 +68,8 @@ async function measure(page, { round, backend, root, load }) {
   await waitForFrames(page, 1);
   await page.waitForFunction(() => document.body.dataset.firstShownMs || document.body.dataset.error, null, { timeout: 60_000 });
   const state = await waitForFrames(page, 1);
-  const detail = await page.evaluate(() => {
-    const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
-      .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`);
-    const calls = Object.entries(globalThis.firstFrameCalls ?? {}).map(([k, v]) => `${k} ${v}`);
-    return [...marks, ...calls].join(', ');
-  });
+  const calls = await page.evaluate(() => Object.entries(globalThis.firstFrameCalls ?? {}).map(([k, v]) => `${k} ${v}`));
+  const detail = [...await stylefilterMarks(page), ...calls].join(', ');
   const ms = Number(state.firstShownMs);
   record(`${backend} ${root} ${load}`, ms);
   record(`${backend} ${root} ${load} (drawn)`, Number(state.firstFrameMs));

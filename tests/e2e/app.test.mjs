@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { BACKENDS, checkSkeletonPixels, openPage, outputMask, outputPixels, skipWithoutShared, useServedBrowser } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, openPage, outputMask, outputPixels, skipWithoutShared, stylefilterMarks, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const SHARED = join(REPO_ROOT, '..', 'shared');
@@ -83,8 +83,7 @@ for (const backend of APP_BACKENDS) {
       await opened.page.waitForFunction(() => document.body.dataset.demoInputMs !== undefined || document.body.dataset.error, null, { timeout: 20_000 });
       const state = await opened.page.evaluate(() => ({ ...document.body.dataset }));
       assert.equal(state.error, undefined, await opened.page.locator('#banner').textContent());
-      const marks = await opened.page.evaluate(() => performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
-        .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`).join(', '));
+      const marks = (await stylefilterMarks(opened.page)).join(', ');
       console.log(`# ${backend}: demo input playing ${state.demoInputMs} ms after navigation (${state.playerReadyMs ? `${backend} ready at ${state.playerReadyMs} ms` : `WebGL2 drawing, ${backend} not open yet`}; goal 3,000 ms; ${marks})`);
       assert.ok(Number(state.demoInputMs) > 0, `the page stamps when the demo plays: ${state.demoInputMs}`);
       assert.equal(state.clip, 'demo_walk_neutral');

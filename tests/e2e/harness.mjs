@@ -110,6 +110,13 @@ export async function showOrdinaryPage(page, idleMs = 500) {
   return paintMs;
 }
 
+/** The page's performance marks of its way to the first frame (index.html
+ *  and main.js set them), as ["NAME ms", ...] in time order. */
+export function stylefilterMarks(page) {
+  return page.evaluate(() => performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
+    .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`));
+}
+
 /** Opens `url` collecting console errors and uncaught exceptions. */
 export async function openPage(context, url) {
   const page = await context.newPage();

@@ -13,7 +13,7 @@
 // drawn: www/app/gpu-start.js), and wgpu draws with those.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { BACKENDS, launch, openPage, showOrdinaryPage, useServedBrowser, waitForFrames } from './harness.mjs';
+import { BACKENDS, launch, openPage, showOrdinaryPage, stylefilterMarks, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // Counts the page's adapter and device requests (www/app/early-gpu.js
 // hands wgpu the ones index.html made as the page began), and records when
@@ -44,11 +44,10 @@ async function measureLoad(page, backend, label) {
   const nav = await page.evaluate(() => {
     const n = performance.getEntriesByType('navigation')[0];
     const wasm = performance.getEntriesByType('resource').find((r) => r.name.endsWith('.wasm'));
-    // main.js and index.html mark the way there (wasm, adapter, GPU open).
-    const marks = performance.getEntriesByType('mark').filter((m) => m.name.startsWith('stylefilter:'))
-      .map((m) => `${m.name.slice('stylefilter:'.length)} ${m.startTime.toFixed(0)}`);
-    return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null, marks };
+    return { responseEnd: n.responseEnd, domContentLoaded: n.domContentLoadedEventEnd, wasmEnd: wasm?.responseEnd ?? null };
   });
+  // main.js and index.html mark the way there (wasm, adapter, GPU open).
+  const marks = await stylefilterMarks(page);
   assert.ok(Number.isFinite(drawnMs) && drawnMs > nav.responseEnd, `drawn ${state.firstFrameMs} ms`);
   assert.ok(Number.isFinite(shownMs) && shownMs >= drawnMs, `shown ${state.firstShownMs} ms, drawn ${state.firstFrameMs} ms`);
   // The controls were held back until that frame was on screen (or the
@@ -69,7 +68,7 @@ async function measureLoad(page, backend, label) {
   assert.equal(await page.locator('#view-early').count(), 0, 'no stacked canvas once the requested backend draws');
   if (backend === 'webgpu') assert.ok(Number(state.finalFrameMs) >= drawnMs, `final ${state.finalFrameMs} ms`);
   return `${label}: first frame on screen ${shownMs.toFixed(0)} ms (drawn ${drawnMs.toFixed(0)} ms${by}; document ${nav.responseEnd.toFixed(0)} ms, ` +
-    `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms; ${nav.marks.join(', ')})`;
+    `DOMContentLoaded ${nav.domContentLoaded.toFixed(0)} ms, wasm fetched ${nav.wasmEnd?.toFixed(0)} ms; ${marks.join(', ')})`;
 }
 
 for (const backend of BACKENDS) {

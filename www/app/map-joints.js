@@ -7,12 +7,7 @@
 // still leaves) as a test clip `NAME.mapped.bvh` and applies the filter to
 // it; the original clip and its row stay as they were.
 
-function el(tag, className, text = '') {
-  const node = document.createElement(tag);
-  if (className) node.className = className;
-  if (text) node.textContent = text;
-  return node;
-}
+import { el } from './dom.js';
 
 /** The clip's joint names from its summary's skeleton JSON. */
 export function jointNames(clip) {

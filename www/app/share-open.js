@@ -4,17 +4,11 @@
 // the unmapped joints and chooses "Go on" or "Stop". `#r=` downloads the
 // recipe's clips and retrains in a Worker. A broken link shows its message
 // as text; the caller then carries on as if there were no link.
+import { el } from './dom.js';
 import { fetchFile } from './dataset.js';
 import { askMapping, clearMapping, jointNames } from './map-joints.js';
 
 const $ = (id) => document.getElementById(id);
-
-function el(tag, className, text = '') {
-  const node = document.createElement(tag);
-  if (className) node.className = className;
-  if (text) node.textContent = text;
-  return node;
-}
 
 /** The link in the page's URL, or null (`#f=…` / `#r=…` only). */
 export function linkInLocation(hash = location.hash) {

@@ -9,12 +9,7 @@
 // its #r= recipe link. Links and labels are set as text; the SVG is shown
 // as an <img> from a Blob URL, never parsed into the page.
 
-function el(tag, className, text = '') {
-  const node = document.createElement(tag);
-  if (className) node.className = className;
-  if (text) node.textContent = text;
-  return node;
-}
+import { el } from './dom.js';
 
 /** The recipe job of a filter whose every training clip came from a URL. */
 export function recipeJob(filter) {
