@@ -91,6 +91,59 @@ pub fn guess_from_file_name(file_name: &str) -> Option<NameGuess> {
     })
 }
 
+/// The content of clips whose names say nothing usable about it: they
+/// phase-match with each other.
+pub const UNNAMED_CONTENT: &str = "default";
+
+/// The content each clip of one training performs, decided over the whole
+/// set: `clips` holds (file name, role, content the user gave).
+///
+/// What the user says decides. A content read from a file name holds only
+/// where the set has both a neutral and a styled clip under it: a name such
+/// as `me_walking2.bvh` or Xia's `old_13_000.bvh` parses as
+/// `content_style[_take]` but does not name a content that pairs with
+/// anything, and trusting it would split clips the user meant to train
+/// together. Every clip left without a content joins [`UNNAMED_CONTENT`],
+/// so neutral and styled clips with uninformative names train together,
+/// while the dataset's `walk`/`run` names still group by content.
+pub fn training_contents(clips: &[(&str, &Role, Option<&str>)]) -> Vec<String> {
+    let given = |c: Option<&str>| {
+        c.map(str::trim)
+            .filter(|c| !c.is_empty())
+            .map(str::to_string)
+    };
+    // Candidate content per clip: given, else the name's, else none.
+    let candidates: Vec<(Option<String>, bool)> = clips
+        .iter()
+        .map(|(name, _, content)| match given(*content) {
+            Some(c) => (Some(c), true),
+            None => (guess_from_file_name(name).map(|g| g.content), false),
+        })
+        .collect();
+    let paired = |content: &str| {
+        let mut neutral = false;
+        let mut styled = false;
+        for ((_, role, _), (candidate, _)) in clips.iter().zip(&candidates) {
+            if candidate.as_deref() != Some(content) {
+                continue;
+            }
+            match role {
+                Role::Neutral => neutral = true,
+                Role::Styled { .. } => styled = true,
+                Role::Test => {}
+            }
+        }
+        neutral && styled
+    };
+    candidates
+        .iter()
+        .map(|(candidate, is_given)| match candidate {
+            Some(c) if *is_given || paired(c) => c.clone(),
+            _ => UNNAMED_CONTENT.to_string(),
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +184,54 @@ mod tests {
         assert_eq!(attribute_for_style("masculinity"), "masculine");
         assert_eq!(attribute_for_style("sad"), "sad-looking");
         assert_eq!(attribute_for_style("Happy"), "happy-looking");
+    }
+
+    fn contents(clips: &[(&str, Role, Option<&str>)]) -> Vec<String> {
+        let refs: Vec<(&str, &Role, Option<&str>)> =
+            clips.iter().map(|(n, r, c)| (*n, r, *c)).collect();
+        training_contents(&refs)
+    }
+
+    fn styled(attribute: &str) -> Role {
+        Role::Styled {
+            attribute: attribute.into(),
+        }
+    }
+
+    #[test]
+    fn uninformative_names_train_as_one_content() {
+        let got = contents(&[
+            ("me_walking.bvh", Role::Neutral, None),
+            ("me_walking2.bvh", Role::Neutral, None),
+            ("grandpa.bvh", styled("elderly"), None),
+        ]);
+        assert_eq!(got, vec![UNNAMED_CONTENT; 3]);
+        // Xia's naming parses as content_style_take, but "neutral" and
+        // "old" are not contents that pair.
+        let got = contents(&[
+            ("neutral_01_000.bvh", Role::Neutral, None),
+            ("old_13_000.bvh", styled("old"), None),
+        ]);
+        assert_eq!(got, vec![UNNAMED_CONTENT; 2]);
+    }
+
+    #[test]
+    fn dataset_names_still_group_by_content_and_given_contents_win() {
+        let got = contents(&[
+            ("dataset-1_walk_normal_001.bvh", Role::Neutral, None),
+            ("dataset-1_walk_old_001.bvh", styled("elderish"), None),
+            ("dataset-1_run_normal_001.bvh", Role::Neutral, None),
+            ("dataset-1_run_old_001.bvh", styled("elderish"), None),
+            // A lone take of a content joins the unnamed content.
+            ("dataset-1_bow_normal_001.bvh", Role::Neutral, None),
+        ]);
+        assert_eq!(got, ["walk", "walk", "run", "run", UNNAMED_CONTENT]);
+        let got = contents(&[
+            ("a.bvh", Role::Neutral, Some(" stroll ")),
+            ("b.bvh", styled("sad"), Some("stroll")),
+            ("dataset-1_walk_normal_001.bvh", Role::Neutral, Some("")),
+            ("dataset-1_walk_sad_001.bvh", styled("sad"), None),
+        ]);
+        assert_eq!(got, ["stroll", "stroll", "walk", "walk"]);
     }
 }

@@ -11,8 +11,9 @@ use super::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use super::{decode_link, filter_link, filter_qr_link, CodecError, Kind, ShareLink, Shared};
 use crate::filter::{Preset, StyleFilter};
 use crate::motion::Clip;
+use crate::roles::{training_contents, Role};
 use crate::skeleton::{Channel, Joint};
-use crate::workspace::files::{content_of, filter_file_bytes, read_filter_file};
+use crate::workspace::files::{filter_file_bytes, read_filter_file};
 use crate::Error;
 
 /// Screen pixels per QR module: a version-40 code (177 modules + the quiet
@@ -84,11 +85,13 @@ pub fn filter_file_share(
 pub struct JobClip {
     pub url: String,
     pub role: RecipeRole,
+    /// The content the user set, if any.
+    pub content: Option<String>,
 }
 
 /// The recipe of a training job whose clips all came from public URLs:
 /// `clips` in the job's order (that order is part of training), contents
-/// guessed from the file names exactly as the Worker guesses them, so the
+/// decided exactly as the Worker decides them ([`training_contents`]), so the
 /// receiver's training sees what the sender's did.
 pub fn job_recipe(
     attribute: &str,
@@ -121,15 +124,28 @@ pub fn job_recipe(
             reason: "the clips do not come from one site".into(),
         });
     }
+    let roles: Vec<Role> = clips
+        .iter()
+        .map(|c| match c.role {
+            RecipeRole::Neutral => Role::Neutral,
+            RecipeRole::Styled => Role::Styled {
+                attribute: attribute.to_string(),
+            },
+        })
+        .collect();
+    let keys: Vec<(&str, &Role, Option<&str>)> = clips
+        .iter()
+        .zip(&roles)
+        .map(|(c, role)| (&c.url[base.len()..], role, c.content.as_deref()))
+        .collect();
+    let contents = training_contents(&keys);
     let clips = clips
         .iter()
-        .map(|c| {
-            let path = c.url[base.len()..].to_string();
-            RecipeClip {
-                content: content_of(&path),
-                path,
-                role: c.role,
-            }
+        .zip(contents)
+        .map(|(c, content)| RecipeClip {
+            content,
+            path: c.url[base.len()..].to_string(),
+            role: c.role,
         })
         .collect();
     Ok(Recipe {

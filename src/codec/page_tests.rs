@@ -172,6 +172,7 @@ fn job(urls: &[&str]) -> Vec<JobClip> {
             } else {
                 RecipeRole::Styled
             },
+            content: None,
         })
         .collect()
 }

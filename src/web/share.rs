@@ -76,10 +76,13 @@ struct JobClipJson {
     url: String,
     /// `neutral` or `styled`.
     role: String,
+    /// The content the user set in the clip's row, if any.
+    #[serde(default)]
+    content: Option<String>,
 }
 
 /// The `#r=` link of a training job given as JSON `{attribute, preset,
-/// gpCycles?, clips: [{url, role}]}` (clips in the job's order).
+/// gpCycles?, clips: [{url, role, content?}]}` (clips in the job's order).
 #[wasm_bindgen(js_name = shareRecipeLink)]
 pub fn share_recipe_link(job_json: &str, page_url: &str) -> Result<Object, JsValue> {
     let bad = |reason: String| js_error("param.invalid", &format!("recipe job: {reason}"));
@@ -95,7 +98,11 @@ pub fn share_recipe_link(job_json: &str, page_url: &str) -> Result<Object, JsVal
                 "styled" => RecipeRole::Styled,
                 other => return Err(bad(format!("role {other:?}"))),
             };
-            Ok(JobClip { url: c.url, role })
+            Ok(JobClip {
+                url: c.url,
+                role,
+                content: c.content,
+            })
         })
         .collect::<Result<Vec<_>, JsValue>>()?;
     job_recipe(&job.attribute, preset, job.gp_cycles, &clips)

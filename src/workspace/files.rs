@@ -4,26 +4,29 @@
 
 use super::WorkspaceError;
 use crate::filter::{Applied, ApplyOptions, SpeedMode, StyleFilter, TrainingClip};
-use crate::roles::{guess_from_file_name, Role};
+use crate::roles::{training_contents, Role};
 use crate::{bvh, Clip, Error};
 
-/// The content a clip performs, from its file name (`walk` for
-/// `dataset-1_walk_old_001.bvh`); `default` when the name says nothing, so
-/// unnamed clips still phase-match with each other.
-pub fn content_of(clip_name: &str) -> String {
-    guess_from_file_name(clip_name).map_or_else(|| "default".to_string(), |g| g.content)
-}
-
-/// A clip with its role, content guessed from the name unless given.
-pub fn training_clip(clip: Clip, role: Role, content: Option<String>) -> TrainingClip {
-    let content = content
-        .filter(|c| !c.trim().is_empty())
-        .unwrap_or_else(|| content_of(&clip.name));
-    TrainingClip {
-        clip,
-        content,
-        role,
-    }
+/// Training clips with their roles, each content decided over the whole set
+/// ([`training_contents`]: what the user gave, else the name's where it
+/// pairs neutral with styled, else one shared content).
+pub fn training_clips(clips: Vec<(Clip, Role, Option<String>)>) -> Vec<TrainingClip> {
+    let contents = {
+        let keys: Vec<(&str, &Role, Option<&str>)> = clips
+            .iter()
+            .map(|(clip, role, content)| (clip.name.as_str(), role, content.as_deref()))
+            .collect();
+        training_contents(&keys)
+    };
+    clips
+        .into_iter()
+        .zip(contents)
+        .map(|((clip, role, _), content)| TrainingClip {
+            clip,
+            content,
+            role,
+        })
+        .collect()
 }
 
 /// The filter file: compact JSON with exact float round trips (serde_json's

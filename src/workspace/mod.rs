@@ -206,13 +206,10 @@ impl Workspace {
                 // features), so a clip removed from the list meanwhile
                 // leaves the job running.
                 let clip = self.clip(&s.clip_id)?.clone();
-                Ok(files::training_clip(
-                    clip,
-                    s.role.clone(),
-                    s.content.clone(),
-                ))
+                Ok((clip, s.role.clone(), s.content.clone()))
             })
             .collect::<Result<Vec<_>, Error>>()?;
+        let clips = files::training_clips(clips);
         let mut learn = LearnParams::preset(params.preset);
         if let Some(cycles) = params.gp_cycles {
             learn.gp_cycles = cycles;

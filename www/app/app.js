@@ -125,7 +125,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       edited.role = r;
       edited.roleSource = 'user';
       refreshSelects();
-    }, (clipId) => removal.removeClip(clipId));
+    }, (clipId) => removal.removeClip(clipId), (clipId, content) => {
+      clips.get(clipId).content = content || null;
+    });
     clips.set(id, clip);
     removal.listChanged();
     const loaded = pool.ensureClip(0, clip).then((msg) => {
@@ -260,7 +262,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     return [...byAttribute].map(([attribute, styled]) => ({
       attribute,
-      specs: [...neutral, ...styled].map((c) => ({ clip: c, role: c.role.role, attribute: c.role.attribute })),
+      specs: [...neutral, ...styled].map((c) => ({ clip: c, role: c.role.role, attribute: c.role.attribute, ...(c.content ? { content: c.content } : {}) })),
     }));
   }
 
@@ -281,7 +283,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // Train pressed again while a set still trains with the same settings
     // would only queue the same work twice: that set is left to its
     // running job (new preset or cycles train anew).
-    const key = (attribute, specs, params) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null]), params]);
+    const key = (attribute, specs, params) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null, s.content ?? null]), params]);
     const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs, j.runParams)));
     const params = trainParams();
     const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs, params)));

@@ -1,5 +1,5 @@
 // The clip list: one table row per clip with its summary, warnings, an
-// editable role and a Remove button. Everything from a file is set as
+// editable role and content, and a Remove button. Everything from a file is set as
 // text (never innerHTML).
 
 const ROLES = [
@@ -18,8 +18,9 @@ function cell(row, className, text = '') {
 
 /** A new row for `clip` ({id, name}), in the loading state; its Remove
  *  button calls `onRemove(clipId)` (from the start: a wrong file can go
- *  before it has loaded). */
-export function addClipRow(tbody, clip, onRoleChange, onRemove) {
+ *  before it has loaded); its content field calls `onContentChange(clipId,
+ *  text)` (empty: decided by the core, src/roles.rs training_contents). */
+export function addClipRow(tbody, clip, onRoleChange, onRemove, onContentChange) {
   const row = document.createElement('tr');
   row.dataset.clipId = clip.id;
   row.dataset.state = 'loading';
@@ -39,7 +40,14 @@ export function addClipRow(tbody, clip, onRoleChange, onRemove) {
   attribute.className = 'attribute';
   attribute.placeholder = 'attribute';
   attribute.setAttribute('aria-label', `style attribute of ${clip.name}`);
-  roleCell.append(select, attribute);
+  const content = document.createElement('input');
+  content.className = 'content';
+  content.placeholder = 'content';
+  content.size = 8;
+  content.title = 'What the clip performs (walk, run…). Clips are phase-matched within a content. Empty: names such as x_walk_old_001.bvh group where they pair a neutral with a styled take; all other clips train together.';
+  content.setAttribute('aria-label', `content of ${clip.name}`);
+  content.addEventListener('input', () => onContentChange(clip.id, content.value.trim()));
+  roleCell.append(select, attribute, content);
   const changed = () => {
     attribute.hidden = select.value !== 'styled';
     onRoleChange(clip.id, roleFromInputs(select, attribute));

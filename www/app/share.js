@@ -19,7 +19,7 @@ export function recipeJob(filter) {
     attribute: filter.attribute,
     preset: filter.params.preset,
     ...(filter.params.gpCycles ? { gpCycles: filter.params.gpCycles } : {}),
-    clips: specs.map((s) => ({ url: s.clip.source.url, role: s.role })),
+    clips: specs.map((s) => ({ url: s.clip.source.url, role: s.role, ...(s.content ? { content: s.content } : {}) })),
   };
 }
 

@@ -33,6 +33,13 @@ enum Command {
         styled: Vec<PathBuf>,
         #[arg(long)]
         attribute: Option<String>,
+        /// The content the clips perform, for phase matching: `CONTENT` for
+        /// every clip, or `FILE=CONTENT` for one (FILE as given or its file
+        /// name). Without it, file names such as `x_walk_old_001.bvh` group
+        /// clips where they pair a neutral with a styled take; all other
+        /// clips train together as one content.
+        #[arg(long, num_args = 1..)]
+        content: Vec<String>,
         /// paper (the paper's method exactly) or unified.
         #[arg(long, default_value = "paper")]
         preset: String,
@@ -118,10 +125,11 @@ pub fn main() -> ExitCode {
             neutral,
             styled,
             attribute,
+            content,
             preset,
             output,
         } => learning::parse_preset(&preset)
-            .and_then(|p| learning::train(&neutral, &styled, attribute, p, &output)),
+            .and_then(|p| learning::train(&neutral, &styled, attribute, &content, p, &output)),
         Command::Apply {
             filter,
             input,

@@ -13,7 +13,7 @@ use stylefilter::filter::{
 use stylefilter::roles::{guess_from_file_name, Role};
 // Shared with the browser's Worker, so both write the same files.
 use stylefilter::workspace::files::{
-    apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clip,
+    apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clips,
 };
 use stylefilter::{bvh, Clip};
 
@@ -106,18 +106,54 @@ pub fn parse_speed(name: &str) -> Result<SpeedMode> {
     })
 }
 
+/// The content `--content` gives one clip: a `FILE=CONTENT` entry naming
+/// the path as given or its file name wins over a plain `CONTENT`.
+fn content_for(path: &Path, contents: &[String]) -> Result<Option<String>> {
+    let file_name = path.file_name().map(|n| n.to_string_lossy());
+    let mut all = None;
+    for entry in contents {
+        match entry.split_once('=') {
+            Some((file, content)) => {
+                if Path::new(file) == path || file_name.as_deref() == Some(file) {
+                    return Ok(Some(content.to_string()));
+                }
+            }
+            None if all.is_some() => bail!(
+                "--content: {entry:?} and {:?} both name every clip's content",
+                all.unwrap_or_default()
+            ),
+            None => all = Some(entry.clone()),
+        }
+    }
+    Ok(all)
+}
+
 /// `stylefilter train`.
 pub fn train(
     neutral: &[PathBuf],
     styled: &[PathBuf],
     attribute: Option<String>,
+    contents: &[String],
     preset: Preset,
     output: &Path,
 ) -> Result<()> {
     let started = Instant::now();
+    // A FILE=CONTENT entry that names no clip is a typo, not a no-op.
+    for entry in contents {
+        if let Some((file, _)) = entry.split_once('=') {
+            let named = neutral.iter().chain(styled).any(|p| {
+                Path::new(file) == p.as_path()
+                    || p.file_name().map(|n| n.to_string_lossy()).as_deref() == Some(file)
+            });
+            if !named {
+                bail!("--content {entry:?}: {file} is not one of the --neutral or --styled clips");
+            }
+        }
+    }
     let mut clips = Vec::new();
     for path in neutral {
-        clips.push(training_clip(read_clip(path)?, Role::Neutral, None));
+        let content = content_for(path, contents)?;
+        clips.push((read_clip(path)?, Role::Neutral, content));
     }
     for path in styled {
         let clip = read_clip(path)?;
@@ -127,8 +163,10 @@ pub fn train(
                 _ => "styled".to_string(),
             }
         });
-        clips.push(training_clip(clip, Role::Styled { attribute }, None));
+        let content = content_for(path, contents)?;
+        clips.push((clip, Role::Styled { attribute }, content));
     }
+    let clips = training_clips(clips);
     let read_secs = started.elapsed().as_secs_f64();
     let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
     let mut stage_started = Instant::now();

@@ -110,10 +110,14 @@ pub(super) fn prepare_groups(
         }
     }
     // A content teaches the filter only when both groups perform it.
+    let unpaired = unpaired_summary(&groups);
     groups.retain(|g| g.labels.contains(&0) && g.labels.contains(&1));
     if groups.is_empty() {
         return Err(FilterError::NotEnoughClips {
-            what: "a content with both a neutral and a styled clip".into(),
+            what: format!(
+                "a neutral and a styled clip of the same content, but {unpaired}; \
+                 give them one content (the clip row's content field, or --content)"
+            ),
         }
         .into());
     }
@@ -125,6 +129,28 @@ pub(super) fn prepare_groups(
         groups,
         layout_names: (root_name, joint_names),
     })
+}
+
+/// What each content has, in a user's words: `content "walk" has only
+/// neutral clips (a.bvh, b.bvh); content "run" has only styled clips (c.bvh)`.
+fn unpaired_summary(groups: &[ContentGroup]) -> String {
+    let lonely: Vec<String> = groups
+        .iter()
+        .filter(|g| !(g.labels.contains(&0) && g.labels.contains(&1)))
+        .map(|g| {
+            let kind = if g.labels.contains(&0) {
+                "neutral"
+            } else {
+                "styled"
+            };
+            format!(
+                "content \"{}\" has only {kind} clips ({})",
+                g.content,
+                g.names.join(", ")
+            )
+        })
+        .collect();
+    lonely.join("; ")
 }
 
 /// The MGPM holds the gauge on the first neutral motion; putting neutral
