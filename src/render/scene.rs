@@ -6,11 +6,17 @@
 //! Side by side splits the canvas into two viewports that share one orbit
 //! camera (framed for half the width), so a drag turns both alike and the
 //! two skeletons stay comparable pose for pose.
+//!
+//! Following (the default): the camera's target is relative to the
+//! figure's ground point ([`PoseTrack::follow_point`]) and is framed on the
+//! figure's own extent ([`figure_bounds`]), so a walker that crosses the
+//! room stays in view at the size of its body, whatever the user orbited,
+//! panned or zoomed. Each pane follows its own figure.
 
 use super::camera::OrbitCamera;
 use super::geometry::{
-    bone_segments, clip_from_world, ground_grid, push_point_squares, push_segment_quads, Aabb,
-    LineStyle, Vertex, Viewport, PALETTE,
+    clip_from_world, ground_grid, push_point_squares, push_segment_quads, Aabb, LineStyle, Vertex,
+    Viewport, PALETTE,
 };
 use super::track::{PoseTrack, PoseView};
 
@@ -124,6 +130,17 @@ pub fn scene_bounds(input: &PoseTrack, output: Option<&PoseTrack>) -> Aabb {
     bounds
 }
 
+/// The box a following camera fits: both figures' extents about their
+/// ground points over all their frames.
+pub fn figure_bounds(input: &PoseTrack, output: Option<&PoseTrack>) -> Aabb {
+    let mut bounds = input.figure_bounds;
+    if let Some(out) = output.filter(|o| !o.figure_bounds.is_empty()) {
+        bounds.include(&out.figure_bounds.min);
+        bounds.include(&out.figure_bounds.max);
+    }
+    bounds
+}
+
 /// The aspect ratio the camera should be framed for.
 pub fn framing_aspect(layout: Layout, has_output: bool, canvas: &Viewport) -> f64 {
     let rect = pane_rects(layout, has_output, canvas)[0];
@@ -135,6 +152,9 @@ pub fn framing_aspect(layout: Layout, has_output: bool, canvas: &Viewport) -> f6
 pub struct SceneOptions<'a> {
     pub layout: Layout,
     pub trails: bool,
+    /// The camera's target is relative to each pane's figure (see the
+    /// module doc); off, it is in world space.
+    pub follow: bool,
     pub style: &'a LineStyle,
 }
 
@@ -164,9 +184,14 @@ pub fn scene_panes(
                 width_px: rect.width_px.max(1.0),
                 height_px: rect.height_px.max(1.0),
             };
+            let mut camera = *camera;
+            if options.follow {
+                let (first, _) = &shown[0];
+                camera.target_world += first.track.follow_point(first.frame).coords;
+            }
             Pane {
                 rect,
-                vertices: pane_vertices(&shown, &bounds, camera, &viewport, options),
+                vertices: pane_vertices(&shown, &bounds, &camera, &viewport, options),
             }
         })
         .collect()
@@ -213,11 +238,17 @@ fn push_skeleton(
     style: &LineStyle,
     colors: &SkeletonColors,
 ) {
-    let bones = bone_segments(pose.parents, pose.joints_world, pose.end_sites_world);
-    push_segment_quads(out, &bones, m, viewport, style.bone_width_px, colors.bone);
+    push_segment_quads(
+        out,
+        &pose.bones(),
+        m,
+        viewport,
+        style.bone_width_px,
+        colors.bone,
+    );
     push_point_squares(
         out,
-        pose.joints_world,
+        &pose.shown_joints(),
         m,
         viewport,
         style.joint_size_px,

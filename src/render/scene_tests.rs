@@ -24,6 +24,7 @@ fn options(layout: Layout, trails: bool) -> SceneOptions<'static> {
     SceneOptions {
         layout,
         trails,
+        follow: false,
         style: &LINE_STYLE,
     }
 }
@@ -200,4 +201,68 @@ fn layout_names_round_trip() {
         assert_eq!(Layout::parse(layout.name()), Some(layout));
     }
     assert_eq!(Layout::parse("sideways"), None);
+}
+
+/// The vertices' x range in NDC for one colour.
+fn ndc_x_range(vertices: &[Vertex], color: [f32; 4]) -> (f32, f32) {
+    vertices
+        .iter()
+        .filter(|v| v.color_srgb == color)
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v.position_ndc[0]), hi.max(v.position_ndc[0]))
+        })
+}
+
+#[test]
+fn a_following_camera_keeps_the_figure_centred_as_it_travels() {
+    let (input, _) = tracks();
+    let camera = OrbitCamera::framing(&input.figure_bounds, CANVAS.aspect());
+    let opts = SceneOptions {
+        follow: true,
+        ..options(Layout::Overlay, false)
+    };
+    let last = input.frame_count() - 1;
+    let centre = |frame| {
+        let panes = scene_panes(
+            Shown {
+                track: &input,
+                frame,
+            },
+            None,
+            &camera,
+            &CANVAS,
+            &opts,
+        );
+        let (lo, hi) = ndc_x_range(&panes[0].vertices, INPUT_COLORS.bone);
+        assert!(
+            lo >= -1.0 && hi <= 1.0,
+            "frame {frame}: bones {lo}..{hi} leave the view"
+        );
+        0.5 * (lo + hi)
+    };
+    let (first, end) = (centre(0), centre(last));
+    assert!(
+        (first - end).abs() < 0.25,
+        "the figure stays near the centre: {first} then {end}"
+    );
+    // The control: the same camera in world space loses the walker.
+    let still = SceneOptions {
+        follow: false,
+        ..opts
+    };
+    let panes = scene_panes(
+        Shown {
+            track: &input,
+            frame: last,
+        },
+        None,
+        &camera,
+        &CANVAS,
+        &still,
+    );
+    let (lo, hi) = ndc_x_range(&panes[0].vertices, INPUT_COLORS.bone);
+    assert!(
+        lo > 1.0 || hi < -1.0 || (0.5 * (lo + hi) - first).abs() > 0.5,
+        "without following, the walker has moved off: {lo}..{hi}"
+    );
 }

@@ -8,7 +8,7 @@
 //! the ground line, so a stooped or bouncier output reads as such. Text is
 //! escaped: clip names come from files.
 
-use super::geometry::{bone_segments, PALETTE};
+use super::geometry::PALETTE;
 use super::scene::{Layout, SkeletonColors, INPUT_COLORS, OUTPUT_COLORS};
 use super::track::PoseTrack;
 use nalgebra::{Point2, Point3, Vector3};
@@ -76,7 +76,7 @@ fn figure(track: &PoseTrack, key_frames: usize, colors: &'static SkeletonColors)
         .into_iter()
         .filter_map(|f| track.pose(f))
         .map(|pose| {
-            bone_segments(pose.parents, pose.joints_world, pose.end_sites_world)
+            pose.bones()
                 .iter()
                 .map(|[a, b]| [to_2d(a), to_2d(b)])
                 .filter(|[a, b]| a.iter().chain(b.iter()).all(|c| c.is_finite()))

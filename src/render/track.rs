@@ -6,6 +6,7 @@
 //! frames of 22 joints).
 
 use super::geometry::Aabb;
+use crate::features::PoseLayout;
 use crate::kinematics::{pose_into, Pose};
 use crate::motion::Clip;
 use nalgebra::Point3;
@@ -20,9 +21,19 @@ pub struct PoseTrack {
     joints_world: Vec<Point3<f64>>,
     /// `frame * joints + joint`; `None` where the joint has no end site.
     end_sites_world: Vec<Option<Point3<f64>>>,
-    /// Over every frame, so the camera stays still while the clip plays.
+    /// The drawn joints over every frame: what a still camera fits.
     pub bounds: Aabb,
-    /// The first root joint, whose path the trail draws.
+    /// The drawn joints relative to the figure's ground point
+    /// ([`PoseTrack::follow_point`]) over every frame: what a camera that
+    /// follows the figure fits, however far the figure travels.
+    pub figure_bounds: Aabb,
+    /// Per joint, whether it is drawn. The motion root's ancestors are not:
+    /// they only carry translation (a BVH root left at the floor origin
+    /// while the hips carry the motion), and drawn they add a long bone
+    /// from the origin and a box that dwarfs the figure.
+    shown: Vec<bool>,
+    /// The motion root (`features::PoseLayout`): its path is the trail and
+    /// what the camera follows.
     root: Option<usize>,
 }
 
@@ -32,6 +43,38 @@ pub struct PoseView<'a> {
     pub parents: &'a [Option<usize>],
     pub joints_world: &'a [Point3<f64>],
     pub end_sites_world: &'a [Option<Point3<f64>>],
+    /// Per joint, whether it is drawn (see [`PoseTrack`]).
+    pub shown: &'a [bool],
+}
+
+impl PoseView<'_> {
+    /// Bones between drawn joints and to their end sites.
+    pub fn bones(&self) -> Vec<[Point3<f64>; 2]> {
+        let shown = |j: usize| self.shown.get(j).copied().unwrap_or(true);
+        let to_parent = self.parents.iter().enumerate().filter_map(|(i, parent)| {
+            let parent = (*parent)?;
+            (shown(i) && shown(parent))
+                .then(|| Some([*self.joints_world.get(parent)?, *self.joints_world.get(i)?]))?
+        });
+        let to_end = self
+            .end_sites_world
+            .iter()
+            .enumerate()
+            .filter_map(|(i, end)| {
+                shown(i).then(|| Some([*self.joints_world.get(i)?, (*end)?]))?
+            });
+        to_parent.chain(to_end).collect()
+    }
+
+    /// The drawn joints' positions.
+    pub fn shown_joints(&self) -> Vec<Point3<f64>> {
+        self.joints_world
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| self.shown.get(*j).copied().unwrap_or(true))
+            .map(|(_, p)| *p)
+            .collect()
+    }
 }
 
 impl PoseTrack {
@@ -44,6 +87,8 @@ impl PoseTrack {
             joints_world: Vec::new(),
             end_sites_world: Vec::new(),
             bounds: Aabb::default(),
+            figure_bounds: Aabb::default(),
+            shown: Vec::new(),
             root: None,
         };
         track.refill(clip, &mut Pose::with_capacity_for(&clip.skeleton));
@@ -60,28 +105,63 @@ impl PoseTrack {
         self.end_sites_world.clear();
         self.joints_world.reserve(frames * joints);
         self.end_sites_world.reserve(frames * joints);
-        let mut bounds = Aabb::default();
         for frame in 0..frames {
             pose_into(clip, frame, pose);
-            for t in &pose.world_from_joint {
-                let p = Point3::from(t.translation.vector);
-                bounds.include(&p);
-                self.joints_world.push(p);
-            }
-            for end in &pose.end_site_positions {
-                if let Some(p) = end {
-                    bounds.include(p);
-                }
-                self.end_sites_world.push(*end);
-            }
+            self.joints_world.extend(
+                pose.world_from_joint
+                    .iter()
+                    .map(|t| Point3::from(t.translation.vector)),
+            );
+            self.end_sites_world
+                .extend_from_slice(&pose.end_site_positions);
         }
         self.parents.clear();
         self.parents
             .extend(clip.skeleton.joints.iter().map(|j| j.parent));
         self.frame_time_secs = clip.frame_time_secs;
         self.frame_count = frames;
+        // The layout's descent reads only the root chain's channels: cheap
+        // beside the forward kinematics above.
+        let layout = PoseLayout::for_clip(clip, false).ok();
+        self.root = layout.as_ref().map(|l| l.motion_root);
+        self.shown.clear();
+        self.shown.resize(joints, true);
+        for &a in layout.iter().flat_map(|l| &l.root_ancestors) {
+            self.shown[a] = false;
+        }
+        let mut bounds = Aabb::default();
+        let mut figure_bounds = Aabb::default();
+        for frame in 0..frames {
+            let ground = self.follow_point(frame).coords;
+            let range = frame * joints..(frame + 1) * joints;
+            let points = self.joints_world[range.clone()]
+                .iter()
+                .zip(&self.shown)
+                .filter(|(_, &shown)| shown)
+                .map(|(p, _)| p)
+                .chain(self.end_sites_world[range].iter().flatten());
+            for p in points {
+                bounds.include(p);
+                figure_bounds.include(&(p - ground));
+            }
+        }
         self.bounds = bounds;
-        self.root = clip.skeleton.roots().next();
+        self.figure_bounds = figure_bounds;
+    }
+
+    /// The motion root's point on the ground plane (`y = 0`) at `frame`
+    /// (clamped): a following camera's target moves with it. The origin
+    /// for an empty track.
+    pub fn follow_point(&self, frame: usize) -> Point3<f64> {
+        let (Some(root), Some(last)) = (self.root, self.frame_count.checked_sub(1)) else {
+            return Point3::origin();
+        };
+        let p = self.joints_world[frame.min(last) * self.joint_count() + root];
+        if p.iter().all(|c| c.is_finite()) {
+            Point3::new(p.x, 0.0, p.z)
+        } else {
+            Point3::origin()
+        }
     }
 
     pub fn frame_count(&self) -> usize {
@@ -105,6 +185,7 @@ impl PoseTrack {
             parents: &self.parents,
             joints_world: &self.joints_world[range.clone()],
             end_sites_world: &self.end_sites_world[range],
+            shown: &self.shown,
         })
     }
 
@@ -224,5 +305,53 @@ mod tests {
         assert!(track.pose(0).is_none());
         assert!(track.root_trail(0.0).is_empty());
         assert!(track.bounds.is_empty());
+    }
+
+    /// A BVH root left at the origin (all channels zero) whose child, the
+    /// hips, walks 4 m along x: the Bandai Namco files' shape.
+    fn anchored_walker() -> Clip {
+        let mut text = String::from(
+            "HIERARCHY\nROOT joint_Root\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n\
+             JOINT Hips\n {\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n\
+             JOINT Spine\n  {\n   OFFSET 0 50 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 60 0\n   }\n  }\n\
+             JOINT Leg\n  {\n   OFFSET 0 -10 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 -80 0\n   }\n  }\n }\n}\n\
+             MOTION\nFrames: 41\nFrame Time: 0.0333333\n",
+        );
+        for f in 0..41 {
+            let x = 10.0 * f as f64;
+            let swing = 20.0 * (f as f64 * 0.3).sin();
+            text.push_str(&format!(
+                "0 0 0 0 0 0 {x} 95 0 0 0 0 0 {swing} 0 0 {swing} 0\n"
+            ));
+        }
+        crate::bvh::parse_bytes("anchored.bvh", text.as_bytes())
+            .unwrap()
+            .clip
+    }
+
+    #[test]
+    fn a_root_left_at_the_origin_is_not_drawn_nor_framed() {
+        let track = PoseTrack::from_clip(&anchored_walker());
+        let view = track.pose(20).unwrap();
+        assert_eq!(view.shown, &[false, true, true, true]);
+        // No bone from the origin to the hips: hips-spine, hips-leg and
+        // their two end sites.
+        assert_eq!(view.bones().len(), 4);
+        assert_eq!(view.shown_joints().len(), 3);
+        assert!(
+            track.bounds.min.x >= -1e-9,
+            "the origin root is not in the bounds"
+        );
+        assert!((track.bounds.max.y - 205.0).abs() < 1e-9);
+        // The figure about its ground point: the body, not the 4 m path.
+        let f = track.figure_bounds;
+        let width = f.max.x - f.min.x;
+        assert!(width < 60.0, "figure width {width} (the path is 400)");
+        assert!((f.max.y - f.min.y - 200.0).abs() < 1.0, "{f:?}");
+        assert!((track.follow_point(40).x - 400.0).abs() < 1e-9);
+        assert_eq!(track.follow_point(40).y, 0.0);
+        // The trail is the hips' path.
+        let trail = track.root_trail(0.0);
+        assert!((trail.last().unwrap()[1].x - 400.0).abs() < 1e-9);
     }
 }

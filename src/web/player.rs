@@ -27,7 +27,8 @@ use crate::render::geometry::{Viewport, LINE_STYLE};
 use crate::render::gpu::{BackendChoice, Renderer};
 use crate::render::playback::Playback;
 use crate::render::scene::{
-    framing_aspect, output_frame_for, scene_bounds, scene_panes, Layout, SceneOptions, Shown,
+    figure_bounds, framing_aspect, output_frame_for, scene_bounds, scene_panes, Layout,
+    SceneOptions, Shown,
 };
 use crate::render::track::PoseTrack;
 use crate::skeleton::Skeleton;
@@ -50,8 +51,10 @@ pub struct Player {
     playback: Playback,
     camera: OrbitCamera,
     /// Once the user orbits, pans or zooms, auto-framing stops until
-    /// `resetCamera` or a new input.
+    /// `resetCamera` or a new input (the camera still follows the figure).
     camera_moved: bool,
+    /// The camera's target moves with the figure (`render::scene`).
+    follow: bool,
     gestures: PointerGestures,
     layout: Layout,
     trails: bool,
@@ -110,6 +113,7 @@ pub fn player_with_renderer(renderer: GpuRenderer) -> Player {
         playback: Playback::new(0, 1.0 / 30.0),
         camera: OrbitCamera::framing(&Default::default(), aspect),
         camera_moved: false,
+        follow: true,
         gestures: PointerGestures::default(),
         layout: Layout::Overlay,
         trails: false,
@@ -254,10 +258,18 @@ impl Player {
             (Some(input), true) if input.frame_count() > 0 => {
                 let output = self.output.as_ref().filter(|o| o.frame_count() > 0);
                 if !self.camera_moved {
-                    self.camera = OrbitCamera::framing(
-                        &scene_bounds(input, output),
-                        framing_aspect(self.layout, output.is_some(), &canvas),
-                    );
+                    let aspect = framing_aspect(self.layout, output.is_some(), &canvas);
+                    let scene = scene_bounds(input, output);
+                    self.camera = if self.follow {
+                        let mut camera =
+                            OrbitCamera::framing(&figure_bounds(input, output), aspect);
+                        // Near and far hold the whole path's grid, not
+                        // only the figure.
+                        camera.scene_radius = camera.scene_radius.max(scene.radius());
+                        camera
+                    } else {
+                        OrbitCamera::framing(&scene, aspect)
+                    };
                 }
                 let shown_out = output.map(|o| Shown {
                     track: o,
@@ -266,6 +278,7 @@ impl Player {
                 let options = SceneOptions {
                     layout: self.layout,
                     trails: self.trails,
+                    follow: self.follow,
                     style: &LINE_STYLE,
                 };
                 let shown_in = Shown {
@@ -548,6 +561,19 @@ impl Player {
     #[wasm_bindgen(js_name = resetCamera)]
     pub fn reset_camera(&mut self) {
         self.camera_moved = false;
+    }
+
+    /// Whether the camera follows the figure (on by default); switching
+    /// frames again, since the framed box changes.
+    #[wasm_bindgen(js_name = setFollow)]
+    pub fn set_follow(&mut self, follow: bool) {
+        self.follow = follow;
+        self.camera_moved = false;
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn follow(&self) -> bool {
+        self.follow
     }
 
     /// Frames presented so far (tests wait on it).

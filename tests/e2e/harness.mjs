@@ -264,3 +264,24 @@ export async function checkSkeletonPixels(page, selector = '#view') {
   const counts = countPixels(decodePng(png));
   return { ...counts, hasSkeleton: counts.skeleton >= MIN_SKELETON_PIXELS };
 }
+
+/**
+ * The box of the skeleton-coloured pixels (input colours, or `colors`) in
+ * a screenshot of `selector`, as fractions of the canvas: {top, bottom,
+ * left, right, height, width, count}; null when there are fewer than
+ * MIN_SKELETON_PIXELS of them.
+ */
+export async function skeletonBox(page, selector = '#view', colors = SKELETON_COLORS) {
+  const { width, height, rgba } = decodePng(await page.locator(selector).screenshot());
+  let top = height, bottom = -1, left = width, right = -1, count = 0;
+  for (let y = 0; y < height; y++) {
+    for (let x = 0; x < width; x++) {
+      if (!colors.some((c) => near(rgba, 4 * (y * width + x), c, MATCH_TOLERANCE))) continue;
+      count++;
+      top = Math.min(top, y); bottom = Math.max(bottom, y);
+      left = Math.min(left, x); right = Math.max(right, x);
+    }
+  }
+  if (count < MIN_SKELETON_PIXELS) return null;
+  return { top: top / height, bottom: (bottom + 1) / height, left: left / width, right: (right + 1) / width, height: (bottom + 1 - top) / height, width: (right + 1 - left) / width, count };
+}

@@ -1,6 +1,6 @@
 // Keyboard transport for the preview: Space plays or pauses, the left and
 // right arrows step one frame (with Shift, ten), Home goes to the first
-// frame. Keys act when the focus is on the page itself or on the canvas
+// frame, F frames the figure again. Keys act when the focus is on the page itself or on the canvas
 // (which takes the focus when clicked, with a visible ring): in a text
 // field, a select, a slider or on a button the keys keep their own meaning
 // (Space presses a focused button; arrows move a focused slider).
@@ -30,6 +30,8 @@ export function attachKeys(player, canvas) {
       player.stepFrames((e.key === 'ArrowLeft' ? -1 : 1) * (e.shiftKey ? 10 : 1));
     } else if (e.key === 'Home') {
       player.seekFrame(0);
+    } else if (e.key === 'f' || e.key === 'F') {
+      player.resetCamera();
     } else {
       return;
     }

@@ -1,5 +1,6 @@
 // The preview's controls: transport (play/pause, step, scrub, loop, speed,
-// frame counter), layout (overlay / side by side), trails, camera reset, and
+// frame counter), layout (overlay / side by side), trails, follow, camera
+// reset (the button, a double click, F in keys.js), and
 // pointer/wheel input forwarded to the wasm Player (the camera maths lives
 // in src/render/camera.rs). The Player keeps all state; this file only
 // turns DOM events into Player calls and shows what the Player reports.
@@ -40,8 +41,18 @@ export function attachPreview(player, canvas, container) {
   const trailsBox = el('input', { type: 'checkbox', id: 'trails' });
   const trailsLabel = el('label', {}, ' trails');
   trailsLabel.prepend(trailsBox);
-  const reset = el('button', { type: 'button', id: 'reset-camera' }, 'Frame');
-  container.append(playButton, back, fwd, scrub, counter, loopLabel, speed, layout, trailsLabel, reset);
+  const followBox = el('input', { type: 'checkbox', id: 'follow' });
+  followBox.checked = player.follow;
+  const followLabel = el('label', { title: 'The camera moves with the figure, so a walker stays in view whatever you orbit, pan or zoom' }, ' follow');
+  followLabel.prepend(followBox);
+  const reset = el('button', { type: 'button', id: 'reset-camera', title: 'Frame the figure again (F, or double-click the view)' }, 'Frame');
+  playButton.title = 'Play or pause (Space)';
+  back.title = 'Previous frame (←; Shift+← ten)';
+  fwd.title = 'Next frame (→; Shift+→ ten)';
+  scrub.title = 'Frame (Home: the first)';
+  layout.title = 'Input and output in one view, or side by side (input left, output right)';
+  trailsBox.title = 'Draw the path of the figure on the floor';
+  container.append(playButton, back, fwd, scrub, counter, loopLabel, speed, layout, trailsLabel, followLabel, reset);
 
   playButton.addEventListener('click', () => (player.playing ? player.pause() : player.play()));
   back.addEventListener('click', () => player.stepFrames(-1));
@@ -51,7 +62,9 @@ export function attachPreview(player, canvas, container) {
   speed.addEventListener('change', () => player.setSpeed(Number(speed.value)));
   layout.addEventListener('change', () => player.setLayout(layout.value));
   trailsBox.addEventListener('change', () => player.setTrails(trailsBox.checked));
+  followBox.addEventListener('change', () => player.setFollow(followBox.checked));
   reset.addEventListener('click', () => player.resetCamera());
+  canvas.addEventListener('dblclick', () => player.resetCamera());
 
   // Pointer input in device pixels relative to the canvas, as the Player's
   // viewport is. Capture keeps a drag alive when it leaves the canvas.
