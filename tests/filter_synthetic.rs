@@ -342,6 +342,24 @@ fn alpha_zero_returns_the_input_and_poses_are_linear_in_alpha() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(worst < 1e-9, "alpha 0 changed a channel by {worst}");
+    // Timing follows the strength as poses do (speed factor ratio^α): at
+    // α 0 every speed mode keeps the input's frame time and frame count.
+    assert!((filter.step_ratio - 1.0).abs() > 1e-3, "the filter retimes");
+    for speed in [SpeedMode::FrameTime, SpeedMode::Resample, SpeedMode::Keep] {
+        let still = applied.output(&ApplyOptions { alpha: 0.0, speed }).unwrap();
+        assert_eq!(still.frame_time_secs, input.frame_time_secs, "{speed:?}");
+        assert_eq!(still.values, out.values, "{speed:?}");
+    }
+    for alpha in [0.5, 1.0, 2.0] {
+        let timed = applied
+            .output(&ApplyOptions {
+                alpha,
+                speed: SpeedMode::FrameTime,
+            })
+            .unwrap();
+        let want = input.frame_time_secs / filter.step_ratio.powf(alpha);
+        assert!((timed.frame_time_secs - want).abs() < 1e-12, "α {alpha}");
+    }
     // Pose vectors (the paper preset's absolute exp-maps) are affine in α.
     let (p0, p1, p_half, p2) = (
         applied.poses(0.0),

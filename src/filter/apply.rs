@@ -13,7 +13,11 @@ use serde::{Deserialize, Serialize};
 mod parts;
 pub use parts::{AppliedParts, OutputSpec, PartsHeader};
 
-/// How the output's speed follows the step-size ratio.
+/// How the output's speed follows the step-size ratio `r`. The timing
+/// follows the strength as the pose does: the speed factor is `r^α`, so
+/// α 0 keeps the input's timing exactly, α 1 is the filter's full ratio
+/// and α 2 doubles the change on a log scale (the ratio is a rate, so it
+/// scales multiplicatively, as poses scale additively).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
 pub enum SpeedMode {
@@ -190,6 +194,16 @@ impl Applied {
         poses
     }
 
+    /// The speed factor at strength `alpha`: `step_ratio^alpha` (see
+    /// [`SpeedMode`]); exactly 1 at α 0.
+    pub fn speed_factor(&self, alpha: f64) -> f64 {
+        if alpha == 0.0 {
+            1.0
+        } else {
+            self.step_ratio.powf(alpha)
+        }
+    }
+
     /// The filtered clip: same skeleton and channel layout as the input,
     /// heading and root path kept, timing per `options.speed`.
     pub fn output(&self, options: &ApplyOptions) -> Result<Clip, Error> {
@@ -212,9 +226,12 @@ impl Applied {
         options.check()?;
         self.output_values_into(options.alpha, values)?;
         let frame_time_secs = self.features.frame_time_secs;
+        let speed = self.speed_factor(options.alpha);
         match options.speed {
             SpeedMode::Keep => Ok(frame_time_secs),
-            SpeedMode::FrameTime => Ok(self.template.frame_time_secs / self.step_ratio),
+            // At α 0 the factor is exactly 1: the input's own frame time.
+            SpeedMode::FrameTime => Ok(self.template.frame_time_secs / speed),
+            SpeedMode::Resample if speed == 1.0 => Ok(frame_time_secs),
             SpeedMode::Resample => {
                 let clip = Clip {
                     name: self.template.name.clone(),
@@ -222,7 +239,7 @@ impl Applied {
                     frame_time_secs,
                     values: std::mem::take(values),
                 };
-                let clip = crate::retime::resample_by_speed(&clip, self.step_ratio)?;
+                let clip = crate::retime::resample_by_speed(&clip, speed)?;
                 *values = clip.values;
                 Ok(clip.frame_time_secs)
             }

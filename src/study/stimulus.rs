@@ -109,8 +109,8 @@ mod tests {
             moved > 1e-3,
             "alpha 1.5 changes the motion (max change {moved})"
         );
-        // The paper's timing: fps_out = fps_in * step ratio.
-        let want = input.frame_time_secs / filter.step_ratio;
+        // The paper's timing, following the strength: fps_out = fps_in * ratio^α.
+        let want = input.frame_time_secs / filter.step_ratio.powf(1.5);
         assert!((out.frame_time_secs - want).abs() < 1e-12);
         let still = filtered_clip(&input, &filter, 0.0).unwrap();
         let drift = still
@@ -121,6 +121,7 @@ mod tests {
             .fold(0.0, f64::max);
         // Round trip through exp-map features and back: 1e-6 rad / cm.
         assert!(drift < 1e-6, "alpha 0 reproduces the input (drift {drift})");
+        assert_eq!(still.frame_time_secs, input.frame_time_secs);
     }
 
     #[test]
