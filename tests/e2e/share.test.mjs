@@ -340,20 +340,32 @@ describe('share links', { skip }, () => {
     }
   });
 
-  test('a hostile link shows its message as text and the page keeps working', async () => {
-    for (const [fragment, code, message] of [
+  test('a hostile or damaged link says so as text, with the reason one click away, and the page keeps working', async () => {
+    const DAMAGED = /^This link is damaged or incomplete: copy it again\.$/;
+    // Two characters changed in the middle of a real link.
+    const payload = TINY_LINK.split('#f=')[1];
+    const mid = Math.floor(payload.length / 2);
+    const swap = (c) => (c === 'A' ? 'B' : 'A');
+    const altered = `${payload.slice(0, mid)}${swap(payload[mid])}${swap(payload[mid + 1])}${payload.slice(mid + 2)}`;
+    for (const [fragment, code, detail] of [
       ['#f=AAAAAAAAAAAA', 'codec.magic', /not a style filter link/],
-      ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url.*incomplete or altered: copy the whole link again/],
-      // A link cut short when copied: the page says what to do about it.
-      [`#f=${TINY_LINK.split('#f=')[1].slice(0, -1)}`, 'codec.truncated', /cut short.*incomplete or altered: copy the whole link again\.$/],
+      ['#r=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E', 'codec.base64', /not base64url/],
+      // A link cut short when copied.
+      [`#f=${payload.slice(0, -1)}`, 'codec.truncated', /cut short/],
+      [`#f=${altered}`, null, /./],
     ]) {
       const opened = await openPage(live.browser.context, `${live.base}?backend=webgl2${fragment}`);
       const p = opened.page;
       await p.waitForFunction(() => document.body.dataset.shareError, null, { timeout: 15_000 });
       const status = p.locator('#share-status');
-      assert.equal(await status.getAttribute('data-code'), code);
-      assert.match(await status.textContent(), message);
+      if (code) assert.equal(await status.getAttribute('data-code'), code);
+      assert.match(await status.textContent(), DAMAGED, fragment);
       assert.equal(await status.locator('*').count(), 0, 'the message is text, not markup');
+      const more = p.locator('#share-detail');
+      assert.ok(await more.isVisible(), 'the decoder reason is offered');
+      await more.locator('summary').click();
+      assert.match(await p.locator('#share-detail-text').textContent(), detail);
+      assert.equal(await p.locator('#share-detail-text *').count(), 0, 'the detail is text too');
       // The page carries on as without a link: the demo plays.
       await p.waitForFunction(() => ['input', 'output'].includes(document.body.dataset.demo), null, { timeout: 20_000 });
       assert.deepEqual(opened.errors, []);

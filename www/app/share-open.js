@@ -15,13 +15,22 @@ export function linkInLocation(hash = location.hash) {
   return /^#[fr]=/.test(hash) ? hash : null;
 }
 
-// Decoder codes of a link damaged on the way (src/codec/envelope.rs).
-const DAMAGED_CODES = new Set(['codec.base64', 'codec.truncated', 'codec.inflate']);
-
-function status(text, code = '') {
+function status(text, code = '', detail = '') {
   const line = $('share-status');
   line.textContent = text;
   line.dataset.code = code;
+  const box = $('share-detail');
+  box.hidden = !detail;
+  box.open = false;
+  $('share-detail-text').textContent = detail;
+}
+
+/** What a user is told of a link the decoder refused: the link is damaged
+ *  (a character changed or lost in copying; the decoder's reason, whatever
+ *  part it tripped on, is one click away), or it is from a newer release. */
+function linkRefused(e) {
+  if (e.code === 'codec.version') return 'This link was made by a newer version of Style Filter: open it there, or ask for a filter file.';
+  return 'This link is damaged or incomplete: copy it again.';
 }
 
 export function attachShareOpen({ wasm, app }) {
@@ -96,10 +105,10 @@ export function attachShareOpen({ wasm, app }) {
     try {
       opened = wasm.shareOpenLink(link);
     } catch (e) {
-      // Most such links were cut short when copied (a chat wrapping it, a
-      // partial selection): say so, beside the decoder's exact reason.
-      const hint = DAMAGED_CODES.has(e.code) ? ' The link looks incomplete or altered: copy the whole link again.' : '';
-      status(`This share link cannot be opened: ${String(e.message).replace(/\.$/, '')}.${hint}`, e.code ?? 'share.link');
+      // Most such links were cut short or altered when copied (a chat
+      // wrapping it, a partial selection): whichever check the damage
+      // trips, a user is told that, with the decoder's reason as detail.
+      status(linkRefused(e), e.code ?? 'share.link', String(e.message));
       body.dataset.shareError = e.code ?? 'share.link';
       return false;
     }
