@@ -96,17 +96,30 @@ for (const backend of APP_BACKENDS) {
       const out = await outputPixels(opened.page);
       assert.ok(out > MIN_OUTPUT_PIXELS, `the filtered demo is drawn (${out} output pixels)`);
 
-      // Then the user's own walks: they take over training from the demo's
-      // (another skeleton, which made the job fail), the demo clips stay as test clips.
+      // Then the user's own walks: the demo makes way (its clips leave the
+      // list, its filter the menu), the preview shows the user's clip, and
+      // "Show the demo" brings the demo back.
       await opened.page.locator('#file-input').setInputFiles(PICKED.map((name) => ({ name, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, name)) })));
-      await opened.page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 6, null, { timeout: 20_000 });
+      await opened.page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 2, null, { timeout: 20_000 });
+      const rowNames = () => opened.page.locator('#clip-rows td.name').allTextContents();
+      assert.deepEqual(await rowNames(), PICKED);
+      assert.equal(await opened.page.locator('#filter option').count(), 0, 'the demo filter left the menu');
+      assert.equal(await opened.page.locator('#jobs li').count(), 0, 'and its job row');
+      await opened.page.waitForFunction((name) => document.body.dataset.clip === name, PICKED[0], { timeout: 10_000 });
       const roleOf = (name) => opened.page.locator(`#clip-rows tr:has(td.name:text-is("${name}")) .role-select`).inputValue();
-      assert.equal(await roleOf('demo_walk_neutral'), 'test');
-      assert.equal(await roleOf('demo_walk_old'), 'test');
       assert.equal(await roleOf(PICKED[0]), 'neutral');
       await opened.page.locator('#train').click();
       const specs = await opened.page.evaluate(() => [...globalThis.stylefilterApp.jobs.values()].at(-1).specs.map((s) => `${s.clip.name}:${s.role}`));
       assert.deepEqual(specs, [`${PICKED[0]}:neutral`, `${PICKED[1]}:styled`]);
+      await opened.page.waitForFunction(() => document.querySelector('#jobs li')?.dataset.state === 'done', null, { timeout: 60_000 });
+      // Train again on unchanged inputs: the same filter, no twin row.
+      await opened.page.locator('#train').click();
+      assert.equal(await opened.page.locator('#jobs li').count(), 1, 'one job row for one training');
+      assert.equal(await opened.page.locator('#app-status').getAttribute('data-code'), 'app.already_trained');
+      // The demo comes back on request, with its filter.
+      await opened.page.locator('#demo-again').click();
+      await opened.page.waitForFunction(() => Number(document.body.dataset.clipsLoaded) === 6, null, { timeout: 20_000 });
+      assert.match(await opened.page.locator('#filter').textContent(), /elderish \(demo\)/);
       assert.deepEqual(opened.errors, []);
       await opened.page.close();
     });

@@ -164,8 +164,47 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   async function addFileList(fileList) {
     const files = await Promise.all([...fileList].map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
+    await retireDemo();
     return addFiles(files);
   }
+
+  // --- the demo makes way for the user's files ---
+  // The default demo's clips and filter leave the list when the user's
+  // first files come (left in, they were offered for a skeleton they do
+  // not fit and a second Train trained them again); "Show the demo" in the
+  // clip list's bar brings both back.
+  const demoSet = { clips: [], filter: null, jobId: null, retired: false };
+  const demoAgain = document.createElement('button');
+  demoAgain.id = 'demo-again';
+  demoAgain.textContent = 'Show the demo';
+  demoAgain.title = 'Bring back the demo clips and their elderish filter';
+  demoAgain.hidden = true;
+  $('clip-list-controls').append(demoAgain);
+
+  async function retireDemo() {
+    const shown = demoSet.clips.filter((c) => clips.get(c.id) === c);
+    if (!shown.length && !demoSet.filter) return;
+    demoSet.retired = true;
+    if (demoSet.jobId && jobs.get(demoSet.jobId)?.row.dataset.state === 'running') pool.cancel(`${demoSet.jobId}.1`);
+    if (demoSet.filter && filters.has(demoSet.filter.id)) removeFilterEntry(demoSet.filter.id);
+    if (demoSet.jobId) {
+      jobs.get(demoSet.jobId)?.row.remove();
+      jobs.delete(demoSet.jobId);
+    }
+    await removal.retire(shown);
+    demoAgain.hidden = false;
+    $('clip-list-controls').hidden = false;
+    body.dataset.demo = 'retired';
+  }
+
+  demoAgain.addEventListener('click', async () => {
+    demoAgain.hidden = true;
+    demoSet.retired = false;
+    if (demoSet.filter) addFilterEntry(demoSet.filter.id, demoSet.filter.attribute, demoSet.filter.bytes, demoSet.filter.label);
+    demoSet.clips = await Promise.all(DEMO_CLIPS.map((d) => addClip(d.name, demoSource(d), d.role)));
+    refreshSelects();
+    body.dataset.demo = 'back';
+  });
 
   function countLoaded() {
     body.dataset.clipsLoaded = String([...clips.values()].filter((c) => c.summary).length);
@@ -286,8 +325,17 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const key = (attribute, specs, params) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null, s.content ?? null]), params]);
     const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs, j.runParams)));
     const params = trainParams();
-    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs, params)));
-    if (fresh.length < sets.length) {
+    // Train again on unchanged clips, roles and settings gives the same
+    // filter: its row and filter are kept, not twinned (Retrain in the
+    // job's row trains it anew on purpose).
+    const trained = new Map([...jobs.entries()].filter(([, j]) => j.row.dataset.state === 'done').map(([id, j]) => [key(j.attribute, j.specs, j.runParams), id]));
+    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs, params)) && !trained.has(key(attribute, specs, params)));
+    const same = sets.filter(({ attribute, specs }) => trained.has(key(attribute, specs, params)));
+    if (same.length) {
+      const id = trained.get(key(same[0].attribute, same[0].specs, params));
+      if (filters.has(`f-${id}`)) $('filter').value = `f-${id}`;
+      note(`Already trained: ${same.map((s) => s.attribute).join(', ')} on these clips with these settings (its filter is listed; Retrain in its row trains it anew).`, 'app.already_trained');
+    } else if (fresh.length < sets.length) {
       const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
       note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
     }
@@ -375,6 +423,20 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     select.value = id;
     body.dataset.filters = String(filters.size);
     return filters.get(id);
+  }
+
+  /** Takes filter `id` out of the menu (the demo's, making way). */
+  function removeFilterEntry(id) {
+    if (local.filter?.id === id) {
+      if (view.output?.local === local.output) view.output = null;
+      local.output?.free();
+      Object.assign(local, { filter: null, clip: null, output: null });
+      show(view.mode);
+    }
+    filters.delete(id);
+    for (const slot of pool.slots) slot?.filters.delete(id);
+    [...$('filter').options].find((o) => o.value === id)?.remove();
+    body.dataset.filters = String(filters.size);
   }
 
   // --- apply, live α ---
@@ -581,6 +643,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       });
       // Walks train; the other contents are what the filters are for.
       const withRoles = files.map((f) => (f.name.startsWith('dataset-1_walk_') ? f : { ...f, role: { role: 'test' } }));
+      await retireDemo();
       await addFiles(withRoles);
       status.textContent = `${files.length} clips loaded`;
     } catch (e) {
@@ -642,6 +705,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     body.dataset.demo = 'loading';
     const [first, ...rest] = DEMO_CLIPS;
     const walk = await addClip(first.name, demoSource(first), first.role);
+    demoSet.clips.push(walk);
     if (walk) {
       showInput(walk);
       // Playing once the player has it (the GPU may still be opening);
@@ -653,11 +717,17 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       });
     }
     const others = await Promise.all(rest.map((d) => addClip(d.name, demoSource(d), d.role)));
+    demoSet.clips.push(...others);
+    // The user's files came while the demo loaded: it stays retired.
+    if (demoSet.retired) return retireDemo();
     refreshSelects();
     chooseClip(first.name);
     const [jobId] = startTraining();
     if (!jobId) return;
+    demoSet.jobId = jobId;
     const filter = await jobs.get(jobId).done;
+    if (filter) demoSet.filter = { ...filter, label: `${filter.attribute} (demo)` };
+    if (demoSet.retired) return retireDemo();
     if (filter && clips.has(first.name)) {
       chooseClip(first.name);
       const msg = await applyNow();

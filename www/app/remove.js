@@ -98,6 +98,14 @@ export function attachRemoval({ pool, clips, clipGone, note }) {
     return done;
   }
 
+  /** Takes `list` out quietly (the demo making way for the user's files):
+   *  no focus move, no note; nothing is shown in their place. */
+  function retire(list) {
+    const done = Promise.all(list.map((c) => forget(c, null)));
+    listChanged();
+    return done;
+  }
+
   function clearList() {
     const all = [...clips.values()];
     const done = Promise.all(all.map((c) => forget(c, null)));
@@ -117,5 +125,5 @@ export function attachRemoval({ pool, clips, clipGone, note }) {
     if (e.key === 'Escape') closeConfirm(true);
   });
   listChanged();
-  return { removeClip, clearList, listChanged };
+  return { removeClip, clearList, listChanged, retire };
 }
