@@ -41,18 +41,68 @@ pub fn is_filter_link(reference: &str) -> bool {
     reference.starts_with("f=") || reference.contains("#f=")
 }
 
+/// True when a stimulus's filter reference is a recipe link (`…#r=…` or a
+/// bare `r=…`): the filter is trained from the recipe's clips, which the
+/// page fetches ([`recipe_clip_urls`]).
+pub fn is_recipe_link(reference: &str) -> bool {
+    reference.starts_with("r=") || reference.contains("#r=")
+}
+
 /// The filter a `#f=` share link carries (the codec's format, issue 6). A
-/// `#r=` recipe link names training, not a filter, so it is refused here.
+/// `#r=` recipe link names training, not a filter: it goes through
+/// [`filter_from_recipe`].
 pub fn filter_from_link(link: &str) -> Result<StyleFilter, Error> {
     match crate::codec::decode_link(link)? {
         crate::codec::Shared::Filter(filter) => Ok(*filter),
         crate::codec::Shared::Recipe(_) => Err(StudyError::Design {
-            reason: "a recipe link (#r=) says how to train a filter; a study needs the filter \
-                itself (#f=) or a filter file URL"
-                .into(),
+            reason: "a recipe link (#r=) is trained from its clips, not read as a filter".into(),
         }
         .into()),
     }
+}
+
+fn recipe_of(link: &str) -> Result<crate::codec::recipe::Recipe, Error> {
+    match crate::codec::decode_link(link)? {
+        crate::codec::Shared::Recipe(recipe) => Ok(recipe),
+        crate::codec::Shared::Filter(_) => Err(StudyError::Design {
+            reason: "a filter link (#f=) carries its filter; it has no clips to fetch".into(),
+        }
+        .into()),
+    }
+}
+
+/// The absolute URLs of a recipe link's clips, in recipe order.
+pub fn recipe_clip_urls(link: &str) -> Result<Vec<String>, Error> {
+    let recipe = recipe_of(link)?;
+    Ok((0..recipe.clips.len())
+        .filter_map(|i| recipe.url(i))
+        .collect())
+}
+
+/// Trains the filter a recipe link names from its clips' BVH texts (in
+/// [`recipe_clip_urls`] order): the same training, and so the same filter
+/// bytes, as the app's retraining of that link.
+pub fn filter_from_recipe(link: &str, bvh_texts: &[String]) -> Result<StyleFilter, Error> {
+    let recipe = recipe_of(link)?;
+    let clips = recipe
+        .clips
+        .iter()
+        .zip(bvh_texts)
+        .map(|(c, text)| Ok(bvh::parse(&c.path, text)?.clip))
+        .collect::<Result<Vec<Clip>, Error>>()?;
+    if clips.len() != recipe.clips.len() {
+        return Err(StudyError::Design {
+            reason: format!(
+                "the recipe names {} clips, {} were given",
+                recipe.clips.len(),
+                clips.len()
+            ),
+        }
+        .into());
+    }
+    let mut learner = recipe.learner(clips)?;
+    learner.run()?;
+    learner.finish()
 }
 
 /// The output stimulus: `filter` applied to the input at strength `alpha`,

@@ -9,7 +9,8 @@ use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
 use crate::study::share::{design_from_fragment, design_to_fragment};
 use crate::study::stimulus::{
-    demo_bvh, filter_from_link, filtered_clip_with, input_clip, is_filter_link, read_filter,
+    demo_bvh, filter_from_link, filter_from_recipe, filtered_clip_with, input_clip, is_filter_link,
+    is_recipe_link, read_filter, recipe_clip_urls,
 };
 use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
@@ -271,6 +272,26 @@ impl StimulusFilters {
     #[wasm_bindgen(js_name = addLink)]
     pub fn add_link(&mut self, link: &str) -> Result<(), JsValue> {
         let filter = filter_from_link(link).map_err(core_error)?;
+        self.insert(link, &filter)
+    }
+
+    /// Whether `reference` is a `#r=` recipe link (trained from its clips).
+    #[wasm_bindgen(js_name = isRecipe)]
+    pub fn is_recipe(reference: &str) -> bool {
+        is_recipe_link(reference)
+    }
+
+    /// The clip URLs a recipe link trains from, for the page to fetch.
+    #[wasm_bindgen(js_name = recipeUrls)]
+    pub fn recipe_urls(link: &str) -> Result<Vec<String>, JsValue> {
+        recipe_clip_urls(link).map_err(core_error)
+    }
+
+    /// Trains a recipe link's filter from its clips' BVH texts (in
+    /// `recipeUrls` order); the link is its name.
+    #[wasm_bindgen(js_name = addRecipe)]
+    pub fn add_recipe(&mut self, link: &str, bvh_texts: Vec<String>) -> Result<(), JsValue> {
+        let filter = filter_from_recipe(link, &bvh_texts).map_err(core_error)?;
         self.insert(link, &filter)
     }
 }

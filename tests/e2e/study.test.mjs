@@ -353,3 +353,48 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
     await page.close();
   });
 });
+
+describe('the one-click paper study, served by the project alone', { skip: skipWithoutShared('the study suite', DATASET_DIR) }, () => {
+  const live = useServedBrowser(BACKEND);
+
+  test('Paper design, Make study link: a participant goes through the first three trials with no error', async () => {
+    const { page: designer, errors: designErrors } = await openPage(live.browser.context, `${live.base}study.html?backend=${BACKEND}#design`);
+    await designer.waitForSelector('#paper-design');
+    // The default filters are recipe links: no filter files to host.
+    assert.match(await designer.inputValue('#paper-filters'), /^masculine masculine \S+#r=\S+ 1\.5$/m);
+    await designer.click('#paper-design');
+    await designer.waitForFunction(() => document.body.dataset.stimuli === '42');
+    await designer.fill('#design-minWatchSecs', '0.05');
+    await designer.click('#make-link');
+    await designer.waitForFunction(() => document.body.dataset.link === 'ready', null, { timeout: 30_000 });
+    assert.match(await designer.textContent('#study-link-info'), /All \d+ stimulus files can be fetched/);
+    const link = new URL(await designer.inputValue('#study-link'));
+    link.searchParams.set('backend', BACKEND);
+    assert.deepEqual(designErrors, []);
+
+    const { page, errors } = await openPage(live.browser.context, link.href);
+    await page.click('#consent');
+    await page.click('#start');
+    // The first three trials, and on until a filtered output (its filter
+    // trained from its recipe in the participant's page) has been rated.
+    let filtered = 0;
+    for (let k = 0; k < 3 || filtered === 0; k++) {
+      assert.ok(k < 42);
+      const id = await rateTrial(page, k, () => ({ gender: 1, age: 2, emotion: 3 }), 60_000);
+      if (id.includes('+')) filtered++;
+    }
+    assert.equal(await page.evaluate(() => document.body.dataset.error), undefined);
+    assert.deepEqual(errors, []);
+    await page.close();
+
+    // A stimulus whose file is missing: the designer refuses the link and names it.
+    await designer.fill('#paper-filters', 'sad sad missing-sad.filter.json 1.5');
+    await designer.click('#paper-design');
+    await designer.waitForFunction(() => document.body.dataset.stimuli === '12');
+    await designer.evaluate(() => { delete document.body.dataset.link; });
+    await designer.click('#make-link');
+    await designer.waitForFunction(() => /missing-sad\.filter\.json cannot be fetched \(HTTP 404\)/.test(document.body.textContent), null, { timeout: 20_000 });
+    assert.equal(await designer.evaluate(() => document.body.dataset.link), undefined, 'no link is made');
+    await designer.close();
+  });
+});

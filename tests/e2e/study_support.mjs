@@ -38,7 +38,7 @@ export function trainedFilters() {
 
 const CORS = {
   'access-control-allow-origin': '*',
-  'access-control-allow-methods': 'GET, POST, OPTIONS',
+  'access-control-allow-methods': 'GET, HEAD, POST, OPTIONS',
   'access-control-allow-headers': 'content-type',
 };
 
@@ -61,7 +61,7 @@ export async function sideServer(files = {}) {
       return undefined;
     }
     const name = decodeURIComponent(req.url.replace(/^\/filters\//, ''));
-    if (req.method === 'GET' && files[name]) {
+    if ((req.method === 'GET' || req.method === 'HEAD') && files[name]) {
       return res.writeHead(200, { ...CORS, 'content-type': 'application/json' }).end(readFileSync(files[name]));
     }
     return res.writeHead(404, CORS).end('not found');

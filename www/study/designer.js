@@ -12,8 +12,62 @@ const DATASET_INPUTS = [
   ['punch', 'dataset-1_punch_normal_002.bvh'],
   ['bow', 'dataset-1_bow_normal_001.bvh'],
 ];
-// The paper's six attribute filters (file URLs are the designer's to give).
-const PAPER_FILTERS = ['masculine', 'feminine', 'elderish', 'childish', 'sad', 'happy'];
+// The paper's six attribute filters: id and the dataset's style word. By
+// default each is a recipe link (#r=, a few hundred characters) that trains
+// the filter from the dataset's walks in the participant's browser, so the
+// one-click study needs no filter files hosted anywhere.
+const PAPER_FILTERS = [['masculine', 'masculinity'], ['feminine', 'feminine'], ['elderish', 'old'], ['childish', 'childish'], ['sad', 'sad'], ['happy', 'happy']];
+const PAPER_PRESET = 'unified';
+
+/** `id attribute #r=link alpha` lines for the paper's filters. */
+function paperFilterLines(wasm, datasetBase) {
+  const url = (name) => new URL(`${datasetBase}${name}`, location.href).href;
+  return PAPER_FILTERS.map(([id, style]) => {
+    const clips = [
+      ...['001', '002'].map((t) => ({ url: url(`dataset-1_walk_normal_${t}.bvh`), role: 'neutral' })),
+      ...['001', '002'].map((t) => ({ url: url(`dataset-1_walk_${style}_${t}.bvh`), role: 'styled' })),
+    ];
+    const recipe = wasm.shareRecipeLink(JSON.stringify({ attribute: id, preset: PAPER_PRESET, clips }), location.href);
+    return `${id} ${id} ${recipe.link} 1.5`;
+  }).join('\n');
+}
+
+/** Where a stimulus's files are fetched from (none for a #f= link or a
+ *  demo or embedded clip). */
+function stimulusUrls(wasm, stimulus) {
+  const kind = stimulus.kind;
+  if (kind.type === 'input') {
+    const clip = kind.clip;
+    return clip.embeddedBvh || !clip.url || clip.url.startsWith('demo:') ? [] : [clip.url];
+  }
+  const ref = kind.filterLink ?? '';
+  if (wasm.StimulusFilters.isLink(ref)) return [];
+  if (wasm.StimulusFilters.isRecipe(ref)) return wasm.StimulusFilters.recipeUrls(ref);
+  return ref ? [new URL(ref, location.href).href] : [];
+}
+
+/** Fetches the head of every file the stimuli need; throws naming the
+ *  first stimulus whose file cannot be fetched. */
+async function checkStimulusFiles(wasm, design) {
+  const seen = new Map(); // url -> Promise<status | error text>
+  const probe = (url) => {
+    if (!seen.has(url)) {
+      // HEAD first (no body); a server that answers HEAD with an error
+      // may still serve GET.
+      seen.set(url, fetch(url, { method: 'HEAD' })
+        .then((r) => (r.ok ? r : fetch(url)))
+        .then((r) => (r.ok ? null : `HTTP ${r.status}`), (e) => String(e?.message ?? e)));
+    }
+    return seen.get(url);
+  };
+  for (const s of design.stimuli) {
+    for (const url of stimulusUrls(wasm, s)) {
+      const problem = await probe(url);
+      if (problem) throw Object.assign(new Error(`stimulus ${s.id}: ${url} cannot be fetched (${problem}); fix its URL or embed the clip before making the link`), { code: 'study.fetch' });
+    }
+  }
+  return seen.size;
+}
 
 const absolute = (url) => {
   if (url.startsWith('demo:')) return url; // generated in the page, not fetched
@@ -49,7 +103,7 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
   const field = (id, label, input) => el('label', { class: 'field' }, label, input);
   const text = (id, value = '', rows = 3) => el('textarea', { id, rows }, value);
   const inputsBox = text('paper-inputs', DATASET_INPUTS.map(([id, f]) => `${id} ${datasetBase}${f}`).join('\n'), 6);
-  const filtersBox = text('paper-filters', PAPER_FILTERS.map((a) => `${a} ${a} ${a}.filter.json 1.5`).join('\n'), 6);
+  const filtersBox = text('paper-filters', paperFilterLines(wasm, datasetBase), 6);
   const editor = el('div', { id: 'design-editor' });
   const linkOut = el('input', { id: 'study-link', readonly: true, type: 'text' });
   const linkInfo = el('p', { id: 'study-link-info' });
@@ -81,18 +135,27 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
     });
   }
 
-  function makeLink() {
-    attempt(() => {
+  async function makeLink() {
+    try {
       readEditor();
       const checked = wasm.studyCheckDesign(JSON.stringify(design));
       design = JSON.parse(checked);
+      // Every file a participant's page will fetch, fetched once now: a
+      // link with a stimulus that cannot load is not made.
+      linkInfo.textContent = 'Checking that every stimulus file can be fetched…';
+      const files = await checkStimulusFiles(wasm, design);
       const link = wasm.studyLink(checked);
       linkOut.value = new URL(`study.html#s=${link.fragment}`, location.href).href;
-      linkInfo.textContent = link.length > link.recommendedMax
+      linkInfo.textContent = (link.length > link.recommendedMax
         ? `The link has ${link.length} characters (over ${link.recommendedMax}): mail and chat apps may cut it; use clip URLs instead of embedded clips.`
-        : `The link has ${link.length} characters.`;
+        : `The link has ${link.length} characters.`) + ` All ${files} stimulus files can be fetched.`;
       document.body.dataset.link = 'ready';
-    });
+      clearError();
+    } catch (e) {
+      linkInfo.textContent = '';
+      const { code, message } = describe(e);
+      showError(code, message);
+    }
   }
 
   async function embedClips() {
@@ -105,7 +168,7 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
         s.kind.clip.embeddedBvh = await r.text();
       }
       renderEditor();
-      makeLink();
+      await makeLink();
     } catch (e) {
       const { code, message } = describe(e);
       showError(code, message);

@@ -14,6 +14,7 @@ self.stylefilterPanic = (text) => {
 
 const ready = init();
 let filters = null; // wasm StimulusFilters: each filter factored once
+const adding = new Map(); // filter reference -> Promise of its addition
 const texts = new Map(); // URL -> Promise<string>: each file fetched once
 
 function fetchText(url) {
@@ -43,11 +44,20 @@ async function stimulusClip({ stimulus, input, base }) {
   if (!kind.filterLink) throw Object.assign(new Error(`stimulus ${stimulus.id}: no filter file or link`), { code: 'study.stimulus' });
   filters ??= new wasm.StimulusFilters();
   const ref = kind.filterLink;
-  if (!filters.has(ref)) {
-    // A #f= share link carries the filter itself; anything else is a filter file URL.
-    if (wasm.StimulusFilters.isLink(ref)) filters.addLink(ref);
-    else filters.add(ref, await fetchText(new URL(ref, base).href));
+  // Once per filter, even for trials prepared at the same time.
+  if (!adding.has(ref)) {
+    const added = (async () => {
+      // A #f= share link carries the filter itself; a #r= recipe link is
+      // trained here from its clips (the paper design's filters: short
+      // links, no filter files to host); else a filter file URL.
+      if (wasm.StimulusFilters.isLink(ref)) filters.addLink(ref);
+      else if (wasm.StimulusFilters.isRecipe(ref)) filters.addRecipe(ref, await Promise.all(wasm.StimulusFilters.recipeUrls(ref).map(fetchText)));
+      else filters.add(ref, await fetchText(new URL(ref, base).href));
+    })();
+    added.catch(() => adding.delete(ref)); // a failure may be retried
+    adding.set(ref, added);
   }
+  await adding.get(ref);
   return filters.apply(kind.filterLink, clipRef.name, bvh, kind.alpha);
 }
 
