@@ -21,7 +21,7 @@ use serde_json::Value;
 /// Bumped whenever a kind or a payload changes meaning (4: `removeClip` and
 /// `clipRemoved` came; a page and a Worker of different releases now say so
 /// instead of one ignoring the other's removals).
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// Who sends a kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,6 +61,7 @@ kinds! {
     Apply = "apply", ToWorker;
     Prepare = "prepare", ToWorker;
     ExportBvh = "exportBvh", ToWorker;
+    Evaluate = "evaluate", ToWorker;
     DebugPanic = "debugPanic", ToWorker;
     Ready = "ready", ToPage;
     ClipLoaded = "clipLoaded", ToPage;
@@ -72,6 +73,7 @@ kinds! {
     Applied = "applied", ToPage;
     Prepared = "prepared", ToPage;
     Exported = "exported", ToPage;
+    Evaluated = "evaluated", ToPage;
     Error = "error", ToPage;
 }
 
@@ -165,6 +167,15 @@ pub enum Request {
         /// Absent or null: none.
         alpha: Option<f64>,
         speed: SpeedMode,
+    },
+    /// How far the filter at `alpha` carries clip `clip_id` toward the
+    /// real styled takes of its content that this Worker holds
+    /// (`Workspace::evaluate`).
+    Evaluate {
+        filter_id: String,
+        clip_id: String,
+        /// Absent or null: the filter's.
+        alpha: Option<f64>,
     },
     DebugPanic,
 }
@@ -390,6 +401,17 @@ pub enum Reply {
     Exported {
         file_name: String,
     },
+    /// Style gap closure (`evaluate`) of the pair at `alpha` against the
+    /// `styled` takes (their names); both closures are null when the
+    /// Worker holds no styled take of the clip's content.
+    Evaluated {
+        filter_id: String,
+        clip_id: String,
+        alpha: f64,
+        styled: Vec<String>,
+        rotation_closure: Option<f64>,
+        position_closure: Option<f64>,
+    },
     Error(ErrorPayload),
 }
 
@@ -406,6 +428,7 @@ impl Reply {
             Reply::Applied { .. } => Kind::Applied,
             Reply::Prepared { .. } => Kind::Prepared,
             Reply::Exported { .. } => Kind::Exported,
+            Reply::Evaluated { .. } => Kind::Evaluated,
             Reply::Error(_) => Kind::Error,
         }
     }

@@ -129,6 +129,11 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
             alpha: f.optional_f64("alpha")?,
             speed: f.parsed("speed")?,
         },
+        Kind::Evaluate => Request::Evaluate {
+            filter_id: f.string("filterId")?,
+            clip_id: f.string("clipId")?,
+            alpha: f.optional_f64("alpha")?,
+        },
         Kind::DebugPanic => Request::DebugPanic,
         // parse_request lets only kinds sent to a Worker through.
         Kind::Ready
@@ -141,6 +146,7 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
         | Kind::Applied
         | Kind::Prepared
         | Kind::Exported
+        | Kind::Evaluated
         | Kind::Error => {
             return Err(FieldError::Bad(
                 "type",

@@ -6,7 +6,7 @@
 // `bytes` (ArrayBuffer: clip or filter file), `frames` (Float32Array) or
 // `values` (Float64Array: a prepared output's parts, rebuilt on the page).
 
-export const PROTOCOL_VERSION = 4;
+export const PROTOCOL_VERSION = 5;
 
 export const MSG = Object.freeze({
   // main -> worker
@@ -20,6 +20,7 @@ export const MSG = Object.freeze({
   apply: 'apply',
   prepare: 'prepare',
   exportBvh: 'exportBvh',
+  evaluate: 'evaluate',
   debugPanic: 'debugPanic',
   // worker -> main
   ready: 'ready',
@@ -32,6 +33,7 @@ export const MSG = Object.freeze({
   applied: 'applied',
   prepared: 'prepared',
   exported: 'exported',
+  evaluated: 'evaluated',
   error: 'error',
 });
 

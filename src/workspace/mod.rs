@@ -12,6 +12,7 @@ pub mod local;
 pub mod session;
 
 use crate::bvh::{self, BvhWarning};
+use crate::evaluate::{evaluate, EvalOptions, Evaluation};
 use crate::filter::AppliedParts;
 use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
 use crate::filter::{SpeedMode, StyleFilter};
@@ -354,6 +355,82 @@ impl Workspace {
         let name = files::export_file_name(&self.clip(clip_id)?.name, &filter.attribute);
         let text = files::filtered_bvh(self.prepared(filter_id, clip_id)?, &options)?;
         Ok((name, text))
+    }
+}
+
+/// What [`Workspace::evaluate`] found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairEvaluation {
+    /// The strength evaluated (the filter's default when none was given).
+    pub alpha: f64,
+    /// Names of the styled takes compared against.
+    pub styled: Vec<String>,
+    /// None when the workspace holds no styled take of the clip's content.
+    pub evaluation: Option<Evaluation>,
+}
+
+impl Workspace {
+    /// How far the filter at `alpha` carries clip `clip_id` toward the real
+    /// styled takes of its content held here: clips whose file names give
+    /// the input's content (`roles::guess_from_file_name`) and a style of
+    /// the filter's attribute, other than the clips the filter was trained
+    /// on. Timing is kept (closure is measured after DTW alignment).
+    pub fn evaluate(
+        &mut self,
+        filter_id: &str,
+        clip_id: &str,
+        alpha: Option<f64>,
+    ) -> Result<PairEvaluation, Error> {
+        let filter = self.filter(filter_id)?;
+        let options = files::apply_options(filter, alpha, SpeedMode::Keep);
+        let trained_on: Vec<&str> = filter
+            .provenance
+            .clips
+            .iter()
+            .map(|(name, _)| name.as_str())
+            .collect();
+        let attribute = filter.attribute.clone();
+        let up_axis = filter.up_axis;
+        let input = self.clip(clip_id)?;
+        let Some(content) = guess_from_file_name(&input.name).map(|g| g.content) else {
+            return Ok(PairEvaluation {
+                alpha: options.alpha,
+                styled: Vec::new(),
+                evaluation: None,
+            });
+        };
+        let styled: Vec<Clip> = self
+            .clips
+            .values()
+            .map(|e| &e.clip)
+            .filter(|c| !trained_on.contains(&c.name.as_str()))
+            .filter(|c| {
+                guess_from_file_name(&c.name).is_some_and(|g| {
+                    g.content == content
+                        && matches!(&g.role, Role::Styled { attribute: a } if *a == attribute)
+                })
+            })
+            .cloned()
+            .collect();
+        let names: Vec<String> = styled.iter().map(|c| c.name.clone()).collect();
+        if styled.is_empty() {
+            return Ok(PairEvaluation {
+                alpha: options.alpha,
+                styled: names,
+                evaluation: None,
+            });
+        }
+        let input = input.clone();
+        let output = self.prepared(filter_id, clip_id)?.output(&options)?;
+        let eval = EvalOptions {
+            up_axis,
+            subsequence: false,
+        };
+        Ok(PairEvaluation {
+            alpha: options.alpha,
+            styled: names,
+            evaluation: Some(evaluate(&input, &output, &styled, &eval)?),
+        })
     }
 }
 

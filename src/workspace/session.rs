@@ -260,6 +260,25 @@ impl Session {
                 ),
                 Err(e) => clip_error(id, &clip_id, &e),
             },
+            Request::Evaluate {
+                filter_id,
+                clip_id,
+                alpha,
+            } => match ws.evaluate(&filter_id, &clip_id, alpha) {
+                Ok(e) => Outgoing::new(
+                    id,
+                    Reply::Evaluated {
+                        filter_id,
+                        clip_id,
+                        alpha: e.alpha,
+                        styled: e.styled,
+                        rotation_closure: e.evaluation.as_ref().map(|v| v.rotation_deg.closure),
+                        position_closure: e.evaluation.as_ref().map(|v| v.position.closure),
+                    },
+                    Bulk::None,
+                ),
+                Err(e) => clip_error(id, &clip_id, &e),
+            },
             Request::DebugPanic => {
                 let mut out = Outgoing::error(
                     id,

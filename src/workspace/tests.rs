@@ -551,3 +551,47 @@ fn a_job_keeps_training_after_its_clips_are_removed() {
         files::filter_file_bytes(&same).unwrap()
     );
 }
+
+#[test]
+fn evaluate_compares_with_the_styled_takes_of_the_clips_content_it_holds() {
+    let mut ws = workspace_with_walks();
+    let (_, bytes, _) = train(&mut ws, "j");
+    ws.load_filter("f", &bytes).unwrap();
+    let run = demo_bvh(DemoContent::Run, DemoStyle::Neutral);
+    ws.load_clip("r", "demo_run_neutral.bvh", &run).unwrap();
+    // No styled run loaded: nothing to compare with.
+    let none = ws.evaluate("f", "r", Some(1.0)).unwrap();
+    assert_eq!(none.evaluation, None);
+    assert!(none.styled.is_empty());
+    // The styled run is found by its name (content run, style old =
+    // elderish); the training walks are not counted as takes of it.
+    let old_run = demo_bvh(DemoContent::Run, DemoStyle::Old);
+    ws.load_clip("ro", "demo_run_old.bvh", &old_run).unwrap();
+    let found = ws.evaluate("f", "r", Some(1.0)).unwrap();
+    assert_eq!(found.styled, vec!["demo_run_old.bvh".to_string()]);
+    let e = found.evaluation.expect("an evaluation");
+    assert!(e.rotation_deg.closure.is_finite() && e.position.closure.is_finite());
+    assert_eq!(e.styled_takes, 1);
+    // At α 0 the output is the input: no closure.
+    let still = ws
+        .evaluate("f", "r", Some(0.0))
+        .unwrap()
+        .evaluation
+        .unwrap();
+    assert!(
+        still.rotation_deg.closure.abs() < 1e-6,
+        "{}",
+        still.rotation_deg.closure
+    );
+    // Through the protocol: an evaluated reply with both closures.
+    let mut session = Session::new();
+    *session.workspace_mut() = ws;
+    let out = session.handle_json(
+        &format!(r#"{{"v":{PROTOCOL_VERSION},"id":7,"type":"evaluate","filterId":"f","clipId":"r","alpha":1}}"#),
+        None,
+    );
+    let reply: Value = serde_json::from_str(&out.json).unwrap();
+    assert_eq!(reply["type"], "evaluated");
+    assert_eq!(reply["styled"][0], "demo_run_old.bvh");
+    assert!(reply["rotationClosure"].as_f64().is_some());
+}

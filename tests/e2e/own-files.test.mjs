@@ -87,3 +87,28 @@ describe('own files train with roles set by hand', { skip }, () => {
     await page.close();
   });
 });
+
+describe('a filter says how close it comes', { skip }, () => {
+  const live = useServedBrowser('webgl2');
+
+  test('applied to a run with a real elderly run loaded, the job row shows the closure', async () => {
+    const { page, errors } = await openPage(live.browser.context, `${live.base}${QUERY}`);
+    await page.waitForFunction(() => document.body.dataset.worker === 'ready');
+    const names = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_old_001.bvh', 'dataset-1_run_normal_001.bvh', 'dataset-1_run_old_001.bvh'];
+    await load(page, names.map((n) => renamed(n, n)));
+    // The runs are for testing, not training.
+    await setRole(page, names[2], 'test');
+    await setRole(page, names[3], 'test');
+    const job = await train(page);
+    assert.equal(job.state, 'done', job.text);
+    await page.locator('#apply-clip').selectOption({ label: `${names[2]} (test)` });
+    await page.locator('#apply').click();
+    const line = page.locator('#jobs li .job-closure');
+    await line.waitFor({ timeout: 30_000 });
+    assert.match(await line.textContent(), /closure on dataset-1_run_normal_001\.bvh at α 1\.00: rotation [+-]\d\.\d\d, position [+-]\d\.\d\d \(vs dataset-1_run_old_001\.bvh/);
+    const rotation = Number(await line.getAttribute('data-rotation'));
+    assert.ok(Number.isFinite(rotation) && rotation > -1 && rotation < 1, `closure ${rotation}`);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+});

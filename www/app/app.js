@@ -482,6 +482,36 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return output;
   }
 
+  /** How close the applied filter comes to a real styled take of the
+   *  clip's content, when one is loaded (the Worker picks the takes by
+   *  name: src/workspace/mod.rs `evaluate`): shown in the filter's job
+   *  row, else in the status line. */
+  async function showClosure(req) {
+    let msg;
+    try {
+      msg = await pool.request(0, MSG.evaluate, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha });
+    } catch {
+      return; // the apply itself reported any problem
+    }
+    if (msg.rotationClosure === null || msg.rotationClosure === undefined) return;
+    const sign = (v) => `${v >= 0 ? '+' : ''}${v.toFixed(2)}`;
+    const text = `closure on ${req.clip.name} at α ${msg.alpha.toFixed(2)}: rotation ${sign(msg.rotationClosure)}, position ${sign(msg.positionClosure)} (vs ${msg.styled.join(', ')}; 1 = the real take, 0 = no change)`;
+    const row = jobs.get(req.filter.id.replace(/^f-/, ''))?.row;
+    if (!row) {
+      note(text, '');
+      return;
+    }
+    let line = row.querySelector('.job-closure');
+    if (!line) {
+      line = document.createElement('div');
+      line.className = 'job-closure';
+      row.append(line);
+    }
+    line.textContent = text;
+    line.dataset.rotation = String(msg.rotationClosure);
+    line.dataset.position = String(msg.positionClosure);
+  }
+
   /** What `show` puts in the player; `frames` (a copy) for the tests. */
   function outputView(output, req) {
     return {
@@ -547,7 +577,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
         if (now && now.clip === req.clip) apply.dirty = true;
         return null;
       }
-      return showAlpha(now, output);
+      const shown = showAlpha(now, output);
+      showClosure(now);
+      return shown;
     } catch (e) {
       // A clip removed meanwhile: its removal said so already.
       if (req.clip.removed) return null;

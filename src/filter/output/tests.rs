@@ -152,7 +152,8 @@ fn output_values_reuse_the_buffer_and_match_output_and_its_retiming() {
         })
         .unwrap()
         .frame_time_secs;
-    assert!((frame_time - clip.frame_time_secs / filter.step_ratio).abs() < 1e-15);
+    // Timing follows the strength: ratio^α.
+    assert!((frame_time - clip.frame_time_secs / filter.step_ratio.powf(1.25)).abs() < 1e-15);
 }
 
 #[test]
