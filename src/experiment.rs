@@ -122,6 +122,12 @@ pub enum Training {
     Walks,
     /// Every content with the style except the one being tested.
     LeaveOneContentOut,
+    /// Held-out walk takes: each attribute's filter learns from one take
+    /// of the neutral and the styled walk and is judged on the other take
+    /// (neutral take in, styled take of the same number as the target),
+    /// both ways round. Cells are named `walk-<take>` after the take
+    /// judged.
+    HeldOutTakes,
 }
 
 /// One cell of the closure table.
@@ -155,13 +161,16 @@ pub fn closure_table(
         up_axis: params.up_axis,
         subsequence: false,
     };
+    if training == Training::HeldOutTakes {
+        return held_out_takes(library, params, alphas, &eval, on_filter);
+    }
     for (style, attribute) in PAPER_ATTRIBUTES {
         let walks_filter = match training {
             Training::Walks => Some(train(
                 &library.training_set(style, &["walk"]),
                 params.clone(),
             )?),
-            Training::LeaveOneContentOut => None,
+            Training::LeaveOneContentOut | Training::HeldOutTakes => None,
         };
         if let Some(f) = &walks_filter {
             on_filter(attribute, "walk", f);
@@ -190,21 +199,101 @@ pub fn closure_table(
                     f
                 }
             };
-            let predictor = FilterPredictor::new(&filter)?;
-            let prepared = predictor.prepare(input)?;
             let styled: Vec<Clip> = styled.into_iter().cloned().collect();
-            for &alpha in alphas {
-                let output = prepared.output(&ApplyOptions {
-                    alpha,
-                    speed: SpeedMode::Keep,
-                })?;
-                cells.push(Cell {
-                    attribute: attribute.to_string(),
-                    content: content.to_string(),
-                    alpha,
-                    evaluation: evaluate(input, &output, &styled, &eval)?,
+            judge(
+                &filter,
+                input,
+                &styled,
+                alphas,
+                &eval,
+                (attribute, content),
+                &mut cells,
+            )?;
+        }
+    }
+    Ok(cells)
+}
+
+/// Applies `filter` to `input` at every α and judges each output against
+/// `styled`.
+fn judge(
+    filter: &StyleFilter,
+    input: &Clip,
+    styled: &[Clip],
+    alphas: &[f64],
+    eval: &EvalOptions,
+    (attribute, content): (&str, &str),
+    cells: &mut Vec<Cell>,
+) -> Result<(), Error> {
+    let prepared = FilterPredictor::new(filter)?.prepare(input)?;
+    for &alpha in alphas {
+        let output = prepared.output(&ApplyOptions {
+            alpha,
+            speed: SpeedMode::Keep,
+        })?;
+        cells.push(Cell {
+            attribute: attribute.to_string(),
+            content: content.to_string(),
+            alpha,
+            evaluation: evaluate(input, &output, styled, eval)?,
+        });
+    }
+    Ok(())
+}
+
+/// [`Training::HeldOutTakes`].
+fn held_out_takes(
+    library: &Library,
+    params: &LearnParams,
+    alphas: &[f64],
+    eval: &EvalOptions,
+    mut on_filter: impl FnMut(&str, &str, &StyleFilter),
+) -> Result<Vec<Cell>, Error> {
+    let mut cells = Vec::new();
+    let take_name = |c: &Clip| {
+        guess_from_file_name(&c.name)
+            .and_then(|g| g.take)
+            .map_or_else(|| c.name.clone(), |t| format!("{t:03}"))
+    };
+    for (style, attribute) in PAPER_ATTRIBUTES {
+        let attribute_name = crate::roles::attribute_for_style(style);
+        let neutral = library.find("walk", NEUTRAL);
+        let styled = library.find("walk", style);
+        if neutral.len() < 2 || styled.len() != neutral.len() {
+            continue;
+        }
+        for held in 0..neutral.len() {
+            let mut set = Vec::new();
+            for (k, (n, s)) in neutral.iter().zip(&styled).enumerate() {
+                if k == held {
+                    continue;
+                }
+                set.push(TrainingClip {
+                    clip: (*n).clone(),
+                    content: "walk".into(),
+                    role: Role::Neutral,
+                });
+                set.push(TrainingClip {
+                    clip: (*s).clone(),
+                    content: "walk".into(),
+                    role: Role::Styled {
+                        attribute: attribute_name.clone(),
+                    },
                 });
             }
+            let filter = train(&set, params.clone())?;
+            let content = format!("walk-{}", take_name(neutral[held]));
+            on_filter(attribute, &content, &filter);
+            let target = [styled[held].clone()];
+            judge(
+                &filter,
+                neutral[held],
+                &target,
+                alphas,
+                eval,
+                (attribute, &content),
+                &mut cells,
+            )?;
         }
     }
     Ok(cells)

@@ -174,6 +174,7 @@ pub fn encode(recipe: &Recipe) -> Result<String, CodecError> {
     w.u8(match recipe.preset {
         Preset::Paper => 0,
         Preset::Unified => 1,
+        Preset::Carry => 2,
     });
     w.usize(recipe.gp_cycles.unwrap_or(0));
     w.str(&recipe.base_url);
@@ -203,6 +204,7 @@ pub fn decode(payload: &str) -> Result<Recipe, CodecError> {
     let preset = match r.u8("recipe preset")? {
         0 => Preset::Paper,
         1 => Preset::Unified,
+        2 => Preset::Carry,
         other => {
             return Err(CodecError::Invalid {
                 field: "recipe preset",

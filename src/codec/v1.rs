@@ -32,6 +32,7 @@ use super::limits::*;
 use super::stepped::{get_stepped, put_stepped};
 use super::wire::{Reader, Writer};
 use super::CompactOptions;
+use crate::filter::carry::CarryModel;
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
 use nalgebra::DMatrix;
@@ -47,7 +48,11 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
     for j in &filter.joints {
         w.str(j);
     }
-    w.u8(u8::from(filter.include_root_tilt));
+    // Bit 1: a carry block follows the model (the `carry` preset's
+    // posture and gains). Filters without one keep their old bytes, and
+    // readers older than it refuse the bit rather than drop the block.
+    let carry = filter.model.carry.as_ref();
+    w.u8(u8::from(filter.include_root_tilt) | (u8::from(carry.is_some()) << 1));
     for v in filter.up_axis {
         w.f64(v);
     }
@@ -71,7 +76,71 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
         put_qvec(&mut w, &refs, options.rotation_bits);
     }
     encode_model(&mut w, &filter.model, options)?;
+    if let Some(carry) = carry {
+        encode_carry(&mut w, carry, filter.model.dim, options)?;
+    }
     Ok((if options.steps.is_some() { 2 } else { 1 }, w.bytes))
+}
+
+/// The carry block: per slot the posture change `log Δ` (3 values, at
+/// the reference rotations' bits), then per slot `ln g` (offset bits).
+fn encode_carry(
+    w: &mut Writer,
+    carry: &CarryModel,
+    dim: usize,
+    options: &CompactOptions,
+) -> Result<(), CodecError> {
+    if 3 * carry.slots() != dim || carry.gain.len() != carry.slots() {
+        return Err(CodecError::Unsupported {
+            reason: format!(
+                "a carry model of {} slots and {} gains for {dim} dims",
+                carry.slots(),
+                carry.gain.len()
+            ),
+        });
+    }
+    let posture: Vec<f64> = carry.posture.iter().flatten().copied().collect();
+    put_qvec(w, &posture, options.rotation_bits);
+    let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln()).collect();
+    put_qvec(w, &log_gain, options.offset_bits);
+    Ok(())
+}
+
+/// Largest |ln g| a link may carry: a tenfold amplitude change.
+const MAX_LOG_GAIN: f64 = std::f64::consts::LN_10;
+
+fn decode_carry(r: &mut Reader, dim: usize) -> Result<CarryModel, CodecError> {
+    let slots = dim / 3;
+    let posture = get_qvec(r, "carry posture", dim)?;
+    if posture.len() != dim {
+        return Err(shape("carry posture", dim, posture.len()));
+    }
+    if let Some(v) = posture
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= std::f64::consts::PI + 1e-6))
+    {
+        return Err(CodecError::Invalid {
+            field: "carry posture",
+            reason: format!("{v} rad is not a rotation vector component"),
+        });
+    }
+    let log_gain = get_qvec(r, "carry gains", slots)?;
+    if log_gain.len() != slots {
+        return Err(shape("carry gains", slots, log_gain.len()));
+    }
+    if let Some(v) = log_gain
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= MAX_LOG_GAIN + 1e-9))
+    {
+        return Err(CodecError::Invalid {
+            field: "carry gains",
+            reason: format!("ln gain {v} is outside ±ln 10"),
+        });
+    }
+    Ok(CarryModel {
+        posture: posture.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        gain: log_gain.iter().map(|l| l.exp()).collect(),
+    })
 }
 
 fn encode_model(
@@ -254,7 +323,7 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
         joints.push(name);
     }
     let flags = r.u8("flags")?;
-    if flags > 1 {
+    if flags > 3 {
         return Err(CodecError::Invalid {
             field: "flags",
             reason: format!("unknown flag bits {flags:#04x}"),
@@ -316,7 +385,10 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
             reference_rotations.push([q[0], q[1], q[2], q[3]]);
         }
     }
-    let model = decode_model(&mut r, dim, version)?;
+    let mut model = decode_model(&mut r, dim, version)?;
+    if flags & 2 == 2 {
+        model.carry = Some(decode_carry(&mut r, dim)?);
+    }
     r.finish()?;
     Ok(StyleFilter {
         format_version: FILTER_FORMAT_VERSION,
@@ -447,7 +519,12 @@ fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, 
                 reason: "a model without GP parts has no training rows".into(),
             });
         }
-        return Ok(FilterModel { dim, offset, parts });
+        return Ok(FilterModel {
+            dim,
+            offset,
+            parts,
+            carry: None,
+        });
     }
     for h in &headers {
         let pairs = rows * rows.saturating_sub(1) / 2;
@@ -559,5 +636,10 @@ fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, 
             gp,
         });
     }
-    Ok(FilterModel { dim, offset, parts })
+    Ok(FilterModel {
+        dim,
+        offset,
+        parts,
+        carry: None,
+    })
 }

@@ -10,6 +10,7 @@
 //! [`Learner`] is a stepper: `step(budget)` runs at most `budget` optimiser
 //! cycles and returns where it is, so a Worker can report and cancel.
 
+use super::carry::CarryModel;
 use super::model::{FilterModel, ModelPart};
 use super::reference::{mean_rotations, to_relative};
 use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
@@ -44,19 +45,32 @@ pub enum Preset {
     /// content, a constant mean offset, and per-body-part GPs with tied
     /// widths on the residual (see `parts`).
     Unified,
+    /// The default: only what carries to contents unlike the training
+    /// ones (`carry`): per joint, the mean posture change in the joint's
+    /// own frame, right-multiplied onto the input clip's own mean, shrunk
+    /// by its sampling uncertainty (the amplitude gain is there too, off:
+    /// `carry_amplitude`). No pose-dependent regression; DTW matching for
+    /// the step-size ratio only.
+    Carry,
 }
 
 impl Preset {
+    /// Every preset, the default first.
+    pub const ALL: [Preset; 3] = [Preset::Carry, Preset::Paper, Preset::Unified];
+
+    /// The preset the CLI and a plain `LearnParams` use.
+    pub const DEFAULT: Preset = Preset::Carry;
+
     pub fn name(self) -> &'static str {
         match self {
             Preset::Paper => "paper",
             Preset::Unified => "unified",
+            Preset::Carry => "carry",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Preset> {
-        [Preset::Paper, Preset::Unified]
-            .into_iter()
+        Preset::ALL.into_iter()
             .find(|p| p.name() == name)
     }
 }
@@ -120,6 +134,13 @@ pub struct LearnParams {
     /// its log noise variance (`noise_floor`). `None`: no prior (NETLAB's
     /// `gp(nin, 'sqexp')`, the paper).
     pub noise_floor: Option<NoiseFloor>,
+    /// Learn the transferable posture change (`carry`).
+    pub carry: bool,
+    /// With `carry`, also the per-joint amplitude gain about the clip's
+    /// own mean. Off in the preset: on dataset 1 it lowered the mean and
+    /// the worst pair in every split tried (walks, leave one content out,
+    /// held-out takes; see the `carry` preset's report in issue 17).
+    pub carry_amplitude: bool,
 }
 
 impl LearnParams {
@@ -139,6 +160,8 @@ impl LearnParams {
             max_gp_rows: 400,
             default_alpha: 1.0,
             noise_floor: None,
+            carry: false,
+            carry_amplitude: false,
         };
         match preset {
             Preset::Paper => base,
@@ -152,6 +175,13 @@ impl LearnParams {
                 // cost is cubic in them and neighbouring frames add little.
                 max_gp_rows: 150,
                 noise_floor: Some(NoiseFloor::UNIFIED),
+                ..base
+            },
+            Preset::Carry => LearnParams {
+                relative_to_reference: true,
+                phase_matcher: PhaseMatcher::Dtw,
+                regression: Regression::None,
+                carry: true,
                 ..base
             },
         }
@@ -171,10 +201,10 @@ impl LearnParams {
                 reason: format!("{} is outside 1..=100000", self.gp_cycles),
             });
         }
-        if self.regression == Regression::None && !self.mean_offset {
+        if self.regression == Regression::None && !self.mean_offset && !self.carry {
             return Err(FilterError::Param {
                 name: "regression",
-                reason: "without a GP the filter needs mean_offset".into(),
+                reason: "without a GP the filter needs mean_offset or carry".into(),
             });
         }
         if self.max_gp_rows < 2 {
@@ -512,6 +542,14 @@ impl Learner {
             .into());
         };
         let dim = gp.offset.len();
+        let carry = self.params.carry.then(|| {
+            CarryModel::learn(
+                self.groups
+                    .iter()
+                    .map(|g| (g.motions.as_slice(), g.labels.as_slice())),
+                self.params.carry_amplitude,
+            )
+        });
         let parts = gp
             .parts
             .into_iter()
@@ -536,6 +574,7 @@ impl Learner {
                 dim,
                 offset: gp.offset,
                 parts,
+                carry,
             },
             step_ratio: step_a / step_b,
             default_alpha: self.params.default_alpha,

@@ -12,6 +12,7 @@
 //! - [`apply`]: deltas once per clip, then any α cheaply (the UI slider).
 
 pub mod apply;
+pub mod carry;
 pub mod learn;
 mod model;
 mod output;

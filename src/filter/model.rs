@@ -5,6 +5,7 @@
 //! reads only its own joints, which carries better to unseen contents) and
 //! learn a constant offset (the mean pose difference) with GPs on the rest.
 
+use super::carry::CarryModel;
 use crate::gp::multi::MultiGpPredictor;
 use crate::gp::{BatchMeans, GpError, MultiGpModel};
 use serde::{Deserialize, Serialize};
@@ -25,11 +26,25 @@ pub struct FilterModel {
     /// Added to every prediction (zeros for the paper preset).
     pub offset: Vec<f64>,
     pub parts: Vec<ModelPart>,
+    /// The transferable posture and amplitude change (the `carry` preset,
+    /// `carry`): absent from filters of the other presets and from files
+    /// written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub carry: Option<CarryModel>,
 }
 
 impl FilterModel {
     /// Factors every GP once; predictions then cost `O(N·D)` per frame.
     pub fn predictor(&self) -> Result<ModelPredictor, GpError> {
+        if let Some(c) = &self.carry {
+            if 3 * c.slots() != self.dim || c.gain.len() != c.slots() {
+                return Err(GpError::Shape {
+                    what: "carry model slots (3 dims each, one gain each)",
+                    expected: self.dim,
+                    found: 3 * c.slots(),
+                });
+            }
+        }
         let parts = self
             .parts
             .iter()
@@ -48,6 +63,7 @@ impl FilterModel {
             dim: self.dim,
             offset: self.offset.clone(),
             parts,
+            carry: self.carry.clone(),
         })
     }
 }
@@ -58,6 +74,7 @@ pub struct ModelPredictor {
     dim: usize,
     offset: Vec<f64>,
     parts: Vec<PartPredictor>,
+    carry: Option<CarryModel>,
 }
 
 #[derive(Clone, Debug)]
@@ -74,9 +91,13 @@ impl ModelPredictor {
         self.dim
     }
 
-    /// `out = f_A(q)`; `q` and `out` have `dim` values.
+    /// `out = f_A(q)`; `q` and `out` have `dim` values. A carry model
+    /// sees the one pose as a clip of its own (its mean: the pose).
     pub fn delta_into(&self, q: &[f64], out: &mut [f64]) -> Result<(), GpError> {
         out.copy_from_slice(&self.offset);
+        if let Some(carry) = &self.carry {
+            carry.add_deltas(q, out);
+        }
         let mut x = Vec::new();
         let mut y = Vec::new();
         for part in &self.parts {
@@ -110,6 +131,10 @@ impl ModelPredictor {
         }
         for row in out.chunks_exact_mut(dim) {
             row.copy_from_slice(&self.offset);
+        }
+        // The carry model reads the whole clip (its own mean pose).
+        if let Some(carry) = &self.carry {
+            carry.add_deltas(q, out);
         }
         let mut x = Vec::new();
         let mut y = Vec::new();

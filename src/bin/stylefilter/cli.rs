@@ -40,8 +40,10 @@ enum Command {
         /// clips train together as one content.
         #[arg(long, num_args = 1..)]
         content: Vec<String>,
-        /// paper (the paper's method exactly) or unified.
-        #[arg(long, default_value = "paper")]
+        /// carry (the default: per-joint posture and amplitude change, which
+        /// carries to contents unlike the training ones), paper (the paper's
+        /// method exactly) or unified.
+        #[arg(long, default_value = "carry")]
         preset: String,
         #[arg(short, long)]
         output: PathBuf,
@@ -77,16 +79,20 @@ enum Command {
     Table {
         #[arg(long, default_value = "../shared/data/bandai-namco-1/data")]
         data: PathBuf,
-        #[arg(long, default_value = "paper")]
+        /// carry (default), paper or unified.
+        #[arg(long, default_value = "carry")]
         preset: String,
     },
     /// Closure table: six filters applied to every other content of the dataset.
     Closure {
         #[arg(long, default_value = "../shared/data/bandai-namco-1/data")]
         data: PathBuf,
-        #[arg(long, default_value = "paper")]
+        /// carry (default), paper or unified.
+        #[arg(long, default_value = "carry")]
         preset: String,
-        /// walks (the paper) or loco (leave one content out).
+        /// walks (the paper: each attribute's walks in, every other content
+        /// out), loco (leave one content out) or takes (walk take 001 in,
+        /// take 002 out, and the reverse).
         #[arg(long, default_value = "walks")]
         training: String,
         #[arg(long, value_delimiter = ',', default_value = "1,1.5")]
@@ -158,7 +164,8 @@ pub fn main() -> ExitCode {
             let training = match training.as_str() {
                 "walks" => Training::Walks,
                 "loco" => Training::LeaveOneContentOut,
-                other => anyhow::bail!("unknown training {other:?} (walks, loco)"),
+                "takes" => Training::HeldOutTakes,
+                other => anyhow::bail!("unknown training {other:?} (walks, loco, takes)"),
             };
             learning::closure(&data, p, training, &alpha, json)
         }),

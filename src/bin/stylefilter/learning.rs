@@ -94,7 +94,10 @@ pub fn mgpm_knob(params: &mut LearnParams) -> Result<()> {
 }
 
 pub fn parse_preset(name: &str) -> Result<Preset> {
-    Preset::from_name(name).with_context(|| format!("unknown preset {name:?} (paper, unified)"))
+    Preset::from_name(name).with_context(|| {
+        let names: Vec<&str> = Preset::ALL.iter().map(|p| p.name()).collect();
+        format!("unknown preset {name:?} ({})", names.join(", "))
+    })
 }
 
 pub fn parse_speed(name: &str) -> Result<SpeedMode> {
@@ -344,6 +347,9 @@ pub fn closure(
     if let Ok(v) = std::env::var("STYLEFILTER_OFFSET") {
         params.mean_offset = v == "1";
     }
+    if let Ok(v) = std::env::var("STYLEFILTER_CARRY_AMPLITUDE") {
+        params.carry_amplitude = v == "1";
+    }
     noise_floor_knob(&mut params)?;
     mgpm_knob(&mut params)?;
     let cells = closure_table(&library, &params, training, alphas, |a, c, _| {
@@ -386,6 +392,37 @@ pub fn closure(
             mean(&|e| e.posture_deg.closure),
             mean(&|e| e.dynamics_deg.closure)
         );
+    }
+    // Per α: mean, the worst (attribute, content) pair and how many pairs
+    // the filter did not push away from the styled take, for rotation and
+    // position.
+    println!(
+        "{:<5} {:<9} {:>8} {:>8} {:>7}  {:<28}",
+        "alpha", "measure", "mean", "min", ">=0", "worst pair"
+    );
+    for &alpha in alphas {
+        let sel: Vec<_> = cells.iter().filter(|c| c.alpha == alpha).collect();
+        type Pick = fn(&stylefilter::evaluate::Evaluation) -> f64;
+        let measures: [(&str, Pick); 2] = [
+            ("rotation", |e| e.rotation_deg.closure),
+            ("position", |e| e.position.closure),
+        ];
+        for (name, pick) in measures {
+            let values: Vec<f64> = sel.iter().map(|c| pick(&c.evaluation)).collect();
+            let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+            let worst = sel
+                .iter()
+                .zip(&values)
+                .min_by(|a, b| a.1.total_cmp(b.1));
+            let (min, pair) = worst.map_or((f64::NAN, String::new()), |(c, v)| {
+                (*v, format!("{} / {}", c.attribute, c.content))
+            });
+            let nonneg = values.iter().filter(|v| **v >= 0.0).count();
+            println!(
+                "{alpha:<5.2} {name:<9} {mean:>+8.3} {min:>+8.3} {:>7}  {pair:<28}",
+                format!("{nonneg}/{}", values.len())
+            );
+        }
     }
     eprintln!("{:.1} s", started.elapsed().as_secs_f64());
     Ok(())
