@@ -32,7 +32,7 @@ use super::limits::*;
 use super::stepped::{get_stepped, put_stepped};
 use super::wire::{Reader, Writer};
 use super::CompactOptions;
-use crate::filter::carry::CarryModel;
+use crate::filter::carry::{CarryModel, ContentAnchor};
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
 use nalgebra::DMatrix;
@@ -103,6 +103,22 @@ fn encode_carry(
     put_qvec(w, &posture, options.rotation_bits);
     let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln()).collect();
     put_qvec(w, &log_gain, options.offset_bits);
+    // The content GP: its width, then per content the signature (a mean
+    // pose, at the rotation bits) and the weights (offset bits).
+    w.usize(carry.contents.len());
+    if !carry.contents.is_empty() {
+        w.f64(carry.length_scale);
+    }
+    for a in &carry.contents {
+        if a.signature.len() != dim || a.weights.len() != carry.slots() {
+            return Err(CodecError::Unsupported {
+                reason: "a carry content of the wrong size".into(),
+            });
+        }
+        put_qvec(w, &a.signature, options.rotation_bits);
+        let weights: Vec<f64> = a.weights.iter().flatten().copied().collect();
+        put_qvec(w, &weights, options.offset_bits);
+    }
     Ok(())
 }
 
@@ -137,9 +153,54 @@ fn decode_carry(r: &mut Reader, dim: usize) -> Result<CarryModel, CodecError> {
             reason: format!("ln gain {v} is outside ±ln 10"),
         });
     }
+    let n = r.count("carry contents", MAX_CLIPS)?;
+    let length_scale = if n > 0 {
+        r.f64("carry length scale")?
+    } else {
+        0.0
+    };
+    if n > 0 && !(length_scale.is_finite() && length_scale > 0.0 && length_scale < 1e3) {
+        return Err(CodecError::Invalid {
+            field: "carry length scale",
+            reason: format!("{length_scale} is not a width"),
+        });
+    }
+    let mut contents = Vec::with_capacity(n);
+    for _ in 0..n {
+        let signature = get_qvec(r, "carry content signature", dim)?;
+        if signature.len() != dim {
+            return Err(shape("carry content signature", dim, signature.len()));
+        }
+        let weights = get_qvec(r, "carry content weights", dim)?;
+        if weights.len() != dim {
+            return Err(shape("carry content weights", dim, weights.len()));
+        }
+        if let Some(v) = signature
+            .iter()
+            .chain(&weights)
+            .find(|v| !(v.is_finite() && v.abs() <= 4.0 * std::f64::consts::PI))
+        {
+            return Err(CodecError::Invalid {
+                field: "carry content",
+                reason: format!("{v} rad is out of range"),
+            });
+        }
+        contents.push(ContentAnchor {
+            signature,
+            weights: weights
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
+        });
+    }
     Ok(CarryModel {
-        posture: posture.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        posture: posture
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
         gain: log_gain.iter().map(|l| l.exp()).collect(),
+        contents,
+        length_scale,
     })
 }
 

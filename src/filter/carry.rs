@@ -47,6 +47,30 @@ pub struct CarryModel {
     pub posture: Vec<[f64; 3]>,
     /// Per slot, the amplitude gain about the clip's own mean (1: none).
     pub gain: Vec<f64>,
+    /// With several training contents: each content's own posture change
+    /// as a GP over the input's mean pose whose prior mean is `posture`
+    /// (see [`ContentAnchor`]); empty with one content.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contents: Vec<ContentAnchor>,
+    /// The GP's kernel width over mean poses (chart units, the median
+    /// distance between the training contents' neutral mean poses).
+    #[serde(default)]
+    pub length_scale: f64,
+}
+
+/// One training content for the posture GP: the input's posture change
+/// is `posture + Σ_g k_g weights_g` with `k_g = exp(−|m_in − signature_g|²
+/// / 2ℓ²)`, so an input like a training content gets (nearly) that
+/// content's own change, and one unlike all of them falls back smoothly to
+/// the shrunk pooled change (`k → 0`: the GP's predictive mean reverting to
+/// its prior mean as its variance grows).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ContentAnchor {
+    /// The content's neutral mean pose (chart, `3·slots` values).
+    pub signature: Vec<f64>,
+    /// Per slot, `σ_s² [(σ_s² E + N_s)⁻¹ (P_s − p̄_s)]_g`.
+    pub weights: Vec<[f64; 3]>,
 }
 
 /// One clip's statistics per slot: mean chart vector and log variance.
@@ -93,6 +117,10 @@ fn mean_rotation(vectors: &[Vector3<f64>]) -> UnitQuaternion<f64> {
     }
 }
 
+fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
 fn mean(values: &[f64]) -> f64 {
     values.iter().sum::<f64>() / values.len().max(1) as f64
 }
@@ -118,12 +146,16 @@ fn shrink_factor(power: f64, noise: f64) -> f64 {
 
 /// One content's estimates per slot, and their within-content noise.
 struct ContentEstimate {
+    /// The neutral clips' mean pose, all slots.
+    signature: Vec<f64>,
     posture: Vec<Vector3<f64>>,
     posture_noise: Vec<f64>,
     log_gain2: Vec<f64>,
     log_gain2_noise: Vec<f64>,
     /// Whether the noise could be measured (two takes of each role).
     measured: bool,
+    /// Takes of each role (neutral, styled).
+    takes: (usize, usize),
 }
 
 fn content_estimate(motions: &[DMatrix<f64>], labels: &[usize]) -> ContentEstimate {
@@ -139,12 +171,22 @@ fn content_estimate(motions: &[DMatrix<f64>], labels: &[usize]) -> ContentEstima
     };
     let (b, a) = (role(false), role(true));
     let measured = b.len() >= 2 && a.len() >= 2;
+    let mut signature = vec![0.0; 3 * slots];
+    for c in &b {
+        for (s, m) in c.mean.iter().enumerate() {
+            for d in 0..3 {
+                signature[3 * s + d] += m[d] / b.len() as f64;
+            }
+        }
+    }
     let mut e = ContentEstimate {
+        signature,
         posture: Vec::with_capacity(slots),
         posture_noise: Vec::with_capacity(slots),
         log_gain2: Vec::with_capacity(slots),
         log_gain2_noise: Vec::with_capacity(slots),
         measured,
+        takes: (b.len(), a.len()),
     };
     for s in 0..slots {
         let means = |clips: &[&ClipStats]| -> Vec<Vector3<f64>> {
@@ -161,7 +203,8 @@ fn content_estimate(motions: &[DMatrix<f64>], labels: &[usize]) -> ContentEstima
                 / ms.len().max(1) as f64
         };
         e.posture_noise.push(spread(&mb) + spread(&ma));
-        let lv = |clips: &[&ClipStats]| -> Vec<f64> { clips.iter().map(|c| c.log_var[s]).collect() };
+        let lv =
+            |clips: &[&ClipStats]| -> Vec<f64> { clips.iter().map(|c| c.log_var[s]).collect() };
         let (lb, la) = (lv(&b), lv(&a));
         e.log_gain2.push(mean(&la) - mean(&lb));
         e.log_gain2_noise.push(
@@ -188,6 +231,8 @@ impl CarryModel {
         let mut model = CarryModel {
             posture: Vec::with_capacity(slots),
             gain: Vec::with_capacity(slots),
+            contents: Vec::new(),
+            length_scale: 0.0,
         };
         for s in 0..slots {
             let postures: Vec<Vector3<f64>> = estimates.iter().map(|e| e.posture[s]).collect();
@@ -204,7 +249,10 @@ impl CarryModel {
                     / n as f64;
                 (p_noise, sample_var(&lg) / n as f64)
             } else if estimates.iter().all(|e| e.measured) && n == 1 {
-                (estimates[0].posture_noise[s], estimates[0].log_gain2_noise[s])
+                (
+                    estimates[0].posture_noise[s],
+                    estimates[0].log_gain2_noise[s],
+                )
             } else {
                 (0.0, 0.0)
             };
@@ -218,7 +266,104 @@ impl CarryModel {
             // Within a tenfold change either way (what a share link holds).
             model.gain.push((0.5 * l).exp().clamp(0.1, 10.0));
         }
+        if n >= 2 {
+            model.fit_content_gp(&estimates);
+        }
         model
+    }
+
+    /// The posture GP over contents ([`ContentAnchor`]), per slot: prior
+    /// mean the pooled change, prior variance `σ_s²` the spread of the
+    /// contents' changes, noise `N_s` each content's take noise where it
+    /// has two takes of each role, kernel width the median distance
+    /// between the contents' neutral mean poses (the usual median rule).
+    fn fit_content_gp(&mut self, estimates: &[ContentEstimate]) {
+        let n = estimates.len();
+        let mut distances = Vec::new();
+        let mut d2 = DMatrix::zeros(n, n);
+        for g in 0..n {
+            for h in 0..g {
+                let v = squared_distance(&estimates[g].signature, &estimates[h].signature);
+                d2[(g, h)] = v;
+                d2[(h, g)] = v;
+                distances.push(v.sqrt());
+            }
+        }
+        distances.sort_by(f64::total_cmp);
+        let ell = distances[distances.len() / 2];
+        if !(ell.is_finite() && ell > 0.0) {
+            return;
+        }
+        let kernel = d2.map(|v: f64| (-v / (2.0 * ell * ell)).exp());
+        // The take noise is the capture's, not the content's: per slot, one
+        // take's variance of a mean posture, pooled over the contents that
+        // have two takes of each role; a content's noise is then that over
+        // its own takes (`1/n_B + 1/n_A`), measured or not.
+        let inverse_takes = |e: &ContentEstimate| 1.0 / e.takes.0 as f64 + 1.0 / e.takes.1 as f64;
+        let measured: Vec<&ContentEstimate> = estimates.iter().filter(|e| e.measured).collect();
+        let take_var: Vec<f64> = (0..self.slots())
+            .map(|s| {
+                measured
+                    .iter()
+                    .map(|e| e.posture_noise[s] / inverse_takes(e))
+                    .sum::<f64>()
+                    / measured.len().max(1) as f64
+            })
+            .collect();
+        let mut anchors: Vec<ContentAnchor> = estimates
+            .iter()
+            .map(|e| ContentAnchor {
+                signature: e.signature.clone(),
+                weights: Vec::with_capacity(self.slots()),
+            })
+            .collect();
+        for s in 0..self.slots() {
+            let prior = Vector3::from(self.posture[s]);
+            let var = (0..3)
+                .map(|d| {
+                    sample_var(
+                        &estimates
+                            .iter()
+                            .map(|e| e.posture[s][d])
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .sum::<f64>()
+                / 3.0;
+            let mut k = &kernel * var;
+            for (g, e) in estimates.iter().enumerate() {
+                let noise = take_var[s] * inverse_takes(e) / 3.0;
+                // A relative jitter keeps equal signatures solvable.
+                k[(g, g)] += noise + 1e-9 * var.max(1e-12);
+            }
+            let residual = DMatrix::from_fn(n, 3, |g, d| estimates[g].posture[s][d] - prior[d]);
+            let beta = k
+                .cholesky()
+                .map(|c| c.solve(&residual) * var)
+                .unwrap_or_else(|| DMatrix::zeros(n, 3));
+            for (g, a) in anchors.iter_mut().enumerate() {
+                a.weights.push([beta[(g, 0)], beta[(g, 1)], beta[(g, 2)]]);
+            }
+        }
+        self.contents = anchors;
+        self.length_scale = ell;
+    }
+
+    /// The posture change for an input whose mean pose is `mean` (chart,
+    /// all slots): the pooled change plus the content GP's term.
+    fn posture_for(&self, mean: &[f64]) -> Vec<Vector3<f64>> {
+        let mut p: Vec<Vector3<f64>> = self.posture.iter().map(|v| Vector3::from(*v)).collect();
+        if self.contents.is_empty() || !(self.length_scale > 0.0) {
+            return p;
+        }
+        let ell2 = self.length_scale * self.length_scale;
+        for a in &self.contents {
+            let k = (-squared_distance(mean, &a.signature) / (2.0 * ell2)).exp();
+            for (ps, w) in p.iter_mut().zip(&a.weights) {
+                *ps += Vector3::from(*w) * k;
+            }
+        }
+        p
     }
 
     pub fn slots(&self) -> usize {
@@ -233,13 +378,16 @@ impl CarryModel {
             return;
         }
         let rows = q.len() / dim;
-        for (s, (p, &g)) in self.posture.iter().zip(&self.gain).enumerate() {
-            let mut m = Vector3::zeros();
-            for row in q.chunks_exact(dim) {
-                m += Vector3::new(row[3 * s], row[3 * s + 1], row[3 * s + 2]);
+        let mut mean = vec![0.0; dim];
+        for row in q.chunks_exact(dim) {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v / rows as f64;
             }
-            m /= rows as f64;
-            let target = exp_to_quaternion(&m) * exp_to_quaternion(&Vector3::from(*p));
+        }
+        let postures = self.posture_for(&mean);
+        for (s, (p, &g)) in postures.iter().zip(&self.gain).enumerate() {
+            let m = Vector3::new(mean[3 * s], mean[3 * s + 1], mean[3 * s + 2]);
+            let target = exp_to_quaternion(&m) * exp_to_quaternion(p);
             let posture = unwrap_near(&m, &log_from_quaternion(&target)) - m;
             for (row, o) in q.chunks_exact(dim).zip(out.chunks_exact_mut(dim)) {
                 for d in 0..3 {
@@ -273,7 +421,11 @@ mod tests {
         let labels = [0, 0, 1, 1];
         let model = CarryModel::learn([(&motions[..], &labels[..])], true);
         assert!((model.gain[0] - 0.5).abs() < 0.02, "{:?}", model.gain);
-        assert!((model.posture[0][0] - 0.3).abs() < 0.02, "{:?}", model.posture);
+        assert!(
+            (model.posture[0][0] - 0.3).abs() < 0.02,
+            "{:?}",
+            model.posture
+        );
         // Applied to the neutral clip it gives the styled clip's mean and
         // amplitude.
         let q: Vec<f64> = b[0].transpose().as_slice().to_vec();

@@ -70,8 +70,7 @@ impl Preset {
     }
 
     pub fn from_name(name: &str) -> Option<Preset> {
-        Preset::ALL.into_iter()
-            .find(|p| p.name() == name)
+        Preset::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 

@@ -410,10 +410,7 @@ pub fn closure(
         for (name, pick) in measures {
             let values: Vec<f64> = sel.iter().map(|c| pick(&c.evaluation)).collect();
             let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
-            let worst = sel
-                .iter()
-                .zip(&values)
-                .min_by(|a, b| a.1.total_cmp(b.1));
+            let worst = sel.iter().zip(&values).min_by(|a, b| a.1.total_cmp(b.1));
             let (min, pair) = worst.map_or((f64::NAN, String::new()), |(c, v)| {
                 (*v, format!("{} / {}", c.attribute, c.content))
             });
