@@ -77,6 +77,8 @@ pub struct ContentAnchor {
 struct ClipStats {
     mean: Vec<Vector3<f64>>,
     log_var: Vec<f64>,
+    /// Mean squared distance of the frames from the clip's mean pose.
+    spread2: f64,
 }
 
 fn clip_stats(m: &DMatrix<f64>) -> ClipStats {
@@ -84,6 +86,7 @@ fn clip_stats(m: &DMatrix<f64>) -> ClipStats {
     let frames = m.nrows().max(1) as f64;
     let mut mean = vec![Vector3::zeros(); slots];
     let mut log_var = vec![0.0; slots];
+    let mut spread2 = 0.0;
     for s in 0..slots {
         let mut sum = Vector3::zeros();
         for t in 0..m.nrows() {
@@ -96,9 +99,14 @@ fn clip_stats(m: &DMatrix<f64>) -> ClipStats {
             var += (v - mu).norm_squared();
         }
         mean[s] = mu;
+        spread2 += var / frames;
         log_var[s] = (var / frames + MOTION_VARIANCE_FLOOR).ln();
     }
-    ClipStats { mean, log_var }
+    ClipStats {
+        mean,
+        log_var,
+        spread2,
+    }
 }
 
 /// Chordal mean of rotations given as chart vectors.
@@ -156,6 +164,9 @@ struct ContentEstimate {
     measured: bool,
     /// Takes of each role (neutral, styled).
     takes: (usize, usize),
+    /// The neutral clips' mean squared distance of a frame from its
+    /// clip's mean pose: the squared radius of the content's pose cloud.
+    spread2: f64,
 }
 
 fn content_estimate(motions: &[DMatrix<f64>], labels: &[usize]) -> ContentEstimate {
@@ -187,6 +198,7 @@ fn content_estimate(motions: &[DMatrix<f64>], labels: &[usize]) -> ContentEstima
         log_gain2_noise: Vec::with_capacity(slots),
         measured,
         takes: (b.len(), a.len()),
+        spread2: b.iter().map(|c| c.spread2).sum::<f64>() / b.len().max(1) as f64,
     };
     for s in 0..slots {
         let means = |clips: &[&ClipStats]| -> Vec<Vector3<f64>> {
@@ -268,6 +280,8 @@ impl CarryModel {
         }
         if n >= 2 {
             model.fit_content_gp(&estimates);
+        } else if let Some(e) = estimates.first() {
+            model.gate_single_content(e);
         }
         model
     }
@@ -346,6 +360,26 @@ impl CarryModel {
             }
         }
         self.contents = anchors;
+        self.length_scale = ell;
+    }
+
+    /// One content: nothing says how its change carries to others, so the
+    /// prior is "no change" and the content's (shrunk) change is its one
+    /// observation: `k · posture`, `k = exp(−d² / 2ℓ²)` with `d` the input
+    /// mean pose's distance from the content's neutral mean pose and `ℓ`
+    /// the radius of the content's own pose cloud (its frames' RMS distance
+    /// from their clip's mean). Inputs whose mean pose lies within the
+    /// training motion's range get the change; ones beyond it, less.
+    fn gate_single_content(&mut self, e: &ContentEstimate) {
+        let ell = e.spread2.sqrt();
+        if !(ell.is_finite() && ell > 0.0) {
+            return;
+        }
+        self.contents = vec![ContentAnchor {
+            signature: e.signature.clone(),
+            weights: std::mem::take(&mut self.posture),
+        }];
+        self.posture = vec![[0.0; 3]; self.contents[0].weights.len()];
         self.length_scale = ell;
     }
 
