@@ -1,4 +1,5 @@
 use super::*;
+use crate::codec::{decode_filter, encode_filter, CompactOptions};
 use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
 use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, SpeedMode};
 use std::sync::OnceLock;
@@ -306,4 +307,99 @@ fn a_clip_with_the_filters_own_names_needs_no_fitting() {
     let mapping = map_clip_joints(&expected_joints(filter), &clip);
     assert!(mapping.is_identity());
     assert_eq!(fit_clip(&clip, &mapping).values, clip.values);
+}
+
+/// A carry filter from the demo walks and runs: two contents, so the
+/// link carries the content GP's anchors as well as the pooled change.
+fn carry_filter(contents: &[DemoContent]) -> StyleFilter {
+    use crate::filter::{Learner, TrainingClip};
+    use crate::roles::Role;
+    let mut clips = Vec::new();
+    for &content in contents {
+        let name = format!("{content:?}").to_lowercase();
+        clips.push(TrainingClip {
+            clip: demo_clip(content, DemoStyle::Neutral, 3),
+            content: name.clone(),
+            role: Role::Neutral,
+        });
+        clips.push(TrainingClip {
+            clip: demo_clip(content, DemoStyle::Old, 3),
+            content: name,
+            role: Role::Styled {
+                attribute: "elderish".into(),
+            },
+        });
+    }
+    let mut learner = Learner::new(&clips, LearnParams::preset(Preset::Carry)).unwrap();
+    learner.run().unwrap();
+    learner.finish().unwrap()
+}
+
+#[test]
+fn a_carry_filter_goes_through_every_link_form_and_back() {
+    let run = demo_clip(DemoContent::Run, DemoStyle::Neutral, 2);
+    for contents in [
+        &[DemoContent::Walk][..],
+        &[DemoContent::Walk, DemoContent::Run][..],
+    ] {
+        let filter = carry_filter(contents);
+        let carry = filter.model.carry.as_ref().expect("a carry model");
+        assert_eq!(carry.contents.len(), contents.len(), "{contents:?}");
+        assert!(filter.model.parts.is_empty());
+        let original = apply(&filter, &run).unwrap();
+        let moved = max_abs_diff(&original.values, &run.values);
+        assert!(moved > 1e-3, "the filter changes the run: {moved}");
+        for (form, options, tolerance) in [
+            ("exact", CompactOptions::exact(), 0.0),
+            ("fine", CompactOptions::fine(), 2e-3),
+            ("default", CompactOptions::default(), 2e-3),
+            ("qr", CompactOptions::qr(), 2e-3),
+        ] {
+            let payload = encode_filter(&filter, &options).unwrap();
+            let decoded = decode_filter(&payload).unwrap();
+            assert_eq!(decoded.provenance.preset, "carry");
+            let back = decoded.model.carry.as_ref().expect("the carry block");
+            assert_eq!(back.contents.len(), carry.contents.len());
+            if form == "exact" {
+                assert_eq!(back, carry, "exact: the same numbers");
+            }
+            let out = apply(&decoded, &run).unwrap();
+            // Channels as angles: ±2π is the same rotation.
+            let d = out
+                .values
+                .iter()
+                .zip(&original.values)
+                .map(|(a, b)| crate::rotation::wrap_angle(a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(d <= tolerance, "{form} {contents:?}: {d} rad");
+        }
+    }
+}
+
+#[test]
+fn links_refuse_unknown_flags_and_a_cut_carry_block() {
+    let filter = carry_filter(&[DemoContent::Walk]);
+    let (version, body) = crate::codec::v1::encode(&filter, &CompactOptions::exact()).unwrap();
+    assert!(crate::codec::v1::decode(version, &body).is_ok());
+    // Without its last byte the carry block is short.
+    assert!(crate::codec::v1::decode(version, &body[..body.len() - 1]).is_err());
+    // The same filter without the block decodes as a filter without it,
+    // so a carry block is what the flag bit announces.
+    let mut plain = filter.clone();
+    plain.model.carry = None;
+    let (v, b) = crate::codec::v1::encode(&plain, &CompactOptions::exact()).unwrap();
+    assert!(crate::codec::v1::decode(v, &b)
+        .unwrap()
+        .model
+        .carry
+        .is_none());
+    assert!(b.len() < body.len());
+    // A recipe names the preset too.
+    let clips = job(&[
+        "https://a.example/d/walk_normal_1.bvh",
+        "https://a.example/d/walk_old_1.bvh",
+    ]);
+    let recipe = job_recipe("old", Preset::Carry, None, &clips).unwrap();
+    let payload = recipe::encode(&recipe).unwrap();
+    assert_eq!(recipe::decode(&payload).unwrap().preset, Preset::Carry);
 }

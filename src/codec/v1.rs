@@ -82,8 +82,9 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
     Ok((if options.steps.is_some() { 2 } else { 1 }, w.bytes))
 }
 
-/// The carry block: per slot the posture change `log Δ` (3 values, at
-/// the reference rotations' bits), then per slot `ln g` (offset bits).
+/// The carry block: per slot the posture change `log Δ` (3 values), per
+/// slot `ln g`, then the content GP (width, and per content its
+/// signature and weights).
 fn encode_carry(
     w: &mut Writer,
     carry: &CarryModel,
@@ -99,10 +100,17 @@ fn encode_carry(
             ),
         });
     }
+    // A few hundred numbers at most: 16 bits (or exact) whatever the
+    // form, since the GP-free carry filter's link is small anyway.
+    let bits = if options.rotation_bits == super::compact::EXACT {
+        super::compact::EXACT
+    } else {
+        16
+    };
     let posture: Vec<f64> = carry.posture.iter().flatten().copied().collect();
-    put_qvec(w, &posture, options.rotation_bits);
+    put_qvec(w, &posture, bits);
     let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln()).collect();
-    put_qvec(w, &log_gain, options.offset_bits);
+    put_qvec(w, &log_gain, bits);
     // The content GP: its width, then per content the signature (a mean
     // pose, at the rotation bits) and the weights (offset bits).
     w.usize(carry.contents.len());
@@ -115,9 +123,9 @@ fn encode_carry(
                 reason: "a carry content of the wrong size".into(),
             });
         }
-        put_qvec(w, &a.signature, options.rotation_bits);
+        put_qvec(w, &a.signature, bits);
         let weights: Vec<f64> = a.weights.iter().flatten().copied().collect();
-        put_qvec(w, &weights, options.offset_bits);
+        put_qvec(w, &weights, bits);
     }
     Ok(())
 }
@@ -579,6 +587,17 @@ fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, 
                 field: "training rows",
                 reason: "a model without GP parts has no training rows".into(),
             });
+        }
+        // Version 2 writes its four hyperparameter blocks even when they
+        // are empty (a link that ended here never decoded: it had bytes
+        // left over).
+        if version >= 2 {
+            for field in ["GP biases", "GP noises", "GP inweights", "GP fpars"] {
+                let values = get_qvec(r, field, 0)?;
+                if !values.is_empty() {
+                    return Err(shape(field, 0, values.len()));
+                }
+            }
         }
         return Ok(FilterModel {
             dim,
