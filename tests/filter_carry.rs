@@ -91,10 +91,15 @@ impl Noise {
     }
 }
 
-/// Every rotation channel moved by at most `max_deg` (uniform, seeded).
+/// Every rotation channel moved by at most `max_deg` (uniform, seeded),
+/// except those that are exactly zero in every frame: a joint that never
+/// rotates is how the feature layout finds the motion root below it
+/// (`PoseLayout::for_clip`), so moving it would change the layout, not
+/// the numbers.
 fn jittered(clip: &Clip, noise: &mut Noise, max_deg: f64) -> Clip {
     let mut out = clip.clone();
     let width = clip.skeleton.channel_count();
+    let moves = |i: usize| clip.values.chunks_exact(width).any(|row| row[i] != 0.0);
     let rotation_channels: Vec<usize> = clip
         .skeleton
         .joints
@@ -106,6 +111,7 @@ fn jittered(clip: &Clip, noise: &mut Noise, max_deg: f64) -> Clip {
                 .filter(|(_, c)| rotation_axis(**c).is_some())
                 .map(move |(k, _)| j.first_channel + k)
         })
+        .filter(|&i| moves(i))
         .collect();
     for row in out.values.chunks_exact_mut(width) {
         for &i in &rotation_channels {

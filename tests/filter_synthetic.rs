@@ -152,9 +152,11 @@ fn training_clips() -> Vec<TrainingClip> {
 fn train(preset: Preset) -> StyleFilter {
     static PAPER: OnceLock<StyleFilter> = OnceLock::new();
     static UNIFIED: OnceLock<StyleFilter> = OnceLock::new();
+    static CARRY: OnceLock<StyleFilter> = OnceLock::new();
     let cell = match preset {
         Preset::Paper => &PAPER,
         Preset::Unified => &UNIFIED,
+        Preset::Carry => &CARRY,
     };
     cell.get_or_init(|| train_uncached(preset)).clone()
 }
@@ -238,9 +240,14 @@ fn keep(alpha: f64) -> ApplyOptions {
 /// 0.03 rad (mean absolute, all rotation channels) of the true styled walk
 /// at the same phases.
 fn check_recovers_ground_truth(preset: Preset) {
-    let filter = train(preset);
+    check_filter_recovers(&train(preset), &format!("{preset:?}"), true);
+}
+
+/// The checks of [`check_recovers_ground_truth`] on any filter; without
+/// `swing`, the swing gains are only reported (a posture-only filter).
+fn check_filter_recovers(filter: &StyleFilter, preset: &str, swing: bool) {
     let input = held_out();
-    let out = FilterPredictor::new(&filter)
+    let out = FilterPredictor::new(filter)
         .expect("filter factors")
         .apply(&input, &keep(1.0))
         .expect("filter applies");
@@ -280,7 +287,7 @@ fn check_recovers_ground_truth(preset: Preset) {
         }
     }
     let report = format!(
-        "{preset:?}: step ratio {:.4} (truth {SPEED_RATIO}), spine offset {:.4} rad (truth {:.4}), \
+        "{preset}: step ratio {:.4} (truth {SPEED_RATIO}), spine offset {:.4} rad (truth {:.4}), \
          head offset {:.4} rad (truth {:.4}), left swing gain {gain_l:.4} (truth {HIP_SWING_GAIN}), \
          right swing gain {gain_r:.4} (truth 1), mean |out - truth| {:.4} rad",
         filter.step_ratio,
@@ -300,12 +307,29 @@ fn check_recovers_ground_truth(preset: Preset) {
         (mean(&head) - HEAD_OFFSET_DEG.to_radians()).abs() < 0.02,
         "head offset: {report}"
     );
-    assert!(
-        (gain_l - HIP_SWING_GAIN).abs() < 0.05,
-        "left gain: {report}"
-    );
-    assert!((gain_r - 1.0).abs() < 0.05, "right gain: {report}");
-    assert!(mean(&abs_err) < 0.03, "output vs truth: {report}");
+    if swing {
+        assert!(
+            (gain_l - HIP_SWING_GAIN).abs() < 0.05,
+            "left gain: {report}"
+        );
+        assert!((gain_r - 1.0).abs() < 0.05, "right gain: {report}");
+        assert!(mean(&abs_err) < 0.03, "output vs truth: {report}");
+    }
+}
+
+/// The carry preset (the default) learns the constant offsets and the
+/// speed ratio; with its amplitude gain on, the swing gain as well.
+#[test]
+fn carry_preset_recovers_offsets_and_speed_ratio_and_with_amplitude_the_swing_gain() {
+    for amplitude in [false, true] {
+        let mut params = LearnParams::preset(Preset::Carry);
+        params.carry_amplitude = amplitude;
+        let mut learner = Learner::new(&training_clips(), params).unwrap();
+        learner.run().unwrap();
+        let filter = learner.finish().unwrap();
+        assert!(filter.model.carry.is_some() && filter.model.parts.is_empty());
+        check_filter_recovers(&filter, &format!("carry, amplitude {amplitude}"), amplitude);
+    }
 }
 
 /// The styled gait's poses at the neutral phase rate: the pose part of the
@@ -407,7 +431,7 @@ fn round_trip_gap(preset: Preset) -> f64 {
 /// within 1e-6 rad per channel (catches lost or misread fields).
 #[test]
 fn filter_json_round_trip_gives_the_same_output_within_1e_6() {
-    for preset in [Preset::Paper, Preset::Unified] {
+    for preset in Preset::ALL {
         let gap = round_trip_gap(preset);
         assert!(
             gap < 1e-6,
@@ -422,7 +446,7 @@ fn filter_json_round_trip_gives_the_same_output_within_1e_6() {
 /// `float_roundtrip` feature.
 #[test]
 fn filter_json_round_trip_gives_identical_output() {
-    for preset in [Preset::Paper, Preset::Unified] {
+    for preset in Preset::ALL {
         let filter = train(preset);
         let json = serde_json::to_string(&filter).unwrap();
         let back: StyleFilter = serde_json::from_str(&json).unwrap();

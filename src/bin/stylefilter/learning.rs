@@ -171,6 +171,7 @@ pub fn train(
     }
     let clips = training_clips(clips);
     let read_secs = started.elapsed().as_secs_f64();
+    let train_started = Instant::now();
     let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
     let mut stage_started = Instant::now();
     let mut stage = LearnStage::PhaseMatching;
@@ -197,6 +198,7 @@ pub fn train(
     }
     eprintln!();
     let filter = learner.finish()?;
+    let train_secs = train_started.elapsed().as_secs_f64();
     let json = filter_file_bytes(&filter)?;
     std::fs::write(output, &json).with_context(|| format!("writing {}", output.display()))?;
     eprintln!(
@@ -214,6 +216,8 @@ pub fn train(
     for (stage, secs) in stage_secs {
         eprintln!("{stage:?} {secs:.3} s");
     }
+    // Features, phase matching, regression and the model's assembly.
+    eprintln!("training {train_secs:.4} s");
     eprintln!("wrote {} ({} bytes)", output.display(), json.len());
     Ok(())
 }
@@ -414,7 +418,8 @@ pub fn closure(
             let (min, pair) = worst.map_or((f64::NAN, String::new()), |(c, v)| {
                 (*v, format!("{} / {}", c.attribute, c.content))
             });
-            let nonneg = values.iter().filter(|v| **v >= 0.0).count();
+            // ≥ 0 up to rounding (α = 0 gives ±1e-15, not exactly 0).
+            let nonneg = values.iter().filter(|v| **v >= -1e-9).count();
             println!(
                 "{alpha:<5.2} {name:<9} {mean:>+8.3} {min:>+8.3} {:>7}  {pair:<28}",
                 format!("{nonneg}/{}", values.len())

@@ -47,7 +47,7 @@ pub enum ShareCommand {
         /// A filter file (trained on the walks); its forms are compared.
         #[arg(long)]
         filter: Option<PathBuf>,
-        /// Presets to train when no --filter is given.
+        /// Presets to train when no --filter is given (carry, paper, unified).
         #[arg(long, value_delimiter = ',', default_value = "paper,unified")]
         preset: Vec<String>,
         #[arg(long, default_value_t = DEFAULT_ORIGIN.len())]
@@ -66,6 +66,7 @@ pub enum ShareCommand {
         attribute: String,
         #[arg(long, default_value = "walk")]
         content: String,
+        /// carry, paper or unified.
         #[arg(long, default_value = "paper")]
         preset: String,
         #[arg(long, default_value = DEFAULT_ORIGIN)]
@@ -172,7 +173,7 @@ pub fn run(command: ShareCommand) -> Result<()> {
             preset,
             origin,
         } => {
-            let preset = Preset::from_name(&preset).context("unknown preset (paper, unified)")?;
+            let preset = crate::learning::parse_preset(&preset)?;
             let clip = |path: &String, role| RecipeClip {
                 path: path.clone(),
                 content: content.clone(),
@@ -208,9 +209,7 @@ fn test_clips(data: &Path) -> Result<Vec<stylefilter::Clip>> {
 fn attribute_table(data: &Path, presets: &[String], origin_bytes: usize) -> Result<()> {
     let presets = presets
         .iter()
-        .map(|p| {
-            Preset::from_name(p).with_context(|| format!("unknown preset {p:?} (paper, unified)"))
-        })
+        .map(|p| crate::learning::parse_preset(p))
         .collect::<Result<Vec<_>>>()?;
     let library = crate::learning::read_library(data)?;
     let clips = test_clips(data)?;

@@ -240,7 +240,7 @@ mod tests {
         // rotations (the parts carry them).
         let run = demo_clip(DemoContent::Run, DemoStyle::Neutral, 2);
         let walk = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2);
-        for preset in [Preset::Paper, Preset::Unified] {
+        for preset in Preset::ALL {
             let filter = demo_walk_filter("elderish", LearnParams::preset(preset));
             assert_eq!(
                 filter.reference_rotations.is_empty(),

@@ -27,6 +27,11 @@
 //!   for m targets. n is the GP's rows: one cycle per content's mean
 //!   motion, thinned to `max_gp_rows` as `start_regression` thins them.
 //!
+//! The `carry` preset has no GP part: its units are the contents' DTW
+//! matching alone (its posture statistics, one pass over each clip's
+//! frames when the learner finishes, cost a few per cent of the DTW and
+//! are not a unit of their own), so its fraction is the DTW's.
+//!
 //! The constants are nanoseconds measured on the project's build machine
 //! (`examples/progress_trace.rs --calibrate` natively, and
 //! `scripts/progress-trace.mjs` in node for wasm): only their ratios

@@ -43,8 +43,8 @@ fn shares(plan: &WorkPlan) -> Vec<f64> {
 }
 
 #[test]
-fn shares_are_positive_and_sum_to_one_for_both_presets() {
-    for preset in [Preset::Paper, Preset::Unified] {
+fn shares_are_positive_and_sum_to_one_for_every_preset() {
+    for preset in Preset::ALL {
         let plan = plan(3, LearnParams::preset(preset));
         let shares = shares(&plan);
         assert!(shares.iter().all(|s| *s > 0.0), "{preset:?}: {shares:?}");

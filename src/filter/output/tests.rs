@@ -85,7 +85,7 @@ fn planned_output_equals_the_pose_route_on_the_bench_walks_for_both_presets() {
         repeat_to_frames(&training[0].clip, APPLY_FRAMES),
         training[3].clip.clone(),
     ];
-    for preset in [Preset::Paper, Preset::Unified] {
+    for preset in Preset::ALL {
         let mut learner = Learner::new(&training, LearnParams::preset(preset)).unwrap();
         learner.run().unwrap();
         let filter = learner.finish().unwrap();
@@ -102,7 +102,9 @@ fn planned_output_equals_the_pose_route_on_the_demo_with_and_without_root_tilt()
     for (preset, tilt) in [
         (Preset::Paper, true),
         (Preset::Unified, true),
+        (Preset::Carry, true),
         (Preset::Paper, false),
+        (Preset::Carry, false),
     ] {
         let params = LearnParams {
             include_root_tilt: tilt,
