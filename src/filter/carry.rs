@@ -445,6 +445,19 @@ mod tests {
     }
 
     #[test]
+    fn every_preset_is_found_by_its_name_and_carry_is_the_default() {
+        use crate::filter::Preset;
+        for p in Preset::ALL {
+            assert_eq!(Preset::from_name(p.name()), Some(p));
+            let json = serde_json::to_string(&p).unwrap();
+            assert_eq!(json, format!("\"{}\"", p.name()));
+        }
+        assert_eq!(Preset::DEFAULT, Preset::Carry);
+        assert_eq!(Preset::ALL[0], Preset::DEFAULT);
+        assert_eq!(Preset::from_name("carry"), Some(Preset::Carry));
+    }
+
+    #[test]
     fn recovers_a_posture_change_and_an_amplitude_gain() {
         let b = [clip(200, [0.0; 3], 0.2, 0.0), clip(200, [0.0; 3], 0.2, 1.0)];
         let a = [
@@ -455,11 +468,16 @@ mod tests {
         let labels = [0, 0, 1, 1];
         let model = CarryModel::learn([(&motions[..], &labels[..])], true);
         assert!((model.gain[0] - 0.5).abs() < 0.02, "{:?}", model.gain);
-        assert!(
-            (model.posture[0][0] - 0.3).abs() < 0.02,
-            "{:?}",
-            model.posture
-        );
+        // One content: the change sits in its gate, whole at its own pose.
+        let at_home = model.posture_for(&model.contents[0].signature);
+        assert!((at_home[0].x - 0.3).abs() < 0.02, "{at_home:?}");
+        // Far beyond the content's own range of poses it fades out.
+        let far: Vec<f64> = model.contents[0]
+            .signature
+            .iter()
+            .map(|v| v + 1.0)
+            .collect();
+        assert!(model.posture_for(&far)[0].norm() < 0.01);
         // Applied to the neutral clip it gives the styled clip's mean and
         // amplitude.
         let q: Vec<f64> = b[0].transpose().as_slice().to_vec();
@@ -483,7 +501,7 @@ mod tests {
             clip(100, [0.2, 0.0, 0.0], 0.3, 0.0),
         ];
         let model = CarryModel::learn([(&motions[..], &[0, 0, 1, 1][..])], true);
-        assert_eq!(model.posture[0], [0.0; 3]);
+        assert_eq!(model.contents[0].weights[0], [0.0; 3]);
         assert_eq!(model.gain[0], 1.0);
     }
 }
