@@ -331,7 +331,7 @@ impl CarryModel {
                 weights: Vec::with_capacity(self.slots()),
             })
             .collect();
-        for s in 0..self.slots() {
+        for (s, take_var) in take_var.iter().enumerate() {
             let prior = Vector3::from(self.posture[s]);
             let var = (0..3)
                 .map(|d| {
@@ -346,7 +346,7 @@ impl CarryModel {
                 / 3.0;
             let mut k = &kernel * var;
             for (g, e) in estimates.iter().enumerate() {
-                let noise = take_var[s] * inverse_takes(e) / 3.0;
+                let noise = take_var * inverse_takes(e) / 3.0;
                 // A relative jitter keeps equal signatures solvable.
                 k[(g, g)] += noise + 1e-9 * var.max(1e-12);
             }
@@ -387,7 +387,7 @@ impl CarryModel {
     /// all slots): the pooled change plus the content GP's term.
     fn posture_for(&self, mean: &[f64]) -> Vec<Vector3<f64>> {
         let mut p: Vec<Vector3<f64>> = self.posture.iter().map(|v| Vector3::from(*v)).collect();
-        if self.contents.is_empty() || !(self.length_scale > 0.0) {
+        if self.contents.is_empty() || self.length_scale.is_nan() || self.length_scale <= 0.0 {
             return p;
         }
         let ell2 = self.length_scale * self.length_scale;

@@ -12,7 +12,7 @@ use stylefilter::codec::qr::qr_svg;
 use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
 use stylefilter::experiment::{train, PAPER_ATTRIBUTES, TEST_CONTENTS};
-use stylefilter::filter::{FilterPredictor, LearnParams, Preset};
+use stylefilter::filter::{FilterPredictor, LearnParams};
 
 /// The origin links are written for when none is given.
 const DEFAULT_ORIGIN: &str = "https://example.org/stylefilter/";
