@@ -32,6 +32,7 @@ use super::limits::*;
 use super::stepped::{get_stepped, put_stepped};
 use super::wire::{Reader, Writer};
 use super::CompactOptions;
+use crate::filter::carry::{CarryModel, ContentAnchor};
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
 use nalgebra::DMatrix;
@@ -47,7 +48,11 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
     for j in &filter.joints {
         w.str(j);
     }
-    w.u8(u8::from(filter.include_root_tilt));
+    // Bit 1: a carry block follows the model (the `carry` preset's
+    // posture and gains). Filters without one keep their old bytes, and
+    // readers older than it refuse the bit rather than drop the block.
+    let carry = filter.model.carry.as_ref();
+    w.u8(u8::from(filter.include_root_tilt) | (u8::from(carry.is_some()) << 1));
     for v in filter.up_axis {
         w.f64(v);
     }
@@ -71,7 +76,140 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
         put_qvec(&mut w, &refs, options.rotation_bits);
     }
     encode_model(&mut w, &filter.model, options)?;
+    if let Some(carry) = carry {
+        encode_carry(&mut w, carry, filter.model.dim, options)?;
+    }
     Ok((if options.steps.is_some() { 2 } else { 1 }, w.bytes))
+}
+
+/// The carry block: per slot the posture change `log Δ` (3 values), per
+/// slot `ln g`, then the content GP (width, and per content its
+/// signature and weights).
+fn encode_carry(
+    w: &mut Writer,
+    carry: &CarryModel,
+    dim: usize,
+    options: &CompactOptions,
+) -> Result<(), CodecError> {
+    if 3 * carry.slots() != dim || carry.gain.len() != carry.slots() {
+        return Err(CodecError::Unsupported {
+            reason: format!(
+                "a carry model of {} slots and {} gains for {dim} dims",
+                carry.slots(),
+                carry.gain.len()
+            ),
+        });
+    }
+    // A few hundred numbers at most: 16 bits (or exact) whatever the
+    // form, since the GP-free carry filter's link is small anyway.
+    let bits = if options.rotation_bits == super::compact::EXACT {
+        super::compact::EXACT
+    } else {
+        16
+    };
+    let posture: Vec<f64> = carry.posture.iter().flatten().copied().collect();
+    put_qvec(w, &posture, bits);
+    let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln()).collect();
+    put_qvec(w, &log_gain, bits);
+    // The content GP: its width, then per content the signature (a mean
+    // pose, at the rotation bits) and the weights (offset bits).
+    w.usize(carry.contents.len());
+    if !carry.contents.is_empty() {
+        w.f64(carry.length_scale);
+    }
+    for a in &carry.contents {
+        if a.signature.len() != dim || a.weights.len() != carry.slots() {
+            return Err(CodecError::Unsupported {
+                reason: "a carry content of the wrong size".into(),
+            });
+        }
+        put_qvec(w, &a.signature, bits);
+        let weights: Vec<f64> = a.weights.iter().flatten().copied().collect();
+        put_qvec(w, &weights, bits);
+    }
+    Ok(())
+}
+
+/// Largest |ln g| a link may carry: a tenfold amplitude change.
+const MAX_LOG_GAIN: f64 = std::f64::consts::LN_10;
+
+fn decode_carry(r: &mut Reader, dim: usize) -> Result<CarryModel, CodecError> {
+    let slots = dim / 3;
+    let posture = get_qvec(r, "carry posture", dim)?;
+    if posture.len() != dim {
+        return Err(shape("carry posture", dim, posture.len()));
+    }
+    if let Some(v) = posture
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= std::f64::consts::PI + 1e-6))
+    {
+        return Err(CodecError::Invalid {
+            field: "carry posture",
+            reason: format!("{v} rad is not a rotation vector component"),
+        });
+    }
+    let log_gain = get_qvec(r, "carry gains", slots)?;
+    if log_gain.len() != slots {
+        return Err(shape("carry gains", slots, log_gain.len()));
+    }
+    if let Some(v) = log_gain
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= MAX_LOG_GAIN + 1e-9))
+    {
+        return Err(CodecError::Invalid {
+            field: "carry gains",
+            reason: format!("ln gain {v} is outside ±ln 10"),
+        });
+    }
+    let n = r.count("carry contents", MAX_CLIPS)?;
+    let length_scale = if n > 0 {
+        r.f64("carry length scale")?
+    } else {
+        0.0
+    };
+    if n > 0 && !(length_scale.is_finite() && length_scale > 0.0 && length_scale < 1e3) {
+        return Err(CodecError::Invalid {
+            field: "carry length scale",
+            reason: format!("{length_scale} is not a width"),
+        });
+    }
+    let mut contents = Vec::with_capacity(n);
+    for _ in 0..n {
+        let signature = get_qvec(r, "carry content signature", dim)?;
+        if signature.len() != dim {
+            return Err(shape("carry content signature", dim, signature.len()));
+        }
+        let weights = get_qvec(r, "carry content weights", dim)?;
+        if weights.len() != dim {
+            return Err(shape("carry content weights", dim, weights.len()));
+        }
+        if let Some(v) = signature
+            .iter()
+            .chain(&weights)
+            .find(|v| !(v.is_finite() && v.abs() <= 4.0 * std::f64::consts::PI))
+        {
+            return Err(CodecError::Invalid {
+                field: "carry content",
+                reason: format!("{v} rad is out of range"),
+            });
+        }
+        contents.push(ContentAnchor {
+            signature,
+            weights: weights
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
+        });
+    }
+    Ok(CarryModel {
+        posture: posture
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+        gain: log_gain.iter().map(|l| l.exp()).collect(),
+        contents,
+        length_scale,
+    })
 }
 
 fn encode_model(
@@ -254,7 +392,7 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
         joints.push(name);
     }
     let flags = r.u8("flags")?;
-    if flags > 1 {
+    if flags > 3 {
         return Err(CodecError::Invalid {
             field: "flags",
             reason: format!("unknown flag bits {flags:#04x}"),
@@ -316,7 +454,10 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
             reference_rotations.push([q[0], q[1], q[2], q[3]]);
         }
     }
-    let model = decode_model(&mut r, dim, version)?;
+    let mut model = decode_model(&mut r, dim, version)?;
+    if flags & 2 == 2 {
+        model.carry = Some(decode_carry(&mut r, dim)?);
+    }
     r.finish()?;
     Ok(StyleFilter {
         format_version: FILTER_FORMAT_VERSION,
@@ -447,7 +588,23 @@ fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, 
                 reason: "a model without GP parts has no training rows".into(),
             });
         }
-        return Ok(FilterModel { dim, offset, parts });
+        // Version 2 writes its four hyperparameter blocks even when they
+        // are empty (a link that ended here never decoded: it had bytes
+        // left over).
+        if version >= 2 {
+            for field in ["GP biases", "GP noises", "GP inweights", "GP fpars"] {
+                let values = get_qvec(r, field, 0)?;
+                if !values.is_empty() {
+                    return Err(shape(field, 0, values.len()));
+                }
+            }
+        }
+        return Ok(FilterModel {
+            dim,
+            offset,
+            parts,
+            carry: None,
+        });
     }
     for h in &headers {
         let pairs = rows * rows.saturating_sub(1) / 2;
@@ -559,5 +716,10 @@ fn decode_model(r: &mut Reader, dim: usize, version: u8) -> Result<FilterModel, 
             gp,
         });
     }
-    Ok(FilterModel { dim, offset, parts })
+    Ok(FilterModel {
+        dim,
+        offset,
+        parts,
+        carry: None,
+    })
 }
