@@ -127,6 +127,9 @@ describe('share links', { skip }, () => {
     for (const style of OTHER_STYLES) {
       for (const take of ['001', '002']) await row(page, `dataset-1_walk_${style}_${take}.bvh`).locator('.role-select').selectOption('test');
     }
+    // The unified preset: its exact link is past a QR code and it has a
+    // compact form (the carry default's fits a QR code as it is).
+    await page.locator('#preset').selectOption('unified');
     await page.locator('#train').click();
     const job = page.locator('#jobs li').first();
     await page.waitForFunction(() => ['done', 'failed'].includes(document.querySelector('#jobs li')?.dataset.state), null, { timeout: 30_000 });

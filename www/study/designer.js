@@ -17,7 +17,7 @@ const DATASET_INPUTS = [
 // the filter from the dataset's walks in the participant's browser, so the
 // one-click study needs no filter files hosted anywhere.
 const PAPER_FILTERS = [['masculine', 'masculinity'], ['feminine', 'feminine'], ['elderish', 'old'], ['childish', 'childish'], ['sad', 'sad'], ['happy', 'happy']];
-const PAPER_PRESET = 'unified';
+const PAPER_PRESET = 'carry'; // the default of the app and the CLI
 
 /** `id attribute #r=link alpha` lines for the paper's filters. */
 function paperFilterLines(wasm, datasetBase) {
