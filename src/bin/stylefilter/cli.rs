@@ -65,8 +65,15 @@ enum Command {
     Evaluate {
         #[arg(long)]
         input: PathBuf,
+        /// The filtered clip to judge; or give --filter instead.
+        #[arg(long, required_unless_present = "filter", conflicts_with = "filter")]
+        filtered: Option<PathBuf>,
+        /// A filter file: apply it to --input at each --alpha and judge each
+        /// output (closure across α: where it peaks).
         #[arg(long)]
-        filtered: PathBuf,
+        filter: Option<PathBuf>,
+        #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,1.5,2")]
+        alpha: Vec<f64>,
         #[arg(long, num_args = 1.., required = true)]
         styled: Vec<PathBuf>,
         /// Align the shorter clip to a stretch of the longer (cyclic clips).
@@ -147,10 +154,20 @@ pub fn main() -> ExitCode {
         Command::Evaluate {
             input,
             filtered,
+            filter,
+            alpha,
             styled,
             subsequence,
             json,
-        } => learning::evaluate_files(&input, &filtered, &styled, subsequence, json),
+        } => match (filtered, filter) {
+            (Some(filtered), _) => {
+                learning::evaluate_files(&input, &filtered, &styled, subsequence, json)
+            }
+            (None, Some(filter)) => {
+                learning::evaluate_alphas(&input, &filter, &alpha, &styled, subsequence, json)
+            }
+            (None, None) => unreachable!("clap requires --filtered or --filter"),
+        },
         Command::Table { data, preset } => {
             learning::parse_preset(&preset).and_then(|p| learning::table(&data, p))
         }

@@ -280,6 +280,68 @@ pub fn evaluate_files(
     Ok(())
 }
 
+/// `stylefilter evaluate --filter`: the filter applied to `input` at each
+/// α (timing kept: closure aligns by DTW), each output judged against the
+/// styled takes; prints rotation and position closure per α and the α
+/// where rotation closure peaks.
+pub fn evaluate_alphas(
+    input: &Path,
+    filter: &Path,
+    alphas: &[f64],
+    styled: &[PathBuf],
+    subsequence: bool,
+    json: bool,
+) -> Result<()> {
+    let p = read_clip(input)?;
+    let filter = read_filter(filter)?;
+    let s = styled
+        .iter()
+        .map(|s| read_clip(s))
+        .collect::<Result<Vec<_>>>()?;
+    let applied = FilterPredictor::new(&filter)?.prepare(&p)?;
+    let options = EvalOptions {
+        up_axis: filter.up_axis,
+        subsequence,
+    };
+    let mut rows = Vec::new();
+    for &alpha in alphas {
+        let out = applied.output(&apply_options(&filter, Some(alpha), SpeedMode::Keep))?;
+        rows.push((alpha, evaluate(&p, &out, &s, &options)?));
+    }
+    if json {
+        let cells: Vec<_> = rows
+            .iter()
+            .map(|(alpha, e)| serde_json::json!({ "alpha": alpha, "evaluation": e }))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&cells)?);
+        return Ok(());
+    }
+    println!(
+        "{:>6} {:>9} {:>9} {:>9} {:>9}",
+        "alpha", "rotation", "position", "posture", "dynamics"
+    );
+    for (alpha, e) in &rows {
+        println!(
+            "{alpha:>6.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3}",
+            e.rotation_deg.closure,
+            e.position.closure,
+            e.posture_deg.closure,
+            e.dynamics_deg.closure
+        );
+    }
+    if let Some((alpha, e)) = rows.iter().max_by(|a, b| {
+        a.1.rotation_deg
+            .closure
+            .total_cmp(&b.1.rotation_deg.closure)
+    }) {
+        println!(
+            "rotation closure peaks at alpha {alpha:.2} ({:+.3}); the filter's default is {:.2}",
+            e.rotation_deg.closure, filter.default_alpha
+        );
+    }
+    Ok(())
+}
+
 /// Every BVH file in `dir` (not recursive), as a library.
 pub fn read_library(dir: &Path) -> Result<Library> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
