@@ -253,3 +253,64 @@ fn the_workers_door_trains_own_files_and_still_groups_dataset_names() {
         "{err}"
     );
 }
+
+#[test]
+fn cli_evaluate_with_a_filter_gives_closure_across_alpha() {
+    let dir = temp_dir("evaluate-alphas");
+    let out = cli_train(
+        &dir,
+        &[(
+            "walk_neutral.bvh",
+            bvh(DemoContent::Walk, DemoStyle::Neutral, 2),
+        )],
+        &[("walk_old.bvh", bvh(DemoContent::Walk, DemoStyle::Old, 2))],
+        &[],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(
+        dir.join("run_neutral.bvh"),
+        bvh(DemoContent::Run, DemoStyle::Neutral, 2),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("run_old.bvh"),
+        bvh(DemoContent::Run, DemoStyle::Old, 2),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_stylefilter"))
+        .current_dir(&dir)
+        .args([
+            "evaluate",
+            "--filter",
+            "out.filter.json",
+            "--input",
+            "run_neutral.bvh",
+            "--styled",
+            "run_old.bvh",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    assert_eq!(rows.len(), 5, "{text}");
+    // α 0 is the input itself: no closure.
+    assert!(
+        rows[0].split_whitespace().nth(1) == Some("-0.000")
+            || rows[0].split_whitespace().nth(1) == Some("+0.000"),
+        "{text}"
+    );
+    assert!(text.contains("rotation closure peaks at alpha"), "{text}");
+    std::fs::remove_dir_all(&dir).ok();
+}
