@@ -292,6 +292,7 @@ fn calibrate_sizes(clips: &[TrainingClip], clock: &Clock) {
                     tol_x: 0.0,
                     tol_f: 0.0,
                     max_cycles: cycles,
+                    rel_tol_f: 0.0,
                 },
                 init: None,
             };

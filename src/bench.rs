@@ -197,6 +197,7 @@ pub fn gp_train_workload(
             tol_x: 0.0,
             tol_f: 0.0,
             max_cycles: cycles,
+            rel_tol_f: 0.0,
         },
         ..gp::MultiGpConfig::default()
     };

@@ -213,6 +213,7 @@ pub fn evaluate(
     let feature_options = FeatureOptions {
         up_axis: Vector3::from(options.up_axis),
         include_root_tilt: true,
+        motion_root: None,
     };
     let reference = Features::from_clip(first, &feature_options)?;
     let joint_names: Vec<String> = reference

@@ -209,3 +209,74 @@ pub fn closure_table(
     }
     Ok(cells)
 }
+
+/// A copy of `clip` whose every rotation channel value is moved by a
+/// seeded pseudo-random amount in `[-max_deg, max_deg]` degrees (the
+/// stability checks of the paper preset: capture-noise-sized changes of
+/// the training data must move a filter's outputs by far less). The
+/// generator is a 64-bit LCG (Knuth's MMIX constants), so the copy is the
+/// same on every platform.
+pub fn perturb_rotations(clip: &Clip, max_deg: f64, seed: u64) -> Clip {
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        // 53 high bits to [0, 1), then to [-1, 1].
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let width = clip.channel_count();
+    let rotation: Vec<bool> = (0..width)
+        .map(|c| {
+            clip.skeleton.joints.iter().any(|j| {
+                (j.first_channel..j.first_channel + j.channels.len()).contains(&c)
+                    && j.channels[c - j.first_channel].is_rotation()
+            })
+        })
+        .collect();
+    // Clip rotation channels hold radians.
+    let max_rad = max_deg.to_radians();
+    let mut out = clip.clone();
+    for (i, v) in out.values.iter_mut().enumerate() {
+        if width > 0 && rotation[i % width] {
+            *v += max_rad * next();
+        }
+    }
+    out
+}
+
+/// Mean and largest over frames of the mean over joints of the geodesic
+/// angle (degrees) between two clips' local joint rotations: how far apart
+/// two filters' outputs on one input are. The clips must share a skeleton
+/// and frame count.
+pub fn joint_rotation_difference_deg(a: &Clip, b: &Clip) -> Result<(f64, f64), Error> {
+    if a.frame_count() != b.frame_count() || a.channel_count() != b.channel_count() {
+        return Err(Error::Param {
+            name: "clips",
+            reason: format!("{} and {} differ in frames or channels", a.name, b.name),
+        });
+    }
+    let joints: Vec<&crate::skeleton::Joint> = a
+        .skeleton
+        .joints
+        .iter()
+        .filter(|j| j.channels.iter().any(|c| c.is_rotation()))
+        .collect();
+    let (mut sum, mut largest) = (0.0, 0.0f64);
+    for f in 0..a.frame_count() {
+        let (ra, rb) = (a.frame(f), b.frame(f));
+        let mut frame_sum = 0.0;
+        for j in &joints {
+            let span = j.first_channel..j.first_channel + j.channels.len();
+            let qa = crate::kinematics::local_transform(j, &ra[span.clone()]).rotation;
+            let qb = crate::kinematics::local_transform(j, &rb[span]).rotation;
+            frame_sum += qa.angle_to(&qb).to_degrees();
+        }
+        let mean = frame_sum / joints.len().max(1) as f64;
+        sum += mean;
+        largest = largest.max(mean);
+    }
+    Ok((sum / a.frame_count().max(1) as f64, largest))
+}

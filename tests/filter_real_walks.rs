@@ -125,6 +125,7 @@ fn pose_matrix(clip: &Clip) -> DMatrix<f64> {
     let options = FeatureOptions {
         up_axis: nalgebra::Vector3::y(),
         include_root_tilt: true,
+        motion_root: None,
     };
     let f = Features::from_clip(clip, &options).expect("features");
     let dim = f.layout.dim();

@@ -202,6 +202,7 @@ fn joint_scg_from_p_init_reproduces_fixture_run_loosely() {
         tol_x: 1e-6,
         tol_f: 1e-8,
         max_cycles: 400,
+        rel_tol_f: 0.0,
     };
     let mut scg = Scg::new(&mut objective, vec_of(&fixture.json, "p_init"), options).with_log();
     scg.run(&mut objective);

@@ -348,6 +348,7 @@ fn check_rosenbrock(key: &str, csv: &str) {
         tol_x: o[1],
         tol_f: o[2],
         max_cycles: o[13] as usize,
+        rel_tol_f: 0.0,
     };
     struct Rosen;
     impl Objective for Rosen {

@@ -115,7 +115,7 @@ proptest! {
         let clip = random_clip(&seed_angles, &orders);
         let mut up_axis = Vector3::zeros();
         up_axis[up] = 1.0;
-        let options = FeatureOptions { up_axis, include_root_tilt };
+        let options = FeatureOptions { up_axis, include_root_tilt, motion_root: None };
         let features = Features::from_clip(&clip, &options).unwrap();
         let (back, residual) = features.to_clip_with_residual(&features.poses, &clip).unwrap();
         prop_assert!(residual < 1e-9);

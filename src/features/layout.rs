@@ -1,8 +1,19 @@
 //! Which joints the pose vector holds, and which joint is the motion root.
 
 use super::FeatureError;
+use crate::kinematics::local_transform;
 use crate::motion::Clip;
 use crate::skeleton::Skeleton;
+
+/// Largest local rotation, in degrees, of a joint that counts as still
+/// when the motion root is picked. Principle: the threshold sits far above
+/// capture and export noise (a fixed root carries 1e-4° of it, six-digit
+/// BVH text rounds to 1e-6°) and far below any rotation that means
+/// something (a turn or tilt of a body is degrees): 0.01° tilts a 1 m
+/// limb by 0.17 mm. Skipping a still joint loses nothing either way: its
+/// rotation stays in the motion root's world transform (`world_from_parent`)
+/// and the inverse writes its channels back from the template.
+pub const STILL_ROTATION_DEG: f64 = 0.01;
 
 /// Which joints the pose vector holds, three exp-map dimensions each.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,9 +48,49 @@ impl PoseLayout {
             let (Some(only), None) = (children.next(), children.next()) else {
                 break;
             };
-            if !never_rotates(clip, root) {
+            if !stays_still(clip, root) {
                 break;
             }
+            root_ancestors.push(root);
+            root = only;
+        }
+        let joints = (0..skeleton.joints.len())
+            .filter(|&j| j != root && !root_ancestors.contains(&j))
+            .filter(|&j| skeleton.joints[j].channels.iter().any(|c| c.is_rotation()))
+            .collect();
+        Ok(PoseLayout {
+            motion_root: root,
+            root_ancestors,
+            include_root_tilt,
+            joints,
+        })
+    }
+
+    /// The layout with the motion root given by name (a filter's, or the
+    /// one a training set agreed on): the joint must be the skeleton's
+    /// first root or on its chain of only children below it. The joints
+    /// above it are skipped whether or not they rotate: their rotation
+    /// stays in the root's world transform, so the features are exact.
+    pub fn with_motion_root(
+        clip: &Clip,
+        include_root_tilt: bool,
+        name: &str,
+    ) -> Result<PoseLayout, FeatureError> {
+        let skeleton = &clip.skeleton;
+        let Some(mut root) = skeleton.roots().next() else {
+            return Err(FeatureError::EmptySkeleton {
+                clip: clip.name.clone(),
+            });
+        };
+        let mut root_ancestors = Vec::new();
+        while skeleton.joints[root].name != name {
+            let mut children = skeleton.children(root);
+            let (Some(only), None) = (children.next(), children.next()) else {
+                return Err(FeatureError::MotionRoot {
+                    clip: clip.name.clone(),
+                    root: name.to_string(),
+                });
+            };
             root_ancestors.push(root);
             root = only;
         }
@@ -79,16 +130,20 @@ impl PoseLayout {
     }
 }
 
-/// True when every rotation channel of `joint` is zero in every frame (a
-/// joint without rotation channels never rotates).
-fn never_rotates(clip: &Clip, joint: usize) -> bool {
+/// True when `joint`'s local rotation stays within [`STILL_ROTATION_DEG`]
+/// of the identity in every frame (a joint without rotation channels never
+/// rotates; its translation does not count).
+fn stays_still(clip: &Clip, joint: usize) -> bool {
     let j = &clip.skeleton.joints[joint];
+    if !j.channels.iter().any(|c| c.is_rotation()) {
+        return true;
+    }
+    let limit = STILL_ROTATION_DEG.to_radians();
     (0..clip.frame_count()).all(|f| {
         let row = clip.frame(f);
-        j.channels
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.is_rotation())
-            .all(|(i, _)| row.get(j.first_channel + i).is_some_and(|&v| v == 0.0))
+        let values = row
+            .get(j.first_channel..j.first_channel + j.channels.len())
+            .unwrap_or(&[]);
+        local_transform(j, values).rotation.angle() <= limit
     })
 }

@@ -6,7 +6,10 @@
 //!
 //! The motion root (the joint that carries heading and path) is data-driven:
 //! start at the skeleton's first root and step to its only child while the
-//! joint's rotation is the identity in every frame. In the Bandai Namco files
+//! joint's rotation stays within `layout::STILL_ROTATION_DEG` (0.01°) of the
+//! identity in every frame (a magnitude, so capture noise on a fixed root
+//! does not change the choice). Training clips agree on one motion root by
+//! name and a filter applies with its own (`FeatureOptions::motion_root`). In the Bandai Namco files
 //! `joint_Root` never rotates (it is all zeros, or in a few takes translates
 //! along Z) and `Hips`, its child, carries the motion, so `Hips` is picked.
 //! The skipped ancestors are pure translations; the root path is the motion
@@ -25,7 +28,7 @@ mod plan;
 #[cfg(test)]
 mod tests;
 
-pub use layout::PoseLayout;
+pub use layout::{PoseLayout, STILL_ROTATION_DEG};
 pub use plan::InversePlan;
 
 use crate::kinematics::local_transform;
@@ -61,6 +64,8 @@ pub enum FeatureError {
     NonFinitePose { frame: usize, dim: usize },
     #[error("template {clip}: {reason}")]
     TemplateMismatch { clip: String, reason: String },
+    #[error("{clip}: no joint {root:?} on the chain of only children from the skeleton's root")]
+    MotionRoot { clip: String, root: String },
 }
 
 impl FeatureError {
@@ -73,6 +78,7 @@ impl FeatureError {
             FeatureError::PoseLength { .. } => "features.pose_length",
             FeatureError::NonFinitePose { .. } => "features.non_finite_pose",
             FeatureError::TemplateMismatch { .. } => "features.template_mismatch",
+            FeatureError::MotionRoot { .. } => "features.motion_root",
         }
     }
 }
@@ -86,6 +92,9 @@ pub struct FeatureOptions {
     /// as its first three dimensions. With it the Bandai Namco skeleton has
     /// 63 dimensions (21 joints x 3), the paper's count.
     pub include_root_tilt: bool,
+    /// The motion root by name (a filter's, or the one its training clips
+    /// agreed on); `None` picks it from the clip (`PoseLayout::for_clip`).
+    pub motion_root: Option<String>,
 }
 
 impl Default for FeatureOptions {
@@ -93,6 +102,7 @@ impl Default for FeatureOptions {
         FeatureOptions {
             up_axis: Vector3::y(),
             include_root_tilt: true,
+            motion_root: None,
         }
     }
 }
@@ -147,7 +157,10 @@ impl Features {
                 channel: i % width,
             });
         }
-        let layout = PoseLayout::for_clip(clip, options.include_root_tilt)?;
+        let layout = match &options.motion_root {
+            Some(name) => PoseLayout::with_motion_root(clip, options.include_root_tilt, name)?,
+            None => PoseLayout::for_clip(clip, options.include_root_tilt)?,
+        };
         let skeleton = &clip.skeleton;
         let frames = clip.frame_count();
         let dim = layout.dim();

@@ -249,3 +249,46 @@ fn a_modified_joint_slot_changes_only_that_joint_after_to_clip() {
         assert!(spine_local(&before).rotation.angle_to(&expected) > 0.1);
     }
 }
+
+/// Capture noise on the static root (1e-4° rotation, 1e-4 cm translation)
+/// keeps `Hips` as the motion root; a real rotation of the root (1°) does
+/// not, and forcing `Hips` on that clip still inverts exactly.
+#[test]
+fn motion_root_is_chosen_by_rotation_magnitude_not_exact_zero() {
+    let mut noisy = clip(20, 0.3);
+    for f in 0..20 {
+        let s = if f % 2 == 0 { 1.0 } else { -1.0 };
+        for c in 0..3 {
+            noisy.values[f * 19 + c] += s * 1e-4;
+            noisy.values[f * 19 + 3 + c] += s * 1e-4_f64.to_radians();
+        }
+    }
+    let clean = PoseLayout::for_clip(&clip(20, 0.3), true).unwrap();
+    assert_eq!(PoseLayout::for_clip(&noisy, true).unwrap(), clean);
+
+    let mut turned = clip(20, 0.3);
+    turned.values[5 * 19 + 4] += 1f64.to_radians();
+    let own = PoseLayout::for_clip(&turned, true).unwrap();
+    assert_eq!(
+        own.motion_root, 0,
+        "a root that turns 1° is the motion root"
+    );
+    let forced = PoseLayout::with_motion_root(&turned, true, "Hips").unwrap();
+    assert_eq!(forced, clean);
+    let options = FeatureOptions {
+        motion_root: Some("Hips".into()),
+        ..FeatureOptions::default()
+    };
+    let features = Features::from_clip(&turned, &options).unwrap();
+    let (back, residual) = features
+        .to_clip_with_residual(&features.poses, &turned)
+        .unwrap();
+    assert!(residual < 1e-9, "{residual}");
+    for (a, b) in back.values.iter().zip(&turned.values) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+    assert!(matches!(
+        PoseLayout::with_motion_root(&turned, true, "Spine"),
+        Err(FeatureError::MotionRoot { .. })
+    ));
+}

@@ -33,6 +33,28 @@ pub use parts::BodyParts;
 use prepare::{prepare_groups, ContentGroup};
 pub use progress::{WorkPlan, WorkUnit};
 
+/// The paper preset's relative SCG tolerances: a run stops after two
+/// successful steps in a row that change the objective by less than this
+/// fraction of it (`ScgOptions::rel_tol_f`). The GPs (3 hyperparameters
+/// each) converge well inside it. The MGPM's full stage must go further:
+/// its objective is ~1e4 and the phase steps still move in their fifth
+/// digit at 1e-9; at 1e-11 (with the scale profiled out) it stops in about
+/// 60 cycles, where tightening it further changes nothing the filter uses.
+/// Its first stage (Δθ held) only prepares the start and stops at 1e-6.
+pub const PAPER_GP_REL_TOL: f64 = 1e-9;
+pub const PAPER_MGPM_REL_TOL: f64 = 1e-11;
+pub const PAPER_MGPM_STAGE1_REL_TOL: f64 = 1e-6;
+/// Rows the paper preset's MGPM fits (20 per clip for 2+2 walks, each
+/// clip's middle stretch of about three cycles at 6 rows a cycle): its
+/// cost is cubic in them; 150 fitted the same phase steps to 1e-4 rad per
+/// frame at 3.5x the time.
+pub const PAPER_MGPM_MAX_FRAMES: usize = 80;
+/// Cycle caps of the paper preset: safety nets far above what the
+/// tolerance needs; a run that reaches one is named in `Provenance.notes`.
+pub const PAPER_GP_CYCLE_CAP: usize = 2000;
+pub const PAPER_MGPM_STAGE1_CAP: usize = 1000;
+pub const PAPER_MGPM_CYCLE_CAP: usize = 3000;
+
 /// Named parameter sets. `Paper` is the paper's method exactly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
@@ -40,9 +62,10 @@ pub enum Preset {
     /// MGPM phase matching per content; one ARD GP per pose dimension over
     /// the whole pose (63 NETLAB GPs), zero offset.
     Paper,
-    /// Built to carry style to unseen contents: DTW-free MGPM matching per
-    /// content, a constant mean offset, and per-body-part GPs with tied
-    /// widths on the residual (see `parts`).
+    /// Built to carry style to unseen contents: DTW phase matching per
+    /// content (no MGPM), a constant mean offset, and per-body-part GPs
+    /// with tied widths on the residual (see `parts`), in the relative
+    /// chart (`reference`).
     Unified,
 }
 
@@ -106,6 +129,9 @@ pub struct LearnParams {
     pub widths: Widths,
     pub coupling: OutputCoupling,
     pub gp_cycles: usize,
+    /// Relative objective tolerance of every GP's SCG
+    /// (`ScgOptions::rel_tol_f`; 0: NETLAB's absolute tolerances only).
+    pub gp_rel_tol: f64,
     /// Learn the mean pose difference as a constant and regress the rest.
     pub mean_offset: bool,
     /// How the pose-dependent part of the delta is regressed.
@@ -133,6 +159,7 @@ impl LearnParams {
             widths: Widths::Ard,
             coupling: OutputCoupling::Independent,
             gp_cycles: 100,
+            gp_rel_tol: 0.0,
             mean_offset: false,
             regression: Regression::WholePose,
             relative_to_reference: false,
@@ -141,7 +168,33 @@ impl LearnParams {
             noise_floor: None,
         };
         match preset {
-            Preset::Paper => base,
+            // The paper's method made a well-posed function of its data:
+            // one chart for every clip (the relative chart, so a joint near
+            // 180° is not split over the ±π branches), the paper's kernel
+            // with one width μ (tied widths: 3 hyperparameters per GP, not
+            // 66 on ~30 rows) and a noise floor bounding cond(C), and every
+            // SCG run stopped by a relative tolerance, not a cycle count.
+            Preset::Paper => LearnParams {
+                widths: Widths::Tied,
+                relative_to_reference: true,
+                noise_floor: Some(NoiseFloor::PAPER),
+                gp_cycles: PAPER_GP_CYCLE_CAP,
+                gp_rel_tol: PAPER_GP_REL_TOL,
+                mgpm: MgpmOptions {
+                    rel_tol_f: PAPER_MGPM_REL_TOL,
+                    stage1_rel_tol_f: PAPER_MGPM_STAGE1_REL_TOL,
+                    // Only the relative tolerances stop a stage: NETLAB's
+                    // absolute 1e-4 stopped the full fit early, mid-valley.
+                    tol_x: 0.0,
+                    tol_f: 0.0,
+                    max_frames: PAPER_MGPM_MAX_FRAMES,
+                    profile_scale: true,
+                    stage1_cycles: PAPER_MGPM_STAGE1_CAP,
+                    cycles: PAPER_MGPM_CYCLE_CAP,
+                    ..MgpmOptions::default()
+                },
+                ..base
+            },
             Preset::Unified => LearnParams {
                 widths: Widths::Tied,
                 mean_offset: true,
@@ -266,6 +319,7 @@ impl Learner {
         let options = FeatureOptions {
             up_axis: Vector3::from(params.up_axis),
             include_root_tilt: params.include_root_tilt,
+            motion_root: None,
         };
         let mut prepared = prepare_groups(clips, &options)?;
         let reference_rotations = if params.relative_to_reference {
@@ -380,6 +434,17 @@ impl Learner {
         };
         fitter.step(budget);
         if fitter.is_done() {
+            for &(restart, stage) in fitter.capped_stages() {
+                let cap = match stage {
+                    crate::mgpm::FitStage::FixedStep => self.params.mgpm.stage1_cycles,
+                    _ => self.params.mgpm.cycles,
+                };
+                self.provenance.notes.push(format!(
+                    "{}: MGPM stage {stage:?} (start {restart}) stopped at its \
+                     {cap}-cycle cap, not converged",
+                    group.content
+                ));
+            }
             let fitted = fitter.model().and_then(|model| {
                 let means = synthesize(&model, 0, 1)?;
                 let steps: Vec<f64> = (0..group.names.len())
@@ -455,6 +520,7 @@ impl Learner {
             prior: self.params.noise_floor.map_or(Prior::None, |f| f.prior()),
             scg: ScgOptions {
                 max_cycles: self.params.gp_cycles,
+                rel_tol_f: self.params.gp_rel_tol,
                 ..ScgOptions::default()
             },
             init: None,
@@ -484,7 +550,20 @@ impl Learner {
         };
         if let Some(trainer) = gp.trainers.first_mut() {
             if trainer.step(budget).finished {
-                let (model, _reports) = gp.trainers.remove(0).finish()?;
+                let (model, reports) = gp.trainers.remove(0).finish()?;
+                let capped = reports
+                    .iter()
+                    .filter(|r| r.stop == crate::gp::ScgStop::MaxCycles)
+                    .count();
+                if capped > 0 {
+                    let part = gp.done.len();
+                    self.provenance.notes.push(format!(
+                        "regression part {part}: {capped} of {} GPs stopped at the \
+                         {}-cycle cap, not converged",
+                        reports.len(),
+                        self.params.gp_cycles
+                    ));
+                }
                 gp.done.push(model);
             }
         }

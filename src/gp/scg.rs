@@ -23,6 +23,15 @@ pub struct ScgOptions {
     pub tol_f: f64,
     /// Cycle limit; NETLAB's 0 means 100.
     pub max_cycles: usize,
+    /// Relative objective tolerance (not in NETLAB; 0 turns it off): a
+    /// second successful step in a row whose objective change is below
+    /// `rel_tol_f · max(|f|, 1)` also stops SCG, whatever the step length
+    /// (two in a row, so one short step after a raised `beta` does not).
+    /// An absolute `tol_f` means nothing on an objective of size 1e5 (it is
+    /// never met, so the fit runs its cycle cap into whatever point the
+    /// last cycle reached); a relative one stops where further cycles no
+    /// longer change the objective's leading digits.
+    pub rel_tol_f: f64,
 }
 
 impl Default for ScgOptions {
@@ -32,6 +41,7 @@ impl Default for ScgOptions {
             tol_x: 1e-4,
             tol_f: 1e-4,
             max_cycles: 100,
+            rel_tol_f: 0.0,
         }
     }
 }
@@ -113,6 +123,8 @@ pub struct Scg {
     /// Cycles run so far (NETLAB's `j - 1`).
     cycles: usize,
     stopped: Option<ScgStop>,
+    /// Successful steps in a row below the relative tolerance.
+    quiet_steps: usize,
     phase: Phase,
     /// Evaluation counts, NETLAB's `options(10)` and `options(11)`.
     pub f_evals: usize,
@@ -172,6 +184,7 @@ impl Scg {
             nsuccess: 0,
             cycles: 0,
             stopped: None,
+            quiet_steps: 0,
             phase: Phase::InitValue,
             f_evals: 1,
             g_evals: 1,
@@ -414,7 +427,13 @@ impl Scg {
 
         if self.success {
             let max_step = self.d.iter().map(|d| (alpha * d).abs()).fold(0.0, f64::max);
-            if max_step < self.options.tol_x && (f_new - self.f_old).abs() < self.options.tol_f {
+            let change = (f_new - self.f_old).abs();
+            let quiet = self.options.rel_tol_f > 0.0
+                && change < self.options.rel_tol_f * self.f_old.abs().max(1.0);
+            self.quiet_steps = if quiet { self.quiet_steps + 1 } else { 0 };
+            if self.quiet_steps >= 2
+                || (max_step < self.options.tol_x && change < self.options.tol_f)
+            {
                 self.f_now = f_new;
                 self.stopped = Some(ScgStop::Converged);
                 self.phase = Phase::Ready;

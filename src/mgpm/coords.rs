@@ -28,7 +28,7 @@
 //! motion's θ0 is exactly 0 again.
 
 use super::data::MgpmData;
-use super::model::{Layout, MgpmObjective};
+use super::model::{Layout, MgpmObjective, Priors};
 use crate::gp::Objective;
 use serde::{Deserialize, Serialize};
 
@@ -97,6 +97,9 @@ pub(crate) struct Masked<'a> {
     /// motions whose θ0 is held).
     held_centre: &'a [f64],
     grad_full: Vec<f64>,
+    /// Evaluate at the scale optimum (`to_scale_optimum`) of each point.
+    profile_scale: bool,
+    scaled: Vec<f64>,
 }
 
 impl<'a> Masked<'a> {
@@ -117,7 +120,16 @@ impl<'a> Masked<'a> {
             centred,
             held_centre,
             grad_full: vec![0.0; n],
+            profile_scale: false,
+            scaled: Vec::new(),
         }
+    }
+
+    /// Minimise the objective profiled over the likelihood's exact scale
+    /// symmetry (`to_scale_optimum`) instead of the objective itself.
+    pub fn profiling_scale(mut self, on: bool) -> Masked<'a> {
+        self.profile_scale = on;
+        self
     }
 
     /// The optimiser's start: `full`'s free values in its coordinates.
@@ -200,12 +212,31 @@ fn scatter(
 impl Objective for Masked<'_> {
     fn value(&mut self, x: &[f64]) -> f64 {
         self.scatter(x);
+        if self.profile_scale {
+            self.scaled.clone_from(self.full);
+            let (layout, priors) = (self.objective.layout, self.objective.priors);
+            to_scale_optimum(layout, &priors, &mut self.scaled);
+            return self.objective.value(&self.scaled);
+        }
         self.objective.value(self.full)
     }
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
         self.scatter(x);
-        self.objective.gradient(self.full, &mut self.grad_full);
         let layout = self.objective.layout;
+        if self.profile_scale {
+            self.scaled.clone_from(self.full);
+            let priors = self.objective.priors;
+            let c = to_scale_optimum(layout, &priors, &mut self.scaled);
+            self.objective.gradient(&self.scaled, &mut self.grad_full);
+            // Envelope theorem: at the optimal c, d/dc is 0, so only the
+            // map p -> T_c(p) at fixed c carries the gradient back; it
+            // scales ξ by c and shifts ln β, ln w.
+            for i in 0..layout.motions * layout.style_dim {
+                self.grad_full[i] *= c;
+            }
+        } else {
+            self.objective.gradient(self.full, &mut self.grad_full);
+        }
         for (k, &i) in self.free.iter().enumerate() {
             grad[k] = match (self.centred, is_dtheta(layout, i)) {
                 // Δθ = s/τ and θ0 = c − t̄ Δθ, with c held or free.
@@ -217,6 +248,35 @@ impl Objective for Masked<'_> {
             };
         }
     }
+}
+
+/// Moves `params` along the likelihood's exact symmetry to its prior's
+/// optimum and returns the factor `c` used. The data term is invariant
+/// under `ξ → cξ, β → β/c², w → c·w` (method.md §1.5: K → c²K), so only
+/// the priors `(λ/2)c²‖ξ‖² + c²Σw²/(2κ²) + ln β − 2 ln c` depend on `c`;
+/// their minimum is at `c² = 2 / (λ‖ξ‖² + Σw²/κ²)`. Fitting the objective
+/// profiled over `c` removes the one direction along which SCG otherwise
+/// crawls for thousands of cycles (the scale drifting by a factor of 5
+/// while the objective changes in its sixth digit) and leaves the
+/// posterior means, which the filter uses, unchanged.
+pub(crate) fn to_scale_optimum(layout: Layout, priors: &Priors, params: &mut [f64]) -> f64 {
+    let styles = layout.motions * layout.style_dim;
+    let xi2: f64 = params[..styles].iter().map(|v| v * v).sum();
+    let w2: f64 = (0..layout.dims)
+        .map(|d| (2.0 * params[layout.ln_w(d)]).exp())
+        .sum();
+    let denominator = priors.style_weight * xi2 + w2 / priors.kappa2;
+    if !(denominator.is_finite() && denominator > 0.0) {
+        return 1.0;
+    }
+    let c = (2.0 / denominator).sqrt();
+    let ln_c = c.ln();
+    params[..styles].iter_mut().for_each(|v| *v *= c);
+    params[layout.ln_beta()] -= 2.0 * ln_c;
+    for d in 0..layout.dims {
+        params[layout.ln_w(d)] += ln_c;
+    }
+    c
 }
 
 /// c_m = θ0_m + t̄_m Δθ_m of every motion at `full` (empty in raw

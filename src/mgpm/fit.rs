@@ -16,7 +16,9 @@
 //! groups' θ0 by ±0.5, ±1.0, ... rad, because the offset between groups is
 //! the weakly identified direction; the lowest objective wins.
 
-use super::coords::{held_centres, params_at, regauge, Masked, PhaseCoordinates, PhaseFrame};
+use super::coords::{
+    held_centres, params_at, regauge, to_scale_optimum, Masked, PhaseCoordinates, PhaseFrame,
+};
 use super::cycle::{circular_phase_offset_rad, cycle_lengths_frames, wrap_rad};
 use super::data::validate_motions;
 use super::data::MgpmData;
@@ -69,6 +71,8 @@ pub struct MgpmFitter {
     phase_frame: Option<PhaseFrame>,
     /// c of every motion at the start of the running stage (centred).
     held_centre: Vec<f64>,
+    /// Every stage that stopped at its cycle cap: (restart, stage).
+    capped: Vec<(usize, FitStage)>,
 }
 
 impl MgpmFitter {
@@ -172,6 +176,7 @@ impl MgpmFitter {
             free: Vec::new(),
             scg: None,
             best: None,
+            capped: Vec::new(),
         };
         fitter.begin_restart(0);
         Ok(fitter)
@@ -193,6 +198,12 @@ impl MgpmFitter {
     }
     pub fn is_done(&self) -> bool {
         self.stage == FitStage::Done
+    }
+
+    /// The stages that stopped at their cycle cap instead of converging,
+    /// as (restart, stage): a fit with any is not a converged optimum.
+    pub fn capped_stages(&self) -> &[(usize, FitStage)] {
+        &self.capped
     }
 
     /// Runs up to `budget` SCG cycles.
@@ -217,12 +228,17 @@ impl MgpmFitter {
                 &self.free,
                 frame,
                 &self.held_centre,
-            );
+            )
+            .profiling_scale(self.options.profile_scale);
             if starting {
                 let options = ScgOptions {
                     tol_x: self.options.tol_x,
                     tol_f: self.options.tol_f,
                     max_cycles: limit.max(1),
+                    rel_tol_f: match self.stage {
+                        FitStage::FixedStep => self.options.stage1_rel_tol_f,
+                        _ => self.options.rel_tol_f,
+                    },
                 };
                 let x0 = masked.gather();
                 self.scg = Some(Scg::new(&mut masked, x0, options));
@@ -231,9 +247,16 @@ impl MgpmFitter {
             let before = scg.cycles();
             let stopped = scg.step(&mut masked, remaining);
             remaining = remaining.saturating_sub((scg.cycles() - before).max(1));
-            if stopped.is_some() {
+            if let Some(stop) = stopped {
+                if stop == crate::gp::ScgStop::MaxCycles {
+                    self.capped.push((self.restart, self.stage));
+                }
                 let x = scg.x().to_vec();
                 masked.scatter(&x);
+                if self.options.profile_scale {
+                    let priors = self.objective.priors;
+                    to_scale_optimum(layout, &priors, &mut self.current);
+                }
                 if frame.is_some() {
                     regauge(
                         layout,
@@ -275,6 +298,9 @@ impl MgpmFitter {
             };
             if self.phase_frame.is_some() {
                 regauge(layout, &mut current, self.objective.data().gauge_motion());
+            }
+            if self.options.profile_scale {
+                to_scale_optimum(layout, &self.objective.priors, &mut current);
             }
             let value = self.objective.value(&current);
             if candidate.as_ref().is_none_or(|(best, _)| value < *best) {
@@ -357,8 +383,15 @@ impl MgpmFitter {
                 self.set_free();
             }
             FitStage::Full => {
+                // A later start wins only by a clear margin, so a near-tie
+                // (rounding, 1e-9 of the objective) keeps the earlier one.
                 let value = self.objective.value(&self.current);
-                if self.best.as_ref().is_none_or(|(best, _)| value < *best) {
+                let margin = |best: f64| 1e-7 * best.abs().max(1.0);
+                if self
+                    .best
+                    .as_ref()
+                    .is_none_or(|(best, _)| value < *best - margin(*best))
+                {
                     self.best = Some((value, self.current.clone()));
                 }
                 if self.restart < self.options.restarts {
@@ -389,7 +422,7 @@ impl RowPlan {
             Some(lengths) => lengths.clone(),
             None => cycle_lengths_frames(motions)?,
         };
-        let spans: Vec<(usize, usize)> = motions
+        let mut spans: Vec<(usize, usize)> = motions
             .iter()
             .zip(&cycle_lengths)
             .map(|(m, &cycle)| match options.steady_only {
@@ -414,13 +447,26 @@ impl RowPlan {
             }
             Subsample::PerMotion => {
                 let share = (options.max_frames / motions.len()).max(1);
-                spans
+                let strides: Vec<usize> = spans
                     .iter()
                     .zip(&cycle_lengths)
                     .map(|(&(start, end), &cycle)| {
                         subsample_stride(end - start, share, cycle, options.min_samples_per_cycle)
                     })
-                    .collect()
+                    .collect();
+                // The alias cap can leave a long clip more rows than its
+                // share (a 600-frame walk at stride 5 keeps 120): keep the
+                // middle `share · stride` frames of its span instead, still
+                // several whole cycles, so `max_frames` bounds the fit.
+                for (span, &stride) in spans.iter_mut().zip(&strides) {
+                    let (start, end) = *span;
+                    let window = share * stride;
+                    if end - start > window {
+                        let first = start + (end - start - window) / 2;
+                        *span = (first, first + window);
+                    }
+                }
+                strides
             }
         };
         Ok(RowPlan {

@@ -64,6 +64,22 @@ pub struct MgpmOptions {
     pub restarts: usize,
     pub tol_x: f64,
     pub tol_f: f64,
+    /// Relative objective tolerance of each SCG stage (`ScgOptions::
+    /// rel_tol_f`; 0: off, the stage stops at `tol_x`/`tol_f` or its cap).
+    /// Options stored before this field: 0.
+    #[serde(default)]
+    pub rel_tol_f: f64,
+    /// The same for the first stage (Δθ held), which only prepares the
+    /// start of the full fit and can stop earlier: where it stops moves
+    /// the full fit's start, not the optimum the full fit converges to.
+    /// Options stored before this field: 0.
+    #[serde(default)]
+    pub stage1_rel_tol_f: f64,
+    /// Fit the objective profiled over the likelihood's scale symmetry
+    /// (`coords::to_scale_optimum`): the same optimum, without SCG
+    /// crawling along the symmetry. Options stored before this field: false.
+    #[serde(default)]
+    pub profile_scale: bool,
     /// Hold θ0 of the gauge motion at 0.
     pub fix_gauge: bool,
     pub priors: Priors,
@@ -94,6 +110,9 @@ impl Default for MgpmOptions {
             restarts: 0,
             tol_x: 1e-4,
             tol_f: 1e-4,
+            rel_tol_f: 0.0,
+            stage1_rel_tol_f: 0.0,
+            profile_scale: false,
             fix_gauge: true,
             priors: Priors::default(),
             cycle_lengths_frames: None,
@@ -120,9 +139,13 @@ impl MgpmOptions {
         if !(self.tol_x.is_finite()
             && self.tol_x >= 0.0
             && self.tol_f.is_finite()
-            && self.tol_f >= 0.0)
+            && self.tol_f >= 0.0
+            && self.rel_tol_f.is_finite()
+            && self.rel_tol_f >= 0.0
+            && self.stage1_rel_tol_f.is_finite()
+            && self.stage1_rel_tol_f >= 0.0)
         {
-            return bad("tol_x/tol_f", "must be finite and non-negative");
+            return bad("tol_x/tol_f/rel_tol_f", "must be finite and non-negative");
         }
         if !(self.priors.kappa2.is_finite() && self.priors.kappa2 > 0.0) {
             return bad("priors.kappa2", "must be positive and finite");

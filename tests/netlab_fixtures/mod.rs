@@ -150,5 +150,6 @@ pub fn scg_options(c: &Value) -> ScgOptions {
         tol_x: o[1],
         tol_f: o[2],
         max_cycles: o[13] as usize,
+        rel_tol_f: 0.0,
     }
 }

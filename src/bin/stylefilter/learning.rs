@@ -207,6 +207,12 @@ pub fn train(
         );
     }
     eprintln!("step-size ratio {:.4}", filter.step_ratio);
+    if filter.provenance.notes.is_empty() {
+        eprintln!("every optimisation stage converged");
+    }
+    for note in &filter.provenance.notes {
+        eprintln!("note: {note}");
+    }
     eprintln!("read {read_secs:.3} s");
     for (stage, secs) in stage_secs {
         eprintln!("{stage:?} {secs:.3} s");

@@ -28,6 +28,11 @@ use serde::{Deserialize, Serialize};
 pub struct OutputSpec {
     pub up_axis: [f64; 3],
     pub include_root_tilt: bool,
+    /// The filter's motion root by name: a clip's features use it, so the
+    /// root-tilt slot is the same joint's in training and use. Absent
+    /// (specs written before it): the clip's own (`PoseLayout::for_clip`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion_root: Option<String>,
     /// The filter's joints by name, in its pose order.
     pub joints: Vec<String>,
     /// Per filter slot, `[w, x, y, z]` (empty: absolute poses).
@@ -42,6 +47,7 @@ impl OutputSpec {
         OutputSpec {
             up_axis: filter.up_axis,
             include_root_tilt: filter.include_root_tilt,
+            motion_root: Some(filter.motion_root.clone()),
             joints: filter.joints.clone(),
             reference_rotations: filter.reference_rotations.clone(),
             step_ratio: filter.step_ratio,
@@ -64,6 +70,7 @@ impl OutputSpec {
         let options = FeatureOptions {
             up_axis: Vector3::from(self.up_axis),
             include_root_tilt: self.include_root_tilt,
+            motion_root: self.motion_root.clone(),
         };
         let features = Features::from_clip(clip, &options)?;
         let dim_map =

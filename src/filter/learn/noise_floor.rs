@@ -37,6 +37,11 @@ impl NoiseFloor {
         log_var: NoiseFloor::DEFAULT_LOG_VAR,
     };
 
+    /// The paper preset's floor (a choice the paper does not make): the
+    /// same 0.1 rad level as `UNIFIED`, whose sweep it rests on; without a
+    /// floor the GPs' log noise fell to about −29 and cond(C) to 1e11.
+    pub const PAPER: NoiseFloor = NoiseFloor::UNIFIED;
+
     /// The prior as NETLAB's grouped form: one group, the noise parameter.
     pub fn prior(&self) -> Prior {
         Prior::Grouped(vec![PriorGroup {

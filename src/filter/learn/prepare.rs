@@ -1,7 +1,7 @@
 //! Training clips -> pose matrices grouped by content, in one layout.
 
 use super::TrainingClip;
-use crate::features::{FeatureOptions, Features};
+use crate::features::{FeatureOptions, Features, PoseLayout};
 use crate::filter::{dim_map, FilterError};
 use crate::roles::Role;
 use crate::Error;
@@ -68,6 +68,10 @@ pub(super) fn prepare_groups(
         }
         .into());
     };
+    let options = &FeatureOptions {
+        motion_root: Some(agreed_motion_root(&training, options.include_root_tilt)?),
+        ..options.clone()
+    };
     let reference = Features::from_clip(&first.clip, options)?;
     let skeleton = &first.clip.skeleton;
     let root_name = skeleton.joints[reference.layout.motion_root].name.clone();
@@ -128,6 +132,33 @@ pub(super) fn prepare_groups(
         attribute,
         groups,
         layout_names: (root_name, joint_names),
+    })
+}
+
+/// The one motion root every training clip uses, by name: the shallowest
+/// of the clips' own (`PoseLayout::for_clip`, first clip first on a tie).
+/// A joint that rotates in any clip cannot be skipped in that clip, while
+/// skipping fewer joints is exact for every clip (the skipped joints'
+/// rotation stays in the root's world transform), so the shallowest root
+/// fits all; a clip whose chain lacks it fails in `Features::from_clip`.
+fn agreed_motion_root(
+    training: &[&TrainingClip],
+    include_root_tilt: bool,
+) -> Result<String, Error> {
+    let mut best: Option<(usize, String)> = None;
+    for c in training {
+        let layout = PoseLayout::for_clip(&c.clip, include_root_tilt)?;
+        let depth = layout.root_ancestors.len();
+        if best.as_ref().is_none_or(|(d, _)| depth < *d) {
+            let name = c.clip.skeleton.joints[layout.motion_root].name.clone();
+            best = Some((depth, name));
+        }
+    }
+    best.map(|(_, name)| name).ok_or_else(|| {
+        FilterError::NotEnoughClips {
+            what: "neutral and styled clips".into(),
+        }
+        .into()
     })
 }
 
