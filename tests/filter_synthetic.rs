@@ -327,7 +327,15 @@ fn unified_preset_recovers_offset_swing_gain_and_speed_ratio() {
 
 #[test]
 fn alpha_zero_returns_the_input_and_poses_are_linear_in_alpha() {
-    let filter = train(Preset::Paper);
+    // The paper's absolute exp-map chart (the preset itself now uses the
+    // relative chart, where output poses compose rather than add).
+    let params = LearnParams {
+        relative_to_reference: false,
+        ..LearnParams::preset(Preset::Paper)
+    };
+    let mut learner = Learner::new(&training_clips(), params).expect("valid clips");
+    learner.run().expect("training runs");
+    let filter = learner.finish().expect("finished");
     let input = held_out();
     let applied = FilterPredictor::new(&filter)
         .unwrap()
@@ -472,4 +480,26 @@ fn a_clip_with_extra_joints_is_filtered_and_keeps_them() {
         .map(|(o, i)| o - i)
         .collect();
     assert!((mean(&lean) - LEAN_OFFSET_DEG.to_radians()).abs() < 0.02);
+}
+
+/// A stage that stops at its cycle cap is named in the filter's
+/// provenance (on these noise-free clips the shipped paper preset's MGPM
+/// full stage itself reaches its cap: the objective keeps falling as the
+/// noise shrinks).
+#[test]
+fn stages_stopped_at_their_cycle_cap_are_named_in_the_provenance() {
+    let mut params = LearnParams::preset(Preset::Paper);
+    params.gp_cycles = 2;
+    params.mgpm.stage1_cycles = 2;
+    params.mgpm.cycles = 2;
+    let mut learner = Learner::new(&training_clips(), params).expect("valid clips");
+    learner.run().expect("training runs");
+    let notes = learner.finish().expect("finished").provenance.notes;
+    let joined = notes.join("\n");
+    assert!(joined.contains("MGPM stage FixedStep"), "{joined}");
+    assert!(joined.contains("MGPM stage Full"), "{joined}");
+    assert!(
+        joined.contains("GPs stopped at the 2-cycle cap"),
+        "{joined}"
+    );
 }

@@ -189,6 +189,7 @@ impl LearnParams {
                     tol_f: 0.0,
                     max_frames: PAPER_MGPM_MAX_FRAMES,
                     profile_scale: true,
+                    bound_rows: true,
                     stage1_cycles: PAPER_MGPM_STAGE1_CAP,
                     cycles: PAPER_MGPM_CYCLE_CAP,
                     ..MgpmOptions::default()

@@ -493,12 +493,38 @@ mod tests {
         }
     }
 
+    /// An objective near 1e6 whose absolute tolerances are never met
+    /// (tol 0) stops on the relative one, near its minimum, before the cap.
+    #[test]
+    fn relative_tolerance_stops_a_large_objective_before_its_cap() {
+        struct Offset;
+        impl Objective for Offset {
+            fn value(&mut self, x: &[f64]) -> f64 {
+                1e6 + Rosenbrock.value(x)
+            }
+            fn gradient(&mut self, x: &[f64], grad: &mut [f64]) {
+                Rosenbrock.gradient(x, grad)
+            }
+        }
+        let options = ScgOptions {
+            tol_x: 0.0,
+            tol_f: 0.0,
+            max_cycles: 10_000,
+            rel_tol_f: 1e-14,
+        };
+        let mut scg = Scg::new(&mut Offset, vec![-1.0, 1.0], options);
+        assert_eq!(scg.run(&mut Offset), ScgStop::Converged);
+        assert!(scg.cycles() < 10_000);
+        assert!((scg.x()[0] - 1.0).abs() < 1e-3, "{:?}", scg.x());
+    }
+
     #[test]
     fn rosenbrock_converges_like_netlab_demopt1() {
         let options = ScgOptions {
             tol_x: 1e-4,
             tol_f: 1e-8,
             max_cycles: 100,
+            rel_tol_f: 0.0,
         };
         let mut scg = Scg::new(&mut Rosenbrock, vec![-1.0, 1.0], options);
         assert_eq!(scg.run(&mut Rosenbrock), ScgStop::Converged);

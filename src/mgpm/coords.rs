@@ -231,9 +231,8 @@ impl Objective for Masked<'_> {
             // Envelope theorem: at the optimal c, d/dc is 0, so only the
             // map p -> T_c(p) at fixed c carries the gradient back; it
             // scales ξ by c and shifts ln β, ln w.
-            for i in 0..layout.motions * layout.style_dim {
-                self.grad_full[i] *= c;
-            }
+            let styles = layout.motions * layout.style_dim;
+            self.grad_full[..styles].iter_mut().for_each(|g| *g *= c);
         } else {
             self.objective.gradient(self.full, &mut self.grad_full);
         }

@@ -459,6 +459,9 @@ impl RowPlan {
                 // middle `share · stride` frames of its span instead, still
                 // several whole cycles, so `max_frames` bounds the fit.
                 for (span, &stride) in spans.iter_mut().zip(&strides) {
+                    if !options.bound_rows {
+                        break;
+                    }
                     let (start, end) = *span;
                     let window = share * stride;
                     if end - start > window {

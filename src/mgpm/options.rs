@@ -80,6 +80,13 @@ pub struct MgpmOptions {
     /// crawling along the symmetry. Options stored before this field: false.
     #[serde(default)]
     pub profile_scale: bool,
+    /// Keep `max_frames` even where the alias cap (`min_samples_per_cycle`)
+    /// would leave a long clip more rows than its share: fit the middle
+    /// `share · stride` frames of its span instead (several whole cycles).
+    /// Off (options stored before this field), the cap overrides
+    /// `max_frames` (a 600-frame walk at stride 5 keeps 120 rows).
+    #[serde(default)]
+    pub bound_rows: bool,
     /// Hold θ0 of the gauge motion at 0.
     pub fix_gauge: bool,
     pub priors: Priors,
@@ -113,6 +120,7 @@ impl Default for MgpmOptions {
             rel_tol_f: 0.0,
             stage1_rel_tol_f: 0.0,
             profile_scale: false,
+            bound_rows: false,
             fix_gauge: true,
             priors: Priors::default(),
             cycle_lengths_frames: None,

@@ -70,7 +70,12 @@ impl OutputSpec {
         let options = FeatureOptions {
             up_axis: Vector3::from(self.up_axis),
             include_root_tilt: self.include_root_tilt,
-            motion_root: self.motion_root.clone(),
+            // A skeleton without the filter's root joint falls back to its
+            // own, so the mismatch is reported as the joints it lacks.
+            motion_root: self
+                .motion_root
+                .clone()
+                .filter(|root| clip.skeleton.joints.iter().any(|j| j.name == *root)),
         };
         let features = Features::from_clip(clip, &options)?;
         let dim_map =
@@ -248,7 +253,13 @@ mod tests {
         let run = demo_clip(DemoContent::Run, DemoStyle::Neutral, 2);
         let walk = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 2);
         for preset in [Preset::Paper, Preset::Unified] {
-            let filter = demo_walk_filter("elderish", LearnParams::preset(preset));
+            // The paper preset now uses the relative chart too; the
+            // absolute case is kept by turning it off.
+            let params = LearnParams {
+                relative_to_reference: preset == Preset::Unified,
+                ..LearnParams::preset(preset)
+            };
+            let filter = demo_walk_filter("elderish", params);
             assert_eq!(
                 filter.reference_rotations.is_empty(),
                 preset == Preset::Paper,
