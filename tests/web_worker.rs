@@ -244,3 +244,68 @@ fn mgpm_gradient_from_tiled_products_matches_central_differences_in_wasm() {
         );
     }
 }
+
+/// The paper preset is a well-conditioned function of its data, so the wasm
+/// build trains the same filter as the native one: trained here on the
+/// bench walks (embedded from ../shared at compile time; a missing file
+/// fails the build, loudly) and compared, by its output on an unseen run,
+/// with the filter `examples/paper_check --write` recorded natively
+/// (tests/fixtures/paper_bench_walks.filter.json): within 0.01° mean per
+/// joint.
+#[wasm_bindgen_test]
+fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
+    use stylefilter::filter::{ApplyOptions, FilterPredictor, LearnParams, Preset, SpeedMode};
+    const DATA: [(&str, &str); 5] = [
+        (
+            "dataset-1_walk_normal_001.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"),
+        ),
+        (
+            "dataset-1_walk_normal_002.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_002.bvh"),
+        ),
+        (
+            "dataset-1_walk_old_001.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_001.bvh"),
+        ),
+        (
+            "dataset-1_walk_old_002.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_002.bvh"),
+        ),
+        (
+            "dataset-1_run_normal_001.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_run_normal_001.bvh"),
+        ),
+    ];
+    let clip = |i: usize| stylefilter::bvh::parse(DATA[i].0, DATA[i].1).unwrap().clip;
+    let training =
+        stylefilter::bench_suite::walk_training_clips((0..4).map(clip).collect()).unwrap();
+    let wasm_filter =
+        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Paper)).unwrap();
+    let native: stylefilter::filter::StyleFilter =
+        serde_json::from_str(include_str!("fixtures/paper_bench_walks.filter.json")).unwrap();
+    let run = clip(4);
+    let options = ApplyOptions {
+        alpha: 1.0,
+        speed: SpeedMode::Keep,
+    };
+    let out = |f: &stylefilter::filter::StyleFilter| {
+        FilterPredictor::new(f)
+            .unwrap()
+            .apply(&run, &options)
+            .unwrap()
+    };
+    let (mean_deg, worst_deg) =
+        stylefilter::experiment::joint_rotation_difference_deg(&out(&wasm_filter), &out(&native))
+            .unwrap();
+    assert!(
+        mean_deg < 0.01,
+        "wasm and native paper filters differ by {mean_deg}° mean per joint (worst {worst_deg}°)"
+    );
+    assert!(
+        (wasm_filter.step_ratio - native.step_ratio).abs() < 1e-4,
+        "step ratios {} vs {}",
+        wasm_filter.step_ratio,
+        native.step_ratio
+    );
+}
