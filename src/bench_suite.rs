@@ -12,7 +12,7 @@
 
 use crate::bench::{self, BenchConfig, BenchResult, Workload};
 use crate::bvh;
-use crate::filter::{Preset, TrainingClip};
+use crate::filter::{LearnParams, Preset, TrainingClip};
 use crate::motion::Clip;
 use crate::roles::Role;
 use crate::Error;
@@ -86,7 +86,24 @@ pub fn motion_suite(
 pub fn filter_suite(walks: Vec<Clip>) -> Result<Vec<Workload<'static>>, Error> {
     let training = walk_training_clips(walks)?;
     let apply_to = training[0].clip.clone();
-    bench::filter_workloads(training, Preset::Paper, &apply_to)
+    let mut workloads = bench::filter_workloads(training.clone(), Preset::Paper, &apply_to)?;
+    // The default preset and the one it replaced as the page's default,
+    // trained in full on the same walks: their ratio is the speed figure.
+    for preset in [Preset::Carry, Preset::Unified] {
+        let clips = training.clone();
+        workloads.push(Workload {
+            name: format!("filter_learn_{}_{}clips", preset.name(), clips.len()),
+            bytes_per_iter: None,
+            body: Box::new(move || {
+                let filter =
+                    crate::experiment::train(black_box(&clips), LearnParams::preset(preset))
+                        .map_err(|e| e.to_string())?;
+                black_box(filter);
+                Ok(())
+            }),
+        });
+    }
+    Ok(workloads)
 }
 
 /// Times `workload` as [`bench::run_one`] does, or, with `cold_calls:
