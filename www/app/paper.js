@@ -87,7 +87,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
   const studyLink = el('a', { id: 'paper-study-link', target: '_blank', rel: 'noopener', hidden: '' }, '');
   const controls = el('div', { class: 'controls' });
   controls.append(baseInput, runButton, cancelButton, studyButton);
-  container.append(heading, licence, controls, status, studyLink, fileErrors, table);
+  // The grid is folded until it is run: empty, its 36 cells took most of
+  // the page on a first visit.
+  const fold = el('details', { id: 'paper-fold' });
+  fold.append(el('summary', {}, 'The 6 × 6 grid of filters and test motions (opens when run)'), table);
+  container.append(heading, licence, controls, status, studyLink, fileErrors, fold);
 
   let workers = [];
   const workerOf = new Map(); // attribute -> worker
@@ -224,6 +228,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
   studyButton.addEventListener('click', designStudy);
 
   function start() {
+    fold.open = true;
     stopWorkers();
     const thisRun = ++runId;
     for (const { td } of cells.values()) {
