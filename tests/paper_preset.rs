@@ -147,3 +147,30 @@ fn root_noise_changes_neither_motion_root_nor_joints_and_filters_apply_both_ways
         assert!(mean < 0.01, "{what}: output {mean}° from the clean pair's");
     }
 }
+
+/// The same stability property for the unified preset (carry has its own
+/// in tests/filter_carry.rs): every preset is a well-conditioned function
+/// of its training clips.
+#[test]
+fn unified_outputs_move_under_a_hundredth_of_a_degree_when_training_moves_1e4_deg() {
+    let Some(dir) = data_dir() else { return };
+    let unified = |clips: Vec<Clip>| {
+        let set = walk_training_clips(clips).expect("four walks");
+        train(&set, LearnParams::preset(Preset::Unified)).expect("training")
+    };
+    let clean = unified(walks(&dir));
+    let noisy = unified(
+        walks(&dir)
+            .iter()
+            .enumerate()
+            .map(|(i, c)| perturb_rotations(c, 1e-4, 41 + i as u64))
+            .collect(),
+    );
+    let unseen = read(&dir, UNSEEN);
+    let (mean, worst) =
+        joint_rotation_difference_deg(&output(&clean, &unseen), &output(&noisy, &unseen)).unwrap();
+    eprintln!("unified output moved {mean:.6}° mean per joint, {worst:.6}° worst frame");
+    assert!(mean < 0.01, "outputs moved {mean}° mean per joint");
+    let (effect, _) = joint_rotation_difference_deg(&output(&clean, &unseen), &unseen).unwrap();
+    assert!(effect > 0.5, "the filter moves the clip by only {effect}°");
+}
