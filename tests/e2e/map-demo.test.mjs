@@ -31,6 +31,8 @@ describe('Map joints for a demo clip', { skip }, () => {
     await page.waitForFunction(() => document.querySelector('#jobs li')?.dataset.state === 'done', null, { timeout: 60_000 });
 
     await page.locator('#apply-clip').selectOption({ label: `${DEMO} (test)` });
+    // The filter is offered for the demo clip, marked as needing the mapping.
+    assert.match(await page.locator('#filter option:checked').textContent(), new RegExp(`needs Map joints… for ${DEMO}`));
     await page.locator('#apply').click();
     await page.waitForFunction(() => document.querySelector('#app-status').dataset.code === 'filter.skeleton_mismatch', null, { timeout: 20_000 });
     const demo = row(DEMO);

@@ -7,7 +7,7 @@ import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { addJobRow, showProgress } from './job-rows.js';
 import { attachRemoval } from './remove.js';
-import { attachMapJoints, cancelMapping } from './map-joints.js';
+import { attachMapJoints, cancelMapping, jointNames } from './map-joints.js';
 import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDataset } from './dataset.js';
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
@@ -270,6 +270,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function chooseClip(clipId) {
     $('apply-clip').value = clipId;
     clipChosen = true;
+    markFilterFit();
   }
 
   function refreshSelects() {
@@ -288,6 +289,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // A test clip is what Apply is for, until the user picks another.
     const keep = ready.some((c) => c.id === current) && (clipChosen || clips.get(current).role?.role === 'test' || ready[0].role?.role !== 'test');
     if (keep) select.value = current;
+    markFilterFit();
   }
 
   // --- training ---
@@ -411,7 +413,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       Object.assign(local, { filter: null, clip: null, output: null });
       if (shown) show(view.mode);
     }
-    filters.set(id, { id, attribute, bytes, ...meta });
+    filters.set(id, { id, attribute, bytes, label, ...meta });
     const select = $('filter');
     let option = [...select.options].find((o) => o.value === id);
     if (!option) {
@@ -422,7 +424,29 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     option.textContent = label;
     select.value = id;
     body.dataset.filters = String(filters.size);
+    markFilterFit();
     return filters.get(id);
+  }
+
+  /** Marks each listed filter the chosen clip's skeleton does not fit
+   *  ("needs Map joints…"): offered, but not as if it would just apply. */
+  function markFilterFit() {
+    const clip = clips.get($('apply-clip').value);
+    const names = clip?.summary ? new Set(jointNames(clip)) : null;
+    for (const option of $('filter').options) {
+      const f = filters.get(option.value);
+      if (!f) continue;
+      if (!f.expectedJoints) {
+        try {
+          f.expectedJoints = wasm.filterExpectedJoints(`${f.attribute}.filter.json`, new Uint8Array(f.bytes));
+        } catch {
+          f.expectedJoints = [];
+        }
+      }
+      const fits = !names || f.expectedJoints.every((j) => names.has(j));
+      option.textContent = fits ? f.label : `${f.label}: needs Map joints… for ${clip.name}`;
+      option.dataset.fits = String(fits);
+    }
   }
 
   /** Takes filter `id` out of the menu (the demo's, making way). */
@@ -715,6 +739,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // Picking a clip shows it at once (its output comes with Apply).
   $('apply-clip').addEventListener('change', () => {
     clipChosen = true;
+    markFilterFit();
     const clip = clips.get($('apply-clip').value);
     if (clip?.summary) {
       showInput(clip);
