@@ -18,7 +18,7 @@ import { WorkerPool } from './app/pool.js';
 import { firstDemo, prefetchDemo, startApp } from './app/app.js';
 import { attachPreview } from './app/preview.js';
 import { attachPaper } from './app/paper.js';
-import { DEFAULT_BASE_URL } from './app/dataset.js';
+import { DEFAULT_BASE_URL, localDatasetUrl } from './app/dataset.js';
 import { offerEarlyGpu } from './app/early-gpu.js';
 import { prepareStart, startPlayer } from './app/gpu-start.js';
 import { attachKeys } from './app/keys.js';
@@ -224,6 +224,19 @@ async function main() {
     },
   });
   if (params.get('paper') === 'run') paper.start();
+  // Served with its data (scripts/serve.mjs), the page reads the dataset
+  // from beside itself instead of the network: the fields still holding
+  // the public default take the local folder (after the first frame's
+  // rush; a field the user edited is left alone).
+  if (!params.get('dataset')) {
+    setTimeout(() => localDatasetUrl().then((url) => {
+      if (!url) return;
+      for (const id of ['paper-base', 'dataset-url']) {
+        const input = document.getElementById(id);
+        if (input && input.value === DEFAULT_BASE_URL) input.value = url;
+      }
+    }), 2000);
+  }
 
   let shownOne = false;
   // Animation frames begun since the first skeleton frame was drawn.

@@ -58,6 +58,9 @@ for (const backend of SUITE_BACKENDS) {
       await settle(page);
       const framed = await skeletonBox(page);
       assert.ok(framed.height >= 0.4, `F frames the figure again: ${(100 * framed.height).toFixed(1)} %`);
+      // Served with its data, the page reads the dataset from beside itself:
+      // the dataset button's and the paper grid's folders need no network.
+      await page.waitForFunction((u) => document.getElementById('dataset-url').value === u && document.getElementById('paper-base').value === u, `${live.base}dataset/`, { timeout: 15_000 });
       assert.deepEqual(errors, []);
       await page.close();
     });

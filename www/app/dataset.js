@@ -10,6 +10,21 @@
 
 export const DEFAULT_BASE_URL =
   'https://raw.githubusercontent.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset/master/dataset/Bandai-Namco-Research-Motiondataset-1/data/';
+/**
+ * The dataset folder served beside the page (`dataset/`, as
+ * scripts/serve.mjs serves it), or null: one HEAD request, so a page served
+ * with its data runs the dataset button and the paper grid offline.
+ */
+export async function localDatasetUrl(pageUrl = location.href) {
+  const url = new URL('dataset/', pageUrl).href;
+  try {
+    const r = await fetch(`${url}dataset-1_walk_normal_001.bvh`, { method: 'HEAD' });
+    return r.ok ? url : null;
+  } catch {
+    return null;
+  }
+}
+
 export const SOURCE_URL = 'https://github.com/BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset';
 export const LICENCE = 'CC BY-NC 4.0';
 export const LICENCE_URL = 'https://creativecommons.org/licenses/by-nc/4.0/';
