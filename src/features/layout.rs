@@ -54,16 +54,12 @@ impl PoseLayout {
             root_ancestors.push(root);
             root = only;
         }
-        let joints = (0..skeleton.joints.len())
-            .filter(|&j| j != root && !root_ancestors.contains(&j))
-            .filter(|&j| skeleton.joints[j].channels.iter().any(|c| c.is_rotation()))
-            .collect();
-        Ok(PoseLayout {
-            motion_root: root,
+        Ok(PoseLayout::below(
+            skeleton,
+            root,
             root_ancestors,
             include_root_tilt,
-            joints,
-        })
+        ))
     }
 
     /// The layout with the motion root given by name (a filter's, or the
@@ -94,16 +90,32 @@ impl PoseLayout {
             root_ancestors.push(root);
             root = only;
         }
+        Ok(PoseLayout::below(
+            skeleton,
+            root,
+            root_ancestors,
+            include_root_tilt,
+        ))
+    }
+
+    /// The layout with `root` as motion root: every other joint with a
+    /// rotation channel, in file order, except the root's ancestors.
+    fn below(
+        skeleton: &Skeleton,
+        root: usize,
+        root_ancestors: Vec<usize>,
+        include_root_tilt: bool,
+    ) -> PoseLayout {
         let joints = (0..skeleton.joints.len())
             .filter(|&j| j != root && !root_ancestors.contains(&j))
             .filter(|&j| skeleton.joints[j].channels.iter().any(|c| c.is_rotation()))
             .collect();
-        Ok(PoseLayout {
+        PoseLayout {
             motion_root: root,
             root_ancestors,
             include_root_tilt,
             joints,
-        })
+        }
     }
 
     /// Dimensions of one pose vector.
