@@ -182,7 +182,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   $('clip-list-controls').append(demoAgain);
 
   async function retireDemo() {
-    const shown = demoSet.clips.filter((c) => clips.get(c.id) === c);
+    // A demo clip removed while it loaded resolved to null.
+    const shown = demoSet.clips.filter((c) => c && clips.get(c.id) === c);
     if (!shown.length && !demoSet.filter) return;
     demoSet.retired = true;
     if (demoSet.jobId && jobs.get(demoSet.jobId)?.row.dataset.state === 'running') pool.cancel(`${demoSet.jobId}.1`);
