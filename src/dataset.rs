@@ -77,8 +77,9 @@ pub const BENCH_WALKS: [&str; 4] = [
 ];
 
 /// For the crate's own tests: the local copy of the dataset's BVH folder
-/// (`../shared`), or `None` with a note when it is missing. Under `CI=true`
-/// a missing copy fails the test: CI must provide it.
+/// (`../shared`), or `None` with a note when it is missing. Under CI (`CI`
+/// set to anything but empty, `false` or `0`: the rule of every test that
+/// reads `../shared`) a missing copy fails the test: CI must provide it.
 #[cfg(test)]
 pub(crate) fn local_data_dir() -> Option<&'static str> {
     let dir = concat!(
@@ -88,11 +89,8 @@ pub(crate) fn local_data_dir() -> Option<&'static str> {
     if std::path::Path::new(dir).is_dir() {
         return Some(dir);
     }
-    assert_ne!(
-        std::env::var("CI").as_deref(),
-        Ok("true"),
-        "the dataset is missing at {dir}"
-    );
+    let under_ci = std::env::var("CI").is_ok_and(|v| !matches!(v.trim(), "" | "false" | "0"));
+    assert!(!under_ci, "the dataset is missing at {dir}");
     eprintln!("note: {dir} missing; skipping");
     None
 }

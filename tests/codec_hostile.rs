@@ -84,4 +84,63 @@ fn the_frozen_v1_vector_decodes_to_its_filter_and_applies() {
     let mut delta = vec![0.0; 9];
     predictor.delta_into(&[0.1; 9], &mut delta).unwrap();
     assert!(delta.iter().all(|v| v.is_finite()), "{delta:?}");
+
+    // And it applies: a clip of the skeleton it expects comes out moved
+    // (finite, every frame), and at α 0 unchanged.
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition \
+         Zrotation Xrotation Yrotation\n JOINT Spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 \
+         Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n   OFFSET 0 10 0\n   CHANNELS 3 \
+         Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 5 0\n   }\n  }\n }\n}\n\
+         MOTION\nFrames: 12\nFrame Time: 0.0333333\n",
+    );
+    for f in 0..12 {
+        let s = (f as f64 * 0.5).sin();
+        text += &format!(
+            "{:.3} 90 0 {:.3} {:.3} 0 {:.3} 2 0 {:.3} 0 1\n",
+            f as f64 * 2.0,
+            3.0 * s,
+            2.0 * s,
+            5.0 * s,
+            -4.0 * s
+        );
+    }
+    let clip = stylefilter::bvh::parse("hips_spine_head.bvh", &text)
+        .unwrap()
+        .clip;
+    let predictor = FilterPredictor::new(&filter).unwrap();
+    let apply = |alpha: f64| {
+        predictor
+            .apply(
+                &clip,
+                &stylefilter::filter::ApplyOptions {
+                    alpha,
+                    speed: stylefilter::filter::SpeedMode::Keep,
+                },
+            )
+            .expect("the v1 vector's filter applies to a Hips/Spine/Head clip")
+    };
+    let rotations = |c: &stylefilter::Clip| -> Vec<f64> {
+        (0..c.frame_count())
+            .flat_map(|f| c.frame(f)[3..].to_vec())
+            .collect()
+    };
+    let (input, still, moved) = (
+        rotations(&clip),
+        rotations(&apply(0.0)),
+        rotations(&apply(1.0)),
+    );
+    assert_eq!(moved.len(), input.len());
+    assert!(moved.iter().all(|v| v.is_finite()), "{moved:?}");
+    let most = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(most(&still, &input) < 1e-9, "α 0 moved the clip");
+    // Channel values are radians inside; the filter's deltas are a few
+    // hundredths of a radian.
+    let m = most(&moved, &input);
+    assert!(m > 0.01, "α 1 left the clip as it was: {m} rad at most");
 }

@@ -284,3 +284,36 @@ fn carry_meets_the_issue_17_do_no_harm_floor() {
         assert!(*rotation >= -0.02, "{attribute} / {content}: {rotation}");
     }
 }
+
+/// The carry filter of the bench walks, as the native build writes it: the
+/// wasm test `carry_preset_trains_in_wasm_the_bytes_the_native_build_recorded`
+/// (tests/web_worker.rs) compares the browser's bytes with this file, and
+/// this test keeps the file current (`STYLEFILTER_WRITE_FIXTURE=1`
+/// rewrites it after a deliberate change of the method).
+#[test]
+fn carry_bench_walks_filter_matches_its_recorded_bytes() {
+    let Some(dir) = data_dir() else { return };
+    let names = [
+        "dataset-1_walk_normal_001.bvh",
+        "dataset-1_walk_normal_002.bvh",
+        "dataset-1_walk_old_001.bvh",
+        "dataset-1_walk_old_002.bvh",
+    ];
+    let clips: Vec<Clip> = names.iter().map(|n| read(&dir, n)).collect();
+    let training = stylefilter::bench_suite::walk_training_clips(clips).unwrap();
+    let filter =
+        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
+    let bytes = stylefilter::workspace::files::filter_file_bytes(&filter).unwrap();
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/carry_bench_walks.filter.json");
+    if std::env::var_os("STYLEFILTER_WRITE_FIXTURE").is_some() {
+        std::fs::write(&fixture, &bytes).unwrap();
+    }
+    let recorded = std::fs::read(&fixture).unwrap_or_else(|e| panic!("{}: {e}", fixture.display()));
+    assert!(
+        bytes == recorded,
+        "the carry filter of the bench walks changed; if deliberately, rerun with \
+         STYLEFILTER_WRITE_FIXTURE=1 and commit {}",
+        fixture.display()
+    );
+}

@@ -10,6 +10,7 @@
 use nalgebra::DMatrix;
 use stylefilter::gp::{MultiGpConfig, MultiGpTrainer};
 
+mod common;
 mod netlab_fixtures;
 
 use netlab_fixtures::{fixtures_dir, read_csv};
@@ -57,18 +58,18 @@ fn gp_stage_on_fixture_mean_motions_reproduces_filter_motion1_loosely() {
             worst_out = worst_out.max((q_in[(r, d)] + mean[(r, d)] - row[7 + d]).abs());
         }
     }
-    let err_total = model.error().unwrap();
-    let err_fixture: f64 = errs_fixture.iter().sum();
+    let errs = model.errors().unwrap();
     let summary = format!(
-        "error ours {err_total} fixture {err_fixture}; worst |f_A - fixture| {worst_f:.3e}, \
-         |q_out - fixture| {worst_out:.3e}\n{}",
+        "error per dim ours {errs:?} fixture {errs_fixture:?}; worst |f_A - fixture| \
+         {worst_f:.3e}, |q_out - fixture| {worst_out:.3e}\n{}",
         report.join("\n")
     );
     eprintln!("{summary}");
-    assert!(
-        ((err_total - err_fixture) / err_fixture).abs() < 1e-3,
-        "{summary}"
-    );
+    assert_eq!(errs.len(), 3, "{summary}");
+    assert_eq!(errs_fixture.len(), 3, "{summary}");
+    for (ours, fixture) in errs.iter().zip(&errs_fixture) {
+        assert!(((ours - fixture) / fixture).abs() < 1e-3, "{summary}");
+    }
     assert!(worst_f < 1e-3, "{summary}");
     assert!(worst_out < 1e-3, "{summary}");
 }

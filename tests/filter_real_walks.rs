@@ -5,6 +5,8 @@
 //! matches the right one's half a cycle later and earlier, so the distance
 //! between those two lags is the cycle. Tolerance: 5 % on the cycle length.
 
+mod common;
+
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
 use std::path::PathBuf;
@@ -22,7 +24,7 @@ fn data_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
-    if std::env::var_os("CI").is_some() {
+    if crate::common::under_ci() {
         panic!("shared data missing under CI: {}", dir.display());
     }
     eprintln!("note: {} missing; skipping", dir.display());

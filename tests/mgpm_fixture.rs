@@ -3,6 +3,8 @@
 //! toy pipeline's synthesis compared loosely (it depends on the
 //! optimisation path).
 
+mod common;
+
 use nalgebra::DMatrix;
 use serde_json::Value;
 use std::path::PathBuf;
@@ -16,7 +18,7 @@ fn shared_dir() -> Option<PathBuf> {
     if dir.join("fixtures/netlab/mgpm_fixture.json").exists() {
         return Some(dir);
     }
-    if std::env::var_os("CI").is_some() {
+    if crate::common::under_ci() {
         panic!(
             "../shared/fixtures/netlab is missing (needed in CI): {}",
             dir.display()

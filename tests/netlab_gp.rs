@@ -15,6 +15,7 @@
 //! - predictions at NETLAB's own final parameters: 1e-6, all cases;
 //! - Rosenbrock: every logged cycle to 1e-10 relative, counts exact.
 
+mod common;
 mod netlab_fixtures;
 
 use netlab_fixtures::*;

@@ -3,6 +3,8 @@
 //! `stylefilter::study::stats` to 1e-10, absolute and relative, including
 //! the zero-variance case where SciPy gives NaN and we must say "undefined".
 
+mod common;
+
 use serde_json::Value;
 use std::path::PathBuf;
 use stylefilter::study::stats::{
@@ -22,7 +24,7 @@ fn fixture() -> Option<Value> {
     ));
     match std::fs::read_to_string(&path) {
         Ok(text) => Some(serde_json::from_str(&text).expect("fixture is valid JSON")),
-        Err(e) if std::env::var_os("CI").is_some() => {
+        Err(e) if common::under_ci() => {
             panic!(
                 "CI is set but the fixture {} is missing: {e}",
                 path.display()

@@ -29,8 +29,20 @@ pub struct RotationGap {
     pub max_deg: f64,
 }
 
+/// The larger of two gaps, NaN if either is: `f64::max` returns the other
+/// operand for a NaN, so a fold with it reports a broken clip as a gap of
+/// 0 (and an exact-link check would pass it).
+fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// Per-joint local rotation gap of `a` and `b` (same skeleton, same
-/// frame count), over every joint with rotation channels.
+/// frame count), over every joint with rotation channels; NaN when any
+/// angle is (a NaN channel value).
 pub fn rotation_gap(a: &Clip, b: &Clip) -> Result<RotationGap, Error> {
     if a.skeleton.joints.len() != b.skeleton.joints.len() || a.frame_count() != b.frame_count() {
         return Err(Error::Param {
@@ -54,7 +66,7 @@ pub fn rotation_gap(a: &Clip, b: &Clip) -> Result<RotationGap, Error> {
             let qb = local_transform(jb, &slice(rb, jb)).rotation;
             let angle = rotation_angle(&(qa.inverse() * qb)).to_degrees();
             sum_sq += angle * angle;
-            max = max.max(angle);
+            max = max_or_nan(max, angle);
             n += 1;
         }
     }
@@ -76,7 +88,9 @@ pub struct FidelityRow {
 
 impl FidelityRow {
     pub fn worst_rms_deg(&self) -> f64 {
-        self.gaps.iter().fold(0.0, |a, (_, g)| a.max(g.rms_deg))
+        self.gaps
+            .iter()
+            .fold(0.0, |a, (_, g)| max_or_nan(a, g.rms_deg))
     }
 
     /// Mean over the test clips of each clip's RMS gap.
@@ -358,6 +372,32 @@ mod tests {
 
     fn demo_filter() -> StyleFilter {
         demo_walk_filter("old", LearnParams::preset(Preset::Unified))
+    }
+
+    #[test]
+    fn a_nan_channel_is_a_nan_gap_not_a_zero_one() {
+        let a = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 1);
+        let mut b = a.clone();
+        assert_eq!(rotation_gap(&a, &b).unwrap().max_deg, 0.0);
+        let j = b
+            .skeleton
+            .joints
+            .iter()
+            .rposition(|j| j.channels.iter().any(|c| c.is_rotation()))
+            .unwrap();
+        let channel = b.skeleton.joints[j].first_channel + b.skeleton.joints[j].channels.len() - 1;
+        b.frame_mut(3)[channel] = f64::NAN;
+        let gap = rotation_gap(&a, &b).unwrap();
+        assert!(gap.max_deg.is_nan() && gap.rms_deg.is_nan(), "{gap:?}");
+        let fine = rotation_gap(&a, &a).unwrap();
+        let row = |gaps: Vec<RotationGap>| FidelityRow {
+            representation: "test".into(),
+            payload_bytes: 0,
+            gaps: gaps.into_iter().map(|g| ("clip".to_string(), g)).collect(),
+        };
+        assert!(row(vec![fine, gap]).worst_rms_deg().is_nan());
+        assert!(row(vec![gap, fine]).worst_rms_deg().is_nan());
+        assert_eq!(row(vec![fine, fine]).worst_rms_deg(), 0.0);
     }
 
     #[test]

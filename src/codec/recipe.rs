@@ -40,6 +40,15 @@ pub struct RecipeClip {
     pub role: RecipeRole,
 }
 
+impl RecipeClip {
+    /// The clip's name when retrained: its path's last segment, the file
+    /// name the sender trained on (the page, the study Worker and the CLI
+    /// all name it so, and the name is in the filter's provenance).
+    pub fn file_name(&self) -> &str {
+        self.path.rsplit('/').next().unwrap_or(&self.path)
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recipe {
     pub attribute: String,

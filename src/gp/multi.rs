@@ -385,12 +385,21 @@ impl MultiGpModel {
 
     /// The total objective: the sum of the per-run errors.
     pub fn error(&self) -> Result<f64, GpError> {
-        let mut total = 0.0;
-        for (targets, params) in self.run_targets().iter().zip(&self.params) {
-            total +=
-                fit_data(&self.inputs, targets, params)?.e_data + self.prior.error(params.packed());
-        }
-        Ok(total)
+        Ok(self.errors()?.iter().sum())
+    }
+
+    /// Each run's objective (one per output when independent, NETLAB's
+    /// `gperr` of each GP; one in all when the outputs share
+    /// hyperparameters).
+    pub fn errors(&self) -> Result<Vec<f64>, GpError> {
+        self.run_targets()
+            .iter()
+            .zip(&self.params)
+            .map(|(targets, params)| {
+                Ok(fit_data(&self.inputs, targets, params)?.e_data
+                    + self.prior.error(params.packed()))
+            })
+            .collect()
     }
 
     fn run_targets(&self) -> Vec<DMatrix<f64>> {

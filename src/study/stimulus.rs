@@ -88,7 +88,7 @@ pub fn filter_from_recipe(link: &str, bvh_texts: &[String]) -> Result<StyleFilte
         .clips
         .iter()
         .zip(bvh_texts)
-        .map(|(c, text)| Ok(bvh::parse(&c.path, text)?.clip))
+        .map(|(c, text)| Ok(bvh::parse(c.file_name(), text)?.clip))
         .collect::<Result<Vec<Clip>, Error>>()?;
     if clips.len() != recipe.clips.len() {
         return Err(StudyError::Design {

@@ -5,6 +5,14 @@
 
 use std::path::PathBuf;
 
+/// The one rule every test that reads `../shared` follows (the core's own
+/// tests in `src/dataset.rs` and the browser suite's `harness.mjs` too):
+/// under CI, meaning `CI` set to anything but empty, `false` or `0`, missing
+/// shared data fails the test instead of skipping it.
+pub fn under_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !matches!(v.trim(), "" | "false" | "0"))
+}
+
 /// `../shared` beside the crate. `None` (with a note) when it is missing;
 /// under CI (env `CI` set) a missing folder is a failure, not a skip.
 pub fn shared_dir() -> Option<PathBuf> {
@@ -12,7 +20,7 @@ pub fn shared_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
-    if std::env::var_os("CI").is_some() {
+    if under_ci() {
         panic!(
             "{} is missing: CI must provide the shared data and fixtures",
             dir.display()

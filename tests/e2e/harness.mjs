@@ -32,14 +32,20 @@ export function useServedBrowser(backend) {
 
 /**
  * `describe`'s skip option for a suite that reads files from ../shared:
- * false when every path exists. A missing path fails loudly under CI=true
- * (CI must provide ../shared) and elsewhere skips the suite with a note.
+ * false when every path exists. A missing path fails loudly under CI (`CI`
+ * set to anything but empty, `false` or `0`: the rule of the Rust tests'
+ * `under_ci` too) and elsewhere skips the suite with a note.
  */
+export function underCi() {
+  const v = (process.env.CI ?? '').trim();
+  return v !== '' && v !== 'false' && v !== '0';
+}
+
 export function skipWithoutShared(suite, ...paths) {
   const missing = paths.filter((p) => !existsSync(p));
   if (missing.length === 0) return false;
   const what = `${missing.join(', ')} missing`;
-  if (process.env.CI === 'true') throw new Error(`${what}: CI must provide ../shared (${suite})`);
+  if (underCi()) throw new Error(`${what}: CI must provide ../shared (${suite})`);
   return `note: ${what}; ${suite} skipped`;
 }
 

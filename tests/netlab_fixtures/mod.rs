@@ -16,7 +16,7 @@ pub fn fixtures_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
-    if std::env::var_os("CI").is_some() {
+    if crate::common::under_ci() {
         panic!("NETLAB fixtures missing at {} (CI is set)", dir.display());
     }
     eprintln!(

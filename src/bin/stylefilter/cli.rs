@@ -26,11 +26,19 @@ enum Command {
     /// Learn a style filter from neutral and styled BVH clips.
     Train {
         /// Neutral clips (the paper's group B).
-        #[arg(long, num_args = 1.., required = true)]
+        #[arg(long, num_args = 1.., required_unless_present = "recipe")]
         neutral: Vec<PathBuf>,
         /// Styled clips (group A); their attribute comes from --attribute or the file names.
-        #[arg(long, num_args = 1.., required = true)]
+        #[arg(long, num_args = 1.., required_unless_present = "recipe")]
         styled: Vec<PathBuf>,
+        /// A recipe link (`#r=`): retrain it from local copies of its clips
+        /// (--data), to the same filter the page trains from the link.
+        #[arg(long, requires = "data", conflicts_with_all = ["neutral", "styled", "attribute", "content", "preset"])]
+        recipe: Option<String>,
+        /// The folder holding the recipe's clips: each as its path below
+        /// the recipe's base URL, or by its file name.
+        #[arg(long, requires = "recipe")]
+        data: Option<PathBuf>,
         #[arg(long)]
         attribute: Option<String>,
         /// The content the clips perform, for phase matching: `CONTENT` for
@@ -135,12 +143,19 @@ pub fn main() -> ExitCode {
         Command::Study { command } => crate::study_cmd::run(command),
         Command::Share { command } => crate::share_cmd::run(command),
         Command::Train {
+            recipe: Some(recipe),
+            data: Some(data),
+            output,
+            ..
+        } => learning::train_recipe(&recipe, &data, &output),
+        Command::Train {
             neutral,
             styled,
             attribute,
             content,
             preset,
             output,
+            ..
         } => learning::parse_preset(&preset)
             .and_then(|p| learning::train(&neutral, &styled, attribute, &content, p, &output)),
         Command::Apply {

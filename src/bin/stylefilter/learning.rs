@@ -12,6 +12,7 @@ use stylefilter::filter::{
 };
 use stylefilter::roles::{guess_from_file_name, Role};
 // Shared with the browser's Worker, so both write the same files.
+use stylefilter::codec::{decode_link, Shared};
 use stylefilter::workspace::files::{
     apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clips,
 };
@@ -31,9 +32,47 @@ pub fn read_clip(path: &Path) -> Result<Clip> {
     Ok(parsed.clip)
 }
 
+/// A filter file, or a filter link given where a file would be: a share
+/// link (`https://…#f=…`), its fragment (`#f=…`) or the bare `f=…` value.
+/// A recipe link holds clips, not a filter, and says how to train it.
 pub fn read_filter(path: &Path) -> Result<StyleFilter> {
+    if let Some(link) = as_link(path) {
+        return match decode_link(link)
+            .with_context(|| format!("reading the link {}", shorten(link)))?
+        {
+            Shared::Filter(f) => Ok(*f),
+            Shared::Recipe(r) => bail!(
+                "{} is a recipe link ({} clips under {}), not a filter: retrain it with \
+                 `stylefilter train --recipe LINK --data DIR -o FILTER`",
+                shorten(link),
+                r.clips.len(),
+                r.base_url
+            ),
+        };
+    }
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     Ok(read_filter_file(&path.display().to_string(), &bytes)?)
+}
+
+/// The argument as a link, when it reads as one: an http(s) URL with a
+/// fragment, a fragment, or a bare `f=`/`r=` value. A file path never
+/// holds `#f=`/`#r=`, and one that does can be given as `./…`.
+pub fn as_link(arg: &Path) -> Option<&str> {
+    let text = arg.to_str()?;
+    let is_link = text.contains("#f=")
+        || text.contains("#r=")
+        || ((text.starts_with("f=") || text.starts_with("r=")) && !arg.exists());
+    is_link.then_some(text)
+}
+
+/// A link cut to a length an error message can show.
+pub fn shorten(link: &str) -> String {
+    const MAX_CHARS: usize = 60;
+    if link.chars().count() <= MAX_CHARS {
+        link.to_string()
+    } else {
+        format!("{}…", link.chars().take(MAX_CHARS).collect::<String>())
+    }
 }
 
 /// Experiment knob `STYLEFILTER_NOISE_FLOOR`: `none`, `STD_RAD` or
@@ -171,8 +210,67 @@ pub fn train(
     }
     let clips = training_clips(clips);
     let read_secs = started.elapsed().as_secs_f64();
+    let learner = Learner::new(&clips, LearnParams::preset(preset))?;
+    learn_and_write(learner, read_secs, output)
+}
+
+/// `stylefilter train --recipe LINK --data DIR`: the recipe's clips from
+/// DIR, trained as the page trains a recipe link (the core's
+/// [`Recipe::learner`], the page's clip names), so the same release writes
+/// the same filter bytes.
+pub fn train_recipe(link: &str, data: &Path, output: &Path) -> Result<()> {
+    let started = Instant::now();
+    let recipe =
+        match decode_link(link).with_context(|| format!("reading the link {}", shorten(link)))? {
+            Shared::Recipe(r) => r,
+            Shared::Filter(f) => bail!(
+                "{} is a filter link ({}): it holds its filter already; write it with \
+             `stylefilter share decode LINK -o FILTER`",
+                shorten(link),
+                f.attribute
+            ),
+        };
+    let mut clips = Vec::with_capacity(recipe.clips.len());
+    for (i, c) in recipe.clips.iter().enumerate() {
+        let name = c.file_name();
+        let candidates = [data.join(&c.path), data.join(name)];
+        let Some(path) = candidates.iter().find(|p| p.is_file()) else {
+            bail!(
+                "clip {} of {} of the recipe, {} ({}), is not in {}: looked for {}",
+                i + 1,
+                recipe.clips.len(),
+                name,
+                recipe.url(i).unwrap_or_default(),
+                data.display(),
+                candidates
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            );
+        };
+        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let parsed = bvh::parse_bytes(name, &bytes)?;
+        for w in &parsed.warnings {
+            eprintln!("warning: {w}");
+        }
+        clips.push(parsed.clip);
+    }
+    eprintln!(
+        "recipe: {} ({}), {} clips from {}",
+        recipe.attribute,
+        recipe.preset.name(),
+        clips.len(),
+        data.display()
+    );
+    let read_secs = started.elapsed().as_secs_f64();
+    learn_and_write(recipe.learner(clips)?, read_secs, output)
+}
+
+/// Runs a learner to the end with a progress line, writes the filter file
+/// and reports what training found and how long each stage took.
+fn learn_and_write(mut learner: Learner, read_secs: f64, output: &Path) -> Result<()> {
     let train_started = Instant::now();
-    let mut learner = Learner::new(&clips, LearnParams::preset(preset))?;
     let mut stage_started = Instant::now();
     let mut stage = LearnStage::PhaseMatching;
     let mut stage_secs = Vec::new();

@@ -13,6 +13,7 @@ use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
 use stylefilter::experiment::{train, PAPER_ATTRIBUTES, TEST_CONTENTS};
 use stylefilter::filter::{FilterPredictor, LearnParams};
+use stylefilter::workspace::files::filter_file_bytes;
 
 /// The origin links are written for when none is given.
 const DEFAULT_ORIGIN: &str = "https://example.org/stylefilter/";
@@ -30,8 +31,13 @@ pub enum ShareCommand {
         #[arg(long, default_value = "exact")]
         form: String,
     },
-    /// Print what a link (filter or recipe) holds.
-    Decode { link: String },
+    /// Print what a link (filter or recipe) holds; with -o, write a filter
+    /// link's filter as a filter file (the bytes `train` writes).
+    Decode {
+        link: String,
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Write the QR code of a link as SVG to stdout.
     Qr {
         link: String,
@@ -66,8 +72,8 @@ pub enum ShareCommand {
         attribute: String,
         #[arg(long, default_value = "walk")]
         content: String,
-        /// carry, paper or unified.
-        #[arg(long, default_value = "paper")]
+        /// carry (the default, as in `train` and the page), paper or unified.
+        #[arg(long, default_value = "carry")]
         preset: String,
         #[arg(long, default_value = DEFAULT_ORIGIN)]
         origin: String,
@@ -110,9 +116,23 @@ pub fn run(command: ShareCommand) -> Result<()> {
             let f = read_filter(&filter)?;
             print_link(&filter_link_with(&origin, &f, &form(&name)?)?);
         }
-        ShareCommand::Decode { link } => match decode_link(&link)? {
+        ShareCommand::Decode { link, output } => match decode_link(&link)
+            .with_context(|| format!("reading the link {}", crate::learning::shorten(&link)))?
+        {
+            Shared::Recipe(r) if output.is_some() => bail!(
+                "a recipe link holds {} clips under {}, not a filter: retrain it with \
+                 `stylefilter train --recipe LINK --data DIR -o FILTER`",
+                r.clips.len(),
+                r.base_url
+            ),
             Shared::Filter(f) => {
                 FilterPredictor::new(&f)?;
+                if let Some(path) = output {
+                    let bytes = filter_file_bytes(&f)?;
+                    std::fs::write(&path, &bytes)
+                        .with_context(|| format!("writing {}", path.display()))?;
+                    eprintln!("wrote {} ({} bytes)", path.display(), bytes.len());
+                }
                 println!("filter: {}", f.attribute);
                 println!("preset: {}", f.provenance.preset);
                 for (clip, role) in &f.provenance.clips {
