@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Build (default) or run the share-link decoder fuzz target.
-#   scripts/fuzz-codec.sh           build only
+#   scripts/fuzz-codec.sh           build only (what CI does)
 #   scripts/fuzz-codec.sh run 600   fuzz for 600 s from tests/hostile_links
 # Needs `cargo install cargo-fuzz`; see fuzz-bvh.sh for RUSTC_BOOTSTRAP.
 set -euo pipefail
@@ -14,7 +14,9 @@ fi
 unset CARGO_TARGET_DIR
 export RUSTC_BOOTSTRAP=1
 if [[ "${1:-build}" == "build" ]]; then
-  exec cargo fuzz build "${fuzz_target_args[@]}" decode_link
+  # --dev as fuzz-bvh.sh's build: it only proves the target compiles, and
+  # the two targets then share one sanitizer build of the crate.
+  exec cargo fuzz build --dev "${fuzz_target_args[@]}" decode_link
 fi
 secs="${2:-600}"
 corpus=fuzz/corpus/decode_link

@@ -1,14 +1,22 @@
 #!/usr/bin/env bash
-# Installs what the build and the tests need; safe to rerun (each step checks
-# first). Debian/Ubuntu with rustup and apt; run as root or with sudo.
+# Installs what building and serving the app need, and with `--test` what
+# the tests need too (Chromium and ChromeDriver, clippy and rustfmt,
+# cargo-fuzz); safe to rerun (each step checks first). Debian/Ubuntu with
+# rustup and apt; run as root or with sudo.
+#   scripts/setup.sh          for scripts/serve.sh
+#   scripts/setup.sh --test   for scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
+for_tests=false
+[ "${1:-}" = --test ] && for_tests=true
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
 apt_missing=()
-command -v chromium >/dev/null 2>&1 || apt_missing+=(chromium)
-command -v chromedriver >/dev/null 2>&1 || apt_missing+=(chromium-driver)
+if $for_tests; then
+  command -v chromium >/dev/null 2>&1 || apt_missing+=(chromium)
+  command -v chromedriver >/dev/null 2>&1 || apt_missing+=(chromium-driver)
+fi
 command -v node >/dev/null 2>&1 || apt_missing+=(nodejs)
 command -v npm >/dev/null 2>&1 || apt_missing+=(npm)
 if [ "${#apt_missing[@]}" -gt 0 ]; then
@@ -20,11 +28,13 @@ fi
 if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
   rustup target add wasm32-unknown-unknown
 fi
-for component in rustfmt clippy; do
-  if ! rustup component list --installed | grep -q "^$component"; then
-    rustup component add "$component"
-  fi
-done
+if $for_tests; then
+  for component in rustfmt clippy; do
+    if ! rustup component list --installed | grep -q "^$component"; then
+      rustup component add "$component"
+    fi
+  done
+fi
 
 # `--locked` first (reproducible); when the registry no longer holds a locked
 # dependency (wasm-bindgen-cli 0.2.130's webpki-roots 1.0.11 went), resolve
@@ -41,8 +51,9 @@ if [ "$have_bindgen" != "$want_bindgen" ]; then
   install_crate wasm-bindgen-cli --version "$want_bindgen"
 fi
 
-# CI builds the fuzz target (scripts/fuzz-bvh.sh); cargo-fuzz only when missing.
-if ! cargo fuzz --version >/dev/null 2>&1; then
+# The tests build both fuzz targets (scripts/fuzz-bvh.sh, fuzz-codec.sh);
+# serving needs no cargo-fuzz.
+if $for_tests && ! cargo fuzz --version >/dev/null 2>&1; then
   echo "setup: cargo install cargo-fuzz"
   install_crate cargo-fuzz
 fi
@@ -51,4 +62,4 @@ fi
 if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   npm ci --no-audit --no-fund
 fi
-echo "setup: ok (wasm-bindgen $want_bindgen, $(chromium --version 2>/dev/null | head -1), node $(node --version))"
+echo "setup: ok (wasm-bindgen $want_bindgen, node $(node --version)$($for_tests && echo ", $(chromium --version 2>/dev/null | head -1), $(cargo fuzz --version 2>/dev/null)"))"

@@ -14,6 +14,7 @@ use crate::filter::{
     TrainingClip,
 };
 use crate::gp;
+use crate::math::Libm;
 use crate::motion::Clip;
 use crate::Error;
 use serde::Serialize;
@@ -295,13 +296,13 @@ fn gait_like_training_set(
     let phase = |i: usize| tau * i as f64 / points as f64;
     let x = nalgebra::DMatrix::from_fn(points, dims, |i, l| {
         let (a, b) = phases[l];
-        0.5 * (phase(i) + a).sin() + 0.2 * (2.0 * phase(i) + b).sin()
+        0.5 * (phase(i) + a).sin_libm() + 0.2 * (2.0 * phase(i) + b).sin_libm()
     });
     let noise: Vec<f64> = (0..points * outputs).map(|_| uniform() - 0.5).collect();
     let t = nalgebra::DMatrix::from_fn(points, outputs, |i, d| {
         let (a, b) = phases[d];
-        0.1 * (phase(i) + b).sin()
-            + 0.05 * (2.0 * phase(i) + a).cos()
+        0.1 * (phase(i) + b).sin_libm()
+            + 0.05 * (2.0 * phase(i) + a).cos_libm()
             + 0.002 * noise[i * outputs + d]
     });
     (x, t)

@@ -17,6 +17,7 @@
 //! root travel keeps that toe planted (see [`root_travel_cm`]); the swing
 //! knee bends enough that the other foot stays at or above the ground.
 
+use crate::math::Libm;
 use crate::motion::Clip;
 use crate::skeleton::{Channel, Joint, Skeleton};
 use std::f64::consts::{PI, TAU};
@@ -344,8 +345,8 @@ fn zxy(z: f64, x: f64, y: f64) -> [f64; 3] {
 /// that vanishes at heel strike (`phase = pi/2`), so the swing foot never
 /// dips through the ground.
 fn leg_flexion(g: &Gait, phase_rad: f64) -> (f64, f64) {
-    let hip = g.hip_amplitude_rad * phase_rad.sin();
-    let swing = phase_rad.cos().max(0.0);
+    let hip = g.hip_amplitude_rad * phase_rad.sin_libm();
+    let swing = phase_rad.cos_libm().max(0.0);
     let lift = g.knee_base_rad + g.knee_swing_rad * swing * swing;
     let clear = 2.0 * hip + g.knee_base_rad + SWING_CLEARANCE_RAD * swing;
     let knee = if swing > 0.0 {
@@ -362,12 +363,12 @@ const SWING_CLEARANCE_RAD: f64 = 0.15;
 const TOE_FORWARD_CM: f64 = 13.0;
 
 fn ankle_drop_cm(hip: f64, knee: f64) -> f64 {
-    THIGH_CM * hip.cos() + SHIN_CM * (hip - knee).cos()
+    THIGH_CM * hip.cos_libm() + SHIN_CM * (hip - knee).cos_libm()
 }
 
 /// How far ahead of the hip a flat foot's toe sits.
 fn toe_ahead_cm(hip: f64, knee: f64) -> f64 {
-    THIGH_CM * hip.sin() + SHIN_CM * (hip - knee).sin() + TOE_FORWARD_CM
+    THIGH_CM * hip.sin_libm() + SHIN_CM * (hip - knee).sin_libm() + TOE_FORWARD_CM
 }
 
 /// Leg rotations: a forward thigh is a negative X rotation (it swings the
@@ -400,9 +401,9 @@ fn root_travel_cm(g: &Gait, phase_rad: f64) -> (f64, f64) {
         phase_rad
     };
     let travel = if psi < 3.0 * quarter {
-        toe_ahead_cm(a, b) - toe_ahead_cm(a * psi.sin(), b)
+        toe_ahead_cm(a, b) - toe_ahead_cm(a * psi.sin_libm(), b)
     } else {
-        sweep_cm + toe_ahead_cm(a, b) - toe_ahead_cm(-a * psi.sin(), b)
+        sweep_cm + toe_ahead_cm(a, b) - toe_ahead_cm(-a * psi.sin_libm(), b)
     };
     let unwrapped = if phase_rad < quarter {
         travel - 2.0 * sweep_cm
@@ -415,14 +416,14 @@ fn root_travel_cm(g: &Gait, phase_rad: f64) -> (f64, f64) {
 fn walk_pose(g: &Gait, phase_rad: f64, cycle_secs: f64) -> FramePose {
     let (left_hip, left_knee) = leg_flexion(g, phase_rad);
     let (right_hip, right_knee) = leg_flexion(g, phase_rad + PI);
-    let left_stands = phase_rad.cos() <= 0.0;
+    let left_stands = phase_rad.cos_libm() <= 0.0;
     let stance_ankle_cm = if left_stands {
         ankle_drop_cm(left_hip, left_knee)
     } else {
         ankle_drop_cm(right_hip, right_knee)
     };
     let (root_forward_cm, cycle_travel_cm) = root_travel_cm(g, phase_rad);
-    let s = phase_rad.sin();
+    let s = phase_rad.sin_libm();
     let left_leg = leg_rotations(left_hip, left_knee);
     let right_leg = leg_rotations(right_hip, right_knee);
     // Arms swing against the same-side leg; a forward arm is negative X.
@@ -457,7 +458,7 @@ fn walk_pose(g: &Gait, phase_rad: f64, cycle_secs: f64) -> FramePose {
 
 /// Standing on straight legs, right arm raised sideways, forearm waving.
 fn wave_pose(g: &Gait, style: DemoStyle, phase_rad: f64) -> FramePose {
-    let s = phase_rad.sin();
+    let s = phase_rad.sin_libm();
     let (raise_rad, wave_rad) = match style {
         DemoStyle::Happy => (2.7, 0.6),
         DemoStyle::Old | DemoStyle::Sad => (1.9, 0.25),

@@ -25,6 +25,7 @@ pub mod filter;
 pub mod gp;
 pub mod inspect;
 pub mod kinematics;
+pub mod math;
 pub mod metadata;
 pub mod mgpm;
 pub mod motion;

@@ -16,6 +16,7 @@
 //! would double. (The full kinematics lives in the motion module; this is
 //! the minimum needed to measure a figure, kept here so `bvh` stands alone.)
 
+use crate::math::Libm;
 use crate::skeleton::{Channel, Skeleton};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -220,7 +221,9 @@ fn guess_unit(height: f64, notes: &mut Vec<String>) -> (LengthUnit, f64) {
         .into_iter()
         .map(|u| {
             (
-                (height * u.metres_per_unit() / TYPICAL_HEIGHT_M).ln().abs(),
+                (height * u.metres_per_unit() / TYPICAL_HEIGHT_M)
+                    .ln_libm()
+                    .abs(),
                 u,
             )
         })
@@ -228,8 +231,8 @@ fn guess_unit(height: f64, notes: &mut Vec<String>) -> (LengthUnit, f64) {
     scored.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (best, unit) = scored[0];
     let margin = scored[1].0 - best;
-    let closeness = (1.0 - (best - 1.5f64.ln()).max(0.0) / 2.0f64.ln()).clamp(0.0, 1.0);
-    let separation = (margin / (0.5 * 2.54f64.ln())).clamp(0.0, 1.0);
+    let closeness = (1.0 - (best - 1.5f64.ln_libm()).max(0.0) / 2.0f64.ln_libm()).clamp(0.0, 1.0);
+    let separation = (margin / (0.5 * 2.54f64.ln_libm())).clamp(0.0, 1.0);
     let confidence = closeness * separation;
     if closeness < 1.0 {
         notes.push(format!(

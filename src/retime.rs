@@ -14,6 +14,7 @@
 
 use crate::error::{Error, Result};
 use crate::kinematics::local_transform;
+use crate::math::Libm;
 use crate::motion::Clip;
 use crate::rotation::euler_from_quaternion;
 use nalgebra::{Quaternion, UnitQuaternion};
@@ -132,9 +133,9 @@ pub fn slerp_short(
     let blended: Quaternion<f64> = if dot > 1.0 - 1e-12 {
         a * (1.0 - t) + b * t
     } else {
-        let omega = dot.min(1.0).acos();
-        let s = omega.sin();
-        a * (((1.0 - t) * omega).sin() / s) + b * ((t * omega).sin() / s)
+        let omega = dot.min(1.0).acos_libm();
+        let s = omega.sin_libm();
+        a * (((1.0 - t) * omega).sin_libm() / s) + b * ((t * omega).sin_libm() / s)
     };
     UnitQuaternion::from_quaternion(blended)
 }

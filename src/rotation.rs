@@ -11,6 +11,7 @@
 //! small-angle series and the branch at pi are exactly the ones method.md
 //! specifies (nalgebra's conventions differ at those edges).
 
+use crate::math::Libm;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -31,7 +32,7 @@ pub fn exp_to_quaternion(v: &Vector3<f64>) -> UnitQuaternion<f64> {
         (1.0 - t2 / 8.0, 0.5 - t2 / 48.0)
     } else {
         let half = 0.5 * angle_rad;
-        (half.cos(), half.sin() / angle_rad)
+        (half.cos_libm(), half.sin_libm() / angle_rad)
     };
     UnitQuaternion::new_unchecked(Quaternion::new(w, s * v.x, s * v.y, s * v.z))
 }
@@ -75,8 +76,8 @@ pub fn exp_to_matrix(v: &Vector3<f64>) -> Rotation3<f64> {
         let t2 = angle_rad * angle_rad;
         (1.0 - t2 / 6.0, 0.5 - t2 / 24.0)
     } else {
-        let s = (0.5 * angle_rad).sin() / angle_rad;
-        (angle_rad.sin() / angle_rad, 2.0 * s * s)
+        let s = (0.5 * angle_rad).sin_libm() / angle_rad;
+        (angle_rad.sin_libm() / angle_rad, 2.0 * s * s)
     };
     let k = v.cross_matrix();
     Rotation3::from_matrix_unchecked(Matrix3::identity() + k * a + k * k * b)
@@ -95,7 +96,7 @@ pub fn log_from_quaternion(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     let factor = if s < SERIES_THRESHOLD {
         (2.0 / w) * (1.0 - s * s / (3.0 * w * w))
     } else {
-        2.0 * s.atan2(w) / s
+        2.0 * s.atan2_libm(w) / s
     };
     qv * factor
 }
@@ -191,12 +192,12 @@ pub fn unwrap_track(track: &mut [Vector3<f64>]) {
 
 /// Rotation angle in `[0, pi]` of a unit quaternion, accurate near 0 and pi.
 pub fn rotation_angle(q: &UnitQuaternion<f64>) -> f64 {
-    2.0 * q.imag().norm().atan2(q.w.abs())
+    2.0 * q.imag().norm().atan2_libm(q.w.abs())
 }
 
 /// `R(axis, angle)` as a quaternion.
 pub fn axis_quaternion(axis: usize, angle_rad: f64) -> UnitQuaternion<f64> {
-    let (s, c) = (0.5 * angle_rad).sin_cos();
+    let (s, c) = (0.5 * angle_rad).sin_cos_libm();
     let mut v = [0.0; 3];
     v[axis] = s;
     UnitQuaternion::new_unchecked(Quaternion::new(c, v[0], v[1], v[2]))
@@ -216,7 +217,7 @@ pub fn euler_to_quaternion(axes: &[usize], angles_rad: &[f64]) -> UnitQuaternion
 /// swing-twist split): maximising `|<q, R(axis, t)>| = |w cos(t/2) + q_axis sin(t/2)|`
 /// gives `t = 2 atan2(q_axis, w)`. Result in `(-pi, pi]`.
 pub fn twist_angle(q: &UnitQuaternion<f64>, axis: usize) -> f64 {
-    wrap_angle(2.0 * q.imag()[axis].atan2(q.w))
+    wrap_angle(2.0 * q.imag()[axis].atan2_libm(q.w))
 }
 
 /// Wraps to `(-pi, pi]`.
@@ -306,9 +307,9 @@ pub fn euler_angles_from_quaternion(
 fn tait_bryan(i: usize, j: usize, k: usize, q: &UnitQuaternion<f64>, out: &mut [f64]) {
     let m = q.to_rotation_matrix().into_inner();
     let e = if is_cyclic(i, j, k) { 1.0 } else { -1.0 };
-    let cos_b = m[(i, i)].hypot(m[(i, j)]);
-    let b = (e * m[(i, k)]).atan2(cos_b);
-    let a = (-e * m[(j, k)]).atan2(m[(k, k)]);
+    let cos_b = m[(i, i)].hypot_libm(m[(i, j)]);
+    let b = (e * m[(i, k)]).atan2_libm(cos_b);
+    let a = (-e * m[(j, k)]).atan2_libm(m[(k, k)]);
     let rest = axis_quaternion(j, b).inverse() * axis_quaternion(i, a).inverse() * q;
     out[0] = a;
     out[1] = b;
@@ -322,9 +323,9 @@ fn proper_euler(i: usize, j: usize, q: &UnitQuaternion<f64>, out: &mut [f64]) {
     let k = 3 - i - j;
     let m = q.to_rotation_matrix().into_inner();
     let e = if is_cyclic(i, j, k) { 1.0 } else { -1.0 };
-    let sin_b = m[(j, i)].hypot(m[(k, i)]);
-    let b = sin_b.atan2(m[(i, i)]);
-    let a = m[(j, i)].atan2(-e * m[(k, i)]);
+    let sin_b = m[(j, i)].hypot_libm(m[(k, i)]);
+    let b = sin_b.atan2_libm(m[(i, i)]);
+    let a = m[(j, i)].atan2_libm(-e * m[(k, i)]);
     let rest = axis_quaternion(j, b).inverse() * axis_quaternion(i, a).inverse() * q;
     out[0] = a;
     out[1] = b;
@@ -403,7 +404,7 @@ mod tests {
         let mut r = crate::gp::regression::tests::lcg(0xe4b);
         for i in 0..50_000 {
             // Angles from the series branch up to several turns.
-            let scale = 10f64.powf(-5.0 + 6.3 * (i as f64 / 50_000.0));
+            let scale = 10f64.powf_libm(-5.0 + 6.3 * (i as f64 / 50_000.0));
             let v = Vector3::new(r(), r(), r()) * scale;
             let (a, b) = (exp_to_quaternion_fast(&v), exp_to_quaternion(&v));
             assert!(

@@ -19,6 +19,7 @@
 //! (tested on random points over the reduced range and out to the limit,
 //! near every multiple of `π/4`; the requirement is 1e-12).
 
+use crate::math::Libm;
 pub use crate::rotation::atan2_rad;
 
 use std::f64::consts::{FRAC_2_PI, FRAC_PI_2};
@@ -64,12 +65,12 @@ fn cos_reduced(r: f64) -> f64 {
     1.0 - 0.5 * z + z * z * p
 }
 
-/// `(sin x, cos x)`, as `x.sin_cos()`, within 1e-15 of libm's.
+/// `(sin x, cos x)`, as `x.sin_cos_libm()`, within 1e-15 of libm's.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     // Huge and non-finite arguments (NaN, ±inf) go to libm.
     if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
-        return x.sin_cos();
+        return x.sin_cos_libm();
     }
     sin_cos_reduced(x)
 }
@@ -127,7 +128,7 @@ fn sin_cos_slice_body(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
     }
     for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
         if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
-            (*s_out, *c_out) = x.sin_cos();
+            (*s_out, *c_out) = x.sin_cos_libm();
         }
     }
 }
@@ -181,7 +182,7 @@ fn atan2_slice_body(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
     for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
         let (ay, ax) = (y.abs(), x.abs());
         if !(ay.is_finite() && ax.is_finite()) || (ay == 0.0 && ax == 0.0) {
-            *out = y.atan2(x);
+            *out = y.atan2_libm(x);
         }
     }
 }
@@ -208,7 +209,7 @@ mod tests {
 
     fn assert_close(x: f64) {
         let (s, c) = sin_cos(x);
-        let (ls, lc) = x.sin_cos();
+        let (ls, lc) = x.sin_cos_libm();
         assert!(
             (s - ls).abs() <= TOLERANCE && (c - lc).abs() <= TOLERANCE,
             "sin_cos({x:e}): ({s}, {c}) vs libm ({ls}, {lc}), gaps {:e} {:e}",
@@ -232,7 +233,7 @@ mod tests {
         let mut r = lcg(0xc05);
         for _ in 0..100_000 {
             // Magnitudes over 12 decades up to the limit.
-            assert_close(r() * REDUCTION_LIMIT * 10f64.powf(-12.0 * r().abs()));
+            assert_close(r() * REDUCTION_LIMIT * 10f64.powf_libm(-12.0 * r().abs()));
         }
         for x in [
             0.0,
@@ -293,8 +294,12 @@ mod tests {
         for m in -40..40 {
             assert_close((m as f64 + 0.5) * FRAC_PI_2);
         }
-        let mut ys: Vec<f64> = (0..5_000).map(|_| r() * 10f64.powf(3.0 * r())).collect();
-        let mut xs: Vec<f64> = (0..5_000).map(|_| r() * 10f64.powf(3.0 * r())).collect();
+        let mut ys: Vec<f64> = (0..5_000)
+            .map(|_| r() * 10f64.powf_libm(3.0 * r()))
+            .collect();
+        let mut xs: Vec<f64> = (0..5_000)
+            .map(|_| r() * 10f64.powf_libm(3.0 * r()))
+            .collect();
         for (y, x) in [
             (0.0, 0.0),
             (-0.0, -1.0),
@@ -322,7 +327,7 @@ mod tests {
     fn non_finite_and_huge_inputs_are_libm_s() {
         for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -3e7] {
             let (s, c) = sin_cos(x);
-            let (ls, lc) = x.sin_cos();
+            let (ls, lc) = x.sin_cos_libm();
             let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
             assert!(
                 same(s, ls) && same(c, lc),

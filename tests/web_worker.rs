@@ -308,4 +308,77 @@ fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
         wasm_filter.step_ratio,
         native.step_ratio
     );
+    // Not to the byte: its training rows differ by ~1e-7 rad. The likely
+    // cause (not isolated): natively nalgebra's large matrix products run
+    // matrixmultiply's AVX/FMA kernels, picked at run time, which round
+    // differently from wasm's. The carry preset is byte-identical (below).
+}
+
+/// Panics with the first differing stretch of two filter files.
+fn assert_bytes_equal(what: &str, wasm: &[u8], native: &[u8]) {
+    if wasm == native {
+        return;
+    }
+    let (wasm, native) = (
+        String::from_utf8_lossy(wasm),
+        String::from_utf8_lossy(native),
+    );
+    let at = wasm
+        .bytes()
+        .zip(native.bytes())
+        .position(|(a, b)| a != b)
+        .unwrap_or(wasm.len().min(native.len()));
+    let around = |s: &str| {
+        s.get(at.saturating_sub(40)..(at + 40).min(s.len()))
+            .unwrap_or("")
+            .to_string()
+    };
+    panic!(
+        "wasm and native {what} filters differ at byte {at} ({} vs {} bytes): wasm …{}… native …{}…",
+        wasm.len(),
+        native.len(),
+        around(&wasm),
+        around(&native)
+    );
+}
+
+/// The carry preset (the default) has no optimiser and no chaotic step, so
+/// the browser trains the very bytes the native build writes: the bench
+/// walks' filter, compared with tests/fixtures/carry_bench_walks.filter.json
+/// (kept current by tests/filter_carry.rs). A recipe link retrained in the
+/// page and by `stylefilter train --recipe` therefore gives one file.
+#[wasm_bindgen_test]
+fn carry_preset_trains_in_wasm_the_bytes_the_native_build_recorded() {
+    use stylefilter::filter::{LearnParams, Preset};
+    const DATA: [(&str, &str); 4] = [
+        (
+            "dataset-1_walk_normal_001.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"),
+        ),
+        (
+            "dataset-1_walk_normal_002.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_002.bvh"),
+        ),
+        (
+            "dataset-1_walk_old_001.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_001.bvh"),
+        ),
+        (
+            "dataset-1_walk_old_002.bvh",
+            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_002.bvh"),
+        ),
+    ];
+    let clips = DATA
+        .iter()
+        .map(|(name, text)| stylefilter::bvh::parse(name, text).unwrap().clip)
+        .collect();
+    let training = stylefilter::bench_suite::walk_training_clips(clips).unwrap();
+    let filter =
+        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
+    let bytes = stylefilter::workspace::files::filter_file_bytes(&filter).unwrap();
+    assert_bytes_equal(
+        "carry",
+        &bytes,
+        include_bytes!("fixtures/carry_bench_walks.filter.json"),
+    );
 }

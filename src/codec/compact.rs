@@ -16,6 +16,7 @@
 
 use super::error::CodecError;
 use super::wire::{Reader, Writer};
+use crate::math::Libm;
 use std::f64::consts::PI;
 
 /// Column scale `2^(code/8 − 24)`: 256 codes from 6e-8 to 2.6e1 in 9 % steps.
@@ -133,7 +134,7 @@ pub(super) fn basis(n: usize, k: usize, rows: usize) -> f64 {
     } else {
         (2.0 / rows as f64).sqrt()
     };
-    s * (PI * (n as f64 + 0.5) * k as f64 / rows as f64).cos()
+    s * (PI * (n as f64 + 0.5) * k as f64 / rows as f64).cos_libm()
 }
 
 /// Writes `columns` (each `rows` long) as `k` DCT coefficients each,
@@ -280,7 +281,7 @@ mod tests {
         let col: Vec<f64> = (0..rows)
             .map(|n| {
                 let p = std::f64::consts::TAU * n as f64 / rows as f64;
-                0.4 * p.sin() + 0.1 * (2.0 * p).cos() + 0.7
+                0.4 * p.sin_libm() + 0.1 * (2.0 * p).cos_libm() + 0.7
             })
             .collect();
         let mut w = Writer::default();
@@ -300,7 +301,7 @@ mod tests {
     #[test]
     fn exact_blocks_are_bit_identical() {
         let col: Vec<f64> = (0..9)
-            .map(|i| (i as f64 * 0.37).sin() * 1e-7 + 1.0 / 3.0)
+            .map(|i| (i as f64 * 0.37).sin_libm() * 1e-7 + 1.0 / 3.0)
             .collect();
         let mut w = Writer::default();
         put_qmat(&mut w, std::slice::from_ref(&col), 9, 1, EXACT);

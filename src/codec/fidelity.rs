@@ -378,7 +378,7 @@ mod tests {
     fn a_nan_channel_is_a_nan_gap_not_a_zero_one() {
         let a = demo_clip(DemoContent::Walk, DemoStyle::Neutral, 1);
         let mut b = a.clone();
-        assert_eq!(rotation_gap(&a, &b).unwrap().max_deg, 0.0);
+        assert!(rotation_gap(&a, &b).unwrap().max_deg < 1e-9);
         let j = b
             .skeleton
             .joints
@@ -397,7 +397,7 @@ mod tests {
         };
         assert!(row(vec![fine, gap]).worst_rms_deg().is_nan());
         assert!(row(vec![gap, fine]).worst_rms_deg().is_nan());
-        assert_eq!(row(vec![fine, fine]).worst_rms_deg(), 0.0);
+        assert!(row(vec![fine, fine]).worst_rms_deg() < 1e-9);
     }
 
     #[test]

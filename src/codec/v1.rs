@@ -35,6 +35,7 @@ use super::CompactOptions;
 use crate::filter::carry::{CarryModel, ContentAnchor};
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
+use crate::math::Libm;
 use nalgebra::DMatrix;
 use std::collections::BTreeMap;
 
@@ -109,7 +110,7 @@ fn encode_carry(
     };
     let posture: Vec<f64> = carry.posture.iter().flatten().copied().collect();
     put_qvec(w, &posture, bits);
-    let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln()).collect();
+    let log_gain: Vec<f64> = carry.gain.iter().map(|g| g.ln_libm()).collect();
     put_qvec(w, &log_gain, bits);
     // The content GP: its width, then per content the signature (a mean
     // pose, at the rotation bits) and the weights (offset bits).
@@ -206,7 +207,7 @@ fn decode_carry(r: &mut Reader, dim: usize) -> Result<CarryModel, CodecError> {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect(),
-        gain: log_gain.iter().map(|l| l.exp()).collect(),
+        gain: log_gain.iter().map(|l| l.exp_libm()).collect(),
         contents,
         length_scale,
     })

@@ -28,6 +28,7 @@ mod plan;
 #[cfg(test)]
 mod tests;
 
+use crate::math::Libm;
 pub use layout::{PoseLayout, STILL_ROTATION_DEG};
 pub use plan::InversePlan;
 
@@ -304,7 +305,7 @@ fn checked_up_axis(up: &Vector3<f64>) -> Result<Vector3<f64>, FeatureError> {
 /// about unit `n` nearest `q` (see `rotation::twist_angle`, which is this for
 /// a coordinate axis).
 fn twist_angle_about(q: &UnitQuaternion<f64>, n: &Vector3<f64>) -> f64 {
-    wrap_angle(2.0 * q.imag().dot(n).atan2(q.w))
+    wrap_angle(2.0 * q.imag().dot(n).atan2_libm(q.w))
 }
 
 /// Makes every three-dimension slot of a `frames x dim` pose array a

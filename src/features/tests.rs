@@ -1,4 +1,5 @@
 use super::*;
+use crate::math::Libm;
 use crate::rotation::euler_from_quaternion;
 use crate::skeleton::{Channel, Joint};
 use std::f64::consts::FRAC_PI_2;
@@ -45,21 +46,21 @@ fn clip(frames: usize, yaw_offset_rad: f64) -> Clip {
     for f in 0..frames {
         let t = f as f64 / frames as f64;
         let yaw = yaw_offset_rad + 2.5 + 1.5 * t;
-        let tilt = [0.2 * (7.0 * t).sin(), -0.1 * (5.0 * t).cos()];
+        let tilt = [0.2 * (7.0 * t).sin_libm(), -0.1 * (5.0 * t).cos_libm()];
         // Hips world rotation = Ry(yaw) * a tilt whose axis is horizontal,
         // written in the joint's Z X Y order.
         let q = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), yaw)
             * exp_to_quaternion(&Vector3::new(tilt[0], 0.0, tilt[1]));
         let mut zxy = [0.0; 3];
         euler_from_quaternion(&[2, 0, 1], &q, &mut zxy);
-        let (s, c) = yaw_offset_rad.sin_cos();
-        let (x, z) = (30.0 * t, 5.0 * (3.0 * t).sin());
-        let pos = [c * x + s * z, 90.0 + (9.0 * t).sin(), -s * x + c * z];
+        let (s, c) = yaw_offset_rad.sin_cos_libm();
+        let (x, z) = (30.0 * t, 5.0 * (3.0 * t).sin_libm());
+        let pos = [c * x + s * z, 90.0 + (9.0 * t).sin_libm(), -s * x + c * z];
         values.extend([s * 20.0 * t, 0.0, c * 20.0 * t, 0.0, 0.0, 0.0]);
         values.extend(pos);
         values.extend(zxy);
         values.extend([0.0, 15.0, 0.0, 0.3 * t, FRAC_PI_2 * t, -0.4]);
-        values.push(0.8 * (4.0 * t).sin());
+        values.push(0.8 * (4.0 * t).sin_libm());
     }
     Clip {
         name: "synthetic".into(),

@@ -6,6 +6,7 @@ use super::output::{filter_slots, FilterSlot};
 use super::reference::from_relative;
 use super::{FilterError, StyleFilter};
 use crate::features::{unwrap_poses, Features, InversePlan};
+use crate::math::Libm;
 use crate::motion::Clip;
 use crate::Error;
 use serde::{Deserialize, Serialize};
@@ -200,7 +201,7 @@ impl Applied {
         if alpha == 0.0 {
             1.0
         } else {
-            self.step_ratio.powf(alpha)
+            self.step_ratio.powf_libm(alpha)
         }
     }
 

@@ -29,6 +29,7 @@
 //! link paths need nothing new: `δ` for the posture is `log(e^m Δ) − m`
 //! (exact at α = 1 for the mean pose, α-linear in the chart around it).
 
+use crate::math::Libm;
 use crate::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_near};
 use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -100,7 +101,7 @@ fn clip_stats(m: &DMatrix<f64>) -> ClipStats {
         }
         mean[s] = mu;
         spread2 += var / frames;
-        log_var[s] = (var / frames + MOTION_VARIANCE_FLOOR).ln();
+        log_var[s] = (var / frames + MOTION_VARIANCE_FLOOR).ln_libm();
     }
     ClipStats {
         mean,
@@ -276,7 +277,7 @@ impl CarryModel {
             };
             model.posture.push([p.x, p.y, p.z]);
             // Within a tenfold change either way (what a share link holds).
-            model.gain.push((0.5 * l).exp().clamp(0.1, 10.0));
+            model.gain.push((0.5 * l).exp_libm().clamp(0.1, 10.0));
         }
         if n >= 2 {
             model.fit_content_gp(&estimates);
@@ -308,7 +309,7 @@ impl CarryModel {
         if !(ell.is_finite() && ell > 0.0) {
             return;
         }
-        let kernel = d2.map(|v: f64| (-v / (2.0 * ell * ell)).exp());
+        let kernel = d2.map(|v: f64| (-v / (2.0 * ell * ell)).exp_libm());
         // The take noise is the capture's, not the content's: per slot, one
         // take's variance of a mean posture, pooled over the contents that
         // have two takes of each role; a content's noise is then that over
@@ -392,7 +393,7 @@ impl CarryModel {
         }
         let ell2 = self.length_scale * self.length_scale;
         for a in &self.contents {
-            let k = (-squared_distance(mean, &a.signature) / (2.0 * ell2)).exp();
+            let k = (-squared_distance(mean, &a.signature) / (2.0 * ell2)).exp_libm();
             for (ps, w) in p.iter_mut().zip(&a.weights) {
                 *ps += Vector3::from(*w) * k;
             }
@@ -440,7 +441,7 @@ mod tests {
     /// A clip of `slots` joints swinging about `base` with amplitude `amp`.
     fn clip(frames: usize, base: [f64; 3], amp: f64, phase: f64) -> DMatrix<f64> {
         DMatrix::from_fn(frames, 3, |t, d| {
-            base[d] + amp * (0.2 * t as f64 + phase + d as f64).sin()
+            base[d] + amp * (0.2 * t as f64 + phase + d as f64).sin_libm()
         })
     }
 

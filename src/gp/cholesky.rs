@@ -10,6 +10,7 @@
 //! The factor is computed column by column (right-looking `A = L Lᵀ`), which
 //! walks nalgebra's column-major storage contiguously.
 
+use crate::math::Libm;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -265,7 +266,9 @@ impl Cholesky {
 
     /// `ln |A| = 2 Σ ln L_ii`.
     pub fn ln_det(&self) -> f64 {
-        2.0 * (0..self.dim()).map(|i| self.l[(i, i)].ln()).sum::<f64>()
+        2.0 * (0..self.dim())
+            .map(|i| self.l[(i, i)].ln_libm())
+            .sum::<f64>()
     }
 
     /// Replaces each column `b` of `bs` by `A⁻¹ b`.
@@ -453,9 +456,9 @@ mod tests {
         let a = spd(20, 3);
         let (c, _) = cholesky_with_jitter(&a).unwrap();
         let reference = a.clone().cholesky().unwrap();
-        let ln_det_ref = reference.determinant().ln();
+        let ln_det_ref = reference.determinant().ln_libm();
         assert!((c.ln_det() - ln_det_ref).abs() < 1e-12 * ln_det_ref.abs());
-        let b = DVector::from_fn(20, |i, _| (i as f64).sin());
+        let b = DVector::from_fn(20, |i, _| (i as f64).sin_libm());
         let x = c.solve_vec(&b);
         assert!((&a * &x - &b).amax() < 1e-12);
         let q = c.inverse();

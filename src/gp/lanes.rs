@@ -23,6 +23,7 @@
 
 use super::cholesky::JitterReport;
 use super::sqexp::{Natural, TrainingInputs, MIN_NOISE};
+use crate::math::Libm;
 use isa::Simd;
 
 pub(crate) mod isa;
@@ -200,7 +201,7 @@ fn fit_lanes<S: Simd>(
             if !factored[k] {
                 return None;
             }
-            let ln_det = 2.0 * (0..n).map(|i| a[i * n + i][k].ln()).sum::<f64>();
+            let ln_det = 2.0 * (0..n).map(|i| a[i * n + i][k].ln_libm()).sum::<f64>();
             let alpha: Vec<f64> = b.iter().map(|v| v[k]).collect();
             let quad: f64 = targets[k].iter().zip(&alpha).map(|(t, a)| t * a).sum();
             Some(LaneFit {
@@ -463,7 +464,7 @@ mod tests {
         let targets = (0..outputs)
             .map(|d| {
                 (0..n)
-                    .map(|i| (x[(i, d % nin)] * (1.0 + d as f64)).sin() + 0.1 * r())
+                    .map(|i| (x[(i, d % nin)] * (1.0 + d as f64)).sin_libm() + 0.1 * r())
                     .collect()
             })
             .collect();
@@ -561,9 +562,9 @@ mod tests {
         // make C singular in floating point.
         let x = DMatrix::from_fn(6, 2, |i, l| ((i % 3) as f64) * 0.5 + l as f64);
         let inputs = TrainingInputs::new(x).unwrap();
-        let t: Vec<f64> = (0..6).map(|i| (i as f64).cos()).collect();
+        let t: Vec<f64> = (0..6).map(|i| (i as f64).cos_libm()).collect();
         let good = GpParams::from_packed(&[0.0, -1.0, 0.0, 0.0, 0.0], 2, Widths::Ard).unwrap();
-        let bad = GpParams::from_packed(&[40.0, -60.0, -5.0, -5.0, 0.0], 2, Widths::Ard).unwrap();
+        let bad = GpParams::from_packed(&[60.0, -60.0, -5.0, -5.0, 0.0], 2, Widths::Ard).unwrap();
         let t_mat = DMatrix::from_column_slice(6, 1, &t);
         let single = fit_data(&inputs, &t_mat, &bad).unwrap();
         assert!(

@@ -15,6 +15,7 @@
 //! NETLAB forms `(x − x')²` by expanding `x² − 2xx' + x'²`; we difference
 //! directly, which is exact on the diagonal and agrees to rounding elsewhere.
 
+use crate::math::Libm;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -144,12 +145,12 @@ impl GpParams {
         let overflow = GpError::NonFinite {
             what: "exp(GP hyperparameters)",
         };
-        let bias = finite(self.bias().exp()).ok_or(overflow.clone())?;
-        let noise = finite(self.noise().exp()).ok_or(overflow.clone())?;
-        let fpar = finite(self.fpar().exp()).ok_or(overflow.clone())?;
+        let bias = finite(self.bias().exp_libm()).ok_or(overflow.clone())?;
+        let noise = finite(self.noise().exp_libm()).ok_or(overflow.clone())?;
+        let fpar = finite(self.fpar().exp_libm()).ok_or(overflow.clone())?;
         let mut scales = Vec::with_capacity(self.inweights().len());
         for iw in self.inweights() {
-            scales.push(finite(iw.exp()).ok_or(overflow.clone())?);
+            scales.push(finite(iw.exp_libm()).ok_or(overflow.clone())?);
         }
         Ok(Natural {
             bias,
@@ -322,7 +323,7 @@ pub(crate) fn cross_covariance(x: &DMatrix<f64>, nat: &Natural, x_star: &[f64], 
             };
             z += s * d * d;
         }
-        *k = (ln_fpar - 0.5 * z).exp() + nat.bias;
+        *k = (ln_fpar - 0.5 * z).exp_libm() + nat.bias;
     }
 }
 
@@ -381,11 +382,11 @@ mod tests {
         for i in 0..3 {
             for j in 0..3 {
                 let z: f64 = (0..2)
-                    .map(|l| p.inweights()[l].exp() * (x[(i, l)] - x[(j, l)]).powi(2))
+                    .map(|l| p.inweights()[l].exp_libm() * (x[(i, l)] - x[(j, l)]).powi(2))
                     .sum();
-                let mut expect = (p.fpar() - 0.5 * z).exp() + p.bias().exp();
+                let mut expect = (p.fpar() - 0.5 * z).exp_libm() + p.bias().exp_libm();
                 if i == j {
-                    expect += MIN_NOISE + p.noise().exp();
+                    expect += MIN_NOISE + p.noise().exp_libm();
                 }
                 assert!((cov[(i, j)] - expect).abs() < 1e-15 * expect.abs());
             }
@@ -394,7 +395,7 @@ mod tests {
         let mut k = vec![0.0; 3];
         cross_covariance(set.x(), &nat, &[1.0, 0.5], &mut k);
         // Test point equals training row 1: k is that row of C minus noise.
-        let expect = cov[(1, 1)] - MIN_NOISE - p.noise().exp();
+        let expect = cov[(1, 1)] - MIN_NOISE - p.noise().exp_libm();
         assert!((k[1] - expect).abs() < 1e-15);
         assert!((k[0] - cov[(1, 0)]).abs() < 1e-15);
     }

@@ -30,6 +30,7 @@
 use super::data::MgpmData;
 use super::model::{Layout, MgpmObjective, Priors};
 use crate::gp::Objective;
+use crate::math::Libm;
 use serde::{Deserialize, Serialize};
 
 /// How the optimiser sees each motion's phase parameters.
@@ -262,14 +263,14 @@ pub(crate) fn to_scale_optimum(layout: Layout, priors: &Priors, params: &mut [f6
     let styles = layout.motions * layout.style_dim;
     let xi2: f64 = params[..styles].iter().map(|v| v * v).sum();
     let w2: f64 = (0..layout.dims)
-        .map(|d| (2.0 * params[layout.ln_w(d)]).exp())
+        .map(|d| (2.0 * params[layout.ln_w(d)]).exp_libm())
         .sum();
     let denominator = priors.style_weight * xi2 + w2 / priors.kappa2;
     if !(denominator.is_finite() && denominator > 0.0) {
         return 1.0;
     }
     let c = (2.0 / denominator).sqrt();
-    let ln_c = c.ln();
+    let ln_c = c.ln_libm();
     params[..styles].iter_mut().for_each(|v| *v *= c);
     params[layout.ln_beta()] -= 2.0 * ln_c;
     for d in 0..layout.dims {
@@ -332,7 +333,7 @@ mod tests {
             .map(|&(frames, group, period)| {
                 DMatrix::from_fn(frames, 3, |t, d| {
                     let phi = 2.0 * PI * t as f64 / period;
-                    (phi + d as f64).sin() + 0.2 * group as f64 + 0.05 * rng.next()
+                    (phi + d as f64).sin_libm() + 0.2 * group as f64 + 0.05 * rng.next()
                 })
             })
             .collect();

@@ -22,6 +22,7 @@ use super::products::{
     ProductScratch, TileScratch,
 };
 use crate::gp::{cholesky_with_jitter, Cholesky};
+use crate::math::Libm;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -114,13 +115,13 @@ impl MgpmModel {
     }
     pub fn w(&self) -> Vec<f64> {
         (0..self.layout.dims)
-            .map(|d| self.params[self.layout.ln_w(d)].exp())
+            .map(|d| self.params[self.layout.ln_w(d)].exp_libm())
             .collect()
     }
 }
 
 pub(crate) fn clamped_exp(ln_value: f64) -> f64 {
-    ln_value.clamp(LN_HYPER_MIN, LN_HYPER_MAX).exp()
+    ln_value.clamp(LN_HYPER_MIN, LN_HYPER_MAX).exp_libm()
 }
 
 /// What one factorisation of K leaves for the gradient at the same point.
@@ -294,8 +295,8 @@ fn phases_into(
         let m = data.motion_of_row[row];
         let phi =
             params[layout.theta0(m)] + data.frame_of_row[row] as f64 * params[layout.dtheta(m)];
-        cos_phi.push(phi.cos());
-        sin_phi.push(phi.sin());
+        cos_phi.push(phi.cos_libm());
+        sin_phi.push(phi.sin_libm());
     }
 }
 
@@ -328,8 +329,8 @@ fn factor_into(
     let dims = data.dims() as f64;
     let ln_gamma = params[layout.ln_gamma()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
     let ln_beta = params[layout.ln_beta()].clamp(LN_HYPER_MIN, LN_HYPER_MAX);
-    let gamma = ln_gamma.exp();
-    let beta = ln_beta.exp();
+    let gamma = ln_gamma.exp_libm();
+    let beta = ln_beta.exp_libm();
     f.valid = false;
     phases_into(data, layout, params, &mut f.cos_phi, &mut f.sin_phi);
     style_gram_into(layout, params, &mut f.style_gram);
@@ -360,14 +361,14 @@ fn factor_into(
                 .map(|i| params[i] * params[i])
                 .sum::<f64>()
         + (0..layout.dims)
-            .map(|d| params[layout.ln_w(d)].exp().powi(2))
+            .map(|d| params[layout.ln_w(d)].exp_libm().powi(2))
             .sum::<f64>()
             / (2.0 * priors.kappa2);
 
     f.factored = factor_for_target(&mut f.l, &mut f.tiles);
     let value = if f.factored {
         let l = &f.l;
-        let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln()).sum::<f64>();
+        let ln_det: f64 = 2.0 * l.diagonal().iter().map(|v| v.ln_libm()).sum::<f64>();
         scaled_data_into(data, layout, params, &mut f.l_inv_yhat);
         let yhat = &mut f.l_inv_yhat;
         // tr(Ŷᵀ K⁻¹ Ŷ) = ‖L⁻¹ Ŷ‖².
@@ -375,7 +376,7 @@ fn factor_into(
         let quad = yhat.norm_squared();
         let sum_ln_w: f64 = (0..layout.dims).map(|d| params[layout.ln_w(d)]).sum();
         let data_term = 0.5 * dims * ln_det + 0.5 * quad - n as f64 * sum_ln_w
-            + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln();
+            + 0.5 * n as f64 * dims * (2.0 * std::f64::consts::PI).ln_libm();
         data_term + prior
     } else {
         f64::INFINITY
@@ -399,7 +400,7 @@ fn scaled_data_into(data: &MgpmData, layout: &Layout, params: &[f64], out: &mut 
         .zip(data.y.as_slice().chunks_exact(rows))
         .enumerate()
     {
-        let w = params[layout.ln_w(d)].exp();
+        let w = params[layout.ln_w(d)].exp_libm();
         for (v, y) in column.iter_mut().zip(y) {
             *v = y * w;
         }
@@ -492,7 +493,7 @@ fn gradient_from(
         0.0
     };
     for d in 0..layout.dims {
-        let w = params[layout.ln_w(d)].exp();
+        let w = params[layout.ln_w(d)].exp_libm();
         grad[layout.ln_w(d)] = yhat.column(d).dot(&b.column(d)) - n as f64 + w * w / priors.kappa2;
     }
     grad.iter().all(|v| v.is_finite())
@@ -523,7 +524,9 @@ mod tests {
             .map(|&(frames, group, phase0)| {
                 DMatrix::from_fn(frames, 4, |t, d| {
                     let phi = phase0 + 2.0 * PI * t as f64 / frames as f64;
-                    (phi + d as f64).sin() + 0.3 * group as f64 * (d as f64) + 0.05 * rng.next()
+                    (phi + d as f64).sin_libm()
+                        + 0.3 * group as f64 * (d as f64)
+                        + 0.05 * rng.next()
                 })
             })
             .collect();

@@ -14,6 +14,7 @@
 
 use crate::gp::cholesky::dot;
 use crate::gp::lanes::isa::Native;
+use crate::math::Libm;
 use nalgebra::DMatrix;
 pub(crate) use tiled::TileScratch;
 
@@ -54,7 +55,7 @@ pub(crate) fn kernel_exp_in_place(values: &mut [f64]) {
     if cfg!(target_arch = "wasm32") {
         crate::fastexp::exp_in_place(values);
     } else {
-        values.iter_mut().for_each(|v| *v = v.exp());
+        values.iter_mut().for_each(|v| *v = v.exp_libm());
     }
 }
 

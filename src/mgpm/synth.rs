@@ -15,6 +15,7 @@
 use super::data::matrix_rows;
 use super::model::{clamped_exp, factor_spd, MgpmModel};
 use super::MgpmError;
+use crate::math::Libm;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -131,7 +132,7 @@ pub fn predict_poses(
         style(
             model.xi(data.motion_of_row[i]),
             model.xi(data.motion_of_row[j]),
-        ) * (-gamma * (1.0 - (phi[i] - phi[j]).cos())).exp()
+        ) * (-gamma * (1.0 - (phi[i] - phi[j]).cos_libm())).exp_libm()
     });
     for i in 0..n {
         k[(i, i)] += 1.0 / beta;
@@ -143,7 +144,8 @@ pub fn predict_poses(
         .map(|m| style(xi_star, model.xi(m)))
         .collect();
     let k_star = DMatrix::from_fn(phases_rad.len(), n, |t, j| {
-        style_star[data.motion_of_row[j]] * (-gamma * (1.0 - (phases_rad[t] - phi[j]).cos())).exp()
+        style_star[data.motion_of_row[j]]
+            * (-gamma * (1.0 - (phases_rad[t] - phi[j]).cos_libm())).exp_libm()
     });
     let mut poses = k_star * alpha;
     for mut row in poses.row_iter_mut() {

@@ -12,6 +12,7 @@
 //! Quadrants and signed zeros follow IEEE `atan2` (`atan2(−0, −1) = −π`);
 //! non-finite inputs and `(±0, ±0)` go to libm.
 
+use crate::math::Libm;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
 
 /// `tan(π/12) = 2 − √3`.
@@ -46,12 +47,12 @@ fn atan_unit(r: f64) -> f64 {
     }
 }
 
-/// The angle of `(x, y)` in `[−π, π]`, as `y.atan2(x)`, within 4e-15 rad.
+/// The angle of `(x, y)` in `[−π, π]`, as `y.atan2_libm(x)`, within 4e-15 rad.
 #[inline]
 pub fn atan2_rad(y: f64, x: f64) -> f64 {
     let (ay, ax) = (y.abs(), x.abs());
     if !(ay.is_finite() && ax.is_finite()) || (ay == 0.0 && ax == 0.0) {
-        return y.atan2(x);
+        return y.atan2_libm(x);
     }
     let first_octant = if ay <= ax {
         atan_unit(ay / ax)
@@ -76,7 +77,7 @@ mod tests {
     use crate::gp::regression::tests::lcg;
 
     fn assert_close(y: f64, x: f64) {
-        let (ours, libm) = (atan2_rad(y, x), y.atan2(x));
+        let (ours, libm) = (atan2_rad(y, x), y.atan2_libm(x));
         assert!(
             (ours - libm).abs() <= 4e-15,
             "atan2({y:e}, {x:e}): {ours} vs libm {libm} (gap {:e})",
@@ -89,8 +90,8 @@ mod tests {
         let mut r = lcg(0x7a11);
         for _ in 0..200_000 {
             // Magnitudes over 12 decades, so ratios reach both branch ends.
-            let y = r() * 10f64.powf(6.0 * r());
-            let x = r() * 10f64.powf(6.0 * r());
+            let y = r() * 10f64.powf_libm(6.0 * r());
+            let x = r() * 10f64.powf_libm(6.0 * r());
             assert_close(y, x);
         }
     }
@@ -136,7 +137,7 @@ mod tests {
             (0.0, 0.0),
             (-0.0, -0.0),
         ] {
-            let (ours, libm) = (atan2_rad(y, x), y.atan2(x));
+            let (ours, libm) = (atan2_rad(y, x), y.atan2_libm(x));
             assert!(
                 ours.to_bits() == libm.to_bits() || (ours.is_nan() && libm.is_nan()),
                 "atan2({y}, {x}): {ours} vs {libm}"

@@ -7,6 +7,7 @@
 //! [`TestResult::Undefined`] with its reason, never a NaN: the analysis view
 //! prints the reason where SciPy would print `nan`.
 
+use crate::math::Libm;
 use serde::{Deserialize, Serialize};
 
 /// Which way the alternative hypothesis points, for `after - before`.
@@ -322,13 +323,21 @@ pub fn regularized_incomplete_beta(a: f64, b: f64, x: f64, y: f64) -> Option<f64
     }
     // ln x from y when x is near 1 (large df): x itself has already lost
     // the digits that ln(1 - y) keeps, and a large `a` multiplies the loss.
-    let ln_x = if x > 0.5 { (-y).ln_1p() } else { x.ln() };
-    let ln_y = if y > 0.5 { (-x).ln_1p() } else { y.ln() };
+    let ln_x = if x > 0.5 {
+        (-y).ln_1p_libm()
+    } else {
+        x.ln_libm()
+    };
+    let ln_y = if y > 0.5 {
+        (-x).ln_1p_libm()
+    } else {
+        y.ln_libm()
+    };
     let ln_front = a * ln_x + b * ln_y - ln_beta(a, b);
     if x < (a + 1.0) / (a + b + 2.0) {
-        Some(ln_front.exp() * beta_continued_fraction(a, b, x)? / a)
+        Some(ln_front.exp_libm() * beta_continued_fraction(a, b, x)? / a)
     } else {
-        Some(1.0 - ln_front.exp() * beta_continued_fraction(b, a, y)? / b)
+        Some(1.0 - ln_front.exp_libm() * beta_continued_fraction(b, a, y)? / b)
     }
 }
 
@@ -375,7 +384,7 @@ fn ln_beta(a: f64, b: f64) -> f64 {
     if big < STIRLING_MIN {
         return ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b);
     }
-    let ratio = -small * big.ln() - (big + small - 0.5) * (small / big).ln_1p()
+    let ratio = -small * big.ln_libm() - (big + small - 0.5) * (small / big).ln_1p_libm()
         + small
         + stirling_delta(big)
         - stirling_delta(big + small);
@@ -431,7 +440,7 @@ pub fn ln_gamma(x: f64) -> f64 {
     }
     if x < 0.5 {
         let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+        return (pi / (pi * x).sin_libm()).ln_libm() - ln_gamma(1.0 - x);
     }
     ln_gamma_lanczos(x)
 }
@@ -443,7 +452,7 @@ fn ln_gamma_lanczos(x: f64) -> f64 {
         sum += c / (z + i as f64);
     }
     let t = z + LANCZOS_G + 0.5;
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (z + 0.5) * t.ln() - t + sum.ln()
+    0.5 * (2.0 * std::f64::consts::PI).ln_libm() + (z + 0.5) * t.ln_libm() - t + sum.ln_libm()
 }
 
 /// Γ(n) = (n-1)! and Γ(n + 1/2) = sqrt(π) (2n)! / (4^n n!) as running
@@ -466,7 +475,7 @@ fn ln_gamma_exact(x: f64) -> Option<f64> {
             product *= k;
             k += 1.0;
         }
-        Some(product.ln())
+        Some(product.ln_libm())
     } else {
         // Γ(1/2) = sqrt(π); Γ(k + 1/2) = (k - 1/2) Γ(k - 1/2).
         let mut product = 1.0f64;
@@ -475,7 +484,7 @@ fn ln_gamma_exact(x: f64) -> Option<f64> {
             product *= k;
             k += 1.0;
         }
-        Some(product.ln() + 0.5 * std::f64::consts::PI.ln())
+        Some(product.ln_libm() + 0.5 * std::f64::consts::PI.ln_libm())
     }
 }
 
@@ -490,10 +499,10 @@ mod tests {
         let cases = [
             (1.0, 0.0),
             (2.0, 0.0),
-            (0.5, 0.5 * std::f64::consts::PI.ln()),
-            (10.0, 362_880f64.ln()),
-            (3.7, 4.170_651_783_796_603f64.ln()),
-            (0.1, 9.513_507_698_668_732f64.ln()),
+            (0.5, 0.5 * std::f64::consts::PI.ln_libm()),
+            (10.0, 362_880f64.ln_libm()),
+            (3.7, 4.170_651_783_796_603f64.ln_libm()),
+            (0.1, 9.513_507_698_668_732f64.ln_libm()),
             (100.5, 361.435_540_467_777_6),
         ];
         for (x, want) in cases {

@@ -1,6 +1,7 @@
 //! A noise floor for the learner's regression GPs.
 
 use crate::gp::{Prior, PriorGroup};
+use crate::math::Libm;
 use serde::{Deserialize, Serialize};
 
 /// A NETLAB prior `N(ln(std_rad²), log_var)` on a GP's log noise variance
@@ -45,7 +46,7 @@ impl NoiseFloor {
     /// The prior as NETLAB's grouped form: one group, the noise parameter.
     pub fn prior(&self) -> Prior {
         Prior::Grouped(vec![PriorGroup {
-            mean: (self.std_rad * self.std_rad).ln(),
+            mean: (self.std_rad * self.std_rad).ln_libm(),
             var: self.log_var,
             members: vec![1],
         }])

@@ -11,6 +11,7 @@ use super::super::learn::{LearnParams, Learner, Preset};
 use super::super::StyleFilter;
 use crate::bench::{repeat_to_frames, APPLY_FRAMES};
 use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+use crate::math::Libm;
 use crate::motion::Clip;
 use crate::rotation::wrap_angle;
 
@@ -155,7 +156,7 @@ fn output_values_reuse_the_buffer_and_match_output_and_its_retiming() {
         .unwrap()
         .frame_time_secs;
     // Timing follows the strength: ratio^α.
-    assert!((frame_time - clip.frame_time_secs / filter.step_ratio.powf(1.25)).abs() < 1e-15);
+    assert!((frame_time - clip.frame_time_secs / filter.step_ratio.powf_libm(1.25)).abs() < 1e-15);
 }
 
 #[test]

@@ -3,6 +3,7 @@ use super::*;
 use crate::gp::regression::tests::lcg;
 use crate::gp::regression::GpModel;
 use crate::gp::scg::Objective;
+use crate::math::Libm;
 use nalgebra::DVector;
 
 /// `n × nin` inputs and `n × outputs` smooth targets with a little noise.
@@ -10,7 +11,7 @@ fn data(n: usize, nin: usize, outputs: usize, seed: u64) -> (DMatrix<f64>, DMatr
     let mut r = lcg(seed);
     let x = DMatrix::from_fn(n, nin, |_, _| r());
     let t = DMatrix::from_fn(n, outputs, |i, d| {
-        (1.5 * x[(i, d % nin)] + d as f64).sin() + 0.2 * x[(i, 0)] * d as f64 + 0.02 * r()
+        (1.5 * x[(i, d % nin)] + d as f64).sin_libm() + 0.2 * x[(i, 0)] * d as f64 + 0.02 * r()
     });
     (x, t)
 }
