@@ -4,13 +4,21 @@
 // that the view opens. No console errors on either.
 import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { DATASET_DIR } from '../../scripts/serve.mjs';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 import { checkSkeletonPixels, countColors, decodePng, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // The run is the paper's method in full (six filters, 36 cells). Measured
 // on this 2-core machine while five other builds ran (load average 15-20):
 // 91 s to 204 s; the timeout leaves room for such a loaded machine.
 const RUN_TIMEOUT_MS = 420_000;
+
+// The release CLI (scripts/test.sh builds it before this suite), as in
+// bench.test.mjs: STYLEFILTER_BIN, else <CARGO_TARGET_DIR or target>/release.
+const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target'), 'release', 'stylefilter');
 
 describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper grid run', DATASET_DIR) }, () => {
   const live = useServedBrowser('webgl2');
@@ -75,6 +83,23 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
     const text = await (await download.createReadStream()).toArray().then((chunks) => Buffer.concat(chunks).toString('utf8'));
     assert.match(text, /^HIERARCHY\n/);
     assert.match(text, /\nMOTION\nFrames: \d+\nFrame Time: /);
+    // The cell's closure is the closure of that output: the CLI's evaluate,
+    // run on the exported file against the dataset's styled take, gives the
+    // same number (to the BVH text's rounding), so the grid shows a real
+    // measurement, not merely a finite one.
+    const shown = Number(cells.find((c) => c.attribute === 'elderish' && c.content === 'run').closure);
+    const tmp = mkdtempSync(join(tmpdir(), 'sf-paper-'));
+    try {
+      const exported = join(tmp, 'run_elderish.bvh');
+      writeFileSync(exported, text);
+      const json = JSON.parse(execFileSync(NATIVE_BIN, ['evaluate', '--input', join(DATASET_DIR, 'dataset-1_run_normal_001.bvh'),
+        '--filtered', exported, '--styled', join(DATASET_DIR, 'dataset-1_run_old_001.bvh'), '--json'], { encoding: 'utf8' }));
+      const cli = json.rotation_deg?.closure;
+      assert.ok(Number.isFinite(cli), `CLI evaluate gave ${JSON.stringify(json).slice(0, 200)}`);
+      assert.ok(Math.abs(cli - shown) < 1e-3, `grid closure ${shown} vs CLI evaluate of the exported clip ${cli}`);
+    } finally {
+      rmSync(tmp, { recursive: true, force: true });
+    }
 
     // α… takes the cell's filter and input clip into the app panel, where
     // α moves the output and Export writes it.

@@ -49,10 +49,20 @@ describe('study page', { skip: skipWithoutShared('the study suite', DATASET_DIR)
       stimuli: [practice, inputStimulus('walk', dataset('dataset-1_walk_normal_002.bvh')),
         filteredStimulus('walk', 'old', 'old', `${side.url}filters/old.json`), filteredStimulus('walk', 'sad', 'sad', sadLink), check],
     });
-    // A level per (stimulus, scale) that differs between stimuli, so a lost or swapped answer shows.
-    const code = (id) => [...id].reduce((a, c) => a + c.charCodeAt(0), 0);
-    const levelsFor = (id) => (id === 'check' ? { gender: 1, age: 2, emotion: 4 }
-      : { gender: code(id) % 5, age: (code(id) + 1) % 5, emotion: (code(id) + 2) % 5 });
+    // Levels that differ between every two stimuli on each scale and between
+    // the scales of each stimulus, so an answer lost, swapped between
+    // stimuli or swapped between scales shows (the check must be Happy, 4).
+    const LEVELS = {
+      practice: { gender: 4, age: 1, emotion: 2 },
+      walk: { gender: 1, age: 3, emotion: 0 },
+      'walk+old': { gender: 2, age: 0, emotion: 3 },
+      'walk+sad': { gender: 3, age: 4, emotion: 1 },
+      check: { gender: 0, age: 2, emotion: 4 },
+    };
+    const levelsFor = (id) => {
+      assert.ok(LEVELS[id], `a level table entry for stimulus ${id}`);
+      return LEVELS[id];
+    };
     const { page, errors } = await openPage(live.browser.context, studyUrl(design, '&PROLIFIC_PID=pp%2042&STUDY_ID=st1&SESSION_ID=se1&seed=99'));
     await page.setViewportSize({ width: 390, height: 844 }); // a phone
     await page.click('#consent');

@@ -19,7 +19,7 @@
 //! `STYLEFILTER_SHARE_FILTER=path.json` measures a filter file instead of
 //! training one (the paper preset trains for minutes unoptimised).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use stylefilter::codec::fidelity::{

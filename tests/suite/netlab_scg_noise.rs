@@ -12,8 +12,7 @@
 //! NETLAB over the same cycles: A f 5.0e-9, point 9.7e-8; B 3.6e-9, 2.2e-9;
 //! C 1.2e-9, 3.7e-8.
 
-mod common;
-mod netlab_fixtures;
+use crate::netlab_fixtures;
 
 use netlab_fixtures::*;
 use stylefilter::gp::{Objective, Scg};

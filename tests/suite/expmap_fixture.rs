@@ -6,7 +6,7 @@
 //! most 1; the fixture prints shortest round-trip doubles, so we match its
 //! arithmetic to a few ulps), 1e-13 on vectors up to |v| = pi.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;

@@ -3,7 +3,7 @@
 //! positions), every joint's rotation within 1e-9 rad, and forward kinematics
 //! conventions checked against the data itself.
 
-mod common;
+use crate::common;
 
 use nalgebra::Vector3;
 use std::f64::consts::TAU;

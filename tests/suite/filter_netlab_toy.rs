@@ -10,8 +10,7 @@
 use nalgebra::DMatrix;
 use stylefilter::gp::{MultiGpConfig, MultiGpTrainer};
 
-mod common;
-mod netlab_fixtures;
+use crate::netlab_fixtures;
 
 use netlab_fixtures::{fixtures_dir, read_csv};
 

@@ -15,8 +15,7 @@
 //! - predictions at NETLAB's own final parameters: 1e-6, all cases;
 //! - Rosenbrock: every logged cycle to 1e-10 relative, counts exact.
 
-mod common;
-mod netlab_fixtures;
+use crate::netlab_fixtures;
 
 use netlab_fixtures::*;
 use stylefilter::gp::{GpModel, GpParams, Objective, Prior, Scg, ScgOptions, ScgStop, Widths};

@@ -10,7 +10,7 @@
 //!
 //! Needs `../shared` (skips without it; under `CI` its absence fails).
 
-mod common;
+use crate::common;
 
 use nalgebra::UnitQuaternion;
 use std::path::{Path, PathBuf};

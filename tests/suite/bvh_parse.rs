@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use stylefilter::bvh::{self, BvhWarningKind};
 use stylefilter::{Channel, Clip, Error, Joint, Skeleton};
 
-const TWO_ROOTS: &str = include_str!("../fuzz/seeds/two_roots_mixed_orders.bvh");
+const TWO_ROOTS: &str = include_str!("../../fuzz/seeds/two_roots_mixed_orders.bvh");
 
 #[test]
 fn parse_converts_rotation_degrees_to_radians_and_keeps_positions() {

@@ -6,7 +6,7 @@
 //! filter needs, and filters trained on noisy or clean clips apply to
 //! the other kind.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

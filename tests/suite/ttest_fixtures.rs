@@ -3,7 +3,7 @@
 //! `stylefilter::study::stats` to 1e-10, absolute and relative, including
 //! the zero-variance case where SciPy gives NaN and we must say "undefined".
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 use std::path::PathBuf;

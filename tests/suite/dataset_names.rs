@@ -3,11 +3,11 @@
 //! agrees with `stylefilter::dataset` and that every name is a real file of
 //! `../shared/data/bandai-namco-1/data`.
 
-mod common;
+use crate::common;
 
 use stylefilter::dataset;
 
-const LOADER_JS: &str = include_str!("../www/app/dataset.js");
+const LOADER_JS: &str = include_str!("../../www/app/dataset.js");
 
 /// The quoted names between the BEGIN/END markers of `dataset.js`.
 fn js_clip_names() -> Vec<String> {

@@ -2,7 +2,7 @@
 //! same skeleton and the same channel values within 1e-6 (radians for
 //! rotations, file units for positions).
 
-mod common;
+use crate::common;
 
 use stylefilter::bvh;
 

@@ -5,8 +5,6 @@
 //! matches the right one's half a cycle later and earlier, so the distance
 //! between those two lags is the cycle. Tolerance: 5 % on the cycle length.
 
-mod common;
-
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
 use std::path::PathBuf;

@@ -3,8 +3,6 @@
 //! toy pipeline's synthesis compared loosely (it depends on the
 //! optimisation path).
 
-mod common;
-
 use nalgebra::DMatrix;
 use serde_json::Value;
 use std::path::PathBuf;
