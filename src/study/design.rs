@@ -237,6 +237,13 @@ pub struct StudyDesign {
     /// completion code waits for its acknowledgement.
     #[serde(default)]
     pub endpoint_url: Option<String>,
+    /// A `stylefilter collect` server (its base URL, ending in `/`): the
+    /// page asks it for a participant token when the session starts and
+    /// sends each answer to its answers API. Unlike `endpoint_url` it needs
+    /// no server of the researcher's own. Left out of the JSON when absent,
+    /// so designs (and links) without it stay as they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collector_url: Option<String>,
 }
 
 /// True for an absolute http or https URL: a study link is shared with
@@ -325,6 +332,7 @@ impl StudyDesign {
         for (what, url) in [
             ("completion URL", &self.completion_url),
             ("endpoint URL", &self.endpoint_url),
+            ("collector URL", &self.collector_url),
         ] {
             if let Some(url) = url {
                 if !is_http_url(url) {
@@ -437,6 +445,7 @@ pub fn paper_design(
         completion_code: None,
         completion_url: None,
         endpoint_url: None,
+        collector_url: None,
     };
     design.validate()?;
     Ok(design)

@@ -112,6 +112,8 @@ enum Command {
         #[command(subcommand)]
         command: crate::share_cmd::ShareCommand,
     },
+    /// Run a study online: serve the page, keep answers in SQLite (export, close, open).
+    Collect(crate::collect::CollectArgs),
     /// Questionnaire: write the paper's design, analyse result files.
     Study {
         #[command(subcommand)]
@@ -132,6 +134,7 @@ pub fn main() -> ExitCode {
             other => other.map(|_| ()),
         },
         Command::Bench(args) => crate::bench::run(&args),
+        Command::Collect(args) => crate::collect::run(args),
         Command::Study { command } => crate::study_cmd::run(command),
         Command::Share { command } => crate::share_cmd::run(command),
         Command::Train {

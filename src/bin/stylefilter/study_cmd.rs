@@ -39,7 +39,11 @@ pub enum StudyCommand {
         /// fig8.svg and fig9.svg.
         #[arg(short, long)]
         out: PathBuf,
-        #[arg(required = true)]
+        /// A `stylefilter collect` database: its answers to this design's
+        /// study are analysed (with any result files given too).
+        #[arg(long)]
+        db: Option<PathBuf>,
+        #[arg(required_unless_present = "db")]
         results: Vec<PathBuf>,
     },
 }
@@ -74,11 +78,20 @@ pub fn run(command: StudyCommand) -> Result<()> {
             alpha,
             max_failed_checks,
             out,
+            db,
             results,
         } => {
             let text = read(&design)?;
             let design = StudyDesign::from_json(&design.display().to_string(), &text)?;
             let mut sets = Vec::new();
+            if let Some(path) = db {
+                let db = crate::collect::open_existing(&path)?;
+                let study = crate::collect::pick_study(&db, Some(design.id.clone()))?;
+                sets.push(ResultSet {
+                    file: path.display().to_string(),
+                    responses: db.responses(&study)?,
+                });
+            }
             for path in &results {
                 let name = path.display().to_string();
                 let responses = read_result_file(&name, &read(path)?)?;
