@@ -1,5 +1,6 @@
 // Analysis mode (study.html#analyse): the design (a study link or design
-// JSON), any number of dropped result files (CSV or JSON), and the core's
+// JSON), any number of dropped result files (CSV or JSON) or the results
+// a `stylefilter collect` server gives its owner token, and the core's
 // report: per-stimulus means, the one-tailed paired t test of every output
 // against its input towards the filter's attribute, side effects on the
 // other scales, exclusions by attention checks, Fig. 8 / Fig. 9 as SVG and
@@ -48,6 +49,27 @@ export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
     }
     analyse();
   }
+  // The owner's results straight from a `stylefilter collect` server.
+  const collectorInput = el('input', { id: 'analysis-collector', type: 'url', value: new URL('./', location.href).href, size: 30 });
+  const tokenInput = el('input', { id: 'analysis-token', type: 'password', autocomplete: 'off', placeholder: 'owner token', size: 34 });
+  async function loadFromCollector() {
+    try {
+      const id = JSON.parse(designFrom(wasm, designBox.value)).id;
+      const base = new URL(collectorInput.value.trim(), location.href).href.replace(/\/?$/, '/');
+      const response = await fetch(`${base}api/studies/${encodeURIComponent(id)}/results?format=csv`, { headers: { authorization: `Bearer ${tokenInput.value.trim()}` } });
+      if (!response.ok) {
+        const body = await response.json().catch(() => null);
+        throw Object.assign(new Error(`collector: ${body?.message ?? `HTTP ${response.status}`}`), { code: body?.error ?? 'study.collector' });
+      }
+      files.set(`collector: ${id}`, await response.text()); // a second load replaces the first
+      clearError();
+      analyse();
+    } catch (e) {
+      const { code, message } = describe(e);
+      showError(code, message);
+    }
+  }
+
   fileInput.addEventListener('change', () => addFiles([...fileInput.files]));
   drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
   drop.addEventListener('dragleave', () => drop.classList.remove('over'));
@@ -82,6 +104,10 @@ export function runAnalysis({ wasm, root, initialDesignLink = '' }) {
     el('h2', {}, 'Analyse results'),
     el('label', {}, 'Design ', designBox),
     drop,
+    el('div', { class: 'row' },
+      el('label', {}, 'Collector ', collectorInput),
+      el('label', {}, 'Owner token ', tokenInput),
+      el('button', { id: 'analysis-load-collector', onclick: loadFromCollector }, 'Load from collector')),
     el('div', { class: 'row' },
       el('label', {}, 'Significance level α ', alphaInput),
       el('label', {}, 'Attention-check failures allowed ', checksInput),

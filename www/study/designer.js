@@ -181,6 +181,7 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
     ['instructionsText', 'Instructions', 'textarea'], ['endText', 'End text', 'textarea'],
     ['completionCode', 'Completion code (shown after saving)', 'input'], ['completionUrl', 'Completion URL (redirect link)', 'input'],
     ['endpointUrl', 'Endpoint URL (each answer POSTed as JSON)', 'input'],
+    ['collectorUrl', 'Collector URL (stylefilter collect; it fills this in itself)', 'input'],
   ];
 
   function renderEditor() {
@@ -265,7 +266,7 @@ export function runDesigner({ wasm, root, datasetBase, initialLink = null }) {
     if (!design) throw Object.assign(new Error('no design yet: start from the paper design or load one'), { code: 'study.design' });
     for (const input of editor.querySelectorAll('[data-key]')) {
       const v = input.value.trim();
-      design[input.dataset.key] = ['completionCode', 'completionUrl', 'endpointUrl'].includes(input.dataset.key) ? (v || null) : input.value;
+      design[input.dataset.key] = ['completionCode', 'completionUrl', 'endpointUrl', 'collectorUrl'].includes(input.dataset.key) ? (v || null) : input.value;
     }
     design.minWatchSecs = Number(editor.querySelector('#design-minWatchSecs').value);
     design.loopPlayback = editor.querySelector('#design-loopPlayback').checked;

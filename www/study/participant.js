@@ -7,7 +7,7 @@
 // once everything is saved and, with an endpoint or JATOS, acknowledged.
 import { el, download, showError, describe } from './dom.js';
 import { openStore } from './store.js';
-import { createSender, jatosReady } from './sink.js';
+import { collectorClient, createSender, jatosReady } from './sink.js';
 import { StimulusLoader } from './stimuli.js';
 
 const body = document.body;
@@ -20,6 +20,11 @@ function randomU32() {
 function participantIdFrom(params, jatos) {
   const platform = params.PROLIFIC_PID || params.workerId || params.participant || (jatos?.workerId != null ? `jatos-${jatos.workerId}` : '');
   return platform || `anon-${randomU32().toString(36)}${randomU32().toString(36)}`;
+}
+
+/** 128 random bits as hex: the secret that asks the collector for this session's token. */
+function randomKey() {
+  return [...crypto.getRandomValues(new Uint8Array(16))].map((b) => b.toString(16).padStart(2, '0')).join('');
 }
 
 function whole(text) {
@@ -46,6 +51,16 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     };
     await store.putSession(record);
   }
+  // A collector (stylefilter collect) gives each session a token; the key
+  // that asks for it is stored first, so a reload asks with the same one.
+  const collectorUrl = design.collectorUrl && !jatos ? new URL(design.collectorUrl, location.href).href.replace(/\/?$/, '/') : null;
+  if (collectorUrl && !record.collectorKey) {
+    record.collectorKey = randomKey();
+    await store.putSession(record);
+  }
+  const collector = collectorUrl
+    ? collectorClient({ url: collectorUrl, studyId: design.id, session: record, save: (r) => store.putSession(r) })
+    : null;
   const makeSession = async () => new wasm.StudySession(designJson, record.participantId, record.participantIndex,
     record.seed, JSON.stringify(record.urlParams), JSON.stringify(await store.rows(design.id)));
   let session = await makeSession();
@@ -57,6 +72,7 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     endpointUrl: design.endpointUrl,
     store,
     jatos,
+    collector,
     onStatus: (s) => {
       body.dataset.sendState = s.state;
       statusLine.textContent = sendText(s);
@@ -249,6 +265,21 @@ export async function runParticipant({ wasm, design, designJson, root, createPla
     await sender.finish(wasm.studyResultsJson(JSON.stringify(rows)), design.completionUrl);
   }
 
+  if (collector && !record.collectorToken && !record.completed) {
+    // The session starts on the server now; offline, the sender asks again
+    // before its first answer. A refusal (a closed study, this participant
+    // id taken in another browser) ends the visit here, before consent.
+    try {
+      await collector.token();
+    } catch (e) {
+      if (e.status === 403 || e.status === 409 || e.status === 404) {
+        body.dataset.phase = 'refused';
+        body.dataset.refused = e.code;
+        root.replaceChildren(el('h2', {}, design.title), el('p', { id: 'refused', class: 'prose' }, `This study cannot be started: ${e.message}.`));
+        return;
+      }
+    }
+  }
   await render();
 }
 

@@ -1,7 +1,10 @@
 // Where answers go besides this browser's IndexedDB: nowhere (a lab run:
 // the researcher downloads the files), a configured HTTP endpoint (each
 // answer POSTed as JSON, retried with exponential backoff until a 2xx
-// acknowledges it), or, inside JATOS, the jatos.js API. Every queued
+// acknowledges it), a `stylefilter collect` server (the same message to its
+// answers API with the participant's bearer token; it stores each answer
+// once under study, participant, trial and scale, so a retry never
+// duplicates), or, inside JATOS, the jatos.js API. Every queued
 // answer lives in the IndexedDB outbox until acknowledged, so a reload
 // resumes sending where it stopped. The page shows `status` and withholds
 // the completion code until `flushed()` resolves.
@@ -45,13 +48,51 @@ export function jatosReady(jatos) {
   return jatosLoads.get(jatos);
 }
 
+/** A refusal from the collector as an Error carrying its status and code. */
+async function collectorError(response, what) {
+  const body = await response.json().catch(() => null);
+  const message = body?.message ?? `HTTP ${response.status}`;
+  return Object.assign(new Error(`collector ${what}: ${message}`), { code: body?.error ?? 'study.collector', status: response.status });
+}
+
+/**
+ * A participant's side of a `stylefilter collect` server at `url` (ending
+ * in /). `session` is the stored session record: its collectorKey (a
+ * secret made once) asks for the token, which is kept in
+ * session.collectorToken via `save(session)`. Asking again with the same key
+ * (after a lost reply, or a token the server no longer knows) gets a fresh
+ * token; another browser with the same participant id is refused.
+ */
+export function collectorClient({ url, studyId, session, save, fetchImpl = globalThis.fetch?.bind(globalThis) }) {
+  const api = `${url}api/studies/${encodeURIComponent(studyId)}/`;
+  return {
+    api,
+    async token() {
+      if (session.collectorToken) return session.collectorToken;
+      const response = await fetchImpl(`${api}participants`, {
+        method: 'POST',
+        headers: { 'content-type': 'application/json' },
+        body: JSON.stringify({ participantId: session.participantId, sessionKey: session.collectorKey }),
+      });
+      if (!response.ok) throw await collectorError(response, 'refused the session');
+      session.collectorToken = (await response.json()).token;
+      await save(session);
+      return session.collectorToken;
+    },
+    forget() {
+      session.collectorToken = null;
+    },
+  };
+}
+
 /**
  * The sender for a design. `store` is the IndexedDB store (or anything with
- * outbox(studyId) and acknowledge(seq)); `fetchImpl`, `sleep` and `jatos`
- * are injected so the adapter is testable without a browser or a server.
+ * outbox(studyId) and acknowledge(seq)); `fetchImpl`, `sleep`, `jatos` and
+ * `collector` (a collectorClient) are injected so the adapter is testable
+ * without a browser or a server.
  */
-export function createSender({ studyId, participantId, endpointUrl, store, jatos = null, fetchImpl = globalThis.fetch?.bind(globalThis), sleep = (ms) => new Promise((r) => setTimeout(r, ms)), onStatus = () => {} }) {
-  const kind = jatos ? 'jatos' : endpointUrl ? 'http' : 'none';
+export function createSender({ studyId, participantId, endpointUrl, store, jatos = null, collector = null, fetchImpl = globalThis.fetch?.bind(globalThis), sleep = (ms) => new Promise((r) => setTimeout(r, ms)), onStatus = () => {} }) {
+  const kind = jatos ? 'jatos' : collector ? 'collector' : endpointUrl ? 'http' : 'none';
   const status = { kind, state: kind === 'none' ? 'local' : 'idle', pending: 0, attempt: 0, nextRetryMs: 0, lastError: '' };
   const report = (changes) => {
     Object.assign(status, changes);
@@ -65,10 +106,20 @@ export function createSender({ studyId, participantId, endpointUrl, store, jatos
       await jatosCall(jatos.appendResultData.bind(jatos), `${JSON.stringify(item.rows)}\n`);
       return;
     }
+    const body = JSON.stringify({ format: ANSWER_FORMAT, version: 1, studyId, participantId, rows: item.rows });
+    if (kind === 'collector') {
+      const token = await collector.token();
+      const response = await fetchImpl(`${collector.api}answers`, {
+        method: 'POST', headers: { 'content-type': 'application/json', authorization: `Bearer ${token}` }, body,
+      });
+      if (response.status === 401) collector.forget(); // the next try asks for a fresh token
+      if (!response.ok) throw await collectorError(response, 'did not store the answer');
+      return;
+    }
     const response = await fetchImpl(endpointUrl, {
       method: 'POST',
       headers: { 'content-type': 'application/json' },
-      body: JSON.stringify({ format: ANSWER_FORMAT, version: 1, studyId, participantId, rows: item.rows }),
+      body,
     });
     if (!response.ok) throw Object.assign(new Error(`endpoint answered HTTP ${response.status}`), { code: 'study.endpoint' });
   }
