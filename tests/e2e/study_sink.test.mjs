@@ -5,7 +5,7 @@
 // runs here, so `jatos` is a small fake recording its calls.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { backoffMs, createSender, jatosReady, ANSWER_FORMAT } from '../../www/study/sink.js';
+import { backoffMs, collectorClient, createSender, jatosReady, ANSWER_FORMAT } from '../../www/study/sink.js';
 
 /** The IndexedDB store's outbox, in memory. */
 function memoryStore(items) {
@@ -114,4 +114,50 @@ test('inside JATOS a completion URL ends the run with endStudyAndRedirect; callb
   const sender = createSender({ studyId: 's1', participantId: 'p', store, jatos, sleep: async () => {} });
   await sender.finish('{}', 'https://app.prolific.com/submissions/complete?cc=X');
   assert.deepEqual(calls, ['append', 'submit', ['redirect', 'https://app.prolific.com/submissions/complete?cc=X', true, 'completed']]);
+});
+
+test('to a collector: the session asks for a token once, answers carry it, a 401 asks again with the same key', async () => {
+  const store = memoryStore([rows(1), rows(2)]);
+  const calls = [];
+  let issued = 0;
+  let forgetAfterFirst = true; // the server forgets the first token (a restart from an old database)
+  const fetchImpl = async (url, init) => {
+    const body = JSON.parse(init.body);
+    calls.push({ url, auth: init.headers.authorization ?? null, body });
+    if (url.endsWith('/participants')) return { ok: true, status: 200, json: async () => ({ participantId: body.participantId, token: `t${++issued}` }) };
+    if (forgetAfterFirst && init.headers.authorization === 'Bearer t1') {
+      forgetAfterFirst = false;
+      return { ok: false, status: 401, json: async () => ({ error: 'collect.wrong_token', message: 'the token is not a participant token of this study' }) };
+    }
+    return { ok: true, status: 200, json: async () => ({ stored: 1, duplicates: 0 }) };
+  };
+  const session = { participantId: 'p1', collectorKey: 'k'.repeat(32), collectorToken: null };
+  const saved = [];
+  const collector = collectorClient({ url: 'http://c.example/', studyId: 's 1', session, save: async (s) => saved.push(s.collectorToken), fetchImpl });
+  const waits = [];
+  const states = [];
+  const sender = createSender({ studyId: 's1', participantId: 'p1', store, collector, fetchImpl, sleep: async (ms) => { waits.push(ms); },
+    onStatus: (s) => states.push([s.state, s.lastError]) });
+  assert.equal(sender.kind, 'collector');
+  await sender.flushed();
+  assert.equal(store.size(), 0);
+  assert.deepEqual(calls.map((c) => [c.url, c.auth]), [
+    ['http://c.example/api/studies/s%201/participants', null],
+    ['http://c.example/api/studies/s%201/answers', 'Bearer t1'],
+    ['http://c.example/api/studies/s%201/participants', null],
+    ['http://c.example/api/studies/s%201/answers', 'Bearer t2'],
+    ['http://c.example/api/studies/s%201/answers', 'Bearer t2'],
+  ]);
+  assert.ok(calls.filter((c) => c.url.endsWith('/participants')).every((c) => c.body.sessionKey === 'k'.repeat(32)), 'the same session key each time');
+  assert.deepEqual(saved, ['t1', 't2'], 'each token is stored with the session');
+  assert.deepEqual(waits, [500]);
+  assert.ok(states.some(([state, error]) => state === 'retrying' && /not a participant token/.test(error)), 'the refusal is shown');
+  assert.ok(calls.filter((c) => c.url.endsWith('/answers')).every((c) => c.body.format === ANSWER_FORMAT && c.body.participantId === 'p1'));
+});
+
+test('a collector refusing the session (a closed study) is an error with its status and code', async () => {
+  const session = { participantId: 'p9', collectorKey: 'k'.repeat(32), collectorToken: null };
+  const collector = collectorClient({ url: 'http://c.example/', studyId: 's1', session, save: async () => assert.fail('nothing to save'),
+    fetchImpl: async () => ({ ok: false, status: 403, json: async () => ({ error: 'collect.closed', message: 'this study is closed to new participants' }) }) });
+  await assert.rejects(collector.token(), (e) => e.status === 403 && e.code === 'collect.closed' && /closed to new participants/.test(e.message));
 });
