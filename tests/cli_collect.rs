@@ -42,8 +42,9 @@ fn design() -> Value {
 }
 
 fn row(participant: &str, trial: u32, stimulus: &str, scale: &str, level: u32) -> Value {
+    let score = [-1.0, 0.0, 1.0][level as usize];
     json!({"participantId": participant, "participantIndex": 4, "studyId": "refusals", "trialIndex": trial,
-           "stimulusId": stimulus, "practice": false, "scale": scale, "score": [-1.0, 0.0, 1.0][level as usize],
+           "stimulusId": stimulus, "practice": false, "scale": scale, "score": score,
            "levelIndex": level, "responseTimeMs": 1234.5, "seed": 77, "attentionCheck": stimulus == "run",
            "urlParams": {"PROLIFIC_PID": participant}})
 }

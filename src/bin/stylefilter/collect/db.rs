@@ -144,7 +144,7 @@ impl Db {
         let version: Option<i64> = tx
             .query_row("SELECT version FROM schema_version", [], |r| r.get(0))
             .optional()?;
-        let version = version.unwrap_or_else(|| 0);
+        let version = version.unwrap_or(0);
         anyhow::ensure!(
             version as usize <= MIGRATIONS.len(),
             "schema version {version} is newer than this build knows ({}): use a newer stylefilter",
