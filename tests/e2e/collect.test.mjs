@@ -20,7 +20,7 @@ describe('stylefilter collect', () => {
   let browser, dir, collector;
   const design = baseDesign({
     id: 'e2e-collect', completionCode: 'COLLECT-4242', minWatchSecs: 0.2, ordering: { type: 'fixed' },
-    stimuli: ['demo_walk_neutral', 'demo_run_neutral', 'demo_wave_neutral', 'demo_walk_old', 'demo_run_happy', 'demo_wave_sad']
+    stimuli: ['demo_walk_neutral', 'demo_run_neutral', 'demo_wave_neutral', 'demo_walk_old', 'demo_walk_happy', 'demo_wave_happy']
       .map((name) => inputStimulus(name.replace('demo_', ''), `demo:${name}`)),
   });
   const levelsFor = (id) => { const c = [...id].reduce((a, ch) => a + ch.charCodeAt(0), 0); return { gender: c % 5, age: (c + 1) % 5, emotion: (c + 2) % 5 }; };
