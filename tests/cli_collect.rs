@@ -171,7 +171,9 @@ fn http(addr: &str, method: &str, path: &str, headers: &str, body: &[u8]) -> Rep
         .expect("a response head");
     let head = String::from_utf8(raw[..split].to_vec()).unwrap();
     assert!(
-        !head.to_ascii_lowercase().contains("transfer-encoding: chunked"),
+        !head
+            .to_ascii_lowercase()
+            .contains("transfer-encoding: chunked"),
         "this little client reads only sized bodies: {head}"
     );
     let status = head.split(' ').nth(1).unwrap().parse().unwrap();
@@ -215,37 +217,80 @@ fn collector_refuses_strangers_and_bad_answers_and_stores_nothing_of_them() {
     assert_eq!(t1.len(), 32, "128-bit hex token");
     let (_, p2) = c.start_session("p2", "key-of-p2-0123456789");
     let t2 = p2["token"].as_str().unwrap().to_string();
-    let post = |token: Option<&str>, body: &str| c.request("POST", "/api/studies/refusals/answers", token, body);
+    let post = |token: Option<&str>, body: &str| {
+        c.request("POST", "/api/studies/refusals/answers", token, body)
+    };
 
     // Accepted, then the same message again: acknowledged, not stored twice.
-    let first = vec![row("p1", 0, "walk", "age", 0), row("p1", 0, "walk", "emotion", 2)];
+    let first = vec![
+        row("p1", 0, "walk", "age", 0),
+        row("p1", 0, "walk", "emotion", 2),
+    ];
     let (status, body) = post(Some(&t1), &message("p1", first.clone()));
-    assert_eq!((status, body.as_str()), (200, r#"{"duplicates":0,"stored":2}"#));
+    assert_eq!(
+        (status, body.as_str()),
+        (200, r#"{"duplicates":0,"stored":2}"#)
+    );
     let (status, body) = post(Some(&t1), &message("p1", first.clone()));
-    assert_eq!((status, body.as_str()), (200, r#"{"duplicates":2,"stored":0}"#));
+    assert_eq!(
+        (status, body.as_str()),
+        (200, r#"{"duplicates":2,"stored":0}"#)
+    );
     let stored = write_csv(&rows_of(&first));
     assert_eq!(c.export_csv(), stored);
 
     // Results: only with the owner token.
     let results = "/api/studies/refusals/results";
     let (status, body) = c.request("GET", results, None, "");
-    assert_eq!((status, error_of(&body).0.as_str()), (401, "collect.no_token"));
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (401, "collect.no_token")
+    );
     let (status, body) = c.request("GET", results, Some(&t1), "");
-    assert_eq!((status, error_of(&body).0.as_str()), (403, "collect.wrong_token"), "a participant token is not the owner's");
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (403, "collect.wrong_token"),
+        "a participant token is not the owner's"
+    );
     let (status, body) = c.request("GET", results, Some("0123456789abcdef0123456789abcdef"), "");
-    assert_eq!((status, error_of(&body).0.as_str()), (403, "collect.wrong_token"));
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (403, "collect.wrong_token")
+    );
 
-    let next = vec![row("p1", 1, "run", "age", 2), row("p1", 1, "run", "emotion", 1)];
+    let next = vec![
+        row("p1", 1, "run", "age", 2),
+        row("p1", 1, "run", "emotion", 1),
+    ];
     // Answers: only with a participant token, and only one's own.
     let (status, body) = post(None, &message("p1", next.clone()));
-    assert_eq!((status, error_of(&body).0.as_str()), (401, "collect.no_token"));
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (401, "collect.no_token")
+    );
     let (status, body) = post(Some(&c.owner.clone()), &message("p1", next.clone()));
-    assert_eq!((status, error_of(&body).0.as_str()), (401, "collect.wrong_token"));
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (401, "collect.wrong_token")
+    );
     let (status, body) = post(Some(&t2), &message("p1", next.clone()));
     let (code, text) = error_of(&body);
-    assert_eq!((status, code.as_str()), (403, "collect.not_yours"), "{text}");
+    assert_eq!(
+        (status, code.as_str()),
+        (403, "collect.not_yours"),
+        "{text}"
+    );
     assert!(text.contains("participantId \"p1\""), "{text}");
-    let (status, body) = post(Some(&t2), &message("p2", vec![row("p2", 1, "run", "age", 2), row("p1", 1, "run", "emotion", 1)]));
+    let (status, body) = post(
+        Some(&t2),
+        &message(
+            "p2",
+            vec![
+                row("p2", 1, "run", "age", 2),
+                row("p1", 1, "run", "emotion", 1),
+            ],
+        ),
+    );
     let (code, text) = error_of(&body);
     assert_eq!((status, code.as_str()), (403, "collect.not_yours"));
     assert!(text.contains("rows[1].participantId"), "{text}");
@@ -281,10 +326,20 @@ fn collector_refuses_strangers_and_bad_answers_and_stores_nothing_of_them() {
     r["responseTimeMs"] = json!(-3.0);
     cases.push((r, "rows[0].responseTimeMs -3 is not a time >= 0"));
     for (bad, expected) in cases {
-        let (status, body) = post(Some(&t1), &message("p1", vec![row("p1", 1, "run", "emotion", 1), bad]));
+        let (status, body) = post(
+            Some(&t1),
+            &message("p1", vec![row("p1", 1, "run", "emotion", 1), bad]),
+        );
         let (code, text) = error_of(&body);
-        assert_eq!((status, code.as_str()), (422, "collect.malformed"), "{text}");
-        assert!(text.contains(expected.replace("rows[0]", "rows[1]").as_str()), "{text} should say {expected}");
+        assert_eq!(
+            (status, code.as_str()),
+            (422, "collect.malformed"),
+            "{text}"
+        );
+        assert!(
+            text.contains(expected.replace("rows[0]", "rows[1]").as_str()),
+            "{text} should say {expected}"
+        );
     }
     let wrong_format = message("p1", next.clone()).replace("stylefilter-study-answer", "other");
     let (status, body) = post(Some(&t1), &wrong_format);
@@ -292,22 +347,50 @@ fn collector_refuses_strangers_and_bad_answers_and_stores_nothing_of_them() {
     assert!(error_of(&body).1.contains("format \"other\""), "{body}");
     // A different value under a stored key: refused, the first kept, and
     // none of the message's other rows stored.
-    let (status, body) = post(Some(&t1), &message("p1", vec![row("p1", 1, "run", "age", 2), row("p1", 0, "walk", "age", 1)]));
+    let (status, body) = post(
+        Some(&t1),
+        &message(
+            "p1",
+            vec![
+                row("p1", 1, "run", "age", 2),
+                row("p1", 0, "walk", "age", 1),
+            ],
+        ),
+    );
     let (code, text) = error_of(&body);
     assert_eq!((status, code.as_str()), (409, "collect.conflict"));
     assert!(text.contains("trial 0, scale age"), "{text}");
-    assert_eq!(c.export_csv(), stored, "nothing of a refused request is stored");
+    assert_eq!(
+        c.export_csv(),
+        stored,
+        "nothing of a refused request is stored"
+    );
 
     // A participant id is one browser's: another session key is refused.
     let (status, body) = c.start_session("p1", "another-key-0123456789");
-    assert_eq!((status, body["error"].as_str().unwrap()), (409, "collect.participant_taken"));
+    assert_eq!(
+        (status, body["error"].as_str().unwrap()),
+        (409, "collect.participant_taken")
+    );
 
     // Closing (from the shell, while the server runs) turns away new
     // participants; started ones finish.
-    let out = Command::new(EXE).args(["collect", "close", "--study", "refusals", "--db"]).arg(&db).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(EXE)
+        .args(["collect", "close", "--study", "refusals", "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (status, body) = c.start_session("p3", "key-of-p3-0123456789");
-    assert_eq!((status, body["error"].as_str().unwrap()), (403, "collect.closed"), "{body}");
+    assert_eq!(
+        (status, body["error"].as_str().unwrap()),
+        (403, "collect.closed"),
+        "{body}"
+    );
     assert_eq!(body["message"], "this study is closed to new participants");
     let (status, again) = c.start_session("p1", "key-of-p1-0123456789");
     assert_eq!(status, 200, "a started participant may ask again: {again}");
@@ -318,12 +401,28 @@ fn collector_refuses_strangers_and_bad_answers_and_stores_nothing_of_them() {
     assert_eq!(c.export_csv(), write_csv(&rows_of(&all)));
 
     // The shell's export is the API's, byte for byte.
-    let out = Command::new(EXE).args(["collect", "export", "--db"]).arg(&db).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(String::from_utf8(out.stdout).unwrap(), write_csv(&rows_of(&all)));
-    let out = Command::new(EXE).args(["collect", "export", "--study", "other", "--db"]).arg(&db).output().unwrap();
+    let out = Command::new(EXE)
+        .args(["collect", "export", "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        write_csv(&rows_of(&all))
+    );
+    let out = Command::new(EXE)
+        .args(["collect", "export", "--study", "other", "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no study \"other\" in the database (it holds: refusals)"));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("no study \"other\" in the database (it holds: refusals)"));
 }
 
 #[test]
@@ -333,16 +432,32 @@ fn answers_and_the_owner_token_survive_sigkill() {
     let owner = c.owner.clone();
     let (_, p1) = c.start_session("p1", "key-of-p1-0123456789");
     let t1 = p1["token"].as_str().unwrap().to_string();
-    let answered = vec![row("p1", 0, "walk", "age", 1), row("p1", 0, "walk", "emotion", 0)];
-    let (status, _) = c.request("POST", "/api/studies/refusals/answers", Some(&t1), &message("p1", answered.clone()));
+    let answered = vec![
+        row("p1", 0, "walk", "age", 1),
+        row("p1", 0, "walk", "emotion", 0),
+    ];
+    let (status, _) = c.request(
+        "POST",
+        "/api/studies/refusals/answers",
+        Some(&t1),
+        &message("p1", answered.clone()),
+    );
     assert_eq!(status, 200);
     drop(c); // Child::kill is SIGKILL: no shutdown code runs
 
     let c = Collector::start(&db, &design_path, &dir);
     assert_eq!(c.owner, owner, "the owner token is kept in the database");
     assert_eq!(c.export_csv(), write_csv(&rows_of(&answered)));
-    let more = vec![row("p1", 1, "run", "age", 2), row("p1", 1, "run", "emotion", 2)];
-    let (status, body) = c.request("POST", "/api/studies/refusals/answers", Some(&t1), &message("p1", more.clone()));
+    let more = vec![
+        row("p1", 1, "run", "age", 2),
+        row("p1", 1, "run", "emotion", 2),
+    ];
+    let (status, body) = c.request(
+        "POST",
+        "/api/studies/refusals/answers",
+        Some(&t1),
+        &message("p1", more.clone()),
+    );
     assert_eq!(status, 200, "the participant's token still works: {body}");
     let all: Vec<Value> = answered.iter().chain(&more).cloned().collect();
     assert_eq!(c.export_csv(), write_csv(&rows_of(&all)));
@@ -366,11 +481,23 @@ fn collector_serves_the_page_with_its_types_and_never_the_database() {
     ] {
         let reply = http(&c.addr, "GET", path, "", b"");
         assert_eq!(reply.status, 200, "{path}");
-        assert!(reply.headers.contains(&format!("content-type: {kind}")), "{path}: {}", reply.headers);
-        assert!(reply.headers.contains("x-content-type-options: nosniff"), "{path}");
+        assert!(
+            reply.headers.contains(&format!("content-type: {kind}")),
+            "{path}: {}",
+            reply.headers
+        );
+        assert!(
+            reply.headers.contains("x-content-type-options: nosniff"),
+            "{path}"
+        );
     }
     // The database sits in the app folder here: it is never a static file.
-    for path in ["/answers.sqlite", "/www/../answers.sqlite", "/pkg/..%2fanswers.sqlite", "/design.json"] {
+    for path in [
+        "/answers.sqlite",
+        "/www/../answers.sqlite",
+        "/pkg/..%2fanswers.sqlite",
+        "/design.json",
+    ] {
         assert_eq!(http(&c.addr, "GET", path, "", b"").status, 404, "{path}");
     }
 }
@@ -382,8 +509,18 @@ fn study_analyse_reads_the_collector_database() {
     for (p, level) in [("p1", 0), ("p2", 2)] {
         let (_, s) = c.start_session(p, &format!("key-of-{p}-0123456789"));
         let t = s["token"].as_str().unwrap().to_string();
-        let rows = vec![row(p, 0, "walk", "age", level), row(p, 0, "walk", "emotion", 1), row(p, 1, "run", "age", 2), row(p, 1, "run", "emotion", 1)];
-        let (status, body) = c.request("POST", "/api/studies/refusals/answers", Some(&t), &message(p, rows));
+        let rows = vec![
+            row(p, 0, "walk", "age", level),
+            row(p, 0, "walk", "emotion", 1),
+            row(p, 1, "run", "age", 2),
+            row(p, 1, "run", "emotion", 1),
+        ];
+        let (status, body) = c.request(
+            "POST",
+            "/api/studies/refusals/answers",
+            Some(&t),
+            &message(p, rows),
+        );
         assert_eq!(status, 200, "{body}");
     }
     let csv_path = dir.join("export.csv");
@@ -402,7 +539,10 @@ fn study_analyse_reads_the_collector_database() {
         String::from_utf8(o.stdout).unwrap()
     };
     let summary = analyse(&dir.join("from-db"), &["--db".as_ref(), db.as_os_str()]);
-    assert!(summary.starts_with("2 participants (0 excluded)"), "{summary}");
+    assert!(
+        summary.starts_with("2 participants (0 excluded)"),
+        "{summary}"
+    );
     analyse(&dir.join("from-csv"), &[csv_path.as_os_str()]);
     for table in ["means.csv", "tests.csv"] {
         assert_eq!(

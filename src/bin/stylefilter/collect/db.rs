@@ -60,7 +60,10 @@ pub enum Refused {
     /// The participant id started the study in another browser (another session key).
     ParticipantTaken,
     /// A different answer is already stored under this key.
-    Conflict { trial_index: u32, scale: String },
+    Conflict {
+        trial_index: u32,
+        scale: String,
+    },
 }
 
 pub struct Db {
@@ -234,11 +237,9 @@ impl Db {
     pub fn study(&self, id: &str) -> Result<Option<StudyRow>> {
         let json: Option<String> = self
             .conn
-            .query_row(
-                "SELECT design_json FROM studies WHERE id = ?1",
-                [id],
-                |r| r.get(0),
-            )
+            .query_row("SELECT design_json FROM studies WHERE id = ?1", [id], |r| {
+                r.get(0)
+            })
             .optional()?;
         json.map(|json| {
             let design = StudyDesign::from_json(&format!("stored design of {id}"), &json)?;
@@ -408,8 +409,9 @@ impl Db {
         for text in texts {
             let text = text?;
             rows.push(
-                serde_json::from_str(&text)
-                    .with_context(|| format!("a stored answer of {study_id} is not a response row"))?,
+                serde_json::from_str(&text).with_context(|| {
+                    format!("a stored answer of {study_id} is not a response row")
+                })?,
             );
         }
         Ok(rows)

@@ -191,8 +191,8 @@ fn serve(args: ServeArgs) -> Result<()> {
         None => format!("http://{bound}/"),
     };
     for path in &args.designs {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let mut design = StudyDesign::from_json(&path.display().to_string(), &text)?;
         if design.collector_url.is_none() {
             design.collector_url = Some(public.clone());
@@ -219,7 +219,9 @@ fn serve(args: ServeArgs) -> Result<()> {
     println!("serving {} at {public}", args.app.display());
     println!("owner token: {owner_token}");
     for s in db.studies()? {
-        let Some(row) = db.study(&s.id)? else { continue };
+        let Some(row) = db.study(&s.id)? else {
+            continue;
+        };
         println!(
             "study {} ({}; {} participants, {} answers)",
             s.id,
@@ -232,7 +234,9 @@ fn serve(args: ServeArgs) -> Result<()> {
             design_to_fragment(&row.design)
         );
     }
-    println!("analysis view: {public}study.html#analyse (load from the collector with the owner token)");
+    println!(
+        "analysis view: {public}study.html#analyse (load from the collector with the owner token)"
+    );
     let app = Arc::new(server::App {
         db: Mutex::new(db),
         owner_digest: db::sha256(&owner_token),

@@ -140,7 +140,10 @@ async fn with_db<T: Send + 'static>(
 ) -> Result<T, ApiError> {
     let app = app.clone();
     tokio::task::spawn_blocking(move || {
-        let mut db = app.db.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let mut db = app
+            .db
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
         f(&mut db)
     })
     .await
@@ -182,7 +185,10 @@ fn body(body: Result<Bytes, BytesRejection>, limit: usize) -> Result<Bytes, ApiE
             ApiError::new(
                 StatusCode::BAD_REQUEST,
                 "collect.body",
-                format!("the request body could not be read: {}", rejection.body_text()),
+                format!(
+                    "the request body could not be read: {}",
+                    rejection.body_text()
+                ),
             )
         }
     })
@@ -217,7 +223,8 @@ async fn start_participant(
 ) -> ApiResult {
     let raw = body(raw, MAX_ANSWER_BODY_BYTES)?;
     let req: StartRequest = parse_json(&raw, "the session start {participantId, sessionKey}")?;
-    let malformed = |m: &str| ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "collect.malformed", m);
+    let malformed =
+        |m: &str| ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "collect.malformed", m);
     if req.participant_id.trim().is_empty()
         || req.participant_id.chars().count() > MAX_ID_CHARS
         || req.participant_id.chars().any(char::is_control)
@@ -227,7 +234,9 @@ async fn start_participant(
         ));
     }
     if req.session_key.len() < MIN_SESSION_KEY_CHARS || req.session_key.len() > MAX_ID_CHARS {
-        return Err(malformed("sessionKey must be a random string of 16 to 200 characters"));
+        return Err(malformed(
+            "sessionKey must be a random string of 16 to 200 characters",
+        ));
     }
     let participant = req.participant_id.clone();
     let token = with_db(&app, move |db| {
@@ -346,7 +355,11 @@ async fn put_study(
         )
     })?;
     let design = StudyDesign::from_json("design", text).map_err(|e| {
-        ApiError::new(StatusCode::UNPROCESSABLE_ENTITY, "collect.design", e.to_string())
+        ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "collect.design",
+            e.to_string(),
+        )
     })?;
     if design.id != study_id {
         return Err(ApiError::new(
@@ -386,7 +399,10 @@ async fn preflight() -> Response {
     (
         StatusCode::NO_CONTENT,
         [
-            (header::ACCESS_CONTROL_ALLOW_METHODS, "GET, POST, PUT, OPTIONS"),
+            (
+                header::ACCESS_CONTROL_ALLOW_METHODS,
+                "GET, POST, PUT, OPTIONS",
+            ),
             (
                 header::ACCESS_CONTROL_ALLOW_HEADERS,
                 "authorization, content-type",
@@ -447,10 +463,7 @@ pub fn router(app: Arc<App>, app_dir: PathBuf, dataset_dir: Option<PathBuf>) -> 
                 .options(preflight)
                 .layer(DefaultBodyLimit::max(MAX_ANSWER_BODY_BYTES)),
         )
-        .route(
-            "/studies/{id}/results",
-            get(get_results).options(preflight),
-        )
+        .route("/studies/{id}/results", get(get_results).options(preflight))
         .route(
             "/studies/{id}",
             axum::routing::put(put_study)
@@ -473,8 +486,12 @@ pub fn router(app: Arc<App>, app_dir: PathBuf, dataset_dir: Option<PathBuf>) -> 
                 return api_headers(preflight().await).await;
             }
             api_headers(
-                ApiError::new(StatusCode::NOT_FOUND, "collect.no_route", "no such API route")
-                    .into_response(),
+                ApiError::new(
+                    StatusCode::NOT_FOUND,
+                    "collect.no_route",
+                    "no such API route",
+                )
+                .into_response(),
             )
             .await
         })

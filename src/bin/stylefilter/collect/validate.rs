@@ -125,9 +125,9 @@ pub fn check_message(
             ));
         }
         if r.url_params.len() > MAX_URL_PARAMS
-            || r.url_params
-                .iter()
-                .any(|(k, v)| k.chars().count() > MAX_TEXT_CHARS || v.chars().count() > MAX_TEXT_CHARS)
+            || r.url_params.iter().any(|(k, v)| {
+                k.chars().count() > MAX_TEXT_CHARS || v.chars().count() > MAX_TEXT_CHARS
+            })
         {
             return bad(format!(
                 "{at}.urlParams: at most {MAX_URL_PARAMS} parameters of at most {MAX_TEXT_CHARS} characters"
