@@ -253,3 +253,22 @@ fn completion_and_endpoint_urls_must_be_http_and_old_designs_still_read() {
     assert_eq!(read.endpoint_url, None);
     assert_eq!(read, paper());
 }
+
+#[test]
+fn a_collector_url_must_be_http_and_designs_without_one_are_written_as_before() {
+    let plain = paper().to_json();
+    assert!(
+        !plain.contains("collectorUrl"),
+        "a design without a collector keeps its old JSON (and link)"
+    );
+    let mut d = paper();
+    d.collector_url = Some("http://127.0.0.1:8081/".into());
+    d.validate().unwrap();
+    let back = StudyDesign::from_json("d.json", &d.to_json()).unwrap();
+    assert_eq!(back.collector_url.as_deref(), Some("http://127.0.0.1:8081/"));
+    d.collector_url = Some("javascript:alert(1)".into());
+    assert!(
+        matches!(d.validate(), Err(StudyError::Design { reason }) if reason.contains("collector URL")),
+        "a javascript: collector accepted"
+    );
+}

@@ -19,7 +19,8 @@ import { runLoad, startCollector } from '../../scripts/collect-load.mjs';
 describe('stylefilter collect', () => {
   let browser, dir, collector;
   const design = baseDesign({
-    id: 'e2e-collect', completionCode: 'COLLECT-4242', minWatchSecs: 0.2, ordering: { type: 'fixed' },
+    // Markup in a design's text stays text on the participant's screen.
+    id: 'e2e-collect', title: '<img src=x onerror="document.body.dataset.injected=1">Collect', completionCode: 'COLLECT-4242', minWatchSecs: 0.2, ordering: { type: 'fixed' },
     stimuli: ['demo_walk_neutral', 'demo_run_neutral', 'demo_wave_neutral', 'demo_walk_old', 'demo_walk_happy', 'demo_wave_happy']
       .map((name) => inputStimulus(name.replace('demo_', ''), `demo:${name}`)),
   });
@@ -46,6 +47,8 @@ describe('stylefilter collect', () => {
     const { page, errors } = await openPage(browser.context, url);
     await page.click('#consent');
     await page.click('#start');
+    assert.equal(await page.textContent('#study-root h2'), design.title);
+    assert.equal(await page.locator('#study-root img').count(), 0, 'the title is text, not markup');
     for (const position of [0, 1, 2]) await rateTrial(page, position, levelsFor);
     await page.waitForFunction(() => document.body.dataset.sendState === 'saved');
 
