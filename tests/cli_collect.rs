@@ -552,3 +552,76 @@ fn study_analyse_reads_the_collector_database() {
         );
     }
 }
+
+#[test]
+fn the_owner_registers_closes_and_reopens_a_study_over_the_api() {
+    let (dir, db, design_path) = setup("owner-api");
+    let c = Collector::start(&db, &design_path, &dir);
+    let owner = c.owner.clone();
+    let mut second = design();
+    second["id"] = json!("second");
+    let text = second.to_string();
+    let (status, body) = c.request("PUT", "/api/studies/second", None, &text);
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (401, "collect.no_token")
+    );
+    let (status, body) = c.request("PUT", "/api/studies/other-id", Some(&owner), &text);
+    let (code, message) = error_of(&body);
+    assert_eq!((status, code.as_str()), (422, "collect.design"));
+    assert!(
+        message.contains("\"second\" is not the study id in the URL \"other-id\""),
+        "{message}"
+    );
+    let (status, body) = c.request(
+        "PUT",
+        "/api/studies/second",
+        Some(&owner),
+        "{\"version\": 1}",
+    );
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (422, "collect.design")
+    );
+    let (status, body) = c.request("PUT", "/api/studies/second", Some(&owner), &text);
+    assert_eq!(status, 201, "{body}");
+    let (status, body) = c.request("PUT", "/api/studies/second", Some(&owner), &text);
+    assert_eq!(
+        (status, body.contains("\"unchanged\"")),
+        (200, true),
+        "{body}"
+    );
+
+    let start = |participant: &str| {
+        c.request(
+            "POST",
+            "/api/studies/second/participants",
+            None,
+            &json!({"participantId": participant, "sessionKey": "a-session-key-0123456789"})
+                .to_string(),
+        )
+    };
+    let (status, body) = c.request("POST", "/api/studies/second/close", Some("wrong"), "");
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (403, "collect.wrong_token")
+    );
+    assert_eq!(start("a").0, 200, "still open");
+    assert_eq!(
+        c.request("POST", "/api/studies/second/close", Some(&owner), "")
+            .0,
+        200
+    );
+    assert_eq!(start("b").0, 403);
+    assert_eq!(
+        c.request("POST", "/api/studies/second/open", Some(&owner), "")
+            .0,
+        200
+    );
+    assert_eq!(start("b").0, 200);
+    let (status, body) = c.request("POST", "/api/studies/nope/close", Some(&owner), "");
+    assert_eq!(
+        (status, error_of(&body).0.as_str()),
+        (404, "collect.unknown_study")
+    );
+}

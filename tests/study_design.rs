@@ -265,7 +265,10 @@ fn a_collector_url_must_be_http_and_designs_without_one_are_written_as_before() 
     d.collector_url = Some("http://127.0.0.1:8081/".into());
     d.validate().unwrap();
     let back = StudyDesign::from_json("d.json", &d.to_json()).unwrap();
-    assert_eq!(back.collector_url.as_deref(), Some("http://127.0.0.1:8081/"));
+    assert_eq!(
+        back.collector_url.as_deref(),
+        Some("http://127.0.0.1:8081/")
+    );
     d.collector_url = Some("javascript:alert(1)".into());
     assert!(
         matches!(d.validate(), Err(StudyError::Design { reason }) if reason.contains("collector URL")),
