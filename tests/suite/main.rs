@@ -10,6 +10,7 @@ mod app_export_cli;
 mod bvh_malformed;
 mod bvh_parse;
 mod bvh_real_files;
+mod cli_collect;
 mod cli_inspect_and_bench;
 mod cli_study;
 mod codec_fidelity;
