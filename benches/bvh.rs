@@ -1,10 +1,10 @@
 //! `cargo bench --bench bvh`: parse and write throughput on the largest
 //! shared BVH file, through the same workloads as `stylefilter bench` and
-//! the browser bench page (`stylefilter::bench`), timed with `Instant`.
+//! the browser bench page (`stylefilter::app::bench`), timed with `Instant`.
 
 use std::path::PathBuf;
 use std::time::Instant;
-use stylefilter::bench;
+use stylefilter::app::bench;
 
 fn main() {
     let data = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));

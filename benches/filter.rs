@@ -2,14 +2,14 @@
 //! from the four walks normal 001/002 and old 001/002, per stage, and
 //! applying it to 1,000 frames (`prepare`: features and GP deltas;
 //! `output`: a new α), through the same workloads as `stylefilter bench`
-//! (`stylefilter::bench::filter_workloads`), timed with `Instant`.
+//! (`stylefilter::app::bench::filter_workloads`), timed with `Instant`.
 //! Goals: training under 1 s, applying 1,000 frames under 2 ms (native).
 
 use std::path::PathBuf;
 use std::time::Instant;
-use stylefilter::bench;
-use stylefilter::bench_suite::walk_training_clips;
-use stylefilter::dataset::BENCH_WALKS;
+use stylefilter::app::bench;
+use stylefilter::app::bench_suite::walk_training_clips;
+use stylefilter::app::dataset::BENCH_WALKS;
 use stylefilter::filter::Preset;
 
 fn main() {
@@ -29,7 +29,7 @@ fn main() {
         .map(|name| {
             let path = data.join(name);
             let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            stylefilter::bvh::parse_bytes(name, &bytes)
+            stylefilter::motion::bvh::parse_bytes(name, &bytes)
                 .unwrap_or_else(|e| panic!("{name}: {e}"))
                 .clip
         })

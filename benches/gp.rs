@@ -1,10 +1,10 @@
 //! `cargo bench --bench gp`: training the filter's GP stage (63 output GPs,
 //! 35 points x 63 dims, 100 SCG cycles each; ARD and tied widths) through
-//! the same workloads as `stylefilter::bench`, timed with `Instant`.
+//! the same workloads as `stylefilter::app::bench`, timed with `Instant`.
 //! Seeded synthetic data: nothing is read from disk.
 
 use std::time::Instant;
-use stylefilter::bench::{self, BenchConfig};
+use stylefilter::app::bench::{self, BenchConfig};
 
 fn main() {
     let mut workloads = bench::gp_workloads();

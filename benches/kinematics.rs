@@ -2,13 +2,15 @@
 //! 22-joint, 132-channel skeleton shaped like the Bandai Namco files
 //! (seeded values, 1000 frames) and on a real walk when `../shared` is
 //! there, plus `Features::from_clip` on the same clips. The workloads are
-//! `stylefilter::bench::motion_workloads`, the ones `stylefilter bench` and
+//! `stylefilter::app::bench::motion_workloads`, the ones `stylefilter bench` and
 //! the browser run; setup is excluded from the timings.
 //!
 //! Run: `cargo bench --bench kinematics_22_joints`.
 
 use std::time::Instant;
-use stylefilter::{bench, bvh, Channel, Clip, Joint, Skeleton};
+use stylefilter::app::bench;
+use stylefilter::motion::bvh;
+use stylefilter::{Channel, Clip, Joint, Skeleton};
 
 const FRAMES: usize = 1000;
 const JOINTS: usize = 22;

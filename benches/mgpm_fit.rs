@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 use std::time::Instant;
-use stylefilter::mgpm::{synthesize, MgpmFitter, MgpmObjective, MgpmOptions, Priors};
+use stylefilter::align::mgpm::{synthesize, MgpmFitter, MgpmObjective, MgpmOptions, Priors};
 
 struct Lcg(u64);
 impl Lcg {

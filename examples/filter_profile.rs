@@ -14,9 +14,9 @@
 //! (applying the trained filter to 1,000 frames of walk_normal_001).
 
 use std::path::PathBuf;
-use stylefilter::bench::{repeat_to_frames, APPLY_FRAMES};
-use stylefilter::bench_suite::walk_training_clips;
-use stylefilter::dataset::BENCH_WALKS;
+use stylefilter::app::bench::{repeat_to_frames, APPLY_FRAMES};
+use stylefilter::app::bench_suite::walk_training_clips;
+use stylefilter::app::dataset::BENCH_WALKS;
 use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode, StyleFilter,
 };
@@ -37,7 +37,7 @@ fn main() {
         .iter()
         .map(|name| {
             let bytes = std::fs::read(data.join(name)).expect("dataset walk");
-            stylefilter::bvh::parse_bytes(name, &bytes)
+            stylefilter::motion::bvh::parse_bytes(name, &bytes)
                 .expect("parses")
                 .clip
         })

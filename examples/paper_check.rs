@@ -18,16 +18,16 @@
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use stylefilter::bench_suite::walk_training_clips;
-use stylefilter::dataset::BENCH_WALKS;
-use stylefilter::evaluate::{evaluate, EvalOptions};
-use stylefilter::experiment::{
+use stylefilter::app::bench_suite::walk_training_clips;
+use stylefilter::app::dataset::BENCH_WALKS;
+use stylefilter::app::experiment::{
     joint_rotation_difference_deg, perturb_rotations, train, PAPER_ATTRIBUTES,
 };
+use stylefilter::filter::evaluate::{evaluate, EvalOptions};
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, Preset, SpeedMode, StyleFilter, TrainingClip,
 };
-use stylefilter::roles::Role;
 use stylefilter::Clip;
 
 const UNSEEN: [&str; 4] = [
@@ -39,7 +39,7 @@ const UNSEEN: [&str; 4] = [
 
 fn read(dir: &Path, name: &str) -> Clip {
     let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    stylefilter::bvh::parse_bytes(name, &bytes)
+    stylefilter::motion::bvh::parse_bytes(name, &bytes)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
         .clip
 }
@@ -131,7 +131,7 @@ fn main() {
     }
     println!("notes: {:?}", filter.provenance.notes);
     if let Some(path) = write {
-        let bytes = stylefilter::workspace::files::filter_file_bytes(&filter).expect("json");
+        let bytes = stylefilter::app::workspace::files::filter_file_bytes(&filter).expect("json");
         std::fs::write(&path, &bytes).expect("write");
         println!("wrote {} ({} bytes)", path.display(), bytes.len());
     }

@@ -31,12 +31,12 @@
 use nalgebra::DMatrix;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use stylefilter::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::protocol::estimate_remaining_secs;
+use stylefilter::app::workspace::session::next_budget;
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{LearnParams, LearnStage, Learner, Preset, TrainingClip, WorkUnit};
 use stylefilter::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use stylefilter::protocol::estimate_remaining_secs;
-use stylefilter::roles::Role;
-use stylefilter::workspace::session::next_budget;
 
 /// The Worker's step target (www/worker.js `TARGET_STEP_MS`).
 const TARGET_STEP_MS: f64 = 30.0;
@@ -340,7 +340,7 @@ fn walks(data: &Path, style: &str, attribute: &str) -> Vec<TrainingClip> {
         .map(|(take, role)| {
             let file = format!("dataset-1_walk_{take}.bvh");
             let bytes = std::fs::read(data.join(&file)).unwrap_or_else(|e| panic!("{file}: {e}"));
-            let clip = stylefilter::bvh::parse_bytes(&file, &bytes)
+            let clip = stylefilter::motion::bvh::parse_bytes(&file, &bytes)
                 .unwrap_or_else(|e| panic!("{e}"))
                 .clip;
             TrainingClip {

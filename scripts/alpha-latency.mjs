@@ -11,7 +11,7 @@
 // input that was (1: the next frame). Each move comes after a random
 // delay of up to one frame gap, as a person's input does. Prints medians
 // per copy. Since issue 5's page-side α path (www/app/app.js,
-// src/workspace/local.rs) the page computes the output itself in the
+// src/app/workspace/local.rs) the page computes the output itself in the
 // input event, so `ready` is that work and `drawn` adds the wait for the
 // next animation frame; a copy from before sends each move to the Worker
 // (its round trip is timed apart below, as are the page's own compute and

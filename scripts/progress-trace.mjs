@@ -126,7 +126,7 @@ if (args.includes('--calibrate')) {
   process.exit(0);
 }
 
-/** src/protocol.rs estimate_remaining_secs, to compare both pairings on one run. */
+/** src/app/protocol.rs estimate_remaining_secs, to compare both pairings on one run. */
 function estimate(fraction, elapsedSecs) {
   if (fraction >= 1) return 0;
   return fraction >= 0.02 ? elapsedSecs * (1 - fraction) / fraction : null;

@@ -48,7 +48,7 @@ fn header_of(out: &js_sys::Object) -> serde_json::Value {
 /// frames of the session's own `apply` reply at the same α, bit for bit.
 #[wasm_bindgen_test]
 fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
-    let v = stylefilter::protocol::PROTOCOL_VERSION;
+    let v = stylefilter::app::protocol::PROTOCOL_VERSION;
     let h = |id: u32, kind: &str, fields: &str| {
         format!(r#"{{"v":{v},"id":{id},"type":"{kind}"{fields}}}"#)
     };
@@ -127,7 +127,7 @@ fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
 
 #[wasm_bindgen_test]
 fn the_worker_session_answers_headers_with_transferable_bulk() {
-    let v = stylefilter::protocol::PROTOCOL_VERSION;
+    let v = stylefilter::app::protocol::PROTOCOL_VERSION;
     let mut session = WorkerSession::new();
     let out = session.handle(
         &format!(r#"{{"v":{v},"id":1,"type":"demoClip","clipId":"n","name":"demo_walk_neutral"}}"#),
@@ -201,7 +201,7 @@ fn lockstep_gp_training_equals_single_runs_bit_for_bit_in_wasm() {
 #[wasm_bindgen_test]
 fn mgpm_gradient_from_tiled_products_matches_central_differences_in_wasm() {
     use nalgebra::DMatrix;
-    use stylefilter::mgpm::{MgpmData, MgpmObjective, Priors};
+    use stylefilter::align::mgpm::{MgpmData, MgpmObjective, Priors};
     let specs = [(17usize, 0usize, 0.0f64), (15, 0, 0.6), (19, 1, -0.5)];
     let motions: Vec<DMatrix<f64>> = specs
         .iter()
@@ -277,11 +277,15 @@ fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
             include_str!("../../shared/data/bandai-namco-1/data/dataset-1_run_normal_001.bvh"),
         ),
     ];
-    let clip = |i: usize| stylefilter::bvh::parse(DATA[i].0, DATA[i].1).unwrap().clip;
+    let clip = |i: usize| {
+        stylefilter::motion::bvh::parse(DATA[i].0, DATA[i].1)
+            .unwrap()
+            .clip
+    };
     let training =
-        stylefilter::bench_suite::walk_training_clips((0..4).map(clip).collect()).unwrap();
+        stylefilter::app::bench_suite::walk_training_clips((0..4).map(clip).collect()).unwrap();
     let wasm_filter =
-        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Paper)).unwrap();
+        stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Paper)).unwrap();
     let native: stylefilter::filter::StyleFilter =
         serde_json::from_str(include_str!("fixtures/paper_bench_walks.filter.json")).unwrap();
     let run = clip(4);
@@ -295,9 +299,11 @@ fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
             .apply(&run, &options)
             .unwrap()
     };
-    let (mean_deg, worst_deg) =
-        stylefilter::experiment::joint_rotation_difference_deg(&out(&wasm_filter), &out(&native))
-            .unwrap();
+    let (mean_deg, worst_deg) = stylefilter::app::experiment::joint_rotation_difference_deg(
+        &out(&wasm_filter),
+        &out(&native),
+    )
+    .unwrap();
     assert!(
         mean_deg < 0.01,
         "wasm and native paper filters differ by {mean_deg}° mean per joint (worst {worst_deg}°)"
@@ -370,12 +376,12 @@ fn carry_preset_trains_in_wasm_the_bytes_the_native_build_recorded() {
     ];
     let clips = DATA
         .iter()
-        .map(|(name, text)| stylefilter::bvh::parse(name, text).unwrap().clip)
+        .map(|(name, text)| stylefilter::motion::bvh::parse(name, text).unwrap().clip)
         .collect();
-    let training = stylefilter::bench_suite::walk_training_clips(clips).unwrap();
+    let training = stylefilter::app::bench_suite::walk_training_clips(clips).unwrap();
     let filter =
-        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
-    let bytes = stylefilter::workspace::files::filter_file_bytes(&filter).unwrap();
+        stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
+    let bytes = stylefilter::app::workspace::files::filter_file_bytes(&filter).unwrap();
     assert_bytes_equal(
         "carry",
         &bytes,

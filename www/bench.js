@@ -1,4 +1,4 @@
-// The browser bench page: runs the bench suite (src/bench_suite.rs, the
+// The browser bench page: runs the bench suite (src/app/bench_suite.rs, the
 // same workloads `stylefilter bench` runs natively) inside a Worker and
 // prints each figure as it arrives. Query parameters: dataset=<folder URL>
 // (default: the public copy), min_secs=<seconds timed per workload,

@@ -1,4 +1,4 @@
-// The one place JS spells Worker message kinds (src/protocol.rs is the
+// The one place JS spells Worker message kinds (src/app/protocol.rs is the
 // other; a native test checks the two list the same kinds). Every message
 // is {v, id, type, ...}; `id` pairs a reply with its request (progress
 // carries the id of the train request; null when unsolicited, e.g. a panic

@@ -1,5 +1,5 @@
 // Module Worker running the same wasm as the page. The protocol lives in
-// Rust (src/workspace/session.rs): this file only moves headers and bulk
+// Rust (src/app/workspace/session.rs): this file only moves headers and bulk
 // buffers across and steps training jobs between messages, so a cancel is
 // read within one step (each step is sized to about TARGET_STEP_MS).
 import init, * as wasm from '../pkg/stylefilter.js';

@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use stylefilter::bvh;
+use stylefilter::motion::bvh;
 
 fuzz_target!(|data: &[u8]| {
     let limits = bvh::ParseLimits {

@@ -16,7 +16,7 @@
 
 use super::error::CodecError;
 use super::wire::{Reader, Writer};
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use std::f64::consts::PI;
 
 /// Column scale `2^(code/8 − 24)`: 256 codes from 6e-8 to 2.6e1 in 9 % steps.

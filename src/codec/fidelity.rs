@@ -16,9 +16,9 @@
 
 use super::{encode_filter, CodecError, CompactOptions};
 use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
-use crate::kinematics::local_transform;
+use crate::motion::kinematics::local_transform;
+use crate::motion::rotation::rotation_angle;
 use crate::motion::Clip;
-use crate::rotation::rotation_angle;
 use crate::Error;
 use serde::Serialize;
 
@@ -367,7 +367,7 @@ pub fn format_table(filter_name: &str, origin_bytes: usize, rows: &[FidelityRow]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+    use crate::app::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
     use crate::filter::{LearnParams, Preset};
 
     fn demo_filter() -> StyleFilter {

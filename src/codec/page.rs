@@ -9,11 +9,11 @@ use super::joint_map::{rename_for_filter, JointMapping};
 use super::qr::qr_svg;
 use super::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use super::{decode_link, filter_link, filter_qr_link, CodecError, Kind, ShareLink, Shared};
+use crate::filter::file::{filter_file_bytes, read_filter_file};
+use crate::filter::roles::{training_contents, Role};
 use crate::filter::{Preset, StyleFilter};
+use crate::motion::skeleton::{Channel, Joint};
 use crate::motion::Clip;
-use crate::roles::{training_contents, Role};
-use crate::skeleton::{Channel, Joint};
-use crate::workspace::files::{filter_file_bytes, read_filter_file};
 use crate::Error;
 
 /// Screen pixels per QR module: a version-40 code (177 modules + the quiet

@@ -1,6 +1,6 @@
 use super::*;
+use crate::app::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
 use crate::codec::{decode_filter, encode_filter, CompactOptions};
-use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
 use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, SpeedMode};
 use std::sync::OnceLock;
 
@@ -272,7 +272,7 @@ fn a_clip_with_other_names_is_mapped_and_fitted_so_the_filter_applies() {
         assert_eq!(&fitted.values[f * new + old..(f + 1) * new], &[0.0; 3]);
     }
     // It survives the BVH round trip the page sends it through.
-    let reparsed = crate::bvh::parse("fitted.bvh", &crate::bvh::write(&fitted))
+    let reparsed = crate::motion::bvh::parse("fitted.bvh", &crate::motion::bvh::write(&fitted))
         .unwrap()
         .clip;
     assert_eq!(
@@ -312,8 +312,8 @@ fn a_clip_with_the_filters_own_names_needs_no_fitting() {
 /// A carry filter from the demo walks and runs: two contents, so the
 /// link carries the content GP's anchors as well as the pooled change.
 fn carry_filter(contents: &[DemoContent]) -> StyleFilter {
+    use crate::filter::roles::Role;
     use crate::filter::{Learner, TrainingClip};
-    use crate::roles::Role;
     let mut clips = Vec::new();
     for &content in contents {
         let name = format!("{content:?}").to_lowercase();
@@ -369,7 +369,7 @@ fn a_carry_filter_goes_through_every_link_form_and_back() {
                 .values
                 .iter()
                 .zip(&original.values)
-                .map(|(a, b)| crate::rotation::wrap_angle(a - b).abs())
+                .map(|(a, b)| crate::motion::rotation::wrap_angle(a - b).abs())
                 .fold(0.0, f64::max);
             assert!(d <= tolerance, "{form} {contents:?}: {d} rad");
         }

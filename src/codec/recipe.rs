@@ -15,9 +15,9 @@ use super::envelope::{open, seal, Kind};
 use super::error::{check_text, CodecError};
 use super::limits::{MAX_CLIPS, MAX_LABEL_BYTES, MAX_NAME_BYTES};
 use super::wire::{Reader, Writer};
+use crate::filter::roles::Role;
 use crate::filter::{LearnParams, Learner, Preset, TrainingClip};
 use crate::motion::Clip;
-use crate::roles::Role;
 use crate::Error;
 
 /// The recipe format [`encode`] writes.
@@ -324,7 +324,7 @@ mod tests {
     #[test]
     fn a_recipe_link_retrains_to_a_bit_identical_filter() {
         use crate::codec::{encode_filter, CompactOptions};
-        let Some(data) = crate::dataset::local_data_dir() else {
+        let Some(data) = crate::app::dataset::local_data_dir() else {
             return;
         };
         let sent = walk_recipe_at("http://127.0.0.1:8080/dataset/", Some(5));
@@ -346,7 +346,11 @@ mod tests {
         let train = || {
             let clips = bytes
                 .iter()
-                .map(|(name, b)| crate::bvh::parse_bytes(name, b).expect("parse").clip)
+                .map(|(name, b)| {
+                    crate::motion::bvh::parse_bytes(name, b)
+                        .expect("parse")
+                        .clip
+                })
                 .collect();
             let mut learner = recipe.learner(clips).expect("learner");
             learner.run().expect("train");

@@ -35,7 +35,7 @@ use super::CompactOptions;
 use crate::filter::carry::{CarryModel, ContentAnchor};
 use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use nalgebra::DMatrix;
 use std::collections::BTreeMap;
 

@@ -1,9 +1,11 @@
 //! Pose vectors back to BVH channels: the exact inverse of `from_clip`.
 
 use super::{world_from_parent, FeatureError, Features};
+use crate::motion::rotation::{
+    euler_angles_from_quaternion, euler_from_quaternion, exp_to_quaternion,
+};
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
-use crate::rotation::{euler_angles_from_quaternion, euler_from_quaternion, exp_to_quaternion};
-use crate::skeleton::Skeleton;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 impl Features {

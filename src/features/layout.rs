@@ -1,9 +1,9 @@
 //! Which joints the pose vector holds, and which joint is the motion root.
 
 use super::FeatureError;
-use crate::kinematics::local_transform;
+use crate::motion::kinematics::local_transform;
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
-use crate::skeleton::Skeleton;
 
 /// Largest local rotation, in degrees, of a joint that counts as still
 /// when the motion root is picked. Principle: the threshold sits far above

@@ -28,14 +28,14 @@ mod plan;
 #[cfg(test)]
 mod tests;
 
-use crate::math::Libm;
+use crate::motion::math::Libm;
 pub use layout::{PoseLayout, STILL_ROTATION_DEG};
 pub use plan::InversePlan;
 
-use crate::kinematics::local_transform;
+use crate::motion::kinematics::local_transform;
+use crate::motion::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_track, wrap_angle};
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
-use crate::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_track, wrap_angle};
-use crate::skeleton::Skeleton;
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
@@ -323,7 +323,7 @@ pub fn unwrap_poses(poses: &mut [f64], dim: usize) {
             let at = f * dim + slot;
             let u = Vector3::new(poses[at], poses[at + 1], poses[at + 2]);
             let v = match previous {
-                Some(p) => crate::rotation::unwrap_near(&p, &u),
+                Some(p) => crate::motion::rotation::unwrap_near(&p, &u),
                 None => u,
             };
             poses[at..at + 3].copy_from_slice(v.as_slice());

@@ -11,7 +11,7 @@
 //! are one quaternion per frame. Writing a slot is then one quaternion
 //! product (the root only) and one Euler conversion: the same channels as
 //! `to_clip` to rounding (the product is regrouped; tested in
-//! `filter::output`).
+//! `filter::apply::output`).
 
 use super::inverse::RotationChannels;
 use super::{world_from_parent, FeatureError, Features};

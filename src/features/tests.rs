@@ -1,7 +1,7 @@
 use super::*;
-use crate::math::Libm;
-use crate::rotation::euler_from_quaternion;
-use crate::skeleton::{Channel, Joint};
+use crate::motion::math::Libm;
+use crate::motion::rotation::euler_from_quaternion;
+use crate::motion::skeleton::{Channel, Joint};
 use std::f64::consts::FRAC_PI_2;
 
 const SIX: [Channel; 6] = [
@@ -221,7 +221,7 @@ fn unwrap_poses_removes_jumps_at_pi_per_slot() {
 
 #[test]
 fn a_modified_joint_slot_changes_only_that_joint_after_to_clip() {
-    use crate::kinematics::pose_at;
+    use crate::motion::kinematics::pose_at;
     let c = clip(4, 0.0);
     let f = Features::from_clip(&c, &FeatureOptions::default()).unwrap();
     let mut poses = f.poses.clone();
@@ -239,8 +239,9 @@ fn a_modified_joint_slot_changes_only_that_joint_after_to_clip() {
                 "joint {j}"
             );
         }
-        let spine_local =
-            |p: &crate::kinematics::Pose| p.world_from_joint[1].inverse() * p.world_from_joint[2];
+        let spine_local = |p: &crate::motion::kinematics::Pose| {
+            p.world_from_joint[1].inverse() * p.world_from_joint[2]
+        };
         let expected = exp_to_quaternion(&Vector3::new(
             f.poses[frame * f.layout.dim() + spine] + 0.25,
             f.poses[frame * f.layout.dim() + spine + 1],

@@ -2,15 +2,16 @@
 //! moving the strength α only re-adds them (the UI's live slider).
 
 use super::model::ModelPredictor;
-use super::output::{filter_slots, FilterSlot};
 use super::reference::from_relative;
 use super::{FilterError, StyleFilter};
 use crate::features::{unwrap_poses, Features, InversePlan};
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use crate::motion::Clip;
 use crate::Error;
+use output::{filter_slots, FilterSlot};
 use serde::{Deserialize, Serialize};
 
+mod output;
 mod parts;
 pub use parts::{AppliedParts, OutputSpec, PartsHeader};
 
@@ -157,7 +158,7 @@ impl Applied {
 
     /// The filtered clip by the pose route, [`Features::to_clip`] of the
     /// filtered poses: what `output` computed before it was planned
-    /// (`filter::output`), kept as the reference its tests compare with.
+    /// (`filter::apply::output`), kept as the reference its tests compare with.
     #[cfg(test)]
     pub(super) fn output_by_poses(&self, alpha: f64) -> Result<Clip, Error> {
         let mut clip = self
@@ -240,7 +241,7 @@ impl Applied {
                     frame_time_secs,
                     values: std::mem::take(values),
                 };
-                let clip = crate::retime::resample_by_speed(&clip, speed)?;
+                let clip = crate::motion::retime::resample_by_speed(&clip, speed)?;
                 *values = clip.values;
                 Ok(clip.frame_time_secs)
             }

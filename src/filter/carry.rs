@@ -29,8 +29,8 @@
 //! link paths need nothing new: `δ` for the posture is `log(e^m Δ) − m`
 //! (exact at α = 1 for the mean pose, α-linear in the chart around it).
 
-use crate::math::Libm;
-use crate::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_near};
+use crate::motion::math::Libm;
+use crate::motion::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_near};
 use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 

@@ -14,12 +14,14 @@ use super::carry::CarryModel;
 use super::model::{FilterModel, ModelPart};
 use super::reference::{mean_rotations, to_relative};
 use super::{FilterError, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
-use crate::dtw::dtw_mean_motions;
+use crate::align::mgpm::dtw_means::dtw_mean_motions;
+use crate::align::mgpm::{
+    cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions, RowPlan,
+};
 use crate::features::FeatureOptions;
+use crate::filter::roles::Role;
 use crate::gp::{MultiGpConfig, MultiGpTrainer, OutputCoupling, Prior, ScgOptions, Widths};
-use crate::mgpm::{cycle_length_frames, synthesize, MeanMotions, MgpmFitter, MgpmOptions, RowPlan};
 use crate::motion::Clip;
-use crate::roles::Role;
 use crate::Error;
 use nalgebra::{DMatrix, Vector3};
 use serde::{Deserialize, Serialize};
@@ -466,7 +468,7 @@ impl Learner {
         if fitter.is_done() {
             for &(restart, stage) in fitter.capped_stages() {
                 let cap = match stage {
-                    crate::mgpm::FitStage::FixedStep => self.params.mgpm.stage1_cycles,
+                    crate::align::mgpm::FitStage::FixedStep => self.params.mgpm.stage1_cycles,
                     _ => self.params.mgpm.cycles,
                 };
                 self.provenance.notes.push(format!(

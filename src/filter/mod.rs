@@ -13,10 +13,12 @@
 
 pub mod apply;
 pub mod carry;
+pub mod evaluate;
+pub mod file;
 pub mod learn;
 mod model;
-mod output;
 pub mod reference;
+pub mod roles;
 
 pub use apply::{
     Applied, AppliedParts, ApplyOptions, FilterPredictor, OutputSpec, PartsHeader, SpeedMode,
@@ -95,6 +97,9 @@ pub enum FilterError {
     Version { found: u32, supported: u32 },
     #[error("training was cancelled")]
     Cancelled,
+    /// A filter file that does not read (or a filter that does not write).
+    #[error("{file}: {reason}")]
+    File { file: String, reason: String },
 }
 
 impl FilterError {
@@ -106,6 +111,7 @@ impl FilterError {
             FilterError::Param { .. } => "filter.param",
             FilterError::Version { .. } => "filter.version",
             FilterError::Cancelled => "filter.cancelled",
+            FilterError::File { .. } => "filter.file",
         }
     }
 }

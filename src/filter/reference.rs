@@ -11,7 +11,7 @@
 //! relative to a reference rotation (the neutral training clips' mean),
 //! `q_rel = log(R_ref⁻¹ R)`, where addition is close to composition.
 
-use crate::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_near};
+use crate::motion::rotation::{exp_to_quaternion, log_from_quaternion, unwrap_near};
 use nalgebra::{DMatrix, Quaternion, UnitQuaternion, Vector3};
 
 /// Per-slot mean rotation of the rows of `motions` (each `frames × 3·slots`

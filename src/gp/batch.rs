@@ -262,9 +262,9 @@ struct BlockScratch {
     own: Vec<f64>,
 }
 
-/// The vectorisable `exp` now lives in [`crate::fastexp`] (shared with the
+/// The vectorisable `exp` now lives in [`crate::motion::fastexp`] (shared with the
 /// GP and MGPM training kernels).
-pub(crate) use crate::fastexp::exp as exp_vectorisable;
+pub(crate) use crate::motion::fastexp::exp as exp_vectorisable;
 
 #[cfg(test)]
 mod tests {

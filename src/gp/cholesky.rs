@@ -10,7 +10,7 @@
 //! The factor is computed column by column (right-looking `A = L Lᵀ`), which
 //! walks nalgebra's column-major storage contiguously.
 
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 

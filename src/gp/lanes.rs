@@ -23,7 +23,7 @@
 
 use super::cholesky::JitterReport;
 use super::sqexp::{Natural, TrainingInputs, MIN_NOISE};
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use isa::Simd;
 
 pub(crate) mod isa;
@@ -169,7 +169,7 @@ fn fit_lanes<S: Simd>(
     }
     // fastexp::exp_in_place's loop, inlined so it gets this function's ISA.
     for v in cf.as_flattened_mut() {
-        *v = crate::fastexp::exp(*v);
+        *v = crate::motion::fastexp::exp(*v);
     }
 
     // The covariance's lower triangle, column-major, then its factor.
@@ -445,7 +445,7 @@ fn gradient_lanes<S: Simd>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gp::regression::fit_data;
+    use crate::gp::fit::fit_data;
     use crate::gp::regression::tests::lcg;
     use crate::gp::sqexp::{GpParams, Widths};
     use nalgebra::DMatrix;

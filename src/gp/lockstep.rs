@@ -12,10 +12,10 @@
 //! SCG cycle (one to three evaluations, one per pass).
 
 use super::error::GpError;
+use super::fit::{fit_data, DataFit};
 use super::lanes::{self, LaneFit, LaneScratch, LANES};
 use super::objective::{EvalStats, TrainReport};
 use super::prior::Prior;
-use super::regression::{fit_data, DataFit};
 use super::scg::{Scg, ScgOptions, ScgRequest};
 use super::sqexp::{GpParams, Natural, TrainingInputs, Widths};
 use nalgebra::DMatrix;

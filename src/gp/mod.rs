@@ -17,6 +17,7 @@
 pub mod batch;
 pub mod cholesky;
 pub mod error;
+pub(crate) mod fit;
 // pub(crate): mgpm's wasm tiles (mgpm/products/tiled.rs) use its `isa::Simd`.
 pub(crate) mod lanes;
 mod lockstep;

@@ -16,11 +16,12 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::error::GpError;
+use super::fit::fit_data;
 use super::lockstep::Lockstep;
 use super::objective::{EvalStats, GpObjective, TrainReport};
 use super::predict::GpPredictor;
 use super::prior::Prior;
-use super::regression::{check_params, check_training, fit_data, StoredMatrix};
+use super::regression::{check_params, check_training, StoredMatrix};
 use super::scg::{Scg, ScgOptions};
 use super::sqexp::{GpParams, TrainingInputs, Widths};
 

@@ -4,8 +4,8 @@
 use nalgebra::DMatrix;
 
 use super::error::GpError;
+use super::fit::{fit_data, DataFit};
 use super::prior::Prior;
-use super::regression::{fit_data, DataFit};
 use super::scg::{Objective, Scg, ScgStop};
 use super::sqexp::{GpParams, TrainingInputs, Widths};
 

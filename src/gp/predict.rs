@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::cholesky::{Cholesky, JitterReport};
 use super::error::GpError;
-use super::regression::fit_data;
+use super::fit::fit_data;
 use super::sqexp::{cross_covariance, GpParams, Natural, TrainingInputs};
 
 /// A trained GP (or several outputs sharing one covariance) ready to

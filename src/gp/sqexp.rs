@@ -15,7 +15,7 @@
 //! NETLAB forms `(x − x')²` by expanding `x² − 2xx' + x'²`; we difference
 //! directly, which is exact on the diagonal and agrees to rounding elsewhere.
 
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -286,7 +286,7 @@ impl TrainingInputs {
             (0..self.sq_dists.len())
                 .map(|p| ln_fpar - 0.5 * weighted_sq_dist(self, p, &nat.scales)),
         );
-        crate::fastexp::exp_in_place(cf_pairs);
+        crate::motion::fastexp::exp_in_place(cf_pairs);
         let mut p = 0;
         for j in 0..n {
             cov[(j, j)] = nat.fpar + nat.bias + (MIN_NOISE + nat.noise);

@@ -247,8 +247,8 @@ fn frame_vertices_draw_grid_then_bones_then_joints() {
 
 #[test]
 fn every_demo_frame_draws_its_bones_inside_the_view() {
-    use crate::demo::{demo_clip, DEMO_CATALOG};
-    use crate::kinematics::pose_at;
+    use crate::app::demo::{demo_clip, DEMO_CATALOG};
+    use crate::motion::kinematics::pose_at;
     let viewport = Viewport {
         width_px: 960.0,
         height_px: 540.0,

@@ -1,5 +1,5 @@
 use super::*;
-use crate::demo::{demo_clip, DEMO_CATALOG};
+use crate::app::demo::{demo_clip, DEMO_CATALOG};
 use crate::render::geometry::LINE_STYLE;
 
 const CANVAS: Viewport = Viewport {

@@ -7,7 +7,7 @@
 
 use super::geometry::Aabb;
 use crate::features::PoseLayout;
-use crate::kinematics::{pose_into, Pose};
+use crate::motion::kinematics::{pose_into, Pose};
 use crate::motion::Clip;
 use nalgebra::Point3;
 
@@ -219,8 +219,8 @@ impl PoseTrack {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{demo_clip, DEMO_CATALOG};
-    use crate::kinematics::pose_at;
+    use crate::app::demo::{demo_clip, DEMO_CATALOG};
+    use crate::motion::kinematics::pose_at;
 
     fn walker() -> Clip {
         let (content, style) = DEMO_CATALOG[0];
@@ -324,7 +324,7 @@ mod tests {
                 "0 0 0 0 0 0 {x} 95 0 0 0 0 0 {swing} 0 0 {swing} 0\n"
             ));
         }
-        crate::bvh::parse_bytes("anchored.bvh", text.as_bytes())
+        crate::motion::bvh::parse_bytes("anchored.bvh", text.as_bytes())
             .unwrap()
             .clip
     }

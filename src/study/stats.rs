@@ -7,7 +7,7 @@
 //! [`TestResult::Undefined`] with its reason, never a NaN: the analysis view
 //! prints the reason where SciPy would print `nan`.
 
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use serde::{Deserialize, Serialize};
 
 /// Which way the alternative hypothesis points, for `after - before`.

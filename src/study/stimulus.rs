@@ -6,8 +6,8 @@
 //! file is at fault.
 
 use super::StudyError;
-use crate::bvh;
 use crate::filter::{ApplyOptions, FilterPredictor, SpeedMode, StyleFilter};
+use crate::motion::bvh;
 use crate::motion::Clip;
 use crate::Error;
 
@@ -26,8 +26,8 @@ pub const DEMO_SCHEME: &str = "demo:";
 /// `None` for a name the catalog lacks.
 pub fn demo_bvh(name: &str) -> Option<String> {
     let name = name.strip_prefix(DEMO_SCHEME).unwrap_or(name);
-    let (content, style) = crate::demo::find_demo(name)?;
-    Some(bvh::write(&crate::demo::demo_clip(content, style, 2)))
+    let (content, style) = crate::app::demo::find_demo(name)?;
+    Some(bvh::write(&crate::app::demo::demo_clip(content, style, 2)))
 }
 
 /// Reads a filter file (the JSON `stylefilter train` and the app write).
@@ -131,7 +131,7 @@ pub fn filtered_clip_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+    use crate::app::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
     use crate::filter::{LearnParams, Preset};
 
     fn demo_filter() -> StyleFilter {

@@ -1,4 +1,4 @@
-//! The door to [`crate::workspace::local::LocalOutput`]: the page's own α
+//! The door to [`crate::app::workspace::local::LocalOutput`]: the page's own α
 //! slider output, rebuilt from a Worker's `prepared` reply and drawn
 //! without leaving wasm memory (`showIn` hands the frames to the
 //! [`Player`] directly).
@@ -13,8 +13,8 @@
 
 use super::js_error;
 use super::player::Player;
+use crate::app::workspace::local::LocalOutput;
 use crate::filter::SpeedMode;
-use crate::workspace::local::LocalOutput;
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
 

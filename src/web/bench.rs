@@ -1,11 +1,11 @@
 //! The browser bench page's door: `BenchSession` holds the suite of
-//! `crate::bench_suite` (the same workloads `stylefilter bench` times
+//! `crate::app::bench_suite` (the same workloads `stylefilter bench` times
 //! natively) and times one workload per call with `performance.now()` as the
 //! injected clock, so the Worker can post each figure as it comes.
 
 use super::js_error;
-use crate::bench::{BenchConfig, Workload};
-use crate::bench_suite;
+use crate::app::bench::{BenchConfig, Workload};
+use crate::app::bench_suite;
 // gloo-utils' serde bridge turns a `BenchResult` into a plain object through
 // JSON, so the page's figures have exactly the shape of the CLI's `--json`
 // output (null where a value is absent) and the e2e test compares like with
@@ -73,7 +73,7 @@ impl BenchSession {
                 .dyn_into::<Uint8Array>()
                 .map_err(|_| js_error("param.invalid", &format!("{name}: not a Uint8Array")))?
                 .to_vec();
-            let parsed = crate::bvh::parse_bytes(name, &bytes)
+            let parsed = crate::motion::bvh::parse_bytes(name, &bytes)
                 .map_err(|e| error_value(crate::Error::from(e)))?;
             clips.push(parsed.clip);
         }

@@ -4,7 +4,7 @@
 //! forward kinematics.
 
 use super::{js_error, set};
-use crate::kinematics::{pose_into, Pose};
+use crate::motion::kinematics::{pose_into, Pose};
 use js_sys::{Array, Float64Array, Object, Uint32Array, Uint8Array};
 use wasm_bindgen::prelude::*;
 
@@ -17,7 +17,7 @@ use wasm_bindgen::prelude::*;
 /// frame, the joints then those end sites, 3 values each, in file units.
 #[wasm_bindgen(js_name = worldPositions)]
 pub fn world_positions(name: &str, bytes: &[u8]) -> Result<Object, JsValue> {
-    let clip = crate::bvh::parse_bytes(name, bytes)
+    let clip = crate::motion::bvh::parse_bytes(name, bytes)
         .map_err(|e| js_error(e.code(), &e.to_string()))?
         .clip;
     let joints = &clip.skeleton.joints;

@@ -22,7 +22,7 @@ pub use share::*;
 pub use study::*;
 pub use worker_api::{next_step_budget, WorkerSession};
 
-use crate::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
+use crate::app::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use js_sys::{Float32Array, Object, Reflect};
 use wasm_bindgen::prelude::*;
 
@@ -71,7 +71,7 @@ pub fn demo_clip(name: &str, cycles: u32) -> Result<Object, JsValue> {
 /// app's "Map joints…" fits a demo clip to a filter's skeleton from it).
 #[wasm_bindgen(js_name = demoBvh)]
 pub fn demo_bvh(name: &str, cycles: u32) -> Result<String, JsValue> {
-    Ok(crate::bvh::write(&named_demo(name, cycles)?))
+    Ok(crate::motion::bvh::write(&named_demo(name, cycles)?))
 }
 
 fn named_demo(name: &str, cycles: u32) -> Result<crate::motion::Clip, JsValue> {

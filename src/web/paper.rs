@@ -7,16 +7,16 @@
 //! precision so an export writes exactly what the core computed.
 
 use super::js_error;
-use crate::bvh;
-use crate::experiment::Library;
-use crate::experiment::PAPER_ATTRIBUTES;
+use crate::app::experiment::Library;
+use crate::app::experiment::PAPER_ATTRIBUTES;
+use crate::app::paper::{grid_file_names, GridCell, PaperRun, GRID_CONTENTS};
 use crate::filter::{LearnParams, Preset, StyleFilter};
+use crate::motion::bvh;
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
-use crate::paper::{grid_file_names, GridCell, PaperRun, GRID_CONTENTS};
 use crate::render::scene::Layout;
 use crate::render::thumbnail::{thumbnail_svg, ThumbnailOptions};
 use crate::render::track::PoseTrack;
-use crate::skeleton::Skeleton;
 use js_sys::{Array, Float32Array, Object, Reflect};
 use wasm_bindgen::prelude::*;
 

@@ -20,7 +20,8 @@
 //! pixels relative to the canvas's top left).
 
 use super::js_error;
-use crate::kinematics::Pose;
+use crate::motion::kinematics::Pose;
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
 use crate::render::camera::{DragMode, OrbitCamera, PointerGestures};
 use crate::render::geometry::{Viewport, LINE_STYLE};
@@ -31,7 +32,6 @@ use crate::render::scene::{
     SceneOptions, Shown,
 };
 use crate::render::track::PoseTrack;
-use crate::skeleton::Skeleton;
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;

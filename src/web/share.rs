@@ -211,13 +211,13 @@ pub fn share_fit_clip(
     bytes: &[u8],
     expected: Vec<String>,
 ) -> Result<Object, JsValue> {
-    let clip = crate::bvh::parse_bytes(file_name, bytes)
+    let clip = crate::motion::bvh::parse_bytes(file_name, bytes)
         .map_err(|e| error(&crate::Error::from(e)))?
         .clip;
     let mapping = map_clip_joints(&expected, &clip);
     let fitted = fit_clip(&clip, &mapping);
     let out = Object::new();
     set(&out, "name", &fitted.name.as_str().into());
-    set(&out, "bvh", &crate::bvh::write(&fitted).into());
+    set(&out, "bvh", &crate::motion::bvh::write(&fitted).into());
     Ok(out)
 }

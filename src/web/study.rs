@@ -53,7 +53,7 @@ pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<Strin
 #[wasm_bindgen(js_name = studyPaperGridDesign)]
 pub fn study_paper_grid_design(base_url: &str, filter_links_json: &str) -> Result<String, JsValue> {
     let links: Vec<(String, String)> = from_json("filter links", filter_links_json)?;
-    crate::paper::grid_study_design(base_url, &links)
+    crate::app::paper::grid_study_design(base_url, &links)
         .map(|d| to_json(&d))
         .map_err(study_error)
 }

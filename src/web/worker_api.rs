@@ -1,8 +1,8 @@
-//! The Worker's door into [`crate::workspace::session::Session`]: headers
+//! The Worker's door into [`crate::app::workspace::session::Session`]: headers
 //! cross as JSON text, bulk data as fresh typed arrays the Worker transfers
 //! (never views of wasm memory, which cannot be transferred).
 
-use crate::workspace::session::{next_budget, Bulk, Outgoing, Session};
+use crate::app::workspace::session::{next_budget, Bulk, Outgoing, Session};
 use js_sys::{Float32Array, Float64Array, Object, Uint8Array};
 use wasm_bindgen::prelude::*;
 

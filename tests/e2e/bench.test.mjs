@@ -1,5 +1,5 @@
 // The browser bench page (www/bench.html) and the native CLI bench time the
-// same suite (src/bench_suite.rs) on the same files, in one run: this test
+// same suite (src/app/bench_suite.rs) on the same files, in one run: this test
 // prints both and the wasm/native ratio of each workload. No timed
 // assertions (figures depend on the machine); only that every figure is a
 // finite positive number and both sides ran the same workloads.

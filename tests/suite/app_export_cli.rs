@@ -4,14 +4,14 @@
 //! filter file and clip file.
 
 use std::process::Command;
-use stylefilter::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::protocol::{TrainClipSpec, TrainParams};
+use stylefilter::app::workspace::{TrainingStep, Workspace};
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{Preset, SpeedMode};
-use stylefilter::protocol::{TrainClipSpec, TrainParams};
-use stylefilter::roles::Role;
-use stylefilter::workspace::{TrainingStep, Workspace};
 
 fn bvh_bytes(content: DemoContent, style: DemoStyle) -> Vec<u8> {
-    stylefilter::bvh::write(&demo_clip(content, style, 2)).into_bytes()
+    stylefilter::motion::bvh::write(&demo_clip(content, style, 2)).into_bytes()
 }
 
 #[test]
@@ -113,8 +113,8 @@ fn temp_dir(tag: &str) -> std::path::PathBuf {
 
 #[test]
 fn a_filter_link_applies_like_its_file_and_decodes_back_to_the_same_bytes() {
+    use stylefilter::app::workspace::files::read_filter_file;
     use stylefilter::codec::{filter_link_with, CompactOptions};
-    use stylefilter::workspace::files::read_filter_file;
     let dir = temp_dir("links");
     let mut ws = Workspace::new();
     ws.load_clip(

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use stylefilter::bvh::{self, ParseLimits};
+use stylefilter::motion::bvh::{self, ParseLimits};
 
 const CORPUS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/malformed");
 

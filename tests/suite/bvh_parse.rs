@@ -2,7 +2,7 @@
 //! round trip on generated clips. Malformed inputs: `bvh_malformed.rs`.
 
 use proptest::prelude::*;
-use stylefilter::bvh::{self, BvhWarningKind};
+use stylefilter::motion::bvh::{self, BvhWarningKind};
 use stylefilter::{Channel, Clip, Error, Joint, Skeleton};
 
 const TWO_ROOTS: &str = include_str!("../../fuzz/seeds/two_roots_mixed_orders.bvh");

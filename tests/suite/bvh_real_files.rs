@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use stylefilter::bvh;
+use stylefilter::motion::bvh;
 
 const ROUND_TRIP_TOLERANCE: f64 = 1e-6;
 

@@ -22,14 +22,15 @@
 use crate::common;
 
 use std::path::Path;
+use stylefilter::app::experiment::{PAPER_ATTRIBUTES, TEST_CONTENTS};
 use stylefilter::codec::fidelity::{
     candidate_options, format_summary, format_table, measure, AttributeSummary,
 };
 use stylefilter::codec::{CompactOptions, QR_MAX_BYTES};
-use stylefilter::experiment::{PAPER_ATTRIBUTES, TEST_CONTENTS};
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{LearnParams, Learner, Preset, StyleFilter, TrainingClip};
-use stylefilter::roles::Role;
-use stylefilter::{bvh, Clip};
+use stylefilter::motion::bvh;
+use stylefilter::Clip;
 
 /// `https://` + a 25-byte host + `/stylefilter/`: what the table assumes.
 const ORIGIN_BYTES: usize = 40;

@@ -105,7 +105,7 @@ fn the_frozen_v1_vector_decodes_to_its_filter_and_applies() {
             -4.0 * s
         );
     }
-    let clip = stylefilter::bvh::parse("hips_spine_head.bvh", &text)
+    let clip = stylefilter::motion::bvh::parse("hips_spine_head.bvh", &text)
         .unwrap()
         .clip;
     let predictor = FilterPredictor::new(&filter).unwrap();

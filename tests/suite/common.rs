@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 /// The one rule every test that reads `../shared` follows (the core's own
-/// tests in `src/dataset.rs` and the browser suite's `harness.mjs` too):
+/// tests in `src/app/dataset.rs` and the browser suite's `harness.mjs` too):
 /// under CI, meaning `CI` set to anything but empty, `false` or `0`, missing
 /// shared data fails the test instead of skipping it.
 pub fn under_ci() -> bool {

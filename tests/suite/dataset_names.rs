@@ -1,11 +1,11 @@
 //! The browser's dataset loader (`www/app/dataset.js`) spells the clip list
 //! and the licence once more, so it runs without wasm; these tests pin that it
-//! agrees with `stylefilter::dataset` and that every name is a real file of
+//! agrees with `stylefilter::app::dataset` and that every name is a real file of
 //! `../shared/data/bandai-namco-1/data`.
 
 use crate::common;
 
-use stylefilter::dataset;
+use stylefilter::app::dataset;
 
 const LOADER_JS: &str = include_str!("../../www/app/dataset.js");
 

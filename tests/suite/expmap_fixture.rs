@@ -10,7 +10,7 @@ use crate::common;
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;
-use stylefilter::rotation::{
+use stylefilter::motion::rotation::{
     exp_to_matrix, exp_to_quaternion, log_from_matrix, log_from_quaternion, reparameterize,
     unwrap_track, SERIES_THRESHOLD,
 };

@@ -14,15 +14,18 @@ use crate::common;
 
 use nalgebra::UnitQuaternion;
 use std::path::{Path, PathBuf};
-use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES, TEST_CONTENTS};
+use stylefilter::app::experiment::{
+    closure_table, Library, Training, PAPER_ATTRIBUTES, TEST_CONTENTS,
+};
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, Learner, Preset, SpeedMode, StyleFilter,
     TrainingClip,
 };
-use stylefilter::roles::Role;
-use stylefilter::rotation::euler_to_quaternion;
-use stylefilter::skeleton::Channel;
-use stylefilter::{bvh, Clip};
+use stylefilter::motion::bvh;
+use stylefilter::motion::rotation::euler_to_quaternion;
+use stylefilter::motion::skeleton::Channel;
+use stylefilter::Clip;
 
 fn data_dir() -> Option<PathBuf> {
     let dir = common::shared_dir()?.join("data/bandai-namco-1/data");
@@ -300,10 +303,10 @@ fn carry_bench_walks_filter_matches_its_recorded_bytes() {
         "dataset-1_walk_old_002.bvh",
     ];
     let clips: Vec<Clip> = names.iter().map(|n| read(&dir, n)).collect();
-    let training = stylefilter::bench_suite::walk_training_clips(clips).unwrap();
+    let training = stylefilter::app::bench_suite::walk_training_clips(clips).unwrap();
     let filter =
-        stylefilter::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
-    let bytes = stylefilter::workspace::files::filter_file_bytes(&filter).unwrap();
+        stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
+    let bytes = stylefilter::app::workspace::files::filter_file_bytes(&filter).unwrap();
     let fixture =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/carry_bench_walks.filter.json");
     if std::env::var_os("STYLEFILTER_WRITE_FIXTURE").is_some() {

@@ -8,11 +8,12 @@
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
 use std::path::PathBuf;
-use stylefilter::experiment::PAPER_ATTRIBUTES;
+use stylefilter::align::mgpm::{MgpmFitter, MgpmOptions};
+use stylefilter::app::experiment::PAPER_ATTRIBUTES;
 use stylefilter::features::{FeatureOptions, Features};
-use stylefilter::kinematics::clip_joint_positions;
-use stylefilter::mgpm::{MgpmFitter, MgpmOptions};
-use stylefilter::{bvh, Clip};
+use stylefilter::motion::bvh;
+use stylefilter::motion::kinematics::clip_joint_positions;
+use stylefilter::Clip;
 
 fn data_dir() -> Option<PathBuf> {
     let dir = PathBuf::from(concat!(
@@ -214,7 +215,7 @@ fn toe_height_and_pose_yin_cycle_measures_agree_within_two_percent() {
     ] {
         let clip = read(&dir, &format!("dataset-1_walk_{style}.bvh"));
         let toe = cycle_from_toe_heights(&clip).expect("toe cycle");
-        let yin = stylefilter::mgpm::cycle_length_frames(&pose_matrix(&clip)).expect("yin");
+        let yin = stylefilter::align::mgpm::cycle_length_frames(&pose_matrix(&clip)).expect("yin");
         eprintln!("{style}: toe {toe:.2} pose YIN {yin:.2}");
         assert!(
             (toe / yin - 1.0).abs() <= 0.02,

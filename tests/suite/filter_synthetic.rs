@@ -8,12 +8,12 @@
 
 use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
-use stylefilter::bvh;
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, Preset, SpeedMode,
     StyleFilter, TrainingClip,
 };
-use stylefilter::roles::Role;
+use stylefilter::motion::bvh;
 use stylefilter::Clip;
 
 /// Neutral phase step: a 32-frame gait cycle.

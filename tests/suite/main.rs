@@ -23,6 +23,7 @@ mod filter_netlab_toy;
 mod filter_real_walks;
 mod filter_synthetic;
 mod mgpm_fixture;
+mod module_graph;
 mod motion_data;
 mod netlab_fixtures;
 mod netlab_gp;

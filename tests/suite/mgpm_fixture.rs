@@ -6,10 +6,10 @@
 use nalgebra::DMatrix;
 use serde_json::Value;
 use std::path::PathBuf;
-use stylefilter::gp::{Scg, ScgOptions};
-use stylefilter::mgpm::{
+use stylefilter::align::mgpm::{
     mean_style, predict_poses, synthesize, MeanMotions, MgpmData, MgpmModel, MgpmObjective, Priors,
 };
+use stylefilter::gp::{Scg, ScgOptions};
 
 fn shared_dir() -> Option<PathBuf> {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared"));

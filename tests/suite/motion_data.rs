@@ -8,8 +8,9 @@ use crate::common;
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use stylefilter::features::{FeatureOptions, Features};
-use stylefilter::kinematics::{local_transform, pose_into, Pose};
-use stylefilter::{bvh, Clip};
+use stylefilter::motion::bvh;
+use stylefilter::motion::kinematics::{local_transform, pose_into, Pose};
+use stylefilter::Clip;
 
 const ROUND_TRIP_TOLERANCE: f64 = 1e-9;
 
@@ -182,8 +183,8 @@ fn max_step(positions: &[nalgebra::Point3<f64>], joints: usize) -> f64 {
 
 #[test]
 fn retiming_real_files_follows_the_frame_rule_and_stays_between_input_frames() {
-    use stylefilter::kinematics::clip_joint_positions;
-    use stylefilter::retime::resample_to_fps;
+    use stylefilter::motion::kinematics::clip_joint_positions;
+    use stylefilter::motion::retime::resample_to_fps;
     let files = common::all_bvh_files();
     let mut checked = 0;
     for path in &files {

@@ -10,9 +10,9 @@ use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use stylefilter::bench_suite::walk_training_clips;
-use stylefilter::dataset::BENCH_WALKS;
-use stylefilter::experiment::{joint_rotation_difference_deg, perturb_rotations, train};
+use stylefilter::app::bench_suite::walk_training_clips;
+use stylefilter::app::dataset::BENCH_WALKS;
+use stylefilter::app::experiment::{joint_rotation_difference_deg, perturb_rotations, train};
 use stylefilter::features::PoseLayout;
 use stylefilter::filter::StyleFilter;
 use stylefilter::filter::{ApplyOptions, FilterPredictor, LearnParams, Preset, SpeedMode};
@@ -26,7 +26,7 @@ fn data_dir() -> Option<PathBuf> {
 
 fn read(dir: &Path, name: &str) -> Clip {
     let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    stylefilter::bvh::parse_bytes(name, &bytes)
+    stylefilter::motion::bvh::parse_bytes(name, &bytes)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
         .clip
 }

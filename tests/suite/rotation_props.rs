@@ -7,7 +7,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use stylefilter::features::{FeatureOptions, Features};
-use stylefilter::rotation::*;
+use stylefilter::motion::rotation::*;
 use stylefilter::{Channel, Clip, Joint, Skeleton};
 
 const ORDERS: [[usize; 3]; 6] = [

@@ -5,14 +5,14 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use stylefilter::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::demo::{demo_clip, DemoContent, DemoStyle};
+use stylefilter::app::protocol::{TrainClipSpec, TrainParams};
+use stylefilter::app::workspace::{TrainingStep, Workspace};
+use stylefilter::filter::roles::Role;
 use stylefilter::filter::Preset;
-use stylefilter::protocol::{TrainClipSpec, TrainParams};
-use stylefilter::roles::Role;
-use stylefilter::workspace::{TrainingStep, Workspace};
 
 fn bvh(content: DemoContent, style: DemoStyle, cycles: usize) -> Vec<u8> {
-    stylefilter::bvh::write(&demo_clip(content, style, cycles)).into_bytes()
+    stylefilter::motion::bvh::write(&demo_clip(content, style, cycles)).into_bytes()
 }
 
 fn temp_dir(tag: &str) -> PathBuf {

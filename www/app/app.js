@@ -482,7 +482,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // The α path is the page's own (issue 5: redrawn within one frame): one
   // `prepare` request per (filter, clip) pair brings the Worker's deltas
   // and the clip as one Float64Array, the page's wasm rebuilds the
-  // prepared output from them (wasm.AlphaOutput, src/workspace/local.rs),
+  // prepared output from them (wasm.AlphaOutput, src/app/workspace/local.rs),
   // and each α or speed change computes the output here and hands it to
   // the player, with no Worker round trip: the next animation frame draws
   // it. The frames equal the Worker's `apply` reply at the same α.
@@ -509,7 +509,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   /** How close the applied filter comes to a real styled take of the
    *  clip's content, when one is loaded (the Worker picks the takes by
-   *  name: src/workspace/mod.rs `evaluate`): shown in the filter's job
+   *  name: src/app/workspace/mod.rs `evaluate`): shown in the filter's job
    *  row, else in the status line. */
   async function showClosure(req) {
     let msg;

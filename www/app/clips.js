@@ -19,7 +19,7 @@ function cell(row, className, text = '') {
 /** A new row for `clip` ({id, name}), in the loading state; its Remove
  *  button calls `onRemove(clipId)` (from the start: a wrong file can go
  *  before it has loaded); its content field calls `onContentChange(clipId,
- *  text)` (empty: decided by the core, src/roles.rs training_contents). */
+ *  text)` (empty: decided by the core, src/filter/roles.rs training_contents). */
 export function addClipRow(tbody, clip, onRoleChange, onRemove, onContentChange) {
   const row = document.createElement('tr');
   row.dataset.clipId = clip.id;

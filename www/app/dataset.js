@@ -5,7 +5,7 @@
 //
 // Upstream ships the clips as loose .bvh files (plain git blobs since commit
 // 3c23012, "Unzip motion data"; the first commit's data.zip is gone), so each
-// file is one GET. The constants here mirror src/dataset.rs;
+// file is one GET. The constants here mirror src/app/dataset.rs;
 // tests/dataset_names.rs fails if PAPER_CLIP_NAMES and the Rust list differ.
 
 export const DEFAULT_BASE_URL =
@@ -33,7 +33,7 @@ export const ATTRIBUTION =
   '(https://creativecommons.org/licenses/by-nc/4.0/); non-commercial use only. ' +
   'Described in Kobayashi et al., "Motion Capture Dataset for Practical Use of AI-based Motion Editing and Stylization", 2023.';
 
-// The files the paper's experiment needs (src/dataset.rs paper_clip_names):
+// The files the paper's experiment needs (src/app/dataset.rs paper_clip_names):
 // walks (neutral and six styles, two takes each), then nine test contents in
 // neutral and the six styles.
 // BEGIN paper-clip-names (checked by tests/dataset_names.rs)
@@ -118,7 +118,7 @@ export const PAPER_CLIP_NAMES = Object.freeze([
 ]);
 // END paper-clip-names
 
-// The four walks the benchmarks train one filter on (src/dataset.rs BENCH_WALKS).
+// The four walks the benchmarks train one filter on (src/app/dataset.rs BENCH_WALKS).
 export const BENCH_WALKS = Object.freeze([
   'dataset-1_walk_normal_001.bvh',
   'dataset-1_walk_normal_002.bvh',

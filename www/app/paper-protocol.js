@@ -1,7 +1,7 @@
 // The "Reproduce the paper" message kinds. They ride the Worker envelope of
 // ../protocol.js ({v, id, type, ...}, same version check) but are spelled
 // here, beside their only two users (paper.js, paper-worker.js), so the
-// core protocol list (www/protocol.js, src/protocol.rs) stays the app's.
+// core protocol list (www/protocol.js, src/app/protocol.rs) stays the app's.
 // Frames travel as transferred Float32Arrays, exports as transferred bytes.
 export const PAPER_MSG = Object.freeze({
   // main -> worker

@@ -2,7 +2,7 @@
 // applied to six test contents, shown as a 6 x 6 grid of SVG thumbnails
 // (input and output in the preview's two colours) with the style gap
 // closure where the dataset has a real styled take. The rows are shared
-// among a small pool of Workers (each runs src/paper.rs through the wasm
+// among a small pool of Workers (each runs src/app/paper.rs through the wasm
 // PaperSession); a cell opens in the main preview and exports as BVH, a
 // row's filter as JSON. Everything shown from data is set as text.
 import { MSG, message, checkEnvelope } from '../protocol.js';

@@ -1,5 +1,5 @@
 // Roles guessed over the whole clip list, not file by file. The Worker's
-// summary guesses a role from the file name alone (src/roles.rs):
+// summary guesses a role from the file name alone (src/filter/roles.rs):
 // `dataset-1_kick_normal_001.bvh` says neutral and `..._Rep1.bvh` says
 // styled "rep1". Taken alone, a dropped kick then trains as a neutral walk
 // and any oddly named file trains a filter of its own (seen in the UX pass:

@@ -3,9 +3,9 @@
 use anyhow::Context as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use stylefilter::bench::{self, BenchConfig, BenchResult};
-use stylefilter::bench_suite;
-use stylefilter::dataset::BENCH_WALKS;
+use stylefilter::app::bench::{self, BenchConfig, BenchResult};
+use stylefilter::app::bench_suite;
+use stylefilter::app::dataset::BENCH_WALKS;
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -32,7 +32,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let bytes =
         std::fs::read(&largest).with_context(|| format!("reading {}", largest.display()))?;
     let name = largest.display().to_string();
-    // The same suite the browser bench page runs (src/bench_suite.rs).
+    // The same suite the browser bench page runs (src/app/bench_suite.rs).
     let mut workloads = bench_suite::motion_suite(name.clone(), bytes.clone())?;
     match filter_workloads(&args.data)? {
         Some(filter) => workloads.extend(filter),

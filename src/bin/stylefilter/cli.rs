@@ -2,7 +2,7 @@ use crate::learning;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use stylefilter::experiment::Training;
+use stylefilter::app::experiment::Training;
 
 #[derive(Parser)]
 #[command(

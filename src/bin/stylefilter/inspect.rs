@@ -1,8 +1,8 @@
 //! `stylefilter inspect FILE...`: the file system side of `crate::inspect`.
 
 use std::path::PathBuf;
-use stylefilter::inspect::{inspect, Overrides};
-use stylefilter::metadata::{LengthUnit, UpAxis};
+use stylefilter::motion::inspect::{inspect, Overrides};
+use stylefilter::motion::metadata::{LengthUnit, UpAxis};
 
 #[derive(clap::Args)]
 pub struct InspectArgs {

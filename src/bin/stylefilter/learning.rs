@@ -5,18 +5,19 @@
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use stylefilter::evaluate::{evaluate, EvalOptions};
-use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
+use stylefilter::app::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
+use stylefilter::filter::evaluate::{evaluate, EvalOptions};
+use stylefilter::filter::roles::{guess_from_file_name, Role};
 use stylefilter::filter::{
     FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode, StyleFilter,
 };
-use stylefilter::roles::{guess_from_file_name, Role};
 // Shared with the browser's Worker, so both write the same files.
-use stylefilter::codec::{decode_link, Shared};
-use stylefilter::workspace::files::{
+use stylefilter::app::workspace::files::{
     apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clips,
 };
-use stylefilter::{bvh, Clip};
+use stylefilter::codec::{decode_link, Shared};
+use stylefilter::motion::bvh;
+use stylefilter::Clip;
 
 /// Reads and parses one BVH file; warnings go to stderr.
 pub fn read_clip(path: &Path) -> Result<Clip> {
@@ -108,7 +109,9 @@ pub fn mgpm_knob(params: &mut LearnParams) -> Result<()> {
     };
     for token in v.split(',').filter(|t| !t.is_empty()) {
         match token {
-            "raw" => params.mgpm.phase_coordinates = stylefilter::mgpm::PhaseCoordinates::Raw,
+            "raw" => {
+                params.mgpm.phase_coordinates = stylefilter::align::mgpm::PhaseCoordinates::Raw
+            }
             "whole" => params.mgpm.steady_only = false,
             other => {
                 let cycles = other
@@ -549,7 +552,7 @@ pub fn closure(
     for &alpha in alphas {
         let sel: Vec<_> = cells.iter().filter(|c| c.alpha == alpha).collect();
         let n = sel.len().max(1) as f64;
-        let mean = |f: &dyn Fn(&stylefilter::evaluate::Evaluation) -> f64| {
+        let mean = |f: &dyn Fn(&stylefilter::filter::evaluate::Evaluation) -> f64| {
             sel.iter().map(|c| f(&c.evaluation)).sum::<f64>() / n
         };
         println!(
@@ -572,7 +575,7 @@ pub fn closure(
     );
     for &alpha in alphas {
         let sel: Vec<_> = cells.iter().filter(|c| c.alpha == alpha).collect();
-        type Pick = fn(&stylefilter::evaluate::Evaluation) -> f64;
+        type Pick = fn(&stylefilter::filter::evaluate::Evaluation) -> f64;
         let measures: [(&str, Pick); 2] = [
             ("rotation", |e| e.rotation_deg.closure),
             ("position", |e| e.position.closure),

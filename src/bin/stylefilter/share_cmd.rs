@@ -5,15 +5,15 @@ use crate::learning::{read_clip, read_filter};
 use anyhow::{bail, Context, Result};
 use clap::Subcommand;
 use std::path::{Path, PathBuf};
+use stylefilter::app::experiment::{train, PAPER_ATTRIBUTES, TEST_CONTENTS};
+use stylefilter::app::workspace::files::filter_file_bytes;
 use stylefilter::codec::fidelity::{
     candidate_options, format_summary, format_table, measure, AttributeSummary,
 };
 use stylefilter::codec::qr::qr_svg;
 use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
 use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
-use stylefilter::experiment::{train, PAPER_ATTRIBUTES, TEST_CONTENTS};
 use stylefilter::filter::{FilterPredictor, LearnParams};
-use stylefilter::workspace::files::filter_file_bytes;
 
 /// The origin links are written for when none is given.
 const DEFAULT_ORIGIN: &str = "https://example.org/stylefilter/";

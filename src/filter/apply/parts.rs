@@ -16,8 +16,8 @@
 use super::{Applied, FilterError, StyleFilter};
 use crate::features::{FeatureOptions, Features};
 use crate::filter::reference::to_relative;
+use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
-use crate::skeleton::Skeleton;
 use crate::Error;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -197,7 +197,7 @@ impl Applied {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
+    use crate::app::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
     use crate::filter::{ApplyOptions, FilterPredictor, LearnParams, Preset, SpeedMode};
 
     /// The header as the page gets it: JSON text and back.
@@ -273,18 +273,18 @@ mod tests {
 
     #[test]
     fn rebuilt_from_parts_outputs_the_same_bits_on_a_dataset_walk() {
-        let Some(dir) = crate::dataset::local_data_dir() else {
+        let Some(dir) = crate::app::dataset::local_data_dir() else {
             return;
         };
         let clip = |name: &str| {
             let bytes = std::fs::read(format!("{dir}/{name}")).expect("a dataset clip");
-            crate::bvh::parse_bytes(name, &bytes).unwrap().clip
+            crate::motion::bvh::parse_bytes(name, &bytes).unwrap().clip
         };
-        let walks = crate::dataset::BENCH_WALKS
+        let walks = crate::app::dataset::BENCH_WALKS
             .iter()
             .map(|n| clip(n))
             .collect();
-        let training = crate::bench_suite::walk_training_clips(walks).unwrap();
+        let training = crate::app::bench_suite::walk_training_clips(walks).unwrap();
         // A quick fit: the parts carry whatever the filter's numbers are.
         let mut params = LearnParams::preset(Preset::Unified);
         params.gp_cycles = 3;

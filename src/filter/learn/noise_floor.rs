@@ -1,7 +1,7 @@
 //! A noise floor for the learner's regression GPs.
 
 use crate::gp::{Prior, PriorGroup};
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use serde::{Deserialize, Serialize};
 
 /// A NETLAB prior `N(ln(std_rad²), log_var)` on a GP's log noise variance

@@ -2,8 +2,8 @@
 
 use super::TrainingClip;
 use crate::features::{FeatureOptions, Features, PoseLayout};
+use crate::filter::roles::Role;
 use crate::filter::{dim_map, FilterError};
-use crate::roles::Role;
 use crate::Error;
 use nalgebra::DMatrix;
 

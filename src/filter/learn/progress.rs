@@ -41,10 +41,10 @@
 //! door gets its own shares with no parameter to pass.
 
 use super::{LearnParams, LearnProgress, LearnStage, Learner, PhaseMatcher, Regression};
+use crate::align::mgpm::{cycle_length_frames, FitProgress, FitStage, MgpmOptions, RowPlan};
 use crate::filter::learn::parts::BodyParts;
 use crate::filter::learn::prepare::ContentGroup;
 use crate::gp::{OutputCoupling, Widths};
-use crate::mgpm::{cycle_length_frames, FitProgress, FitStage, MgpmOptions, RowPlan};
 
 /// Per-cycle cost constants (module docs), nanoseconds per unit size.
 #[derive(Clone, Copy, Debug, PartialEq)]

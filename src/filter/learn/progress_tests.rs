@@ -2,9 +2,9 @@
 //! fractions, and the planned GP sizes against a trained filter.
 
 use super::*;
-use crate::demo::{demo_clip, DemoContent, DemoStyle};
+use crate::app::demo::{demo_clip, DemoContent, DemoStyle};
+use crate::filter::roles::Role;
 use crate::filter::{Preset, TrainingClip};
-use crate::roles::Role;
 
 /// The demo walks the page trains on load, `cycles` cycles each.
 fn demo_walks(cycles: usize) -> Vec<TrainingClip> {

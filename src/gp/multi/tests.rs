@@ -3,7 +3,7 @@ use super::*;
 use crate::gp::regression::tests::lcg;
 use crate::gp::regression::GpModel;
 use crate::gp::scg::Objective;
-use crate::math::Libm;
+use crate::motion::math::Libm;
 use nalgebra::DVector;
 
 /// `n × nin` inputs and `n × outputs` smooth targets with a little noise.

@@ -7,7 +7,7 @@
 //   order (R = R(c0) R(c1) R(c2)), the same convention as ours; taken as is.
 // - Position channels: three animates bone.position = OFFSET + channel value
 //   (every bone, axes without a channel stay at OFFSET). Ours *replaces* the
-//   offset component a position channel names (src/kinematics.rs: in the
+//   offset component a position channel names (src/motion/kinematics.rs: in the
 //   Bandai Namco files every joint has position channels equal to its
 //   offset, so adding would double each bone). The comparison subtracts the
 //   offset component from three's track on exactly those axes; rotations,
