@@ -128,6 +128,11 @@ pub enum Training {
     /// both ways round. Cells are named `walk-<take>` after the take
     /// judged.
     HeldOutTakes,
+    /// Each content's filter learns from that content's own neutral and
+    /// styled takes and is judged on them: not a test of carrying a style
+    /// but its ceiling, what the preset's model can reach at all once it
+    /// has seen the content (the other schemes' numbers read against it).
+    InSample,
 }
 
 /// One cell of the closure table.
@@ -170,7 +175,7 @@ pub fn closure_table(
                 &library.training_set(style, &["walk"]),
                 params.clone(),
             )?),
-            Training::LeaveOneContentOut | Training::HeldOutTakes => None,
+            Training::LeaveOneContentOut | Training::HeldOutTakes | Training::InSample => None,
         };
         if let Some(f) = &walks_filter {
             on_filter(attribute, "walk", f);
@@ -187,6 +192,11 @@ pub fn closure_table(
             }
             let filter = match &walks_filter {
                 Some(f) => f.clone(),
+                None if training == Training::InSample => {
+                    let f = train(&library.training_set(style, &[content]), params.clone())?;
+                    on_filter(attribute, content, &f);
+                    f
+                }
                 None => {
                     let others: Vec<String> = library
                         .contents_with(style)

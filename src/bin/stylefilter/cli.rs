@@ -106,8 +106,10 @@ enum Command {
         #[arg(long, default_value = "carry")]
         preset: String,
         /// walks (the paper: each attribute's walks in, every other content
-        /// out), loco (leave one content out) or takes (walk take 001 in,
-        /// take 002 out, and the reverse).
+        /// out), loco (leave one content out), takes (walk take 001 in,
+        /// take 002 out, and the reverse) or self (each content's own
+        /// takes in: the most the preset reaches when it has seen the
+        /// content, a ceiling for the others).
         #[arg(long, default_value = "walks")]
         training: String,
         #[arg(long, value_delimiter = ',', default_value = "1,1.5")]
@@ -200,7 +202,8 @@ pub fn main() -> ExitCode {
                 "walks" => Training::Walks,
                 "loco" => Training::LeaveOneContentOut,
                 "takes" => Training::HeldOutTakes,
-                other => anyhow::bail!("unknown training {other:?} (walks, loco, takes)"),
+                "self" => Training::InSample,
+                other => anyhow::bail!("unknown training {other:?} (walks, loco, takes, self)"),
             };
             learning::closure(&data, p, training, &alpha, json)
         }),
