@@ -81,6 +81,7 @@ fn main() {
             let options = ApplyOptions {
                 alpha: 0.7,
                 speed: SpeedMode::Keep,
+                ..Default::default()
             };
             for _ in 0..count {
                 if what == "prepare" {

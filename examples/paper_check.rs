@@ -51,6 +51,7 @@ fn output(filter: &StyleFilter, clip: &Clip) -> Clip {
             a.output(&ApplyOptions {
                 alpha: 1.0,
                 speed: SpeedMode::Keep,
+                ..Default::default()
             })
         })
         .expect("apply")

@@ -361,6 +361,7 @@ pub fn filter_workloads(
     let options = ApplyOptions {
         alpha: 0.7,
         speed: SpeedMode::Keep,
+        ..Default::default()
     };
     let alpha = alpha_workload(applied.clone(), input.clone(), options);
     Ok(vec![

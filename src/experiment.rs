@@ -230,6 +230,7 @@ fn judge(
         let output = prepared.output(&ApplyOptions {
             alpha,
             speed: SpeedMode::Keep,
+            ..Default::default()
         })?;
         cells.push(Cell {
             attribute: attribute.to_string(),

@@ -189,6 +189,7 @@ pub fn grid_cell(
         &ApplyOptions {
             alpha: 1.0,
             speed: SpeedMode::Keep,
+            ..Default::default()
         },
     )?;
     let styled: Vec<Clip> = library.find(content, style).into_iter().cloned().collect();

@@ -288,6 +288,7 @@ fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
     let options = ApplyOptions {
         alpha: 1.0,
         speed: SpeedMode::Keep,
+        ..Default::default()
     };
     let out = |f: &stylefilter::filter::StyleFilter| {
         FilterPredictor::new(f)

@@ -134,6 +134,7 @@ fn gaps_between(
     let apply = ApplyOptions {
         alpha: a.default_alpha,
         speed: SpeedMode::Keep,
+        ..Default::default()
     };
     clips
         .iter()

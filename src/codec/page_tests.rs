@@ -23,6 +23,7 @@ fn apply(filter: &StyleFilter, clip: &Clip) -> Result<Clip, Error> {
         &ApplyOptions {
             alpha: 1.0,
             speed: SpeedMode::Keep,
+            ..Default::default()
         },
     )
 }

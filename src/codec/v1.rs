@@ -471,6 +471,7 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
         model,
         step_ratio,
         default_alpha,
+        default_strengths: None,
         provenance: Provenance {
             preset,
             clips,

@@ -4,6 +4,7 @@
 use super::model::ModelPredictor;
 use super::output::{filter_slots, FilterSlot};
 use super::reference::from_relative;
+use super::shaping::{joint_regions, BodyRegion, Shaping};
 use super::{FilterError, StyleFilter};
 use crate::features::{unwrap_poses, Features, InversePlan};
 use crate::math::Libm;
@@ -12,6 +13,7 @@ use crate::Error;
 use serde::{Deserialize, Serialize};
 
 mod parts;
+mod shaped;
 pub use parts::{AppliedParts, OutputSpec, PartsHeader};
 
 /// How the output's speed follows the step-size ratio `r`. The timing
@@ -37,10 +39,26 @@ pub struct ApplyOptions {
     /// Strength: 0 leaves the input, 1 the full translation, >1 exaggerates.
     pub alpha: f64,
     pub speed: SpeedMode,
+    /// Posture/dynamics and body-part strengths, foot contacts
+    /// (`filter::shaping`); the default is the plain filter.
+    #[serde(default)]
+    pub shaping: Shaping,
+}
+
+impl Default for ApplyOptions {
+    /// The full filter at its paper timing, unshaped.
+    fn default() -> Self {
+        ApplyOptions {
+            alpha: 1.0,
+            speed: SpeedMode::FrameTime,
+            shaping: Shaping::default(),
+        }
+    }
 }
 
 impl ApplyOptions {
     fn check(&self) -> Result<(), FilterError> {
+        self.shaping.check()?;
         if !(self.alpha.is_finite() && (-10.0..=10.0).contains(&self.alpha)) {
             return Err(FilterError::Param {
                 name: "alpha",
@@ -114,6 +132,15 @@ pub struct Applied {
     pub(super) plan: InversePlan,
     /// Per filter slot, where it goes and its reference rotation.
     pub(super) slots: Vec<FilterSlot>,
+    /// `filter.dim()`: the deltas' mean over the clip, the posture part of
+    /// the split `δ = δ̄ + (δ − δ̄)` (`filter::shaping`).
+    pub(super) posture_deltas: Vec<f64>,
+    /// Per filter slot, the body part its joint belongs to.
+    pub(super) slot_regions: Vec<BodyRegion>,
+    /// Per joint of the clip's skeleton, its body part.
+    joint_regions: Vec<BodyRegion>,
+    /// The input's foot contacts, found once (`filter::leg_ik`).
+    feet: super::leg_ik::FootPlan,
 }
 
 impl Applied {
@@ -130,6 +157,37 @@ impl Applied {
         let slots = filter_slots(&dim_map, &spec.reference_rotations);
         let changing: Vec<usize> = slots.iter().map(|s| s.clip_slot).collect();
         let plan = features.inverse_plan(clip, &changing)?;
+        let filter_dim = dim_map.len();
+        let frames = if filter_dim == 0 {
+            0
+        } else {
+            deltas.len() / filter_dim
+        };
+        // Summed per dimension in frame order, then divided once: the mean
+        // is the same on every target.
+        let mut posture_deltas = vec![0.0; filter_dim];
+        for row in deltas.chunks_exact(filter_dim.max(1)) {
+            for (m, d) in posture_deltas.iter_mut().zip(row) {
+                *m += d;
+            }
+        }
+        posture_deltas
+            .iter_mut()
+            .for_each(|m| *m /= frames.max(1) as f64);
+        let joint_regions = joint_regions(&clip.skeleton);
+        let layout = &features.layout;
+        let tilt = usize::from(layout.include_root_tilt);
+        let slot_regions = slots
+            .iter()
+            .map(|s| {
+                let joint = match s.clip_slot.checked_sub(tilt) {
+                    Some(j) => layout.joints[j],
+                    None => layout.motion_root,
+                };
+                joint_regions[joint]
+            })
+            .collect();
+        let feet = super::leg_ik::FootPlan::new(clip, layout, &features.up_axis);
         Ok(Applied {
             features,
             template: clip.clone(),
@@ -140,6 +198,10 @@ impl Applied {
             step_ratio: spec.step_ratio,
             plan,
             slots,
+            posture_deltas,
+            slot_regions,
+            joint_regions,
+            feet,
         })
     }
 
@@ -225,7 +287,8 @@ impl Applied {
     /// on the way.
     pub fn output_into(&self, options: &ApplyOptions, values: &mut Vec<f64>) -> Result<f64, Error> {
         options.check()?;
-        self.output_values_into(options.alpha, values)?;
+        self.shaped_values_into(options.alpha, &options.shaping, values)?;
+        self.finish_shaping(&options.shaping, values);
         let frame_time_secs = self.features.frame_time_secs;
         let speed = self.speed_factor(options.alpha);
         match options.speed {

@@ -30,7 +30,7 @@ mod prepare;
 mod progress;
 
 pub use noise_floor::NoiseFloor;
-pub use parts::BodyParts;
+pub use parts::{part_of, BodyParts, Part};
 use prepare::{prepare_groups, ContentGroup};
 pub use progress::{WorkPlan, WorkUnit};
 
@@ -657,6 +657,7 @@ impl Learner {
             },
             step_ratio: step_a / step_b,
             default_alpha: self.params.default_alpha,
+            default_strengths: None,
             provenance: self.provenance,
         })
     }

@@ -13,10 +13,13 @@
 
 pub mod apply;
 pub mod carry;
+pub mod contacts;
 pub mod learn;
+pub mod leg_ik;
 mod model;
 mod output;
 pub mod reference;
+pub mod shaping;
 
 pub use apply::{
     Applied, AppliedParts, ApplyOptions, FilterPredictor, OutputSpec, PartsHeader, SpeedMode,
@@ -26,6 +29,7 @@ pub use learn::{
     WorkPlan, WorkUnit,
 };
 pub use model::{FilterModel, ModelPart};
+pub use shaping::{BodyRegion, ContactMode, PartStrengths, Shaping, Strengths};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -56,6 +60,11 @@ pub struct StyleFilter {
     /// `mean_A Δθ / mean_B Δθ`: below 1 the styled motion is slower.
     pub step_ratio: f64,
     pub default_alpha: f64,
+    /// Posture and dynamics strengths an apply without its own uses
+    /// (`filter::shaping`); absent (every file written before them, and
+    /// any written without them, byte for byte) means 1 and 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_strengths: Option<Strengths>,
     pub provenance: Provenance,
 }
 

@@ -17,6 +17,7 @@
 
 use super::apply::Applied;
 use crate::features::{FeatureError, InversePlan};
+use crate::filter::shaping::Shaping;
 use crate::rotation::exp_from_parts;
 use crate::trig::{atan2_slice, sin_cos_slice};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -66,6 +67,21 @@ impl Applied {
         alpha: f64,
         values: &mut Vec<f64>,
     ) -> Result<(), FeatureError> {
+        self.shaped_values_into(alpha, &Shaping::default(), values)
+    }
+
+    /// [`Applied::output_values_into`] with the posture, dynamics and part
+    /// strengths of `shaping` (`filter::shaping`): each filtered dimension
+    /// is `q_in + α w_part (s_p δ̄ + s_d (δ − δ̄))`, the same f64 operations
+    /// as the plain output where every strength is 1. Slots of a part at
+    /// strength 0 are not written (the base keeps the input's channels
+    /// there); contacts are not applied here (see `Applied::output_into`).
+    pub(super) fn shaped_values_into(
+        &self,
+        alpha: f64,
+        shaping: &Shaping,
+        values: &mut Vec<f64>,
+    ) -> Result<(), FeatureError> {
         let plan: &InversePlan = &self.plan;
         let width = plan.width();
         values.clear();
@@ -85,6 +101,13 @@ impl Applied {
         let mut ys = vec![0.0; 3 * chunk * n];
         let (mut xs, mut angles) = (ys.clone(), ys.clone());
         let mut closed = vec![false; chunk * n];
+        let strengths = shaping.strengths;
+        let weights: Vec<f64> = self
+            .slot_regions
+            .iter()
+            .map(|&r| shaping.parts.get(r))
+            .collect();
+        let posture = &self.posture_deltas;
         let rows = values
             .chunks_mut(chunk * width)
             .zip(self.inputs.chunks(chunk * filter_dim))
@@ -99,10 +122,13 @@ impl Applied {
                 .enumerate()
             {
                 let d = 3 * k;
+                let (w, p) = (weights[k % n], 3 * (k % n));
+                // `w · shaped` is `δ` itself at strengths 1 (`Strengths::shaped`).
+                let e = |a: usize| w * strengths.shaped(delta[d + a], posture[p + a]);
                 *v = Vector3::new(
-                    q_in[d] + alpha * delta[d],
-                    q_in[d + 1] + alpha * delta[d + 1],
-                    q_in[d + 2] + alpha * delta[d + 2],
+                    q_in[d] + alpha * e(0),
+                    q_in[d + 1] + alpha * e(1),
+                    q_in[d + 2] + alpha * e(2),
                 );
                 if let Some(a) = v.iter().position(|x| !x.is_finite()) {
                     return Err(FeatureError::NonFinitePose {
@@ -117,6 +143,11 @@ impl Applied {
             for (f, row) in rows.chunks_exact_mut(width).enumerate() {
                 for (s, slot) in self.slots.iter().enumerate() {
                     let k = f * n + s;
+                    if weights[s] == 0.0 {
+                        // A masked part: the base's (the input's) channels stay.
+                        closed[k] = false;
+                        continue;
+                    }
                     // exp_to_quaternion_fast, its sin/cos from the pass above.
                     let q = exp_from_parts(&vs[k], norms[k], sines[k], cosines[k]);
                     let q = match &slot.reference {

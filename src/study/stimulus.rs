@@ -124,6 +124,7 @@ pub fn filtered_clip_with(
         &ApplyOptions {
             alpha,
             speed: SpeedMode::FrameTime,
+            ..Default::default()
         },
     )
 }

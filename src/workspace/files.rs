@@ -67,6 +67,12 @@ pub fn apply_options(filter: &StyleFilter, alpha: Option<f64>, speed: SpeedMode)
     ApplyOptions {
         alpha: alpha.unwrap_or(filter.default_alpha),
         speed,
+        // The filter's stored posture/dynamics defaults; parts and
+        // contacts are the caller's (the page's α path keeps them plain).
+        shaping: crate::filter::Shaping {
+            strengths: filter.default_strengths.unwrap_or_default(),
+            ..Default::default()
+        },
     }
 }
 

@@ -66,6 +66,7 @@ impl LocalOutput {
         let options = ApplyOptions {
             alpha: alpha.unwrap_or(self.default_alpha),
             speed,
+            ..Default::default()
         };
         // Into the spare buffer, swapped in on success, so a failed move
         // leaves the last good output (f64 and f32) as it was.

@@ -116,6 +116,7 @@ fn the_frozen_v1_vector_decodes_to_its_filter_and_applies() {
                 &stylefilter::filter::ApplyOptions {
                     alpha,
                     speed: stylefilter::filter::SpeedMode::Keep,
+                    ..Default::default()
                 },
             )
             .expect("the v1 vector's filter applies to a Hips/Spine/Head clip")

@@ -159,6 +159,7 @@ fn carry_output_on_a_run_barely_moves_when_the_training_walks_move_by_1e_4_degre
     let options = ApplyOptions {
         alpha: 1.0,
         speed: SpeedMode::Keep,
+        ..Default::default()
     };
     let out = |clips: &[Clip]| {
         let filter = train(&walk_set(clips));

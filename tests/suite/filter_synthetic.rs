@@ -231,6 +231,7 @@ fn keep(alpha: f64) -> ApplyOptions {
     ApplyOptions {
         alpha,
         speed: SpeedMode::Keep,
+        ..Default::default()
     }
 }
 
@@ -378,7 +379,13 @@ fn alpha_zero_returns_the_input_and_poses_are_linear_in_alpha() {
     // α 0 every speed mode keeps the input's frame time and frame count.
     assert!((filter.step_ratio - 1.0).abs() > 1e-3, "the filter retimes");
     for speed in [SpeedMode::FrameTime, SpeedMode::Resample, SpeedMode::Keep] {
-        let still = applied.output(&ApplyOptions { alpha: 0.0, speed }).unwrap();
+        let still = applied
+            .output(&ApplyOptions {
+                alpha: 0.0,
+                speed,
+                ..Default::default()
+            })
+            .unwrap();
         assert_eq!(still.frame_time_secs, input.frame_time_secs, "{speed:?}");
         assert_eq!(still.values, out.values, "{speed:?}");
     }
@@ -387,6 +394,7 @@ fn alpha_zero_returns_the_input_and_poses_are_linear_in_alpha() {
             .output(&ApplyOptions {
                 alpha,
                 speed: SpeedMode::FrameTime,
+                ..Default::default()
             })
             .unwrap();
         let want = input.frame_time_secs / filter.step_ratio.powf(alpha);
@@ -422,6 +430,7 @@ fn frame_time_speed_mode_divides_frame_time_by_the_step_ratio() {
             &ApplyOptions {
                 alpha: 1.0,
                 speed: SpeedMode::FrameTime,
+                ..Default::default()
             },
         )
         .unwrap();

@@ -53,6 +53,7 @@ fn output(filter: &StyleFilter, clip: &Clip) -> Clip {
             a.output(&ApplyOptions {
                 alpha: 1.0,
                 speed: SpeedMode::Keep,
+                ..Default::default()
             })
         })
         .unwrap_or_else(|e| panic!("{}: {e}", clip.name))

@@ -226,7 +226,11 @@ mod tests {
         let (mut a, mut b) = (Vec::new(), Vec::new());
         for speed in [SpeedMode::FrameTime, SpeedMode::Resample, SpeedMode::Keep] {
             for alpha in [0.0, 0.35, 1.0, 2.0, -1.5] {
-                let options = ApplyOptions { alpha, speed };
+                let options = ApplyOptions {
+                    alpha,
+                    speed,
+                    ..Default::default()
+                };
                 let ta = applied.output_into(&options, &mut a).unwrap();
                 let tb = rebuilt.output_into(&options, &mut b).unwrap();
                 assert_eq!(

@@ -46,6 +46,7 @@ fn assert_planned_equals_pose_route(filter: &StyleFilter, clip: &Clip, what: &st
         let options = ApplyOptions {
             alpha,
             speed: SpeedMode::Keep,
+            ..Default::default()
         };
         let planned = applied.output(&options).unwrap();
         let by_poses = applied.output_by_poses(alpha).unwrap();
@@ -141,7 +142,11 @@ fn output_values_reuse_the_buffer_and_match_output_and_its_retiming() {
     );
     for speed in [SpeedMode::Keep, SpeedMode::FrameTime] {
         let out = applied
-            .output(&ApplyOptions { alpha: 1.25, speed })
+            .output(&ApplyOptions {
+                alpha: 1.25,
+                speed,
+                ..Default::default()
+            })
             .unwrap();
         assert_eq!(
             out.values, values,
@@ -152,6 +157,7 @@ fn output_values_reuse_the_buffer_and_match_output_and_its_retiming() {
         .output(&ApplyOptions {
             alpha: 1.25,
             speed: SpeedMode::FrameTime,
+            ..Default::default()
         })
         .unwrap()
         .frame_time_secs;
