@@ -92,8 +92,10 @@ pub fn solve_two_bone(
     let d = wanted.clamp((l1 - l2).abs(), l1 + l2);
     let interior = |cos: f64| cos.clamp(-1.0, 1.0).acos_libm();
     let wanted_angle = interior((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2));
-    let current_angle = interior(u.dot(&v) / (l1 * l2));
     let normal = u.cross(&v);
+    // By atan2, not acos: near a straight knee acos of the cosine loses
+    // half its digits (1e-8 rad, a micrometre at the ankle).
+    let current_angle = normal.norm().atan2_libm(u.dot(&v));
     // Rotating `v` about `u × v` by a positive angle moves it away from
     // `u`: it opens the knee.
     let axis = if normal.norm() > 1e-9 * l1 * l2 {
@@ -107,11 +109,20 @@ pub fn solve_two_bone(
     let hip = if from.norm() <= 1e-12 * (l1 + l2) || to.norm() <= 1e-12 * (l1 + l2) {
         UnitQuaternion::identity()
     } else {
-        UnitQuaternion::rotation_between(&from, &to)
+        // The angle by atan2 (nalgebra's `rotation_between` takes the acos
+        // of the dot product, which loses half its digits at the small
+        // angles a nearly solved leg turns by: a micrometre at the ankle).
+        let across = from.cross(&to);
+        let angle = across.norm().atan2_libm(from.dot(&to));
+        match Unit::try_new(across, 1e-15 * from.norm() * to.norm()) {
+            Some(axis) => UnitQuaternion::from_axis_angle(&axis, angle),
+            None if from.dot(&to) > 0.0 => UnitQuaternion::identity(),
             // Exactly opposite: half a turn about any axis across `from`.
-            .unwrap_or_else(|| {
-                UnitQuaternion::from_axis_angle(&perpendicular(&from, &axis), std::f64::consts::PI)
-            })
+            None => UnitQuaternion::from_axis_angle(
+                &perpendicular(&from, &axis),
+                std::f64::consts::PI,
+            ),
+        }
     };
     TwoBoneTurn { knee, hip }
 }

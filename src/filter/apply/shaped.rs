@@ -68,3 +68,7 @@ impl Applied {
         &self.feet
     }
 }
+
+#[cfg(test)]
+#[path = "shaped_tests.rs"]
+mod tests;
