@@ -118,10 +118,9 @@ pub fn solve_two_bone(
             Some(axis) => UnitQuaternion::from_axis_angle(&axis, angle),
             None if from.dot(&to) > 0.0 => UnitQuaternion::identity(),
             // Exactly opposite: half a turn about any axis across `from`.
-            None => UnitQuaternion::from_axis_angle(
-                &perpendicular(&from, &axis),
-                std::f64::consts::PI,
-            ),
+            None => {
+                UnitQuaternion::from_axis_angle(&perpendicular(&from, &axis), std::f64::consts::PI)
+            }
         }
     };
     TwoBoneTurn { knee, hip }
@@ -155,9 +154,14 @@ struct PlannedLeg {
     chain: LegChain,
     /// Pose slots (for [`InversePlan::write_slot`]) of hip, knee, ankle.
     slots: [usize; 3],
-    /// Per frame, how far the ankle goes to the input's (0 leaves the
+    /// Per frame, how far the ankle goes to its target (0 leaves the
     /// filtered frame, 1 pins it).
     weights: Vec<f64>,
+    /// The foot's contacts: frame ranges and the middle frame of each.
+    contacts: Vec<std::ops::Range<usize>>,
+    /// Per frame with a weight, the contact its target comes from (the
+    /// nearest).
+    nearest_contact: Vec<usize>,
     /// Per frame, the input's `world_from_ankle`.
     input_ankles: Vec<Isometry3<f64>>,
     /// Per frame, the input's knee bending axis (world; may be zero).
@@ -168,6 +172,35 @@ struct PlannedLeg {
 #[derive(Clone, Debug, Default)]
 pub struct FootPlan {
     legs: Vec<PlannedLeg>,
+    up_axis: Vector3<f64>,
+}
+
+/// Where a kept contact's foot stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FootPlacement {
+    /// Exactly where the input's foot was, frame by frame.
+    Input,
+    /// The input's foot motion over the contact, turned about the up axis
+    /// and shifted along the ground onto the filtered foot at the
+    /// contact's middle: no more slide than the input's, in the filter's
+    /// stride and toe-out.
+    Filtered,
+}
+
+/// The turn about `up` and the horizontal shift taking `input` (a foot's
+/// `world_from_ankle`) onto `filtered` in the ground plane: heights and
+/// the foot's tilt stay the input's.
+fn ground_move(
+    input: &Isometry3<f64>,
+    filtered: &Isometry3<f64>,
+    up: &Unit<Vector3<f64>>,
+) -> Isometry3<f64> {
+    let turn = filtered.rotation * input.rotation.inverse();
+    let yaw_rad = 2.0 * turn.imag().dot(up).atan2_libm(turn.w);
+    let yaw = UnitQuaternion::from_axis_angle(up, yaw_rad);
+    let shift = filtered.translation.vector - yaw * input.translation.vector;
+    let shift = shift - up.into_inner() * shift.dot(up);
+    Isometry3::from_parts(shift.into(), yaw)
 }
 
 /// Smoothstep blend weights: 1 on contact frames, easing to 0 over
@@ -239,10 +272,23 @@ impl FootPlan {
                 let slots = [slot(chain.hip)?, slot(chain.knee)?, slot(chain.ankle)?];
                 let contact: Vec<bool> = (0..frames).map(|f| foot.foot_in_contact(f)).collect();
                 let at = |f: usize, j: usize| positions[f * joints + j];
+                let contacts = foot.intervals();
+                let nearest_contact = (0..frames)
+                    .map(|f| {
+                        let gap = |r: &std::ops::Range<usize>| {
+                            r.start.saturating_sub(f).max(f.saturating_sub(r.end - 1))
+                        };
+                        (0..contacts.len())
+                            .min_by_key(|&k| gap(&contacts[k]))
+                            .unwrap_or(0)
+                    })
+                    .collect();
                 Some(PlannedLeg {
                     chain,
                     slots,
                     weights: blend_weights(&contact, blend_frames),
+                    contacts,
+                    nearest_contact,
                     input_ankles: (0..frames)
                         .map(|f| worlds[f * joints + chain.ankle])
                         .collect(),
@@ -255,7 +301,10 @@ impl FootPlan {
                 })
             })
             .collect();
-        FootPlan { legs }
+        FootPlan {
+            legs,
+            up_axis: *up_axis,
+        }
     }
 
     /// Legs with contacts (their joint indices), for reports and tests.
@@ -272,14 +321,36 @@ impl FootPlan {
         skeleton: &Skeleton,
         plan: &InversePlan,
         values: &mut [f64],
+        placement: FootPlacement,
         skip_leg: impl Fn(&LegChain) -> bool,
     ) {
         let width = plan.width();
         if width == 0 {
             return;
         }
+        let up = Unit::new_normalize(self.up_axis);
         for leg in self.legs.iter().filter(|l| !skip_leg(&l.chain)) {
             let c = leg.chain;
+            // Per contact, the rigid move (a turn about the up axis and a
+            // horizontal shift) from the input's foot to the filtered one
+            // at the contact's middle frame: the input's foot motion, moved
+            // there, is the target, so the foot slides exactly as much as
+            // the input's did while standing where the filter put it.
+            let moves: Vec<Isometry3<f64>> = leg
+                .contacts
+                .iter()
+                .map(|r| {
+                    let f = (r.start + r.end) / 2;
+                    let row = values.get(f * width..(f + 1) * width);
+                    match (placement, row) {
+                        (FootPlacement::Filtered, Some(row)) => {
+                            let filtered = world_from_joint(skeleton, row, c.ankle);
+                            ground_move(&leg.input_ankles[f], &filtered, &up)
+                        }
+                        _ => Isometry3::identity(),
+                    }
+                })
+                .collect();
             for (f, row) in values.chunks_exact_mut(width).enumerate() {
                 let Some(&w) = leg.weights.get(f) else {
                     break;
@@ -297,7 +368,10 @@ impl FootPlan {
                 let world_from_hip = world_from_hip_parent * hip_local;
                 let world_from_knee = world_from_hip * knee_local;
                 let world_from_ankle = world_from_knee * ankle_local;
-                let input = &leg.input_ankles[f];
+                let input = &match moves.get(leg.nearest_contact[f]) {
+                    Some(m) => m * leg.input_ankles[f],
+                    None => leg.input_ankles[f],
+                };
                 let filtered_at = Point3::from(world_from_ankle.translation.vector);
                 let input_at = Point3::from(input.translation.vector);
                 let (target_at, target_rotation) = if w == 1.0 {

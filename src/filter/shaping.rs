@@ -244,19 +244,26 @@ pub enum ContactMode {
     /// caller written before contacts gets the same output).
     #[default]
     Off,
-    /// Pin each foot where the input's foot was during its contacts, by a
-    /// two-bone leg IK blended in and out around each contact.
+    /// Keep each contact: the foot moves as the input's did while it
+    /// stood (so it slides no more than the input's), placed where the
+    /// filter puts it at the contact's middle (a turn about the up axis
+    /// and a shift along the ground: the filter's stride and toe-out), by
+    /// a two-bone leg IK blended in and out around each contact.
     Keep,
+    /// Pin each foot exactly where the input's foot was during its
+    /// contacts (the input's stride), by the same IK.
+    Input,
 }
 
 impl ContactMode {
     pub fn parse(text: &str) -> Result<ContactMode, FilterError> {
         match text.trim().to_ascii_lowercase().as_str() {
             "keep" | "on" => Ok(ContactMode::Keep),
+            "input" => Ok(ContactMode::Input),
             "off" => Ok(ContactMode::Off),
             other => Err(FilterError::Param {
                 name: "contacts",
-                reason: format!("{other:?} is not keep or off"),
+                reason: format!("{other:?} is not keep, input or off"),
             }),
         }
     }

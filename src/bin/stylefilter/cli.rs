@@ -68,6 +68,8 @@ enum Command {
         /// frametime (the paper), resample (keep the fps) or keep.
         #[arg(long, default_value = "frametime")]
         speed: String,
+        #[command(flatten)]
+        shaping: crate::shaping_args::ShapingArgs,
     },
     /// Style gap closure of a filtered clip against real styled takes.
     Evaluate {
@@ -82,6 +84,9 @@ enum Command {
         filter: Option<PathBuf>,
         #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,1.5,2")]
         alpha: Vec<f64>,
+        /// With --filter: the shaping each output is made with.
+        #[command(flatten)]
+        shaping: crate::shaping_args::ShapingArgs,
         #[arg(long, num_args = 1.., required = true)]
         styled: Vec<PathBuf>,
         /// Align the shorter clip to a stretch of the longer (cyclic clips).
@@ -167,13 +172,15 @@ pub fn main() -> ExitCode {
             output,
             alpha,
             speed,
+            shaping,
         } => learning::parse_speed(&speed)
-            .and_then(|s| learning::apply(&filter, &input, &output, alpha, s)),
+            .and_then(|s| learning::apply(&filter, &input, &output, alpha, s, &shaping)),
         Command::Evaluate {
             input,
             filtered,
             filter,
             alpha,
+            shaping,
             styled,
             subsequence,
             json,
@@ -181,9 +188,15 @@ pub fn main() -> ExitCode {
             (Some(filtered), _) => {
                 learning::evaluate_files(&input, &filtered, &styled, subsequence, json)
             }
-            (None, Some(filter)) => {
-                learning::evaluate_alphas(&input, &filter, &alpha, &styled, subsequence, json)
-            }
+            (None, Some(filter)) => learning::evaluate_alphas(
+                &input,
+                &filter,
+                &alpha,
+                &shaping,
+                &styled,
+                subsequence,
+                json,
+            ),
             (None, None) => unreachable!("clap requires --filtered or --filter"),
         },
         Command::Table { data, preset } => {

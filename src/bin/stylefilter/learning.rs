@@ -2,13 +2,16 @@
 //! pipeline from the command line. File reading and timing live here; the
 //! work is the core's.
 
+use crate::shaping_args::{print_skate, ShapingArgs};
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use stylefilter::evaluate::{evaluate, EvalOptions};
 use stylefilter::experiment::{closure_table, Library, Training, PAPER_ATTRIBUTES};
+use stylefilter::filter::contacts::foot_skate;
 use stylefilter::filter::{
-    FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode, StyleFilter,
+    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode,
+    StyleFilter,
 };
 use stylefilter::roles::{guess_from_file_name, Role};
 // Shared with the browser's Worker, so both write the same files.
@@ -333,10 +336,14 @@ pub fn apply(
     output: &Path,
     alpha: Option<f64>,
     speed: SpeedMode,
+    shaping: &ShapingArgs,
 ) -> Result<()> {
     let filter = read_filter(filter)?;
     let clip = read_clip(input)?;
-    let options = apply_options(&filter, alpha, speed);
+    let options = ApplyOptions {
+        shaping: shaping.resolve(&filter)?,
+        ..apply_options(&filter, alpha, speed)
+    };
     let applied = FilterPredictor::new(&filter)?.prepare(&clip)?;
     std::fs::write(output, filtered_bvh(&applied, &options)?)
         .with_context(|| format!("writing {}", output.display()))?;
@@ -357,17 +364,17 @@ pub fn evaluate_files(
         .iter()
         .map(|s| read_clip(s))
         .collect::<Result<Vec<_>>>()?;
-    let e = evaluate(
-        &p,
-        &f,
-        &s,
-        &EvalOptions {
-            subsequence,
-            ..EvalOptions::default()
-        },
-    )?;
+    let options = EvalOptions {
+        subsequence,
+        ..EvalOptions::default()
+    };
+    let e = evaluate(&p, &f, &s, &options)?;
+    let skate = foot_skate(&p, &f, &options.up_axis.into())?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&e)?);
+        // The evaluation's fields, and the skate beside them.
+        let mut value = serde_json::to_value(&e)?;
+        value["skate"] = serde_json::to_value(skate)?;
+        println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         for (name, gap) in [
             ("rotation (deg)", e.rotation_deg),
@@ -380,6 +387,7 @@ pub fn evaluate_files(
                 gap.input_to_styled, gap.filtered_to_styled, gap.closure
             );
         }
+        print_skate(&skate);
     }
     Ok(())
 }
@@ -392,6 +400,7 @@ pub fn evaluate_alphas(
     input: &Path,
     filter: &Path,
     alphas: &[f64],
+    shaping: &ShapingArgs,
     styled: &[PathBuf],
     subsequence: bool,
     json: bool,
@@ -407,33 +416,49 @@ pub fn evaluate_alphas(
         up_axis: filter.up_axis,
         subsequence,
     };
+    let shaping = shaping.resolve(&filter)?;
     let mut rows = Vec::new();
     for &alpha in alphas {
-        let out = applied.output(&apply_options(&filter, Some(alpha), SpeedMode::Keep))?;
-        rows.push((alpha, evaluate(&p, &out, &s, &options)?));
+        let out = applied.output(&ApplyOptions {
+            shaping,
+            ..apply_options(&filter, Some(alpha), SpeedMode::Keep)
+        })?;
+        let skate = foot_skate(&p, &out, &options.up_axis.into())?;
+        rows.push((alpha, evaluate(&p, &out, &s, &options)?, skate));
     }
     if json {
         let cells: Vec<_> = rows
             .iter()
-            .map(|(alpha, e)| serde_json::json!({ "alpha": alpha, "evaluation": e }))
+            .map(|(alpha, e, skate)| {
+                serde_json::json!({ "alpha": alpha, "evaluation": e, "skate": skate })
+            })
             .collect();
         println!("{}", serde_json::to_string_pretty(&cells)?);
         return Ok(());
     }
     println!(
-        "{:>6} {:>9} {:>9} {:>9} {:>9}",
-        "alpha", "rotation", "position", "posture", "dynamics"
+        "{:>6} {:>9} {:>9} {:>9} {:>9} {:>11} {:>11} {:>9}",
+        "alpha", "rotation", "position", "posture", "dynamics", "skate in", "skate out", "cm/frame"
     );
-    for (alpha, e) in &rows {
+    // Skate per unit of root travel (`-` where the root stays put), and
+    // the output's slide per contact frame.
+    let ratio = |s: &stylefilter::filter::contacts::Skate| {
+        s.per_root_travel
+            .map_or("-".to_string(), |r| format!("{r:.4}"))
+    };
+    for (alpha, e, skate) in &rows {
         println!(
-            "{alpha:>6.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3}",
+            "{alpha:>6.2} {:>+9.3} {:>+9.3} {:>+9.3} {:>+9.3} {:>11} {:>11} {:>9.4}",
             e.rotation_deg.closure,
             e.position.closure,
             e.posture_deg.closure,
-            e.dynamics_deg.closure
+            e.dynamics_deg.closure,
+            ratio(&skate.input),
+            ratio(&skate.output),
+            skate.output.slide_per_frame
         );
     }
-    if let Some((alpha, e)) = rows.iter().max_by(|a, b| {
+    if let Some((alpha, e, _)) = rows.iter().max_by(|a, b| {
         a.1.rotation_deg
             .closure
             .total_cmp(&b.1.rotation_deg.closure)

@@ -12,6 +12,8 @@ mod inspect;
 #[cfg(not(target_arch = "wasm32"))]
 mod learning;
 #[cfg(not(target_arch = "wasm32"))]
+mod shaping_args;
+#[cfg(not(target_arch = "wasm32"))]
 mod share_cmd;
 #[cfg(not(target_arch = "wasm32"))]
 mod study_cmd;

@@ -5,7 +5,7 @@
 //! two-bone IK on the few frames around each contact.
 
 use super::Applied;
-use crate::filter::leg_ik::FootPlan;
+use crate::filter::leg_ik::{FootPlacement, FootPlan};
 use crate::filter::shaping::{ContactMode, Shaping};
 
 impl Applied {
@@ -16,13 +16,21 @@ impl Applied {
         if shaping.parts.any_masked() {
             self.restore_masked(shaping, values);
         }
-        if shaping.contacts == ContactMode::Keep {
-            // A masked leg keeps the input's channels bit for bit, contact
-            // or not.
-            let legs_masked = shaping.parts.legs == 0.0;
-            self.feet
-                .pin(&self.template.skeleton, &self.plan, values, |_| legs_masked);
-        }
+        let placement = match shaping.contacts {
+            ContactMode::Off => return,
+            ContactMode::Keep => FootPlacement::Filtered,
+            ContactMode::Input => FootPlacement::Input,
+        };
+        // A masked leg keeps the input's channels bit for bit, contact or
+        // not.
+        let legs_masked = shaping.parts.legs == 0.0;
+        self.feet.pin(
+            &self.template.skeleton,
+            &self.plan,
+            values,
+            placement,
+            |_| legs_masked,
+        );
     }
 
     /// Every channel of every joint of a part at strength 0 copied from

@@ -6,7 +6,7 @@ use super::super::{Applied, ApplyOptions, FilterPredictor, SpeedMode};
 use crate::demo::{demo_clip, demo_walk_filter, DemoContent, DemoStyle};
 use crate::features::{FeatureError, InversePlan};
 use crate::filter::shaping::{joint_regions, BodyRegion, ContactMode, PartStrengths, Shaping};
-use crate::filter::{LearnParams, Preset, StyleFilter, Strengths};
+use crate::filter::{LearnParams, Preset, Strengths, StyleFilter};
 use crate::kinematics::clip_joint_positions;
 use crate::motion::Clip;
 use crate::rotation::exp_from_parts;
@@ -184,7 +184,10 @@ fn posture_and_dynamics_add_up_to_the_delta() {
     }
     assert!(moves > 1e-3, "the filter's delta changes over the walk");
     for s in dynamics_sum {
-        assert!(s.abs() < 1e-9 * frames as f64, "the dynamics part has mean 0: {s}");
+        assert!(
+            s.abs() < 1e-9 * frames as f64,
+            "the dynamics part has mean 0: {s}"
+        );
     }
     // Posture alone and dynamics alone are different outputs, both away
     // from the full one.
@@ -378,7 +381,10 @@ fn kept_contacts_put_the_feet_where_the_input_had_them() {
     }
     assert!(pinned > 20, "{pinned} contact frames");
     assert!(reachable > pinned / 4, "{reachable} of {pinned} reachable");
-    assert!(moved_off > 0.5, "the plain filter moves the feet ({moved_off} cm)");
+    assert!(
+        moved_off > 0.5,
+        "the plain filter moves the feet ({moved_off} cm)"
+    );
     // Frames far from every contact of a leg keep that leg as filtered.
     let width = walk.channel_count();
     let mut untouched = 0;
@@ -396,5 +402,8 @@ fn kept_contacts_put_the_feet_where_the_input_had_them() {
             untouched += 1;
         }
     }
-    assert!(untouched > 0, "the walk has swing frames away from contacts");
+    assert!(
+        untouched > 0,
+        "the walk has swing frames away from contacts"
+    );
 }
