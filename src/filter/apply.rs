@@ -158,11 +158,7 @@ impl Applied {
         let changing: Vec<usize> = slots.iter().map(|s| s.clip_slot).collect();
         let plan = features.inverse_plan(clip, &changing)?;
         let filter_dim = dim_map.len();
-        let frames = if filter_dim == 0 {
-            0
-        } else {
-            deltas.len() / filter_dim
-        };
+        let frames = deltas.len().checked_div(filter_dim).unwrap_or(0);
         // Summed per dimension in frame order, then divided once: the mean
         // is the same on every target.
         let mut posture_deltas = vec![0.0; filter_dim];

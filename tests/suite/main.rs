@@ -22,6 +22,7 @@ mod filter_carry;
 mod filter_netlab_toy;
 mod filter_real_walks;
 mod filter_synthetic;
+mod foot_contacts;
 mod mgpm_fixture;
 mod motion_data;
 mod netlab_fixtures;

@@ -270,8 +270,10 @@ fn part_strengths_scale_their_joints_only() {
         .prepare(&walk)
         .unwrap();
     // Doubling the left arm at α 1 is the left arm of α 2.
-    let mut parts = PartStrengths::default();
-    parts.left_arm = 2.0;
+    let parts = PartStrengths {
+        left_arm: 2.0,
+        ..PartStrengths::default()
+    };
     let doubled = output(
         &applied,
         1.0,
