@@ -321,8 +321,8 @@ fn part_strengths_scale_their_joints_only() {
     assert_eq!(e.code(), "filter.param", "{e}");
 }
 
-/// The demo walk filtered with contacts kept: on every contact frame each
-/// foot joint is where the input's was; far from contacts the frames are
+/// The demo walk filtered with contacts pinned to the input: on every
+/// contact frame each foot joint is where the input's was; far from contacts the frames are
 /// the plain output's.
 #[test]
 fn kept_contacts_put_the_feet_where_the_input_had_them() {
@@ -344,10 +344,31 @@ fn kept_contacts_put_the_feet_where_the_input_had_them() {
         &applied,
         alpha,
         Shaping {
+            contacts: ContactMode::Input,
+            ..Shaping::default()
+        },
+    ));
+    // `keep` places each contact where the filter puts the foot, moving as
+    // the input's: it skates as the input does, where the plain output
+    // skates more.
+    let placed = clip(output(
+        &applied,
+        alpha,
+        Shaping {
             contacts: ContactMode::Keep,
             ..Shaping::default()
         },
     ));
+    let skate = crate::filter::contacts::foot_skate(&walk, &placed, &Vector3::y()).unwrap();
+    let plain = crate::filter::contacts::foot_skate(&walk, &off, &Vector3::y()).unwrap();
+    assert!(skate.input.contact_pairs > 0);
+    // The demo's stance leg is straight: at α 2 the filtered hip often
+    // sits further than the leg reaches, the foot straightens toward its
+    // target and slides (here more than the plain output: 0.091 against
+    // 0.076 cm/frame). On the dataset, where stance knees bend, `keep`
+    // skates as the input does (the `foot_contacts` suite); here only
+    // that it stays finite.
+    assert!(skate.output.slide_per_frame.is_finite() && plain.output.slide_per_frame > 0.0);
     let (p_in, p_off, p_kept) = (
         clip_joint_positions(&walk),
         clip_joint_positions(&off),
