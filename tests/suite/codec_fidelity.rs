@@ -29,19 +29,10 @@ use stylefilter::codec::fidelity::{
 use stylefilter::codec::{CompactOptions, QR_MAX_BYTES};
 use stylefilter::filter::roles::Role;
 use stylefilter::filter::{LearnParams, Learner, Preset, StyleFilter, TrainingClip};
-use stylefilter::motion::bvh;
 use stylefilter::Clip;
 
 /// `https://` + a 25-byte host + `/stylefilter/`: what the table assumes.
 const ORIGIN_BYTES: usize = 40;
-
-fn read(dir: &Path, name: &str) -> Clip {
-    let path = dir.join(name);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    bvh::parse_bytes(name, &bytes)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .clip
-}
 
 fn train(dir: &Path, style: &str, attribute: &str, preset: Preset) -> StyleFilter {
     let mut clips = Vec::new();
@@ -56,7 +47,7 @@ fn train(dir: &Path, style: &str, attribute: &str, preset: Preset) -> StyleFilte
     ] {
         for take in ["001", "002"] {
             clips.push(TrainingClip {
-                clip: read(dir, &format!("dataset-1_walk_{style}_{take}.bvh")),
+                clip: common::read_clip(dir, &format!("dataset-1_walk_{style}_{take}.bvh")),
                 content: "walk".into(),
                 role: role.clone(),
             });
@@ -70,7 +61,7 @@ fn train(dir: &Path, style: &str, attribute: &str, preset: Preset) -> StyleFilte
 fn test_clips(dir: &Path) -> Vec<Clip> {
     TEST_CONTENTS
         .iter()
-        .map(|c| read(dir, &format!("dataset-1_{c}_normal_001.bvh")))
+        .map(|c| common::read_clip(dir, &format!("dataset-1_{c}_normal_001.bvh")))
         .collect()
 }
 

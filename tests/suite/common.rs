@@ -61,3 +61,20 @@ pub fn all_bvh_files() -> Vec<PathBuf> {
     assert!(!files.is_empty(), "no .bvh files under {}", data.display());
     files
 }
+
+/// The Bandai Namco dataset 1's BVH folder under `../shared` (`None` with a
+/// note where `../shared` is missing outside CI; a failure under CI).
+pub fn dataset_dir() -> Option<PathBuf> {
+    let dir = shared_dir()?.join("data/bandai-namco-1/data");
+    assert!(dir.is_dir(), "{} is missing", dir.display());
+    Some(dir)
+}
+
+/// One BVH file of `dir`, parsed under its file name; panics naming it.
+pub fn read_clip(dir: &std::path::Path, name: &str) -> stylefilter::Clip {
+    let path = dir.join(name);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    stylefilter::motion::bvh::parse_bytes(name, &bytes)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+        .clip
+}

@@ -13,7 +13,7 @@
 use crate::common;
 
 use nalgebra::UnitQuaternion;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use stylefilter::app::experiment::{
     closure_table, Library, Training, PAPER_ATTRIBUTES, TEST_CONTENTS,
 };
@@ -22,24 +22,9 @@ use stylefilter::filter::{
     ApplyOptions, FilterPredictor, LearnParams, Learner, Preset, SpeedMode, StyleFilter,
     TrainingClip,
 };
-use stylefilter::motion::bvh;
 use stylefilter::motion::rotation::euler_to_quaternion;
 use stylefilter::motion::skeleton::Channel;
 use stylefilter::Clip;
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = common::shared_dir()?.join("data/bandai-namco-1/data");
-    assert!(dir.is_dir(), "{} is missing", dir.display());
-    Some(dir)
-}
-
-fn read(dir: &Path, name: &str) -> Clip {
-    let path = dir.join(name);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    bvh::parse_bytes(name, &bytes)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .clip
-}
 
 fn train(clips: &[TrainingClip]) -> StyleFilter {
     let mut learner = Learner::new(clips, LearnParams::preset(Preset::Carry)).unwrap();
@@ -143,7 +128,9 @@ fn walk_set(clips: &[Clip]) -> Vec<TrainingClip> {
 
 #[test]
 fn carry_output_on_a_run_barely_moves_when_the_training_walks_move_by_1e_4_degrees() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let walks: Vec<Clip> = [
         "dataset-1_walk_normal_001.bvh",
         "dataset-1_walk_normal_002.bvh",
@@ -151,14 +138,14 @@ fn carry_output_on_a_run_barely_moves_when_the_training_walks_move_by_1e_4_degre
         "dataset-1_walk_old_002.bvh",
     ]
     .iter()
-    .map(|n| read(&dir, n))
+    .map(|n| common::read_clip(&dir, n))
     .collect();
     let mut noise = Noise(0x5eed_cafe_f00d_0017);
     let moved: Vec<Clip> = walks
         .iter()
         .map(|c| jittered(c, &mut noise, 1e-4))
         .collect();
-    let run = read(&dir, "dataset-1_run_normal_001.bvh");
+    let run = common::read_clip(&dir, "dataset-1_run_normal_001.bvh");
     let options = ApplyOptions {
         alpha: 1.0,
         speed: SpeedMode::Keep,
@@ -216,7 +203,7 @@ fn paper_library(dir: &Path) -> Library {
     names.sort();
     let mut library = Library::default();
     for n in names {
-        library.add(read(dir, &n));
+        library.add(common::read_clip(dir, &n));
     }
     library
 }
@@ -265,7 +252,9 @@ fn worst(
 /// or stop helping on average.
 #[test]
 fn carry_pushes_no_dataset_pair_clearly_away_from_its_styled_take() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let cells = walks_protocol(&dir);
     let mean = cells.iter().map(|c| c.2).sum::<f64>() / cells.len() as f64;
     let (rot, rot_pair) = worst(&cells, |c| c.2);
@@ -282,7 +271,9 @@ fn carry_pushes_no_dataset_pair_clearly_away_from_its_styled_take() {
 #[test]
 #[ignore = "issue 17 floor not met yet: worst pair -0.074 (childish / run)"]
 fn carry_meets_the_issue_17_do_no_harm_floor() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let cells = walks_protocol(&dir);
     for (attribute, content, rotation, _) in &cells {
         assert!(*rotation >= -0.02, "{attribute} / {content}: {rotation}");
@@ -296,14 +287,16 @@ fn carry_meets_the_issue_17_do_no_harm_floor() {
 /// rewrites it after a deliberate change of the method).
 #[test]
 fn carry_bench_walks_filter_matches_its_recorded_bytes() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let names = [
         "dataset-1_walk_normal_001.bvh",
         "dataset-1_walk_normal_002.bvh",
         "dataset-1_walk_old_001.bvh",
         "dataset-1_walk_old_002.bvh",
     ];
-    let clips: Vec<Clip> = names.iter().map(|n| read(&dir, n)).collect();
+    let clips: Vec<Clip> = names.iter().map(|n| common::read_clip(&dir, n)).collect();
     let training = stylefilter::app::bench_suite::walk_training_clips(clips).unwrap();
     let filter =
         stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();

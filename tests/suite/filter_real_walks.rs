@@ -7,28 +7,12 @@
 
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
-use std::path::PathBuf;
 use stylefilter::align::mgpm::{MgpmFitter, MgpmOptions};
 use stylefilter::app::experiment::PAPER_ATTRIBUTES;
 use stylefilter::features::{FeatureOptions, Features};
 use stylefilter::motion::bvh;
 use stylefilter::motion::kinematics::clip_joint_positions;
 use stylefilter::Clip;
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/bandai-namco-1/data"
-    ));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if crate::common::under_ci() {
-        panic!("shared data missing under CI: {}", dir.display());
-    }
-    eprintln!("note: {} missing; skipping", dir.display());
-    None
-}
 
 fn read(dir: &std::path::Path, name: &str) -> Clip {
     let path = dir.join(name);
@@ -145,7 +129,9 @@ fn pose_matrix(clip: &Clip) -> DMatrix<f64> {
 /// cycles).
 #[test]
 fn mgpm_phase_steps_match_toe_height_cycles_on_the_six_filters_walks() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = crate::common::dataset_dir() else {
+        return;
+    };
     let neutral = [
         read(&dir, "dataset-1_walk_normal_001.bvh"),
         read(&dir, "dataset-1_walk_normal_002.bvh"),
@@ -196,7 +182,9 @@ fn mgpm_phase_steps_match_toe_height_cycles_on_the_six_filters_walks() {
 /// gaps are at most 1.2 % (normal_002: 30.36 vs 30.00); tolerance 2 %.
 #[test]
 fn toe_height_and_pose_yin_cycle_measures_agree_within_two_percent() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = crate::common::dataset_dir() else {
+        return;
+    };
     for style in [
         "normal_001",
         "normal_002",

@@ -15,7 +15,8 @@
 use crate::common;
 
 use nalgebra::Vector3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use stylefilter::app::experiment::TEST_CONTENTS;
 use stylefilter::filter::contacts::{detect_contacts, foot_skate, SkateComparison};
 use stylefilter::filter::evaluate::{evaluate, EvalOptions};
 use stylefilter::filter::roles::Role;
@@ -23,36 +24,7 @@ use stylefilter::filter::{
     ApplyOptions, ContactMode, FilterPredictor, LearnParams, Learner, Preset, Shaping, SpeedMode,
     StyleFilter, TrainingClip,
 };
-use stylefilter::motion::bvh;
 use stylefilter::Clip;
-
-/// The test contents of the paper's protocol (every content with an
-/// elderly take but the walks the filter learns from).
-const CONTENTS: [&str; 9] = [
-    "run",
-    "dash",
-    "walk-back",
-    "walk-left",
-    "walk-right",
-    "bow",
-    "bye",
-    "byebye",
-    "guide",
-];
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = common::shared_dir()?.join("data/bandai-namco-1/data");
-    assert!(dir.is_dir(), "{} is missing", dir.display());
-    Some(dir)
-}
-
-fn read(dir: &Path, name: &str) -> Clip {
-    let path = dir.join(name);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    bvh::parse_bytes(name, &bytes)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .clip
-}
 
 /// The CLI's `train --neutral walk 1 2 --styled walk_old 1 2`.
 fn walk_filter(dir: &Path, preset: Preset) -> StyleFilter {
@@ -64,7 +36,7 @@ fn walk_filter(dir: &Path, preset: Preset) -> StyleFilter {
     ]
     .iter()
     .map(|name| TrainingClip {
-        clip: read(dir, name),
+        clip: common::read_clip(dir, name),
         content: "walk".into(),
         role: if name.contains("_normal_") {
             Role::Neutral
@@ -82,13 +54,15 @@ fn walk_filter(dir: &Path, preset: Preset) -> StyleFilter {
 
 #[test]
 fn contacts_on_dataset_walks_follow_the_gait() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     for name in [
         "dataset-1_walk_normal_001.bvh",
         "dataset-1_walk_normal_002.bvh",
         "dataset-1_walk_old_001.bvh",
     ] {
-        let clip = read(&dir, name);
+        let clip = common::read_clip(&dir, name);
         let secs = clip.frame_count() as f64 * clip.frame_time_secs;
         let feet = detect_contacts(&clip, &Vector3::y());
         assert_eq!(feet.len(), 2, "{name}: two legs");
@@ -142,11 +116,14 @@ fn skate_table(dir: &Path, preset: Preset) -> Vec<Row> {
         ..EvalOptions::default()
     };
     let up = Vector3::from(filter.up_axis);
-    let rows: Vec<Row> = CONTENTS
+    let rows: Vec<Row> = TEST_CONTENTS
         .iter()
         .map(|&content| {
-            let input = read(dir, &format!("dataset-1_{content}_normal_001.bvh"));
-            let styled = [read(dir, &format!("dataset-1_{content}_old_001.bvh"))];
+            let input = common::read_clip(dir, &format!("dataset-1_{content}_normal_001.bvh"));
+            let styled = [common::read_clip(
+                dir,
+                &format!("dataset-1_{content}_old_001.bvh"),
+            )];
             let applied = predictor.prepare(&input).unwrap();
             let output = |contacts| {
                 applied
@@ -205,7 +182,9 @@ fn skate_table(dir: &Path, preset: Preset) -> Vec<Row> {
 
 #[test]
 fn kept_contacts_skate_no_more_than_the_input_on_every_test_content() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let rows = skate_table(&dir, Preset::Carry);
     let (mut with_contacts, mut sliding) = (0, 0);
     for r in &rows {
@@ -235,7 +214,9 @@ fn kept_contacts_skate_no_more_than_the_input_on_every_test_content() {
 #[test]
 #[ignore = "measured: carry walk-left costs 0.029 and walk-right 0.022 of closure (> 0.02)"]
 fn kept_contacts_cost_at_most_0_02_of_closure() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     for r in skate_table(&dir, Preset::Carry) {
         let cost = r.closure_off - r.closure_kept;
         assert!(cost <= 0.02, "{}: closure cost {cost:.3}", r.content);
@@ -247,7 +228,9 @@ fn kept_contacts_cost_at_most_0_02_of_closure() {
 /// the skate of every clip with contacts.
 #[test]
 fn kept_contacts_cut_the_skate_of_the_gp_presets() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     for preset in [Preset::Unified, Preset::Paper] {
         for r in skate_table(&dir, preset) {
             if let (Some(off), Some(kept)) = (r.off.output_over_input(), r.kept.output_over_input())

@@ -8,7 +8,7 @@
 
 use crate::common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 use stylefilter::app::bench_suite::walk_training_clips;
 use stylefilter::app::dataset::BENCH_WALKS;
@@ -20,19 +20,11 @@ use stylefilter::Clip;
 
 const UNSEEN: &str = "dataset-1_run_normal_001.bvh";
 
-fn data_dir() -> Option<PathBuf> {
-    common::shared_dir().map(|s| s.join("data/bandai-namco-1/data"))
-}
-
-fn read(dir: &Path, name: &str) -> Clip {
-    let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    stylefilter::motion::bvh::parse_bytes(name, &bytes)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .clip
-}
-
 fn walks(dir: &Path) -> Vec<Clip> {
-    BENCH_WALKS.iter().map(|n| read(dir, n)).collect()
+    BENCH_WALKS
+        .iter()
+        .map(|n| common::read_clip(dir, n))
+        .collect()
 }
 
 fn paper_filter(clips: Vec<Clip>) -> StyleFilter {
@@ -61,7 +53,9 @@ fn output(filter: &StyleFilter, clip: &Clip) -> Clip {
 
 #[test]
 fn paper_outputs_move_under_a_hundredth_of_a_degree_when_training_moves_1e4_deg() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let clean = clean_filter(&dir);
     let noisy: Vec<Clip> = walks(&dir)
         .iter()
@@ -69,7 +63,7 @@ fn paper_outputs_move_under_a_hundredth_of_a_degree_when_training_moves_1e4_deg(
         .map(|(i, c)| perturb_rotations(c, 1e-4, 17 + i as u64))
         .collect();
     let noisy = paper_filter(noisy);
-    let unseen = read(&dir, UNSEEN);
+    let unseen = common::read_clip(&dir, UNSEEN);
     let (mean, worst) =
         joint_rotation_difference_deg(&output(clean, &unseen), &output(&noisy, &unseen)).unwrap();
     eprintln!("output moved {mean:.6}° mean per joint, {worst:.6}° worst frame");
@@ -108,7 +102,9 @@ fn noisy_root(clip: &Clip, seed: u64) -> Clip {
 
 #[test]
 fn root_noise_changes_neither_motion_root_nor_joints_and_filters_apply_both_ways() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let clean_walks = walks(&dir);
     let noisy_walks: Vec<Clip> = clean_walks
         .iter()
@@ -134,7 +130,7 @@ fn root_noise_changes_neither_motion_root_nor_joints_and_filters_apply_both_ways
         assert_eq!(f.motion_root, clean.motion_root);
         assert_eq!(f.joints, clean.joints);
     }
-    let unseen = read(&dir, UNSEEN);
+    let unseen = common::read_clip(&dir, UNSEEN);
     let unseen_noisy = noisy_root(&unseen, 99);
     // Noisy-trained on clean input and clean-trained on noisy input.
     let a = output(&noisy, &unseen);
@@ -154,7 +150,9 @@ fn root_noise_changes_neither_motion_root_nor_joints_and_filters_apply_both_ways
 /// of its training clips.
 #[test]
 fn unified_outputs_move_under_a_hundredth_of_a_degree_when_training_moves_1e4_deg() {
-    let Some(dir) = data_dir() else { return };
+    let Some(dir) = common::dataset_dir() else {
+        return;
+    };
     let unified = |clips: Vec<Clip>| {
         let set = walk_training_clips(clips).expect("four walks");
         train(&set, LearnParams::preset(Preset::Unified)).expect("training")
@@ -167,7 +165,7 @@ fn unified_outputs_move_under_a_hundredth_of_a_degree_when_training_moves_1e4_de
             .map(|(i, c)| perturb_rotations(c, 1e-4, 41 + i as u64))
             .collect(),
     );
-    let unseen = read(&dir, UNSEEN);
+    let unseen = common::read_clip(&dir, UNSEEN);
     let (mean, worst) =
         joint_rotation_difference_deg(&output(&clean, &unseen), &output(&noisy, &unseen)).unwrap();
     eprintln!("unified output moved {mean:.6}° mean per joint, {worst:.6}° worst frame");

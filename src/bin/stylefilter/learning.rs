@@ -550,9 +550,17 @@ pub fn closure(
     }
     noise_floor_knob(&mut params)?;
     mgpm_knob(&mut params)?;
-    let cells = closure_table(&library, &params, training, alphas, |a, c, _| {
-        eprintln!("trained {a} (without {c})");
-    })?;
+    let cells = closure_table(
+        &library,
+        &params,
+        training,
+        alphas,
+        |a, c, _| match training {
+            Training::InSample => eprintln!("trained {a} on {c}"),
+            Training::Walks | Training::HeldOutTakes => eprintln!("trained {a} ({c})"),
+            Training::LeaveOneContentOut => eprintln!("trained {a} (without {c})"),
+        },
+    )?;
     if json {
         println!("{}", serde_json::to_string_pretty(&cells)?);
         return Ok(());
