@@ -27,6 +27,9 @@ pub enum Error {
     /// Share links and QR codes.
     #[error(transparent)]
     Codec(#[from] crate::codec::CodecError),
+    /// A frame rate or speed factor the retimer cannot use.
+    #[error(transparent)]
+    Retime(#[from] crate::motion::retime::RetimeError),
 }
 
 impl Error {
@@ -42,6 +45,7 @@ impl Error {
             Error::Filter(e) => e.code(),
             Error::Workspace(e) => e.code(),
             Error::Codec(e) => e.code(),
+            Error::Retime(e) => e.code(),
         }
     }
 }

@@ -12,12 +12,28 @@
 //! so the count is `floor((n - 1) / step + 1e-9) + 1`: the output never runs
 //! past the input's last frame and always starts at its first.
 
-use crate::app::error::{Error, Result};
 use crate::motion::kinematics::local_transform;
 use crate::motion::math::Libm;
 use crate::motion::rotation::euler_from_quaternion;
 use crate::motion::Clip;
 use nalgebra::{Quaternion, UnitQuaternion};
+
+/// A rate or factor the retimer cannot use; its code is the crate's
+/// `param.invalid`, as for every bad parameter.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("invalid parameter {name}: {reason}")]
+pub struct RetimeError {
+    pub name: &'static str,
+    pub reason: String,
+}
+
+impl RetimeError {
+    pub fn code(&self) -> &'static str {
+        "param.invalid"
+    }
+}
+
+type Result<T> = std::result::Result<T, RetimeError>;
 
 /// Largest output the retimer builds; a bad fps or factor must not ask for
 /// gigabytes.
@@ -43,7 +59,7 @@ fn check_positive(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(Error::Param {
+        Err(RetimeError {
             name,
             reason: format!("{value} must be finite and positive"),
         })
@@ -60,7 +76,7 @@ fn resample(clip: &Clip, step_in_frames: f64, frame_time_secs: f64) -> Result<Cl
     } else {
         let count = ((frames_in - 1) as f64 / step_in_frames + SLACK).floor() + 1.0;
         if count > MAX_OUTPUT_FRAMES as f64 {
-            return Err(Error::Param {
+            return Err(RetimeError {
                 name: "fps",
                 reason: format!("would produce {count} frames, more than {MAX_OUTPUT_FRAMES}"),
             });

@@ -31,7 +31,7 @@ const LAYERS: [(&str, u32); 10] = [
 ];
 
 /// Upward imports still in the code, with why; to be removed, not added to.
-const KNOWN_UPWARD: [(&str, &str, &str); 4] = [
+const KNOWN_UPWARD: [(&str, &str, &str); 3] = [
     (
         "filter",
         "app",
@@ -43,11 +43,6 @@ const KNOWN_UPWARD: [(&str, &str, &str); 4] = [
         "app",
         "the crate Error is returned where a link's filter is applied or a \
          recipe trained (fidelity, recipe, page)",
-    ),
-    (
-        "motion",
-        "app",
-        "motion::retime returns the crate Error for bad rates",
     ),
     (
         "study",
