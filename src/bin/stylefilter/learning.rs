@@ -18,6 +18,7 @@ use stylefilter::filter::{
 use stylefilter::app::workspace::files::{
     apply_options, filter_file_bytes, filtered_bvh, read_filter_file, training_clips,
 };
+use stylefilter::codec::recipe::Recipe;
 use stylefilter::codec::{decode_link, Shared};
 use stylefilter::motion::bvh;
 use stylefilter::Clip;
@@ -41,17 +42,9 @@ pub fn read_clip(path: &Path) -> Result<Clip> {
 /// A recipe link holds clips, not a filter, and says how to train it.
 pub fn read_filter(path: &Path) -> Result<StyleFilter> {
     if let Some(link) = as_link(path) {
-        return match decode_link(link)
-            .with_context(|| format!("reading the link {}", shorten(link)))?
-        {
+        return match read_link(link)? {
             Shared::Filter(f) => Ok(*f),
-            Shared::Recipe(r) => bail!(
-                "{} is a recipe link ({} clips under {}), not a filter: retrain it with \
-                 `stylefilter train --recipe LINK --data DIR -o FILTER`",
-                shorten(link),
-                r.clips.len(),
-                r.base_url
-            ),
+            Shared::Recipe(r) => Err(recipe_is_not_a_filter(link, &r)),
         };
     }
     let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
@@ -67,6 +60,22 @@ pub fn as_link(arg: &Path) -> Option<&str> {
         || text.contains("#r=")
         || ((text.starts_with("f=") || text.starts_with("r=")) && !arg.exists());
     is_link.then_some(text)
+}
+
+/// Decodes a filter or recipe link; an error names the link.
+pub fn read_link(link: &str) -> Result<Shared> {
+    decode_link(link).with_context(|| format!("reading the link {}", shorten(link)))
+}
+
+/// The refusal where a filter was asked for and a recipe link was given.
+pub fn recipe_is_not_a_filter(link: &str, recipe: &Recipe) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{} is a recipe link ({} clips under {}), not a filter: retrain it with \
+         `stylefilter train --recipe LINK --data DIR -o FILTER`",
+        shorten(link),
+        recipe.clips.len(),
+        recipe.base_url
+    )
 }
 
 /// A link cut to a length an error message can show.
@@ -226,16 +235,15 @@ pub fn train(
 /// the same filter bytes.
 pub fn train_recipe(link: &str, data: &Path, output: &Path) -> Result<()> {
     let started = Instant::now();
-    let recipe =
-        match decode_link(link).with_context(|| format!("reading the link {}", shorten(link)))? {
-            Shared::Recipe(r) => r,
-            Shared::Filter(f) => bail!(
-                "{} is a filter link ({}): it holds its filter already; write it with \
+    let recipe = match read_link(link)? {
+        Shared::Recipe(r) => r,
+        Shared::Filter(f) => bail!(
+            "{} is a filter link ({}): it holds its filter already; write it with \
              `stylefilter share decode LINK -o FILTER`",
-                shorten(link),
-                f.attribute
-            ),
-        };
+            shorten(link),
+            f.attribute
+        ),
+    };
     let mut clips = Vec::with_capacity(recipe.clips.len());
     for (i, c) in recipe.clips.iter().enumerate() {
         let name = c.file_name();
@@ -255,12 +263,8 @@ pub fn train_recipe(link: &str, data: &Path, output: &Path) -> Result<()> {
                     .join(" and ")
             );
         };
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        let parsed = bvh::parse_bytes(name, &bytes)?;
-        for w in &parsed.warnings {
-            eprintln!("warning: {w}");
-        }
-        clips.push(parsed.clip);
+        // Either candidate's file name is the clip's page name.
+        clips.push(read_clip(path)?);
     }
     eprintln!(
         "recipe: {} ({}), {} clips from {}",

@@ -12,7 +12,7 @@ use stylefilter::codec::fidelity::{
 };
 use stylefilter::codec::qr::qr_svg;
 use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
-use stylefilter::codec::{decode_link, filter_link_with, CompactOptions, Kind, ShareLink, Shared};
+use stylefilter::codec::{filter_link_with, CompactOptions, Kind, ShareLink, Shared};
 use stylefilter::filter::{FilterPredictor, LearnParams};
 
 /// The origin links are written for when none is given.
@@ -116,15 +116,10 @@ pub fn run(command: ShareCommand) -> Result<()> {
             let f = read_filter(&filter)?;
             print_link(&filter_link_with(&origin, &f, &form(&name)?)?);
         }
-        ShareCommand::Decode { link, output } => match decode_link(&link)
-            .with_context(|| format!("reading the link {}", crate::learning::shorten(&link)))?
-        {
-            Shared::Recipe(r) if output.is_some() => bail!(
-                "a recipe link holds {} clips under {}, not a filter: retrain it with \
-                 `stylefilter train --recipe LINK --data DIR -o FILTER`",
-                r.clips.len(),
-                r.base_url
-            ),
+        ShareCommand::Decode { link, output } => match crate::learning::read_link(&link)? {
+            Shared::Recipe(r) if output.is_some() => {
+                return Err(crate::learning::recipe_is_not_a_filter(&link, &r))
+            }
             Shared::Filter(f) => {
                 FilterPredictor::new(&f)?;
                 if let Some(path) = output {
