@@ -245,6 +245,39 @@ fn mgpm_gradient_from_tiled_products_matches_central_differences_in_wasm() {
     }
 }
 
+/// The four bench walks (neutral 001/002, old 001/002) and an unseen run,
+/// embedded from ../shared at compile time: a missing file fails the build,
+/// loudly.
+const BENCH_CLIPS: [(&str, &str); 5] = [
+    (
+        "dataset-1_walk_normal_001.bvh",
+        include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"),
+    ),
+    (
+        "dataset-1_walk_normal_002.bvh",
+        include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_002.bvh"),
+    ),
+    (
+        "dataset-1_walk_old_001.bvh",
+        include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_001.bvh"),
+    ),
+    (
+        "dataset-1_walk_old_002.bvh",
+        include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_002.bvh"),
+    ),
+    (
+        "dataset-1_run_normal_001.bvh",
+        include_str!("../../shared/data/bandai-namco-1/data/dataset-1_run_normal_001.bvh"),
+    ),
+];
+
+/// Clip `i` of [`BENCH_CLIPS`].
+fn bench_clip(i: usize) -> stylefilter::Clip {
+    stylefilter::motion::bvh::parse(BENCH_CLIPS[i].0, BENCH_CLIPS[i].1)
+        .unwrap()
+        .clip
+}
+
 /// The paper preset is a well-conditioned function of its data, so the wasm
 /// build trains the same filter as the native one: trained here on the
 /// bench walks (embedded from ../shared at compile time; a missing file
@@ -255,40 +288,14 @@ fn mgpm_gradient_from_tiled_products_matches_central_differences_in_wasm() {
 #[wasm_bindgen_test]
 fn paper_preset_trains_in_wasm_the_filter_the_native_build_recorded() {
     use stylefilter::filter::{ApplyOptions, FilterPredictor, LearnParams, Preset, SpeedMode};
-    const DATA: [(&str, &str); 5] = [
-        (
-            "dataset-1_walk_normal_001.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"),
-        ),
-        (
-            "dataset-1_walk_normal_002.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_002.bvh"),
-        ),
-        (
-            "dataset-1_walk_old_001.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_001.bvh"),
-        ),
-        (
-            "dataset-1_walk_old_002.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_002.bvh"),
-        ),
-        (
-            "dataset-1_run_normal_001.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_run_normal_001.bvh"),
-        ),
-    ];
-    let clip = |i: usize| {
-        stylefilter::motion::bvh::parse(DATA[i].0, DATA[i].1)
-            .unwrap()
-            .clip
-    };
     let training =
-        stylefilter::app::bench_suite::walk_training_clips((0..4).map(clip).collect()).unwrap();
+        stylefilter::app::bench_suite::walk_training_clips((0..4).map(bench_clip).collect())
+            .unwrap();
     let wasm_filter =
         stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Paper)).unwrap();
     let native: stylefilter::filter::StyleFilter =
         serde_json::from_str(include_str!("fixtures/paper_bench_walks.filter.json")).unwrap();
-    let run = clip(4);
+    let run = bench_clip(4);
     let options = ApplyOptions {
         alpha: 1.0,
         speed: SpeedMode::Keep,
@@ -357,29 +364,9 @@ fn assert_bytes_equal(what: &str, wasm: &[u8], native: &[u8]) {
 #[wasm_bindgen_test]
 fn carry_preset_trains_in_wasm_the_bytes_the_native_build_recorded() {
     use stylefilter::filter::{LearnParams, Preset};
-    const DATA: [(&str, &str); 4] = [
-        (
-            "dataset-1_walk_normal_001.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_001.bvh"),
-        ),
-        (
-            "dataset-1_walk_normal_002.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_normal_002.bvh"),
-        ),
-        (
-            "dataset-1_walk_old_001.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_001.bvh"),
-        ),
-        (
-            "dataset-1_walk_old_002.bvh",
-            include_str!("../../shared/data/bandai-namco-1/data/dataset-1_walk_old_002.bvh"),
-        ),
-    ];
-    let clips = DATA
-        .iter()
-        .map(|(name, text)| stylefilter::motion::bvh::parse(name, text).unwrap().clip)
-        .collect();
-    let training = stylefilter::app::bench_suite::walk_training_clips(clips).unwrap();
+    let training =
+        stylefilter::app::bench_suite::walk_training_clips((0..4).map(bench_clip).collect())
+            .unwrap();
     let filter =
         stylefilter::app::experiment::train(&training, LearnParams::preset(Preset::Carry)).unwrap();
     let bytes = stylefilter::app::workspace::files::filter_file_bytes(&filter).unwrap();

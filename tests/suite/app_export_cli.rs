@@ -16,8 +16,7 @@ fn bvh_bytes(content: DemoContent, style: DemoStyle) -> Vec<u8> {
 
 #[test]
 fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
-    let dir = std::env::temp_dir().join(format!("stylefilter-app-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::common::fresh_dir("app-cli");
     let mut ws = Workspace::new();
     let neutral = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
     let old = bvh_bytes(DemoContent::Walk, DemoStyle::Old);
@@ -45,13 +44,7 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
         gp_cycles: Some(5),
         max_gp_rows: Some(60),
     };
-    ws.start_training("j", &specs, &params).unwrap();
-    let filter_bytes = loop {
-        match ws.step_training("j", 3).unwrap().expect("job exists") {
-            TrainingStep::Running(_) => {}
-            TrainingStep::Done { bytes, .. } => break bytes,
-        }
-    };
+    let filter_bytes = worker_filter(&mut ws, &specs, &params);
     ws.load_filter("f", &filter_bytes).unwrap();
     for (alpha, speed, flag) in [
         (Some(1.5), SpeedMode::FrameTime, "frametime"),
@@ -104,18 +97,11 @@ fn cli(args: &[&std::ffi::OsStr]) -> std::process::Output {
         .unwrap()
 }
 
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("stylefilter-{tag}-{}", std::process::id()));
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn a_filter_link_applies_like_its_file_and_decodes_back_to_the_same_bytes() {
     use stylefilter::app::workspace::files::read_filter_file;
     use stylefilter::codec::{filter_link_with, CompactOptions};
-    let dir = temp_dir("links");
+    let dir = crate::common::fresh_dir("links");
     let mut ws = Workspace::new();
     ws.load_clip(
         "n",
@@ -258,7 +244,7 @@ fn a_filter_link_applies_like_its_file_and_decodes_back_to_the_same_bytes() {
 fn a_recipe_link_retrains_from_local_clips_to_the_workers_bytes() {
     use stylefilter::codec::recipe::{self, Recipe, RecipeClip, RecipeRole};
     use stylefilter::codec::{Kind, ShareLink};
-    let dir = temp_dir("recipe");
+    let dir = crate::common::fresh_dir("recipe");
     std::fs::create_dir_all(dir.join("walks")).unwrap();
     let clips = [
         (

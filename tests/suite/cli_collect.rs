@@ -16,13 +16,7 @@ use stylefilter::study::{write_csv, Response};
 const EXE: &str = env!("CARGO_BIN_EXE_stylefilter");
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "stylefilter-cli-collect-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::fresh_dir(&format!("cli-collect-{name}"))
 }
 
 /// Two inputs (one an attention check) rated on two three-level scales.

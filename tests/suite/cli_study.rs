@@ -8,13 +8,7 @@ use stylefilter::study::order::SplitMix64;
 use stylefilter::study::{write_csv, Response, StudyDesign};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "stylefilter-cli-study-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::common::fresh_dir(&format!("cli-study-{name}"))
 }
 
 #[test]

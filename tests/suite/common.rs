@@ -78,3 +78,13 @@ pub fn read_clip(dir: &std::path::Path, name: &str) -> stylefilter::Clip {
         .unwrap_or_else(|e| panic!("{name}: {e}"))
         .clip
 }
+
+/// An empty scratch folder `stylefilter-TAG-PID` under the system's temp
+/// folder (emptied first: a crashed earlier run leaves nothing in it). All
+/// suite modules share one process, so each caller's tag is its own.
+pub fn fresh_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("stylefilter-{tag}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}

@@ -3,7 +3,7 @@
 //! `Workspace` the page drives). Names that do say a content (the dataset's
 //! `<set>_<content>_<style>_<take>`) still group by it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use stylefilter::app::demo::{demo_clip, DemoContent, DemoStyle};
 use stylefilter::app::protocol::{TrainClipSpec, TrainParams};
@@ -13,12 +13,6 @@ use stylefilter::filter::Preset;
 
 fn bvh(content: DemoContent, style: DemoStyle, cycles: usize) -> Vec<u8> {
     stylefilter::motion::bvh::write(&demo_clip(content, style, cycles)).into_bytes()
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stylefilter-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Writes the files and runs `stylefilter train --preset unified` on them.
@@ -53,7 +47,7 @@ fn attribute_of(dir: &Path) -> String {
 
 #[test]
 fn cli_trains_files_whose_names_say_nothing_with_the_roles_given() {
-    let dir = temp_dir("own-files");
+    let dir = crate::common::fresh_dir("own-files");
     let out = cli_train(
         &dir,
         &[
@@ -80,7 +74,7 @@ fn cli_trains_files_whose_names_say_nothing_with_the_roles_given() {
 
 #[test]
 fn cli_trains_the_xia_naming() {
-    let dir = temp_dir("xia-names");
+    let dir = crate::common::fresh_dir("xia-names");
     let out = cli_train(
         &dir,
         &[(
@@ -100,7 +94,7 @@ fn cli_trains_the_xia_naming() {
 
 #[test]
 fn cli_content_flag_groups_by_hand_and_a_split_says_what_is_missing() {
-    let dir = temp_dir("content-flag");
+    let dir = crate::common::fresh_dir("content-flag");
     let neutral = [("a.bvh", bvh(DemoContent::Walk, DemoStyle::Neutral, 2))];
     let styled = [("b.bvh", bvh(DemoContent::Walk, DemoStyle::Old, 2))];
     // One content for every clip.
@@ -256,7 +250,7 @@ fn the_workers_door_trains_own_files_and_still_groups_dataset_names() {
 
 #[test]
 fn cli_evaluate_with_a_filter_gives_closure_across_alpha() {
-    let dir = temp_dir("evaluate-alphas");
+    let dir = crate::common::fresh_dir("evaluate-alphas");
     let out = cli_train(
         &dir,
         &[(
