@@ -140,8 +140,10 @@ pub struct Applied {
     pub(super) slot_regions: Vec<BodyRegion>,
     /// Per joint of the clip's skeleton, its body part.
     joint_regions: Vec<BodyRegion>,
-    /// The input's foot contacts, found once (`filter::leg_ik`).
-    feet: super::leg_ik::FootPlan,
+    /// The input's foot contacts (`filter::leg_ik`), found on first use: forward kinematics
+    /// over every frame, which only an output with contacts kept needs (the
+    /// page's α path and the default CLI never do).
+    feet: std::cell::OnceCell<super::leg_ik::FootPlan>,
 }
 
 impl Applied {
@@ -184,7 +186,6 @@ impl Applied {
                 joint_regions[joint]
             })
             .collect();
-        let feet = super::leg_ik::FootPlan::new(clip, layout, &features.up_axis);
         Ok(Applied {
             features,
             template: clip.clone(),
@@ -198,7 +199,7 @@ impl Applied {
             posture_deltas,
             slot_regions,
             joint_regions,
-            feet,
+            feet: std::cell::OnceCell::new(),
         })
     }
 

@@ -24,7 +24,7 @@ impl Applied {
         // A masked leg keeps the input's channels bit for bit, contact or
         // not.
         let legs_masked = shaping.parts.legs == 0.0;
-        self.feet.pin(
+        self.foot_plan().pin(
             &self.template.skeleton,
             &self.plan,
             values,
@@ -71,9 +71,16 @@ impl Applied {
         &self.deltas
     }
 
-    /// The input's foot contacts as the IK uses them.
+    /// The input's foot contacts as the IK uses them (found on the first
+    /// call).
     pub fn foot_plan(&self) -> &FootPlan {
-        &self.feet
+        self.feet.get_or_init(|| {
+            FootPlan::new(
+                &self.template,
+                &self.features.layout,
+                &self.features.up_axis,
+            )
+        })
     }
 }
 
