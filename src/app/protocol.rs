@@ -14,7 +14,7 @@
 //! missing field is an error value with a stable code, never a panic.
 
 use crate::filter::roles::Role;
-use crate::filter::{LearnProgress, LearnStage, Preset, SpeedMode};
+use crate::filter::{LearnProgress, LearnStage, Preset, Shaping, SpeedMode};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -152,6 +152,9 @@ pub enum Request {
         /// Absent or null: none.
         alpha: Option<f64>,
         speed: SpeedMode,
+        /// Strengths, parts and contacts (`filter::Shaping`); absent or
+        /// null: the filter's stored ones, contacts off.
+        shaping: Option<Shaping>,
     },
     /// The parts that rebuild a (filter, clip) pair's prepared output on
     /// the page (`filter::AppliedParts`), so the α slider computes each
@@ -167,6 +170,8 @@ pub enum Request {
         /// Absent or null: none.
         alpha: Option<f64>,
         speed: SpeedMode,
+        /// As in `apply`.
+        shaping: Option<Shaping>,
     },
     /// How far the filter at `alpha` carries clip `clip_id` toward the
     /// real styled takes of its content that this Worker holds
@@ -176,6 +181,8 @@ pub enum Request {
         clip_id: String,
         /// Absent or null: the filter's.
         alpha: Option<f64>,
+        /// As in `apply`.
+        shaping: Option<Shaping>,
     },
     DebugPanic,
 }

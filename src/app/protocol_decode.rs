@@ -78,6 +78,16 @@ impl Fields<'_> {
         }
     }
 
+    /// An optional field with its own serde derive; absent or null: None.
+    fn optional_parsed<T: DeserializeOwned>(
+        &self,
+        name: &'static str,
+    ) -> Result<Option<T>, FieldError> {
+        self.get(name)
+            .map(|v| T::deserialize(v).map_err(|e| FieldError::Bad(name, e.to_string())))
+            .transpose()
+    }
+
     /// A required field with its own serde derive.
     fn parsed<T: DeserializeOwned>(&self, name: &'static str) -> Result<T, FieldError> {
         let value = self.0.get(name).ok_or(FieldError::Missing(name))?;
@@ -118,6 +128,7 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
             clip_id: f.string("clipId")?,
             alpha: f.optional_f64("alpha")?,
             speed: f.parsed("speed")?,
+            shaping: f.optional_parsed("shaping")?,
         },
         Kind::Prepare => Request::Prepare {
             filter_id: f.string("filterId")?,
@@ -128,11 +139,13 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
             clip_id: f.string("clipId")?,
             alpha: f.optional_f64("alpha")?,
             speed: f.parsed("speed")?,
+            shaping: f.optional_parsed("shaping")?,
         },
         Kind::Evaluate => Request::Evaluate {
             filter_id: f.string("filterId")?,
             clip_id: f.string("clipId")?,
             alpha: f.optional_f64("alpha")?,
+            shaping: f.optional_parsed("shaping")?,
         },
         Kind::DebugPanic => Request::DebugPanic,
         // parse_request lets only kinds sent to a Worker through.

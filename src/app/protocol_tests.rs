@@ -100,7 +100,8 @@ fn apply_takes_speed_and_optional_alpha() {
             filter_id: "f".into(),
             clip_id: "c".into(),
             alpha: None,
-            speed: SpeedMode::FrameTime
+            speed: SpeedMode::FrameTime,
+            shaping: None,
         }
     );
 }

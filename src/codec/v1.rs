@@ -472,6 +472,7 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
         step_ratio,
         default_alpha,
         default_strengths: None,
+        default_parts: None,
         provenance: Provenance {
             preset,
             clips,

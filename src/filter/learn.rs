@@ -660,6 +660,7 @@ impl Learner {
             step_ratio: step_a / step_b,
             default_alpha: self.params.default_alpha,
             default_strengths: None,
+            default_parts: None,
             provenance: self.provenance,
         })
     }

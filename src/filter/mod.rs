@@ -67,6 +67,10 @@ pub struct StyleFilter {
     /// any written without them, byte for byte) means 1 and 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub default_strengths: Option<Strengths>,
+    /// Body-part strengths an apply without its own uses; absent (as in
+    /// every file written before them) means every part at 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_parts: Option<PartStrengths>,
     pub provenance: Provenance,
 }
 
@@ -89,6 +93,26 @@ impl StyleFilter {
     /// Pose dimensions the model reads and writes.
     pub fn dim(&self) -> usize {
         3 * (self.joints.len() + usize::from(self.include_root_tilt))
+    }
+
+    /// The shaping an apply without its own uses: the stored strengths and
+    /// parts (1 where absent), contacts off (a per-apply choice).
+    pub fn default_shaping(&self) -> Shaping {
+        Shaping {
+            strengths: self.default_strengths.unwrap_or_default(),
+            parts: self.default_parts.unwrap_or_default(),
+            contacts: ContactMode::Off,
+        }
+    }
+
+    /// Stores `shaping`'s strengths and parts as this filter's defaults;
+    /// plain ones are stored as absent, so the file stays byte for byte
+    /// what it was without them.
+    pub fn set_default_shaping(&mut self, shaping: &Shaping) {
+        let plain = Shaping::default();
+        self.default_strengths =
+            (shaping.strengths != plain.strengths).then_some(shaping.strengths);
+        self.default_parts = (shaping.parts != plain.parts).then_some(shaping.parts);
     }
 }
 

@@ -190,11 +190,21 @@ impl PartStrengths {
     /// `right-arm`, S a number in [0, 2] or `on` (1) / `off` (0). Parts not
     /// named keep 1. Unknown parts, bad numbers and duplicates are errors.
     pub fn parse(text: &str) -> Result<PartStrengths, FilterError> {
+        let mut strengths = PartStrengths::default();
+        for (region, strength) in PartStrengths::parse_named(text)? {
+            strengths.set(region, strength);
+        }
+        Ok(strengths)
+    }
+
+    /// The parts `text` names (as [`PartStrengths::parse`] reads it), each
+    /// with its checked strength, in the order given.
+    pub fn parse_named(text: &str) -> Result<Vec<(BodyRegion, f64)>, FilterError> {
         let bad = |reason: String| FilterError::Param {
             name: "parts",
             reason,
         };
-        let mut strengths = PartStrengths::default();
+        let mut named = Vec::new();
         let mut seen = Vec::new();
         for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (name, value) = item
@@ -216,10 +226,12 @@ impl PartStrengths {
                     .parse::<f64>()
                     .map_err(|_| bad(format!("{name}: {value:?} is not a number, on or off")))?,
             };
-            strengths.set(region, strength);
+            let mut one = PartStrengths::default();
+            one.set(region, strength);
+            one.check()?;
+            named.push((region, strength));
         }
-        strengths.check()?;
-        Ok(strengths)
+        Ok(named)
     }
 
     pub fn check(&self) -> Result<(), FilterError> {

@@ -4,8 +4,9 @@
 //! [`Player`] directly).
 //!
 //! JS-facing API: `new AlphaOutput(partsJson, values)` (the reply's
-//! `parts` as JSON text and its Float64Array), `compute(alpha, speed)`
-//! (returns the frame time; `speed` is `frameTime`, `resample` or `keep`),
+//! `parts` as JSON text and its Float64Array), `compute(alpha, speed,
+//! shaping)` (returns the frame time; `speed` is `frameTime`, `resample` or
+//! `keep`; `shaping` JSON text or undefined), `defaultShaping`,
 //! `showIn(player)`, `checksum()`, `frames()` (a fresh Float32Array copy,
 //! for checks),
 //! getters `frameTimeSecs`, `frameCount`, `channelCount`, `alpha`,
@@ -14,7 +15,7 @@
 use super::js_error;
 use super::player::Player;
 use crate::app::workspace::local::LocalOutput;
-use crate::filter::SpeedMode;
+use crate::filter::{Shaping, SpeedMode};
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
 
@@ -43,17 +44,37 @@ impl AlphaOutput {
         })
     }
 
-    /// The output at `alpha` (undefined: the filter's default) and speed
-    /// mode `speed`; returns its frame time. On an error the last output
-    /// stays.
-    pub fn compute(&mut self, alpha: Option<f64>, speed: &str) -> Result<f64, JsValue> {
+    /// The output at `alpha` (undefined: the filter's default), speed
+    /// mode `speed` and `shaping` (JSON text of `filter::Shaping`:
+    /// strengths, parts, contacts; undefined: the filter's stored
+    /// strengths and parts, contacts off); returns its frame time. On an
+    /// error the last output stays.
+    pub fn compute(
+        &mut self,
+        alpha: Option<f64>,
+        speed: &str,
+        shaping: Option<String>,
+    ) -> Result<f64, JsValue> {
         let speed: SpeedMode = serde_json::from_value(speed.into()).map_err(|_| {
             js_error(
                 "param.invalid",
                 &format!("speed must be frameTime, resample or keep, not {speed:?}"),
             )
         })?;
-        self.local.compute(alpha, speed).map_err(|e| error(&e))
+        let shaping: Option<Shaping> = shaping
+            .map(|text| serde_json::from_str(&text))
+            .transpose()
+            .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
+        self.local
+            .compute(alpha, speed, shaping)
+            .map_err(|e| error(&e))
+    }
+
+    /// The filter's stored strengths and parts (contacts off) as JSON
+    /// text: what the page's controls show for a newly chosen filter.
+    #[wasm_bindgen(getter, js_name = defaultShaping)]
+    pub fn default_shaping(&self) -> String {
+        serde_json::to_string(self.local.default_shaping()).unwrap_or_default()
     }
 
     /// Puts the last output in `player` (its `setOutput` without the copy

@@ -8,7 +8,9 @@ use stylefilter::app::demo::{demo_clip, DemoContent, DemoStyle};
 use stylefilter::app::protocol::{TrainClipSpec, TrainParams};
 use stylefilter::app::workspace::{TrainingStep, Workspace};
 use stylefilter::filter::roles::Role;
-use stylefilter::filter::{Preset, SpeedMode};
+use stylefilter::filter::{
+    ContactMode, PartStrengths, Preset, Shaping, SpeedMode, Strengths, StyleFilter,
+};
 
 fn bvh_bytes(content: DemoContent, style: DemoStyle) -> Vec<u8> {
     stylefilter::motion::bvh::write(&demo_clip(content, style, 2)).into_bytes()
@@ -50,7 +52,7 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
         (Some(1.5), SpeedMode::FrameTime, "frametime"),
         (None, SpeedMode::Resample, "resample"),
     ] {
-        let (name, text) = ws.export_bvh("f", "t", alpha, speed).unwrap();
+        let (name, text) = ws.export_bvh("f", "t", alpha, speed, None).unwrap();
         assert_eq!(name, "demo_run_neutral.elderish.bvh");
         let filter_path = dir.join("f.json");
         let input_path = dir.join("demo_run_neutral.bvh");
@@ -72,6 +74,107 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
         let cli = std::fs::read_to_string(&out_path).unwrap();
         assert!(cli == text, "export differs from the CLI for speed {flag}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The page's shaping row (posture, dynamics, parts, contacts) exports
+/// what the CLI writes with the same flags, and a filter file that stores
+/// strengths and parts applies them where no flag is given.
+#[test]
+fn shaped_export_is_byte_identical_to_the_cli_with_the_same_flags_or_file_defaults() {
+    let dir = crate::common::fresh_dir("app-cli-shaped");
+    let mut ws = Workspace::new();
+    let neutral = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
+    let old = bvh_bytes(DemoContent::Walk, DemoStyle::Old);
+    let test_clip = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
+    ws.load_clip("n", "demo_walk_neutral.bvh", &neutral)
+        .unwrap();
+    ws.load_clip("o", "demo_walk_old.bvh", &old).unwrap();
+    ws.load_clip("t", "demo_stroll.bvh", &test_clip).unwrap();
+    let specs = [
+        TrainClipSpec {
+            clip_id: "n".into(),
+            role: Role::Neutral,
+            content: None,
+        },
+        TrainClipSpec {
+            clip_id: "o".into(),
+            role: Role::Styled {
+                attribute: "elderish".into(),
+            },
+            content: None,
+        },
+    ];
+    let params = TrainParams {
+        preset: Preset::Carry,
+        gp_cycles: None,
+        max_gp_rows: None,
+    };
+    let filter_bytes = worker_filter(&mut ws, &specs, &params);
+    ws.load_filter("f", &filter_bytes).unwrap();
+    let shaping = Shaping {
+        strengths: Strengths {
+            posture: 0.5,
+            dynamics: 1.5,
+        },
+        parts: PartStrengths::parse("left-arm=0,legs=1.2").unwrap(),
+        contacts: ContactMode::Keep,
+    };
+    let (_, plain) = ws
+        .export_bvh("f", "t", None, SpeedMode::Keep, None)
+        .unwrap();
+    let (_, shaped) = ws
+        .export_bvh("f", "t", None, SpeedMode::Keep, Some(shaping))
+        .unwrap();
+    assert_ne!(plain, shaped, "the shaping changes the export");
+    let input_path = dir.join("demo_stroll.bvh");
+    std::fs::write(&input_path, &test_clip).unwrap();
+    let filter_path = dir.join("f.json");
+    std::fs::write(&filter_path, &filter_bytes).unwrap();
+    let run_cli = |filter: &std::path::Path, flags: &[&str]| {
+        let out_path = dir.join("out.bvh");
+        let status = Command::new(env!("CARGO_BIN_EXE_stylefilter"))
+            .arg("apply")
+            .arg(filter)
+            .arg(&input_path)
+            .arg("-o")
+            .arg(&out_path)
+            .args(["--speed", "keep"])
+            .args(flags)
+            .status()
+            .unwrap();
+        assert!(status.success(), "stylefilter apply {flags:?} failed");
+        std::fs::read_to_string(&out_path).unwrap()
+    };
+    let flags = [
+        "--posture",
+        "0.5",
+        "--dynamics",
+        "1.5",
+        "--parts",
+        "left-arm=0,legs=1.2",
+        "--contacts",
+        "keep",
+    ];
+    assert!(
+        run_cli(&filter_path, &flags) == shaped,
+        "flags: CLI differs"
+    );
+
+    // The same strengths and parts stored in the file, contacts by flag.
+    let mut stored: StyleFilter = serde_json::from_slice(&filter_bytes).unwrap();
+    stored.set_default_shaping(&shaping);
+    let stored_path = dir.join("stored.json");
+    std::fs::write(&stored_path, serde_json::to_vec(&stored).unwrap()).unwrap();
+    assert!(
+        run_cli(&stored_path, &["--contacts", "keep"]) == shaped,
+        "file defaults: CLI differs"
+    );
+    // Plain defaults are stored as absent: the file is the trained one.
+    let mut unshaped = stored.clone();
+    unshaped.set_default_shaping(&Shaping::default());
+    assert_eq!(unshaped.default_strengths, None);
+    assert_eq!(unshaped.default_parts, None);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -5,7 +5,7 @@
 // The filter file is the filter layer's; the Worker and the CLI reach it here too.
 pub use crate::filter::file::{filter_file_bytes, read_filter_file};
 use crate::filter::roles::{training_contents, Role};
-use crate::filter::{Applied, ApplyOptions, SpeedMode, StyleFilter, TrainingClip};
+use crate::filter::{Applied, ApplyOptions, Shaping, SpeedMode, StyleFilter, TrainingClip};
 use crate::motion::bvh;
 use crate::{Clip, Error};
 
@@ -31,17 +31,18 @@ pub fn training_clips(clips: Vec<(Clip, Role, Option<String>)>) -> Vec<TrainingC
         .collect()
 }
 
-/// Apply options with the filter's default strength when none is given.
-pub fn apply_options(filter: &StyleFilter, alpha: Option<f64>, speed: SpeedMode) -> ApplyOptions {
+/// Apply options with the filter's default strength and shaping (its
+/// stored strengths and parts, contacts off) where none is given.
+pub fn apply_options(
+    filter: &StyleFilter,
+    alpha: Option<f64>,
+    speed: SpeedMode,
+    shaping: Option<Shaping>,
+) -> ApplyOptions {
     ApplyOptions {
         alpha: alpha.unwrap_or(filter.default_alpha),
         speed,
-        // The filter's stored posture/dynamics defaults; parts and
-        // contacts are the caller's (the page's α path keeps them plain).
-        shaping: crate::filter::Shaping {
-            strengths: filter.default_strengths.unwrap_or_default(),
-            ..Default::default()
-        },
+        shaping: shaping.unwrap_or_else(|| filter.default_shaping()),
     }
 }
 

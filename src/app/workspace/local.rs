@@ -14,7 +14,7 @@
 //! goes through the Worker.
 
 use super::WorkspaceError;
-use crate::filter::{Applied, ApplyOptions, PartsHeader, SpeedMode};
+use crate::filter::{Applied, ApplyOptions, PartsHeader, Shaping, SpeedMode};
 use crate::motion::frames_f32_into;
 use crate::motion::skeleton::Skeleton;
 use crate::Error;
@@ -25,6 +25,8 @@ pub struct LocalOutput {
     applied: Applied,
     skeleton: Skeleton,
     default_alpha: f64,
+    /// The filter's stored strengths and parts (contacts off).
+    default_shaping: Shaping,
     /// The last output's channels (f64, radians) and the same narrowed to
     /// f32 (what the player draws and the Worker would have sent).
     values: Vec<f64>,
@@ -50,6 +52,7 @@ impl LocalOutput {
             applied: Applied::from_parts(header, values)?,
             skeleton: header.skeleton.clone(),
             default_alpha: header.spec.default_alpha,
+            default_shaping: header.spec.default_shaping(),
             values: Vec::new(),
             spare: Vec::new(),
             frames: Vec::new(),
@@ -62,11 +65,16 @@ impl LocalOutput {
     /// options `Workspace::apply` builds. Returns its frame time; the
     /// frames are then in [`LocalOutput::frames`]. On an error (α out of
     /// range, a non-finite pose) the previous output is kept.
-    pub fn compute(&mut self, alpha: Option<f64>, speed: SpeedMode) -> Result<f64, Error> {
+    pub fn compute(
+        &mut self,
+        alpha: Option<f64>,
+        speed: SpeedMode,
+        shaping: Option<Shaping>,
+    ) -> Result<f64, Error> {
         let options = ApplyOptions {
             alpha: alpha.unwrap_or(self.default_alpha),
             speed,
-            ..Default::default()
+            shaping: shaping.unwrap_or(self.default_shaping),
         };
         // Into the spare buffer, swapped in on success, so a failed move
         // leaves the last good output (f64 and f32) as it was.
@@ -105,6 +113,12 @@ impl LocalOutput {
     /// The α of the last output (NaN before the first).
     pub fn alpha(&self) -> f64 {
         self.alpha
+    }
+
+    /// The filter's stored strengths and parts, what `compute` uses
+    /// without a shaping of its own.
+    pub fn default_shaping(&self) -> &Shaping {
+        &self.default_shaping
     }
 
     pub fn channel_count(&self) -> usize {
@@ -215,7 +229,7 @@ mod tests {
                 panic!("apply carries frames");
             };
             let speed_mode: SpeedMode = serde_json::from_value(Value::from(speed)).unwrap();
-            let frame_time = local.compute(Some(alpha), speed_mode).unwrap();
+            let frame_time = local.compute(Some(alpha), speed_mode, None).unwrap();
             assert_eq!(
                 v["frameTimeSecs"].as_f64().unwrap().to_bits(),
                 frame_time.to_bits()
@@ -248,11 +262,57 @@ mod tests {
         }
     }
 
+    /// Every control of the page's shaping row (posture, dynamics, a
+    /// masked part, contacts kept) gives the Worker's `apply` reply with
+    /// the same shaping, bit for bit, and each moves the output.
+    #[test]
+    fn shaped_outputs_are_the_workers_bit_for_bit() {
+        let mut s = session_with_filter();
+        let (json, values) = prepared(&mut s, "r");
+        let mut local = LocalOutput::from_json(&json, &values).unwrap();
+        local
+            .compute(Some(1.0), SpeedMode::FrameTime, None)
+            .unwrap();
+        let plain = local.frames().to_vec();
+        let shapings = [
+            r#"{"strengths":{"posture":0.0,"dynamics":1.0}}"#,
+            r#"{"strengths":{"posture":1.0,"dynamics":2.0}}"#,
+            r#"{"parts":{"legs":1.0,"spineHead":1.0,"leftArm":0.0,"rightArm":1.0}}"#,
+            r#"{"contacts":"keep"}"#,
+        ];
+        for text in shapings {
+            let shaping: Shaping = serde_json::from_str(text).unwrap();
+            local
+                .compute(Some(1.0), SpeedMode::FrameTime, Some(shaping))
+                .unwrap();
+            assert_ne!(local.frames(), plain.as_slice(), "{text} moves the output");
+            let fields = format!(
+                r#","filterId":"f","clipId":"r","alpha":1,"speed":"frameTime","shaping":{text}"#
+            );
+            let out = s.handle_json(&header("apply", 6, &fields), None);
+            assert_eq!(out.kind, Kind::Applied, "{}", out.json);
+            let Bulk::Frames(worker_frames) = &out.bulk else {
+                panic!("apply carries frames");
+            };
+            let bits = |f: &[f32]| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert!(
+                bits(worker_frames) == bits(local.frames()),
+                "{text}: the page's frames are the Worker's, bit for bit"
+            );
+        }
+        // A shaping the Worker cannot read is refused, naming the field.
+        let fields = r#","filterId":"f","clipId":"r","alpha":1,"speed":"keep","shaping":{"contacts":"glue"}"#;
+        let out = s.handle_json(&header("apply", 7, fields), None);
+        assert_eq!(out.kind, Kind::Error);
+        assert!(out.json.contains("shaping"), "{}", out.json);
+    }
+
     /// The Worker's f64 output through a workspace that loaded the same
     /// clip and filter (a `Session` only replies with f32 frames).
     fn s_apply_values(s: &mut Session, alpha: f64, speed: SpeedMode, out: &mut Vec<f64>) -> f64 {
         let ws = s.workspace_mut();
-        ws.apply_into("f", "r", Some(alpha), speed, out).unwrap()
+        ws.apply_into("f", "r", Some(alpha), speed, None, out)
+            .unwrap()
     }
 
     #[test]
@@ -260,14 +320,14 @@ mod tests {
         let mut s = session_with_filter();
         let (json, values) = prepared(&mut s, "r");
         let mut local = LocalOutput::from_json(&json, &values).unwrap();
-        local.compute(Some(0.5), SpeedMode::Keep).unwrap();
+        local.compute(Some(0.5), SpeedMode::Keep, None).unwrap();
         let mut sum = 0.0;
         for (i, &v) in local.frames().iter().enumerate() {
             sum += f64::from(v) * ((i % 7) + 1) as f64;
         }
         assert_eq!(local.checksum().to_bits(), sum.to_bits());
         let at_half = local.checksum();
-        local.compute(Some(1.5), SpeedMode::Keep).unwrap();
+        local.compute(Some(1.5), SpeedMode::Keep, None).unwrap();
         assert_ne!(local.checksum(), at_half, "another α, another checksum");
     }
 
@@ -276,7 +336,7 @@ mod tests {
         let mut s = session_with_filter();
         let (json, values) = prepared(&mut s, "r");
         let mut local = LocalOutput::from_json(&json, &values).unwrap();
-        local.compute(None, SpeedMode::FrameTime).unwrap();
+        local.compute(None, SpeedMode::FrameTime, None).unwrap();
         let default_alpha = s.workspace().filter("f").unwrap().default_alpha;
         assert_eq!(
             local.alpha(),
@@ -284,7 +344,9 @@ mod tests {
             "None is the filter's default α"
         );
         let kept = local.frames().to_vec();
-        let e = local.compute(Some(11.0), SpeedMode::FrameTime).unwrap_err();
+        let e = local
+            .compute(Some(11.0), SpeedMode::FrameTime, None)
+            .unwrap_err();
         assert_eq!(e.code(), "filter.param");
         assert_eq!(local.frames(), kept.as_slice());
         assert_eq!(local.values().len(), kept.len());

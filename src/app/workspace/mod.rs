@@ -16,7 +16,7 @@ use crate::filter::evaluate::{evaluate, EvalOptions, Evaluation};
 use crate::filter::roles::{guess_from_file_name, Role};
 use crate::filter::AppliedParts;
 use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
-use crate::filter::{SpeedMode, StyleFilter};
+use crate::filter::{Shaping, SpeedMode, StyleFilter};
 use crate::motion::bvh::{self, BvhWarning};
 use crate::{Clip, Error};
 use std::collections::BTreeMap;
@@ -309,8 +309,9 @@ impl Workspace {
         clip_id: &str,
         alpha: Option<f64>,
         speed: SpeedMode,
+        shaping: Option<Shaping>,
     ) -> Result<Clip, Error> {
-        let options = files::apply_options(self.filter(filter_id)?, alpha, speed);
+        let options = files::apply_options(self.filter(filter_id)?, alpha, speed, shaping);
         self.prepared(filter_id, clip_id)?.output(&options)
     }
 
@@ -323,9 +324,10 @@ impl Workspace {
         clip_id: &str,
         alpha: Option<f64>,
         speed: SpeedMode,
+        shaping: Option<Shaping>,
         values: &mut Vec<f64>,
     ) -> Result<f64, Error> {
-        let options = files::apply_options(self.filter(filter_id)?, alpha, speed);
+        let options = files::apply_options(self.filter(filter_id)?, alpha, speed, shaping);
         self.prepared(filter_id, clip_id)?
             .output_into(&options, values)
     }
@@ -346,9 +348,10 @@ impl Workspace {
         clip_id: &str,
         alpha: Option<f64>,
         speed: SpeedMode,
+        shaping: Option<Shaping>,
     ) -> Result<(String, String), Error> {
         let filter = self.filter(filter_id)?;
-        let options = files::apply_options(filter, alpha, speed);
+        let options = files::apply_options(filter, alpha, speed, shaping);
         let name = files::export_file_name(&self.clip(clip_id)?.name, &filter.attribute);
         let text = files::filtered_bvh(self.prepared(filter_id, clip_id)?, &options)?;
         Ok((name, text))
@@ -377,9 +380,10 @@ impl Workspace {
         filter_id: &str,
         clip_id: &str,
         alpha: Option<f64>,
+        shaping: Option<Shaping>,
     ) -> Result<PairEvaluation, Error> {
         let filter = self.filter(filter_id)?;
-        let options = files::apply_options(filter, alpha, SpeedMode::Keep);
+        let options = files::apply_options(filter, alpha, SpeedMode::Keep, shaping);
         let trained_on: Vec<&str> = filter
             .provenance
             .clips

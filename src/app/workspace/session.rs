@@ -201,11 +201,12 @@ impl Session {
                 clip_id,
                 alpha,
                 speed,
+                shaping,
             } => {
                 let used_alpha =
                     alpha.or_else(|| ws.filter(&filter_id).ok().map(|f| f.default_alpha));
                 let values = &mut self.apply_values;
-                match ws.apply_into(&filter_id, &clip_id, alpha, speed, values) {
+                match ws.apply_into(&filter_id, &clip_id, alpha, speed, shaping, values) {
                     Ok(frame_time_secs) => {
                         let channel_count = ws.clip(&clip_id).map_or(0, |c| c.channel_count());
                         let mut frames = std::mem::take(&mut self.spare_frames);
@@ -252,7 +253,8 @@ impl Session {
                 clip_id,
                 alpha,
                 speed,
-            } => match ws.export_bvh(&filter_id, &clip_id, alpha, speed) {
+                shaping,
+            } => match ws.export_bvh(&filter_id, &clip_id, alpha, speed, shaping) {
                 Ok((file_name, text)) => Outgoing::new(
                     id,
                     Reply::Exported { file_name },
@@ -264,7 +266,8 @@ impl Session {
                 filter_id,
                 clip_id,
                 alpha,
-            } => match ws.evaluate(&filter_id, &clip_id, alpha) {
+                shaping,
+            } => match ws.evaluate(&filter_id, &clip_id, alpha, shaping) {
                 Ok(e) => Outgoing::new(
                     id,
                     Reply::Evaluated {

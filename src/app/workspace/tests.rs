@@ -137,13 +137,19 @@ fn alpha_changes_only_the_output_and_zero_gives_the_input_back() {
     let mut ws = workspace_with_walks();
     let (_, bytes, _) = train(&mut ws, "j");
     ws.load_filter("f", &bytes).unwrap();
-    let one = ws.apply("f", "n", Some(1.0), SpeedMode::Keep).unwrap();
-    let again = ws.apply("f", "n", Some(1.0), SpeedMode::Keep).unwrap();
+    let one = ws
+        .apply("f", "n", Some(1.0), SpeedMode::Keep, None)
+        .unwrap();
+    let again = ws
+        .apply("f", "n", Some(1.0), SpeedMode::Keep, None)
+        .unwrap();
     assert_eq!(
         one.values, again.values,
         "the cached deltas give the same output"
     );
-    let zero = ws.apply("f", "n", Some(0.0), SpeedMode::Keep).unwrap();
+    let zero = ws
+        .apply("f", "n", Some(0.0), SpeedMode::Keep, None)
+        .unwrap();
     let input = ws.clip("n").unwrap();
     let worst = zero
         .values
@@ -161,7 +167,7 @@ fn alpha_changes_only_the_output_and_zero_gives_the_input_back() {
         .fold(0.0, f64::max);
     assert!(moved > 1e-3, "alpha 1 changes the motion ({moved})");
     let e = ws
-        .apply("f", "n", Some(f64::NAN), SpeedMode::Keep)
+        .apply("f", "n", Some(f64::NAN), SpeedMode::Keep, None)
         .unwrap_err();
     assert_eq!(e.code(), "filter.param");
 }
@@ -205,7 +211,7 @@ fn the_session_apply_fills_one_recycled_buffer_with_the_workspace_output_for_eve
         let out = s.handle_json(&apply, None);
         assert_eq!(out.kind, Kind::Applied, "{}", out.json);
         let mode = serde_json::from_value(Value::String(speed.into())).unwrap();
-        let expected = ws.apply("f", "n", Some(alpha), mode).unwrap();
+        let expected = ws.apply("f", "n", Some(alpha), mode, None).unwrap();
         let reply = parse(&out.json);
         assert_eq!(reply["frameTimeSecs"], expected.frame_time_secs, "{speed}");
         assert_eq!(reply["frameCount"], expected.frame_count(), "{speed}");
@@ -238,13 +244,13 @@ fn a_mismatched_skeleton_names_the_joints_it_lacks() {
     other.skeleton.joints[knee].name = "L_Knee".into();
     other.name = "renamed.bvh".into();
     ws.insert_clip("r", other, &[]);
-    let e = ws.apply("f", "r", None, SpeedMode::Keep).unwrap_err();
+    let e = ws.apply("f", "r", None, SpeedMode::Keep, None).unwrap_err();
     assert_eq!(e.code(), "filter.skeleton_mismatch");
     let p = crate::app::protocol::ErrorPayload::from_error(&e);
     assert_eq!(p.missing_joints, vec!["LeftLeg".to_string()]);
     assert!(p.message.contains("LeftLeg"), "{}", p.message);
     // The other clips still filter.
-    assert!(ws.apply("f", "n", None, SpeedMode::Keep).is_ok());
+    assert!(ws.apply("f", "n", None, SpeedMode::Keep, None).is_ok());
 }
 
 #[test]
@@ -253,13 +259,13 @@ fn the_export_is_the_cli_code_path_for_the_same_filter_file() {
     let (_, bytes, _) = train(&mut ws, "j");
     ws.load_filter("f", &bytes).unwrap();
     let (name, text) = ws
-        .export_bvh("f", "n", Some(0.7), SpeedMode::FrameTime)
+        .export_bvh("f", "n", Some(0.7), SpeedMode::FrameTime, None)
         .unwrap();
     assert_eq!(name, "demo_walk_neutral.elderish.bvh");
     // What `stylefilter apply` does: read the filter file, prepare, write.
     let filter = files::read_filter_file("f.json", &bytes).unwrap();
     let clip = ws.clip("n").unwrap();
-    let options = files::apply_options(&filter, Some(0.7), SpeedMode::FrameTime);
+    let options = files::apply_options(&filter, Some(0.7), SpeedMode::FrameTime, None);
     let applied = crate::filter::FilterPredictor::new(&filter)
         .unwrap()
         .prepare(clip)
@@ -271,7 +277,7 @@ fn the_export_is_the_cli_code_path_for_the_same_filter_file() {
 fn unknown_ids_are_errors_with_codes() {
     let mut ws = Workspace::new();
     assert_eq!(
-        ws.apply("f", "c", None, SpeedMode::Keep)
+        ws.apply("f", "c", None, SpeedMode::Keep, None)
             .unwrap_err()
             .code(),
         "workspace.unknown_filter"
@@ -560,21 +566,21 @@ fn evaluate_compares_with_the_styled_takes_of_the_clips_content_it_holds() {
     let run = demo_bvh(DemoContent::Run, DemoStyle::Neutral);
     ws.load_clip("r", "demo_run_neutral.bvh", &run).unwrap();
     // No styled run loaded: nothing to compare with.
-    let none = ws.evaluate("f", "r", Some(1.0)).unwrap();
+    let none = ws.evaluate("f", "r", Some(1.0), None).unwrap();
     assert_eq!(none.evaluation, None);
     assert!(none.styled.is_empty());
     // The styled run is found by its name (content run, style old =
     // elderish); the training walks are not counted as takes of it.
     let old_run = demo_bvh(DemoContent::Run, DemoStyle::Old);
     ws.load_clip("ro", "demo_run_old.bvh", &old_run).unwrap();
-    let found = ws.evaluate("f", "r", Some(1.0)).unwrap();
+    let found = ws.evaluate("f", "r", Some(1.0), None).unwrap();
     assert_eq!(found.styled, vec!["demo_run_old.bvh".to_string()]);
     let e = found.evaluation.expect("an evaluation");
     assert!(e.rotation_deg.closure.is_finite() && e.position.closure.is_finite());
     assert_eq!(e.styled_takes, 1);
     // At α 0 the output is the input: no closure.
     let still = ws
-        .evaluate("f", "r", Some(0.0))
+        .evaluate("f", "r", Some(0.0), None)
         .unwrap()
         .evaluation
         .unwrap();

@@ -11,8 +11,7 @@ use stylefilter::filter::contacts::foot_skate;
 use stylefilter::filter::evaluate::{evaluate, EvalOptions};
 use stylefilter::filter::roles::{guess_from_file_name, Role};
 use stylefilter::filter::{
-    ApplyOptions, FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode,
-    StyleFilter,
+    FilterPredictor, LearnParams, LearnStage, Learner, NoiseFloor, Preset, SpeedMode, StyleFilter,
 };
 // Shared with the browser's Worker, so both write the same files.
 use stylefilter::app::workspace::files::{
@@ -347,10 +346,7 @@ pub fn apply(
 ) -> Result<()> {
     let filter = read_filter(filter)?;
     let clip = read_clip(input)?;
-    let options = ApplyOptions {
-        shaping: shaping.resolve(&filter)?,
-        ..apply_options(&filter, alpha, speed)
-    };
+    let options = apply_options(&filter, alpha, speed, Some(shaping.resolve(&filter)?));
     let applied = FilterPredictor::new(&filter)?.prepare(&clip)?;
     std::fs::write(output, filtered_bvh(&applied, &options)?)
         .with_context(|| format!("writing {}", output.display()))?;
@@ -426,10 +422,12 @@ pub fn evaluate_alphas(
     let shaping = shaping.resolve(&filter)?;
     let mut rows = Vec::new();
     for &alpha in alphas {
-        let out = applied.output(&ApplyOptions {
-            shaping,
-            ..apply_options(&filter, Some(alpha), SpeedMode::Keep)
-        })?;
+        let out = applied.output(&apply_options(
+            &filter,
+            Some(alpha),
+            SpeedMode::Keep,
+            Some(shaping),
+        ))?;
         let skate = foot_skate(&p, &out, &options.up_axis.into())?;
         rows.push((alpha, evaluate(&p, &out, &s, &options)?, skate));
     }

@@ -19,7 +19,7 @@ pub struct ShapingArgs {
     pub dynamics: Option<f64>,
     /// Per body part strengths, e.g. `legs=0,left-arm=0.5`: parts legs,
     /// spine (spine and head), left-arm, right-arm; each 0..2, or on/off;
-    /// parts not named keep 1.
+    /// parts not named keep the filter file's, else 1.
     #[arg(long, default_value = "")]
     pub parts: String,
     /// keep (each standing foot slides no more than the input's, in the
@@ -39,9 +39,15 @@ impl ShapingArgs {
         if let Some(d) = self.dynamics {
             strengths.dynamics = d;
         }
+        // Parts named here override the file's; the others keep its.
+        let mut parts = filter.default_parts.unwrap_or_default();
+        let named = PartStrengths::parse_named(&self.parts)?;
+        for (region, strength) in named {
+            parts.set(region, strength);
+        }
         let shaping = Shaping {
             strengths,
-            parts: PartStrengths::parse(&self.parts)?,
+            parts,
             contacts: ContactMode::parse(&self.contacts)?,
         };
         shaping.check()?;

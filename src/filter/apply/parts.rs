@@ -16,6 +16,7 @@
 use super::{Applied, FilterError, StyleFilter};
 use crate::features::{FeatureOptions, Features};
 use crate::filter::reference::to_relative;
+use crate::filter::{ContactMode, PartStrengths, Shaping, Strengths};
 use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
 use crate::Error;
@@ -40,6 +41,12 @@ pub struct OutputSpec {
     pub step_ratio: f64,
     /// The α an apply without one uses.
     pub default_alpha: f64,
+    /// The strengths and parts an apply without its own uses
+    /// (`StyleFilter::default_shaping`); absent: all 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_strengths: Option<Strengths>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub default_parts: Option<PartStrengths>,
 }
 
 impl OutputSpec {
@@ -52,6 +59,18 @@ impl OutputSpec {
             reference_rotations: filter.reference_rotations.clone(),
             step_ratio: filter.step_ratio,
             default_alpha: filter.default_alpha,
+            default_strengths: filter.default_strengths,
+            default_parts: filter.default_parts,
+        }
+    }
+
+    /// The shaping an apply without its own uses (contacts off), as
+    /// [`StyleFilter::default_shaping`] gives it.
+    pub fn default_shaping(&self) -> Shaping {
+        Shaping {
+            strengths: self.default_strengths.unwrap_or_default(),
+            parts: self.default_parts.unwrap_or_default(),
+            contacts: ContactMode::Off,
         }
     }
 
