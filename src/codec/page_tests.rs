@@ -404,3 +404,60 @@ fn links_refuse_unknown_flags_and_a_cut_carry_block() {
     let payload = recipe::encode(&recipe).unwrap();
     assert_eq!(recipe::decode(&payload).unwrap().preset, Preset::Carry);
 }
+
+/// Issue 19: a filter's stored strengths and parts ride in every link form
+/// exactly (a user's slider settings come back as set); a filter without
+/// them keeps today's bytes; a link whose block is out of range or cut is
+/// refused.
+#[test]
+fn stored_strengths_and_parts_ride_in_links_and_plain_filters_keep_their_bytes() {
+    use crate::filter::{ContactMode, PartStrengths, Shaping, Strengths};
+    let plain = carry_filter(&[DemoContent::Walk]);
+    let shaping = Shaping {
+        strengths: Strengths {
+            posture: 0.35,
+            dynamics: 1.7,
+        },
+        parts: PartStrengths::parse("left-arm=0,legs=1.25").unwrap(),
+        contacts: ContactMode::Off,
+    };
+    let mut shaped = plain.clone();
+    shaped.set_default_shaping(&shaping);
+    for options in [
+        CompactOptions::exact(),
+        CompactOptions::default(),
+        CompactOptions::qr(),
+    ] {
+        let payload = encode_filter(&shaped, &options).unwrap();
+        let back = decode_filter(&payload).unwrap();
+        assert_eq!(back.default_shaping(), shaping, "the same six numbers");
+        let plain_back = decode_filter(&encode_filter(&plain, &options).unwrap()).unwrap();
+        assert_eq!(
+            (plain_back.default_strengths, plain_back.default_parts),
+            (None, None)
+        );
+    }
+    let (version, body) = crate::codec::v1::encode(&shaped, &CompactOptions::exact()).unwrap();
+    let (plain_version, plain_body) =
+        crate::codec::v1::encode(&plain, &CompactOptions::exact()).unwrap();
+    assert_eq!(version, plain_version);
+    assert_eq!(body.len(), plain_body.len() + 6 * 8, "one block of six f64");
+    // The rest is the plain body but for the flags byte's bit 2.
+    let differing: Vec<(u8, u8)> = body[..plain_body.len()]
+        .iter()
+        .zip(&plain_body)
+        .filter(|(a, b)| a != b)
+        .map(|(&a, &b)| (a, b))
+        .collect();
+    assert_eq!(differing.len(), 1, "{differing:?}");
+    assert_eq!(differing[0].0, differing[0].1 | 4);
+    // Cut: the block is short.
+    assert!(crate::codec::v1::decode(version, &body[..body.len() - 1]).is_err());
+    // A part strength of 5 (the last f64 is the right arm) is refused.
+    let mut hostile = body.clone();
+    let n = hostile.len();
+    hostile[n - 8..].copy_from_slice(&5.0f64.to_le_bytes());
+    let e = crate::codec::v1::decode(version, &hostile).unwrap_err();
+    assert_eq!(e.code(), "codec.invalid", "{e}");
+    assert!(e.to_string().contains("shaping"), "{e}");
+}

@@ -33,7 +33,10 @@ use super::stepped::{get_stepped, put_stepped};
 use super::wire::{Reader, Writer};
 use super::CompactOptions;
 use crate::filter::carry::{CarryModel, ContentAnchor};
-use crate::filter::{FilterModel, ModelPart, Provenance, StyleFilter, FILTER_FORMAT_VERSION};
+use crate::filter::{
+    ContactMode, FilterModel, ModelPart, PartStrengths, Provenance, Shaping, Strengths,
+    StyleFilter, FILTER_FORMAT_VERSION,
+};
 use crate::gp::{GpParams, MultiGpModel, OutputCoupling, Prior, Widths};
 use crate::motion::math::Libm;
 use nalgebra::DMatrix;
@@ -53,7 +56,14 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
     // posture and gains). Filters without one keep their old bytes, and
     // readers older than it refuse the bit rather than drop the block.
     let carry = filter.model.carry.as_ref();
-    w.u8(u8::from(filter.include_root_tilt) | (u8::from(carry.is_some()) << 1));
+    // Bit 2: a shaping block ends the body (the filter's stored posture,
+    // dynamics and body-part strengths, issue 19); links without them keep
+    // their bytes, and readers older than it refuse the bit.
+    let shaping = filter.default_shaping();
+    let shaped = filter.default_strengths.is_some() || filter.default_parts.is_some();
+    w.u8(u8::from(filter.include_root_tilt)
+        | (u8::from(carry.is_some()) << 1)
+        | (u8::from(shaped) << 2));
     for v in filter.up_axis {
         w.f64(v);
     }
@@ -79,6 +89,20 @@ pub fn encode(filter: &StyleFilter, options: &CompactOptions) -> Result<(u8, Vec
     encode_model(&mut w, &filter.model, options)?;
     if let Some(carry) = carry {
         encode_carry(&mut w, carry, filter.model.dim, options)?;
+    }
+    if shaped {
+        // Six numbers, exact: a user's slider settings come back as set.
+        let (s, p) = (shaping.strengths, shaping.parts);
+        for v in [
+            s.posture,
+            s.dynamics,
+            p.legs,
+            p.spine_head,
+            p.left_arm,
+            p.right_arm,
+        ] {
+            w.f64(v);
+        }
     }
     Ok((if options.steps.is_some() { 2 } else { 1 }, w.bytes))
 }
@@ -133,6 +157,33 @@ fn encode_carry(
 
 /// Largest |ln g| a link may carry: a tenfold amplitude change.
 const MAX_LOG_GAIN: f64 = std::f64::consts::LN_10;
+
+/// The shaping block: posture, dynamics, then the legs, spine and head,
+/// left arm and right arm strengths, each checked as an apply checks them.
+fn decode_shaping(r: &mut Reader) -> Result<Shaping, CodecError> {
+    let mut v = [0.0; 6];
+    for x in &mut v {
+        *x = r.f64("shaping")?;
+    }
+    let shaping = Shaping {
+        strengths: Strengths {
+            posture: v[0],
+            dynamics: v[1],
+        },
+        parts: PartStrengths {
+            legs: v[2],
+            spine_head: v[3],
+            left_arm: v[4],
+            right_arm: v[5],
+        },
+        contacts: ContactMode::Off,
+    };
+    shaping.check().map_err(|e| CodecError::Invalid {
+        field: "shaping",
+        reason: e.to_string(),
+    })?;
+    Ok(shaping)
+}
 
 fn decode_carry(r: &mut Reader, dim: usize) -> Result<CarryModel, CodecError> {
     let slots = dim / 3;
@@ -393,7 +444,7 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
         joints.push(name);
     }
     let flags = r.u8("flags")?;
-    if flags > 3 {
+    if flags > 7 {
         return Err(CodecError::Invalid {
             field: "flags",
             reason: format!("unknown flag bits {flags:#04x}"),
@@ -459,8 +510,13 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
     if flags & 2 == 2 {
         model.carry = Some(decode_carry(&mut r, dim)?);
     }
+    let shaping = if flags & 4 == 4 {
+        Some(decode_shaping(&mut r)?)
+    } else {
+        None
+    };
     r.finish()?;
-    Ok(StyleFilter {
+    let mut filter = StyleFilter {
         format_version: FILTER_FORMAT_VERSION,
         attribute,
         motion_root,
@@ -479,7 +535,11 @@ pub fn decode(version: u8, body: &[u8]) -> Result<StyleFilter, CodecError> {
             phase_steps_rad: Vec::new(),
             notes: Vec::new(),
         },
-    })
+    };
+    if let Some(shaping) = shaping {
+        filter.set_default_shaping(&shaping);
+    }
+    Ok(filter)
 }
 
 fn text(r: &mut Reader, field: &'static str, max: usize) -> Result<String, CodecError> {
