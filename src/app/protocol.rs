@@ -418,8 +418,21 @@ pub enum Reply {
         styled: Vec<String>,
         rotation_closure: Option<f64>,
         position_closure: Option<f64>,
+        /// The first styled take aligned to the output's frames, its
+        /// frames as the bulk Float32Array: the page's "real take" ghost.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        ghost: Option<GhostHeader>,
     },
     Error(ErrorPayload),
+}
+
+/// What the page's player needs beside a ghost's frames.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct GhostHeader {
+    pub name: String,
+    pub skeleton_json: String,
+    pub frame_time_secs: f64,
 }
 
 impl Reply {

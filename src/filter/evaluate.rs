@@ -259,3 +259,55 @@ pub fn evaluate(
         styled_takes: takes.len(),
     })
 }
+
+/// `styled` retimed onto `reference`'s frames by the alignment the closure
+/// measure uses (DTW over local joint rotations, both ends fixed): frame
+/// `i` of the result is the first styled frame the path pairs with
+/// reference frame `i`. The page draws it as the "real take" ghost beside
+/// a filtered output, so a user sees pose against pose how close the
+/// filter comes. Same skeleton and channels as `styled`, the reference's
+/// frame time and frame count.
+pub fn aligned_take(reference: &Clip, styled: &Clip, up_axis: [f64; 3]) -> Result<Clip, Error> {
+    let feature_options = FeatureOptions {
+        up_axis: Vector3::from(up_axis),
+        include_root_tilt: true,
+        motion_root: None,
+    };
+    let features = Features::from_clip(styled, &feature_options)?;
+    let joint_names: Vec<String> = features
+        .layout
+        .joints
+        .iter()
+        .map(|&j| styled.skeleton.joints[j].name.clone())
+        .collect();
+    let r = track(reference, styled, &joint_names, &feature_options)?;
+    let s = track(styled, styled, &joint_names, &feature_options)?;
+    let w = r.joints;
+    let path = dtw(r.frames, s.frames, DtwEnds::Fixed, |i, j| {
+        mean_angle_deg(
+            &r.rotations[i * w..(i + 1) * w],
+            &s.rotations[j * w..(j + 1) * w],
+        )
+    })
+    .ok_or_else(|| FilterError::BadClip {
+        clip: styled.name.clone(),
+        reason: "no alignment with the filtered clip (a clip without frames?)".into(),
+    })?;
+    let mut picked = vec![None; r.frames];
+    for (i, j) in path.pairs {
+        picked[i].get_or_insert(j);
+    }
+    let width = styled.channel_count();
+    let mut values = Vec::with_capacity(r.frames * width);
+    for j in picked {
+        // A fixed-ends path visits every reference frame.
+        let j = j.unwrap_or(0);
+        values.extend_from_slice(&styled.values[j * width..(j + 1) * width]);
+    }
+    Ok(Clip {
+        name: styled.name.clone(),
+        skeleton: styled.skeleton.clone(),
+        frame_time_secs: reference.frame_time_secs,
+        values,
+    })
+}

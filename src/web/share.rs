@@ -44,6 +44,22 @@ fn share_object(share: &LinkShare) -> Object {
     out
 }
 
+/// The filter file with the page's strengths and parts (`shaping`, JSON
+/// text of `filter::Shaping`) stored as its defaults: what Export filter
+/// downloads and Share encodes. The same bytes when nothing changes.
+#[wasm_bindgen(js_name = filterWithShaping)]
+pub fn filter_with_shaping(
+    file_name: &str,
+    bytes: &[u8],
+    shaping: &str,
+) -> Result<Uint8Array, JsValue> {
+    let shaping: crate::filter::Shaping = serde_json::from_str(shaping)
+        .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
+    let out = crate::app::workspace::files::filter_file_with_shaping(file_name, bytes, &shaping)
+        .map_err(|e| error(&e))?;
+    Ok(Uint8Array::from(out.as_slice()))
+}
+
 /// The `#f=` links of a filter file at the app page `page_url` (its query
 /// and fragment are dropped): the exact link as `share_object` gives it,
 /// plus `compact: {link, bytes, fitsQr, qrMaxBytes, qrSvg, maxRmsDeg}` when

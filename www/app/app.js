@@ -414,7 +414,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       Object.assign(local, { filter: null, clip: null, output: null });
       if (shown) show(view.mode);
     }
-    filters.set(id, { id, attribute, bytes, label, ...meta });
+    filters.set(id, { id, attribute, bytes, label, ...meta, shareBytes: () => shapedBytes(filters.get(id)) });
     const select = $('filter');
     let option = [...select.options].find((o) => o.value === id);
     if (!option) {
@@ -476,7 +476,34 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const filter = filters.get($('filter').value);
     const clip = clips.get($('apply-clip').value);
     if (!filter || !clip?.summary) return null;
-    return { filter, clip, alpha: Number($('alpha').value), speed: $('speed-mode').value };
+    return { filter, clip, alpha: Number($('alpha').value), speed: $('speed-mode').value, shaping: shapingNow() };
+  }
+
+  // --- how much and where: posture, dynamics, parts, feet (filter::Shaping) ---
+  const PARTS = { legs: 'part-legs', spineHead: 'part-spine', leftArm: 'part-left-arm', rightArm: 'part-right-arm' };
+  /** The controls as a Shaping; a ticked part keeps the strength its filter stored. */
+  function shapingNow() {
+    const parts = {};
+    for (const [key, id] of Object.entries(PARTS)) parts[key] = $(id).checked ? Number($(id).dataset.strength ?? 1) : 0;
+    return { strengths: { posture: Number($('posture').value), dynamics: Number($('dynamics').value) }, parts, contacts: $('contacts').value };
+  }
+  /** A newly chosen filter's stored strengths and parts on the controls (feet stay the user's). */
+  function showShaping({ strengths, parts }) {
+    $('posture').value = strengths.posture;
+    $('dynamics').value = strengths.dynamics;
+    for (const [key, id] of Object.entries(PARTS)) {
+      $(id).checked = parts[key] > 0;
+      $(id).dataset.strength = String(parts[key] > 0 ? parts[key] : 1);
+    }
+    showShapingValues();
+  }
+  function showShapingValues() {
+    for (const id of ['posture', 'dynamics']) $(`${id}-value`).textContent = Number($(id).value).toFixed(2);
+  }
+  /** The filter file as Export filter and Share give it: the selected filter with the controls' strengths and parts. */
+  function shapedBytes(filter) {
+    if (filter.id !== $('filter').value) return filter.bytes;
+    return wasm.filterWithShaping(`${filter.attribute}.filter.json`, new Uint8Array(filter.bytes), JSON.stringify(shapingNow())).buffer;
   }
 
   // The α path is the page's own (issue 5: redrawn within one frame): one
@@ -494,6 +521,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
     const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
     const output = new wasm.AlphaOutput(msg.parts, msg.values);
+    if (local.filter !== req.filter) showShaping(JSON.parse(output.defaultShaping));
     // The old one goes, and leaves the player too: the new pair is shown
     // next unless it was replaced or its clip removed meanwhile, and then
     // a freed pair's output must not stay drawn with nothing behind it.
@@ -514,7 +542,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   async function showClosure(req) {
     let msg;
     try {
-      msg = await pool.request(0, MSG.evaluate, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha });
+      msg = await pool.request(0, MSG.evaluate, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, shaping: req.shaping });
     } catch {
       return; // the apply itself reported any problem
     }
@@ -553,7 +581,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // The output beside its own input: the paper grid or a picked clip
     // may have put another in the player meanwhile.
     showInput(req.clip);
-    output.compute(req.alpha, req.speed);
+    output.compute(req.alpha, req.speed, JSON.stringify(req.shaping));
     view.output = outputView(output, req);
     show('output');
     body.dataset.outputAlpha = String(output.alpha);
@@ -657,7 +685,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (!req) return note('Export needs a trained filter and a loaded clip.', 'app.nothing_to_export');
     try {
       await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
-      const msg = await pool.request(0, MSG.exportBvh, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed });
+      const msg = await pool.request(0, MSG.exportBvh, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed, shaping: req.shaping });
       download(msg.bytes, msg.fileName, 'text/plain');
     } catch (e) {
       showClipError(req.clip.row, e);
@@ -668,7 +696,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function exportFilter() {
     const filter = filters.get($('filter').value);
     if (!filter) return note('No filter trained yet.', 'app.nothing_to_export');
-    download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
+    try {
+      download(shapedBytes(filter), `${filter.attribute}.filter.json`, 'application/json');
+    } catch (e) {
+      note(e.message, e.code ?? 'app.export');
+    }
   }
 
   // --- this session as a perception study (www/app/to-study.js) ---
@@ -752,6 +784,14 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     moveAlpha();
   });
   $('speed-mode').addEventListener('change', moveAlpha);
+  for (const id of ['posture', 'dynamics']) {
+    $(id).addEventListener('input', () => {
+      showShapingValues();
+      moveAlpha();
+    });
+  }
+  for (const id of [...Object.values(PARTS), 'contacts']) $(id).addEventListener('change', moveAlpha);
+  showShapingValues();
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
   $('export-filter').addEventListener('click', exportFilter);

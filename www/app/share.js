@@ -108,14 +108,21 @@ function release(panel) {
 export function sharePanel(wasm, filter, pageUrl, download) {
   const panel = el('div', 'share-panel');
   panel.dataset.filterId = filter.id;
-  const onDownload = () => download(filter.bytes, `${filter.attribute}.filter.json`, 'application/json');
   const fail = (what, e) => {
     const p = el('p', 'share-error', `${what}: ${e.message}`);
     p.dataset.code = e.code ?? '';
     panel.append(p);
   };
+  // The page's strengths and parts go into the filter it shares.
+  let bytes = filter.bytes;
   try {
-    const share = wasm.shareFilterLink(`${filter.attribute}.filter.json`, new Uint8Array(filter.bytes), pageUrl);
+    bytes = filter.shareBytes?.() ?? bytes;
+  } catch (e) {
+    fail('Shared as trained, without the strengths set here', e);
+  }
+  const onDownload = () => download(bytes, `${filter.attribute}.filter.json`, 'application/json');
+  try {
+    const share = wasm.shareFilterLink(`${filter.attribute}.filter.json`, new Uint8Array(bytes), pageUrl);
     if (share.compact) panel.append(linkBlock('compact', share.compact));
     const title = share.compact ? 'exact' : 'filter';
     panel.append(linkBlock('filter', share, { onDownload, title, compactAbove: Boolean(share.compact) }));

@@ -46,6 +46,24 @@ pub fn apply_options(
     }
 }
 
+/// The filter file `bytes` with `shaping`'s strengths and parts stored as
+/// its defaults (what the page's Export filter and Share write, so the
+/// file and its links apply as the user set the controls). The same bytes
+/// back when they already store exactly these.
+pub fn filter_file_with_shaping(
+    file_name: &str,
+    bytes: &[u8],
+    shaping: &Shaping,
+) -> Result<Vec<u8>, Error> {
+    let mut filter = read_filter_file(file_name, bytes)?;
+    let stored = filter.default_shaping();
+    if stored.strengths == shaping.strengths && stored.parts == shaping.parts {
+        return Ok(bytes.to_vec());
+    }
+    filter.set_default_shaping(shaping);
+    Ok(filter_file_bytes(&filter)?)
+}
+
 /// The filtered clip as BVH text: the output of `stylefilter apply`.
 pub fn filtered_bvh(applied: &Applied, options: &ApplyOptions) -> Result<String, Error> {
     Ok(bvh::write(&applied.output(options)?))

@@ -12,7 +12,7 @@ pub mod local;
 pub mod session;
 
 use crate::app::protocol::{ClipSummary, GuessPayload, TrainClipSpec, TrainParams, WarningPayload};
-use crate::filter::evaluate::{evaluate, EvalOptions, Evaluation};
+use crate::filter::evaluate::{aligned_take, evaluate, EvalOptions, Evaluation};
 use crate::filter::roles::{guess_from_file_name, Role};
 use crate::filter::AppliedParts;
 use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
@@ -367,6 +367,9 @@ pub struct PairEvaluation {
     pub styled: Vec<String>,
     /// None when the workspace holds no styled take of the clip's content.
     pub evaluation: Option<Evaluation>,
+    /// The first styled take aligned to the output's frames
+    /// (`filter::evaluate::aligned_take`): the page's "real take" ghost.
+    pub ghost: Option<Clip>,
 }
 
 impl Workspace {
@@ -398,6 +401,7 @@ impl Workspace {
                 alpha: options.alpha,
                 styled: Vec::new(),
                 evaluation: None,
+                ghost: None,
             });
         };
         let styled: Vec<Clip> = self
@@ -419,6 +423,7 @@ impl Workspace {
                 alpha: options.alpha,
                 styled: names,
                 evaluation: None,
+                ghost: None,
             });
         }
         let input = input.clone();
@@ -429,8 +434,11 @@ impl Workspace {
         };
         Ok(PairEvaluation {
             alpha: options.alpha,
-            styled: names,
             evaluation: Some(evaluate(&input, &output, &styled, &eval)?),
+            // The first take, on the output's frames (the input's timing:
+            // evaluate applies with the speed kept).
+            ghost: Some(aligned_take(&output, &styled[0], up_axis)?),
+            styled: names,
         })
     }
 }

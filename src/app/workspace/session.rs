@@ -6,7 +6,7 @@
 use super::{TrainingStep, Workspace};
 use crate::app::demo::{demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use crate::app::protocol::{
-    parse_request, ErrorPayload, Incoming, Kind, ProgressPayload, Reply, Request,
+    parse_request, ErrorPayload, GhostHeader, Incoming, Kind, ProgressPayload, Reply, Request,
 };
 use crate::motion::{frames_f32, frames_f32_into};
 use crate::Error;
@@ -268,18 +268,30 @@ impl Session {
                 alpha,
                 shaping,
             } => match ws.evaluate(&filter_id, &clip_id, alpha, shaping) {
-                Ok(e) => Outgoing::new(
-                    id,
-                    Reply::Evaluated {
-                        filter_id,
-                        clip_id,
-                        alpha: e.alpha,
-                        styled: e.styled,
-                        rotation_closure: e.evaluation.as_ref().map(|v| v.rotation_deg.closure),
-                        position_closure: e.evaluation.as_ref().map(|v| v.position.closure),
-                    },
-                    Bulk::None,
-                ),
+                Ok(e) => {
+                    let ghost = e.ghost.as_ref().map(|g| GhostHeader {
+                        name: g.name.clone(),
+                        skeleton_json: serde_json::to_string(&g.skeleton).unwrap_or_default(),
+                        frame_time_secs: g.frame_time_secs,
+                    });
+                    let bulk = e
+                        .ghost
+                        .as_ref()
+                        .map_or(Bulk::None, |g| Bulk::Frames(frames_f32(&g.values)));
+                    Outgoing::new(
+                        id,
+                        Reply::Evaluated {
+                            filter_id,
+                            clip_id,
+                            alpha: e.alpha,
+                            styled: e.styled,
+                            rotation_closure: e.evaluation.as_ref().map(|v| v.rotation_deg.closure),
+                            position_closure: e.evaluation.as_ref().map(|v| v.position.closure),
+                            ghost,
+                        },
+                        bulk,
+                    )
+                }
                 Err(e) => clip_error(id, &clip_id, &e),
             },
             Request::DebugPanic => {

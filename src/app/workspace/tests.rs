@@ -578,6 +578,25 @@ fn evaluate_compares_with_the_styled_takes_of_the_clips_content_it_holds() {
     let e = found.evaluation.expect("an evaluation");
     assert!(e.rotation_deg.closure.is_finite() && e.position.closure.is_finite());
     assert_eq!(e.styled_takes, 1);
+    // The ghost: the styled run on the output's frames, each frame one of
+    // the take's, in time order, and not all the same frame.
+    let ghost = found.ghost.as_ref().expect("a ghost with a styled take");
+    let input = ws.clip("r").unwrap().clone();
+    let take = ws.clip("ro").unwrap().clone();
+    assert_eq!(ghost.frame_count(), input.frame_count());
+    assert_eq!(ghost.frame_time_secs, input.frame_time_secs);
+    assert_eq!(ghost.skeleton, take.skeleton);
+    let width = take.channel_count();
+    let row_of = |f: usize| {
+        let row = &ghost.values[f * width..(f + 1) * width];
+        (0..take.frame_count())
+            .find(|&j| &take.values[j * width..(j + 1) * width] == row)
+            .expect("every ghost frame is a frame of the take")
+    };
+    let rows: Vec<usize> = (0..ghost.frame_count()).map(row_of).collect();
+    assert!(rows.windows(2).all(|w| w[0] <= w[1]), "{rows:?}");
+    assert_eq!(rows[0], 0, "fixed ends: the take's first frame first");
+    assert!(rows.last() > Some(&(take.frame_count() / 2)), "{rows:?}");
     // At α 0 the output is the input: no closure.
     let still = ws
         .evaluate("f", "r", Some(0.0), None)
@@ -600,4 +619,9 @@ fn evaluate_compares_with_the_styled_takes_of_the_clips_content_it_holds() {
     assert_eq!(reply["type"], "evaluated");
     assert_eq!(reply["styled"][0], "demo_run_old.bvh");
     assert!(reply["rotationClosure"].as_f64().is_some());
+    assert_eq!(reply["ghost"]["name"], "demo_run_old.bvh");
+    let Bulk::Frames(frames) = &out.bulk else {
+        panic!("the ghost's frames ride as the bulk");
+    };
+    assert_eq!(frames.len(), ghost.values.len());
 }
