@@ -17,7 +17,12 @@
 // (its round trip is timed apart below, as are the page's own compute and
 // showIn when the copy has them).
 //
-//   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu] [ROOT...]
+//   node scripts/alpha-latency.mjs [--moves N] [--backend webgl2|webgpu]
+//       [--contacts off|keep|input] [--slider alpha|posture|dynamics] [ROOT...]
+//
+// --contacts sets the page's feet control before the clip is applied (keep:
+// every move also pins the feet with the two-bone IK, issue 19); --slider
+// picks the control that is moved (each recombines the same deltas).
 //
 // Needs ../shared (the dataset, served under /dataset/).
 import { readFileSync } from 'node:fs';
@@ -30,6 +35,8 @@ const args = process.argv.slice(2);
 const option = (name, fallback) => takeOption(args, name, fallback);
 const moves = Number(option('--moves', '30'));
 const backend = option('--backend', 'webgl2');
+const contacts = option('--contacts', 'off');
+const sliderId = option('--slider', 'alpha');
 const FRAMES = 1000;
 const roots = (args.length ? args : ['.']).map((r) => resolve(r));
 
@@ -58,7 +65,7 @@ for (const root of roots) {
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   await page.goto(`${url}?backend=${backend}&nodemo=1&gpCycles=3`);
   await waitForFrames(page, 1);
-  const result = await page.evaluate(async ({ files, moves }) => {
+  const result = await page.evaluate(async ({ files, moves, contacts, sliderId }) => {
     const app = globalThis.stylefilterApp;
     const enc = new TextEncoder();
     await app.addFiles(files.map((f) => ({ name: f.name, bytes: enc.encode(f.text).buffer, ...(f.test ? { role: { role: 'test' } } : {}) })));
@@ -67,6 +74,8 @@ for (const root of roots) {
     if (!filter) throw new Error('training failed');
     const clip = [...app.clips.values()].find((c) => c.name === 'walk_1000f.bvh');
     document.getElementById('apply-clip').value = clip.id;
+    // Copies from before the feet control have no #contacts.
+    if (document.getElementById('contacts')) document.getElementById('contacts').value = contacts;
     await app.applyNow();
     const body = document.body;
     // Resolves at the first change of body[data-<attr>] after the call.
@@ -83,7 +92,7 @@ for (const root of roots) {
       last = now;
     }
     const gap = [...gaps].sort((a, b) => a - b)[Math.floor(gaps.length / 2)];
-    const slider = document.getElementById('alpha');
+    const slider = document.getElementById(sliderId);
     const ready = [], drawn = [], handler = [], framesLate = [];
     for (let i = 0; i < moves; i++) {
       const alpha = (0.5 + (i % 10) * 0.1).toFixed(2);
@@ -133,7 +142,7 @@ for (const root of roots) {
     if (local && player) {
       for (let i = 0; i < moves; i++) {
         const t0 = performance.now();
-        local.compute(0.5 + (i % 10) * 0.1, 'frameTime');
+        local.compute(0.5 + (i % 10) * 0.1, 'frameTime', JSON.stringify({ contacts }));
         const t1 = performance.now();
         local.showIn(player);
         compute.push(t1 - t0);
@@ -174,8 +183,8 @@ for (const root of roots) {
     }
     session.free();
     return { prepareTrip, rebuild, partsBytes, ready, drawn, handler, gaps, framesLate, trip, set, compute, showIn, handle, frames: body.dataset.outputFrames };
-  }, { files, moves });
-  console.log(`${root} (${backend}, ${result.frames} output frames): ready median ${median(result.ready).toFixed(2)} ms, ` +
+  }, { files, moves, contacts, sliderId });
+  console.log(`${root} (${backend}, ${result.frames} output frames, ${sliderId} moved, contacts ${contacts}): ready median ${median(result.ready).toFixed(2)} ms, ` +
     `drawn median ${median(result.drawn).toFixed(2)} ms, input handler median ${median(result.handler).toFixed(2)} ms ` +
     `(animation frame gap median ${median(result.gaps).toFixed(1)} ms), drawn in frame ${median(result.framesLate)} after the input (median; ` +
     `within the next frame ${result.framesLate.filter((n) => n <= 1).length} of ${result.framesLate.length}); Worker apply round trip median ${median(result.trip).toFixed(2)} ms` +

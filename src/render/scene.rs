@@ -43,6 +43,19 @@ pub const OUTPUT_COLORS: SkeletonColors = SkeletonColors {
     trail: [0.25, 0.50, 0.20, 1.0],
 };
 
+/// The "real take" ghost: a pale lilac at 40 % opacity, drawn before
+/// (under) the skeletons it is compared with.
+pub const GHOST_COLORS: SkeletonColors = SkeletonColors {
+    bone: [0.78, 0.74, 1.0, 0.4],
+    joint: [0.78, 0.74, 1.0, 0.4],
+    trail: [0.78, 0.74, 1.0, 0.25],
+};
+
+/// A foot joint in contact: a yellow square over the joint, larger than
+/// the joint's own, far from every skeleton colour.
+pub const CONTACT_COLOR: [f32; 4] = [1.0, 0.93, 0.15, 1.0];
+const CONTACT_SIZE: f64 = 2.4;
+
 /// Trails are thinner than bones so they never read as a limb.
 const TRAIL_WIDTH_PX: f64 = 2.5;
 
@@ -156,6 +169,12 @@ pub struct SceneOptions<'a> {
     /// module doc); off, it is in world space.
     pub follow: bool,
     pub style: &'a LineStyle,
+    /// Joints (of the input's skeleton, which the output shares) marked
+    /// as in contact in the frame on show.
+    pub marked_joints: &'a [usize],
+    /// A real styled take drawn faintly under the output, its ground
+    /// point on the output's (pose against pose, wherever it walked).
+    pub ghost: Option<Shown<'a>>,
 }
 
 /// Every pane of one frame: grid, trails, bones, joints, back to front.
@@ -170,9 +189,12 @@ pub fn scene_panes(
     let rects = pane_rects(options.layout, output.is_some(), canvas);
     let mut groups: Vec<Vec<(Shown<'_>, &SkeletonColors)>> = vec![vec![(input, &INPUT_COLORS)]];
     if let Some(out) = output {
+        // The ghost goes first in the output's pane: drawn under it.
+        let ghost = options.ghost.map(|g| (g, &GHOST_COLORS));
         if rects.len() == 2 {
-            groups.push(vec![(out, &OUTPUT_COLORS)]);
+            groups.push(ghost.into_iter().chain([(out, &OUTPUT_COLORS)]).collect());
         } else {
+            groups[0].splice(0..0, ghost);
             groups[0].push((out, &OUTPUT_COLORS));
         }
     }
@@ -186,7 +208,11 @@ pub fn scene_panes(
             };
             let mut camera = *camera;
             if options.follow {
-                let (first, _) = &shown[0];
+                // The pane's own skeleton, not the ghost under it.
+                let (first, _) = shown
+                    .iter()
+                    .find(|(_, c)| **c != GHOST_COLORS)
+                    .unwrap_or(&shown[0]);
                 camera.target_world += first.track.follow_point(first.frame).coords;
             }
             Pane {
@@ -216,16 +242,41 @@ fn pane_vertices(
         PALETTE.grid,
     );
     if options.trails && !bounds.is_empty() {
-        for (s, colors) in shown {
+        for (s, colors) in shown.iter().filter(|(_, c)| **c != GHOST_COLORS) {
             let trail = s.track.root_trail(bounds.min.y);
             push_segment_quads(&mut out, &trail, &m, viewport, TRAIL_WIDTH_PX, colors.trail);
         }
     }
+    // The ghost stands where the output stands, frame by frame.
+    let anchor = shown
+        .iter()
+        .find(|(_, c)| **c == OUTPUT_COLORS)
+        .map(|(s, _)| s.track.follow_point(s.frame));
     for (s, colors) in shown {
         let Some(pose) = s.track.pose(s.frame) else {
             continue;
         };
-        push_skeleton(&mut out, &pose, &m, viewport, style, colors);
+        let ghost = **colors == GHOST_COLORS;
+        let shift = match (ghost, anchor) {
+            (true, Some(a)) => a - s.track.follow_point(s.frame),
+            _ => nalgebra::Vector3::zeros(),
+        };
+        push_skeleton(&mut out, &pose, shift, &m, viewport, style, colors);
+        if !ghost && !options.marked_joints.is_empty() {
+            let marks: Vec<_> = options
+                .marked_joints
+                .iter()
+                .filter_map(|&j| pose.joints_world.get(j).copied())
+                .collect();
+            push_point_squares(
+                &mut out,
+                &marks,
+                &m,
+                viewport,
+                style.joint_size_px * CONTACT_SIZE,
+                CONTACT_COLOR,
+            );
+        }
     }
     out
 }
@@ -233,27 +284,20 @@ fn pane_vertices(
 fn push_skeleton(
     out: &mut Vec<Vertex>,
     pose: &PoseView<'_>,
+    shift: nalgebra::Vector3<f64>,
     m: &nalgebra::Matrix4<f64>,
     viewport: &Viewport,
     style: &LineStyle,
     colors: &SkeletonColors,
 ) {
-    push_segment_quads(
-        out,
-        &pose.bones(),
-        m,
-        viewport,
-        style.bone_width_px,
-        colors.bone,
-    );
-    push_point_squares(
-        out,
-        &pose.shown_joints(),
-        m,
-        viewport,
-        style.joint_size_px,
-        colors.joint,
-    );
+    let mut bones = pose.bones();
+    let mut joints = pose.shown_joints();
+    if shift != nalgebra::Vector3::zeros() {
+        bones.iter_mut().flatten().for_each(|p| *p += shift);
+        joints.iter_mut().for_each(|p| *p += shift);
+    }
+    push_segment_quads(out, &bones, m, viewport, style.bone_width_px, colors.bone);
+    push_point_squares(out, &joints, m, viewport, style.joint_size_px, colors.joint);
 }
 
 /// The output frame shown beside input frame `input_frame`: the one at the

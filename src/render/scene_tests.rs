@@ -26,6 +26,8 @@ fn options(layout: Layout, trails: bool) -> SceneOptions<'static> {
         trails,
         follow: false,
         style: &LINE_STYLE,
+        marked_joints: &[],
+        ghost: None,
     }
 }
 
@@ -265,4 +267,67 @@ fn a_following_camera_keeps_the_figure_centred_as_it_travels() {
         lo > 1.0 || hi < -1.0 || (0.5 * (lo + hi) - first).abs() > 0.5,
         "without following, the walker has moved off: {lo}..{hi}"
     );
+}
+
+/// Issue 19: contact markers light the marked joints of both skeletons;
+/// the ghost draws under the output in the output's pane, standing on the
+/// output's ground point, and nowhere without an output.
+#[test]
+fn contact_marks_and_the_ghost_draw_where_they_belong() {
+    let (input, output) = tracks();
+    let ghost_track = output.clone();
+    let camera = camera_for(Layout::SideBySide, &input, &output);
+    let shown_in = Shown {
+        track: &input,
+        frame: 5,
+    };
+    let shown_out = Shown {
+        track: &output,
+        frame: 5,
+    };
+    let ghost = Shown {
+        track: &ghost_track,
+        frame: 40,
+    };
+    let marked = [input.joint_count() - 1, input.joint_count() - 2];
+    let opts = SceneOptions {
+        marked_joints: &marked,
+        ghost: Some(ghost),
+        ..options(Layout::SideBySide, false)
+    };
+    let panes = scene_panes(shown_in, Some(shown_out), &camera, &CANVAS, &opts);
+    assert_eq!(panes.len(), 2);
+    // Two marks per skeleton, 6 vertices each.
+    for pane in &panes {
+        assert_eq!(count(&pane.vertices, CONTACT_COLOR), 2 * 6);
+    }
+    assert_eq!(
+        count(&panes[0].vertices, GHOST_COLORS.joint),
+        0,
+        "not beside the input"
+    );
+    let ghost_joints = count(&panes[1].vertices, GHOST_COLORS.joint);
+    assert!(ghost_joints >= 6 * 10, "{ghost_joints}");
+    // Under the output: every ghost vertex comes before the output's.
+    let v = &panes[1].vertices;
+    let last_ghost = v
+        .iter()
+        .rposition(|x| x.color_srgb == GHOST_COLORS.joint)
+        .unwrap();
+    let first_out = v
+        .iter()
+        .position(|x| x.color_srgb == OUTPUT_COLORS.bone)
+        .unwrap();
+    assert!(last_ghost < first_out);
+    // No output, no ghost; no marks asked, none drawn.
+    let alone = scene_panes(shown_in, None, &camera, &CANVAS, &opts);
+    assert_eq!(count(&alone[0].vertices, GHOST_COLORS.joint), 0);
+    let plain = scene_panes(
+        shown_in,
+        Some(shown_out),
+        &camera,
+        &CANVAS,
+        &options(Layout::SideBySide, false),
+    );
+    assert_eq!(count(&plain[1].vertices, CONTACT_COLOR), 0);
 }

@@ -11,7 +11,9 @@
 //! JS-facing API (see each method):
 //! `setInput(name, skeletonJson, frameTimeSecs, frames)`,
 //! `setOutput(skeletonJson, frameTimeSecs, frames)`, `clearOutput()`,
-//! `setLayout('overlay'|'side')`, `setTrails(bool)`, `tick(nowSecs)`,
+//! `setLayout('overlay'|'side')`, `setTrails(bool)`, `setContactMarkers(bool)`,
+//! `setGhost(name, skeletonJson, frameTimeSecs, frames)`, `clearGhost()`,
+//! `setGhostVisible(bool)`, `tick(nowSecs)`,
 //! `play()`, `pause()`, `stepFrames(n)`, `seekFrame(i)`, `setSpeed(x)`,
 //! `setLoop(bool)`, getters `frame`, `frameCount`, `playing`, `speed`,
 //! `looping`, `layout`, `hasOutput`, `framesDrawn`; pointer input
@@ -20,6 +22,7 @@
 //! pixels relative to the canvas's top left).
 
 use super::js_error;
+use crate::filter::contacts::{detect_contacts, FootContacts};
 use crate::motion::kinematics::Pose;
 use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
@@ -33,6 +36,7 @@ use crate::render::scene::{
 };
 use crate::render::track::PoseTrack;
 use js_sys::Float32Array;
+use nalgebra::Vector3;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 use web_sys::HtmlCanvasElement;
@@ -60,6 +64,17 @@ pub struct Player {
     trails: bool,
     draw_skeleton: bool,
     frames_drawn: u32,
+    /// The input clip as given, for its foot contacts (found on the first
+    /// draw with markers on).
+    input_clip: Option<Clip>,
+    /// Per leg, per foot joint, per input frame: in contact
+    /// (`filter::contacts::detect_contacts`, as the IK keeps them).
+    contacts: Option<Vec<FootContacts>>,
+    markers: bool,
+    /// A real styled take aligned to the output's frames (`setGhost`).
+    ghost: Option<PoseTrack>,
+    ghost_name: String,
+    ghost_visible: bool,
 }
 
 /// A renderer opened on a canvas, not yet in a player: the page opens the
@@ -119,6 +134,12 @@ pub fn player_with_renderer(renderer: GpuRenderer) -> Player {
         trails: false,
         draw_skeleton: true,
         frames_drawn: 0,
+        input_clip: None,
+        contacts: None,
+        markers: false,
+        ghost: None,
+        ghost_name: String::new(),
+        ghost_visible: true,
     }
 }
 
@@ -275,11 +296,37 @@ impl Player {
                     track: o,
                     frame: output_frame_for(input, input_frame, o),
                 });
+                if self.markers && self.contacts.is_none() {
+                    self.contacts = self
+                        .input_clip
+                        .as_ref()
+                        .map(|clip| detect_contacts(clip, &Vector3::y()));
+                }
+                let mut marked = Vec::new();
+                if self.markers {
+                    for leg in self.contacts.iter().flatten() {
+                        for (k, joint) in leg.chain.foot_joints().enumerate() {
+                            if leg.joint_contacts[k].get(input_frame) == Some(&true) {
+                                marked.push(joint);
+                            }
+                        }
+                    }
+                }
+                let ghost = self
+                    .ghost
+                    .as_ref()
+                    .filter(|g| self.ghost_visible && g.frame_count() > 0)
+                    .map(|g| Shown {
+                        track: g,
+                        frame: output_frame_for(input, input_frame, g),
+                    });
                 let options = SceneOptions {
                     layout: self.layout,
                     trails: self.trails,
                     follow: self.follow,
                     style: &LINE_STYLE,
+                    marked_joints: &marked,
+                    ghost,
                 };
                 let shown_in = Shown {
                     track: input,
@@ -338,6 +385,9 @@ impl Player {
             .set_clip(track.frame_count(), track.frame_time_secs);
         self.input = Some(track);
         self.input_name = name.to_string();
+        self.input_clip = Some(clip);
+        self.contacts = None;
+        self.clear_ghost();
         self.clear_output();
         self.camera_moved = false;
         Ok(count)
@@ -351,6 +401,9 @@ impl Player {
         self.playback.set_clip(0, 1.0 / 30.0);
         self.input = None;
         self.input_name.clear();
+        self.input_clip = None;
+        self.contacts = None;
+        self.clear_ghost();
         self.clear_output();
         self.camera_moved = false;
     }
@@ -425,6 +478,56 @@ impl Player {
     #[wasm_bindgen(getter)]
     pub fn layout(&self) -> String {
         self.layout.name().to_string()
+    }
+
+    /// Marks each foot joint of the input and the output while it stands
+    /// in the input (the contacts the feet control keeps).
+    #[wasm_bindgen(js_name = setContactMarkers)]
+    pub fn set_contact_markers(&mut self, on: bool) {
+        self.markers = on;
+    }
+
+    /// A real styled take of the input's content, aligned to the output's
+    /// frames (the Worker's `evaluated` reply): drawn faintly under the
+    /// output while one is shown. Dropped with the input it was aligned
+    /// for. Returns its frame count.
+    #[wasm_bindgen(js_name = setGhost)]
+    pub fn set_ghost(
+        &mut self,
+        name: &str,
+        skeleton_json: &str,
+        frame_time_secs: f64,
+        frames: &[f32],
+    ) -> Result<u32, JsValue> {
+        let clip = clip_from_parts(
+            name,
+            parse_skeleton(skeleton_json)?,
+            frame_time_secs,
+            frames,
+        )?;
+        let track = PoseTrack::from_clip(&clip);
+        let count = track.frame_count() as u32;
+        self.ghost = Some(track);
+        self.ghost_name = name.to_string();
+        Ok(count)
+    }
+
+    #[wasm_bindgen(js_name = clearGhost)]
+    pub fn clear_ghost(&mut self) {
+        self.ghost = None;
+        self.ghost_name.clear();
+    }
+
+    /// Shows or hides the ghost (kept either way).
+    #[wasm_bindgen(js_name = setGhostVisible)]
+    pub fn set_ghost_visible(&mut self, on: bool) {
+        self.ghost_visible = on;
+    }
+
+    /// The ghost's name ("" without one).
+    #[wasm_bindgen(getter, js_name = ghostName)]
+    pub fn ghost_name(&self) -> String {
+        self.ghost_name.clone()
     }
 
     /// Root trails on the ground, one per skeleton.

@@ -9,13 +9,16 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { BACKENDS, checkSkeletonPixels, openPage, outputMask, outputPixels, skipWithoutShared, stylefilterMarks, useServedBrowser } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, countColors, decodePng, openPage, outputMask, outputPixels, skipWithoutShared, stylefilterMarks, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const SHARED = join(REPO_ROOT, '..', 'shared');
 const PICKED = ['dataset-1_walk_normal_001.bvh', 'dataset-1_walk_old_001.bvh'];
 const DROPPED = ['dataset-1_walk_normal_002.bvh', 'dataset-1_walk_old_002.bvh', 'dataset-1_run_normal_001.bvh'];
 const TEST_CLIP = 'dataset-1_run_normal_001.bvh';
+const STYLED_RUN = 'dataset-1_run_old_001.bvh'; // a real take of the test clip's content
+// scene.rs CONTACT_COLOR in 8-bit sRGB.
+const CONTACT_RGB = [255, 237, 38];
 const DIALECT = 'bvh-python_test_freebvh.bvh'; // another skeleton
 const BROKEN = { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n' };
 // Short GP training keeps each step of the suite quick; the code path is the same.
@@ -327,6 +330,123 @@ for (const backend of APP_BACKENDS) {
       let worst = 0;
       for (let i = 0; i < fromCli.numbers.length; i++) worst = Math.max(worst, Math.abs(fromBrowser.numbers[i] - fromCli.numbers[i]));
       assert.ok(worst <= TOLERANCE, `largest difference ${worst}`);
+      assert.deepEqual(errors, []);
+    });
+
+    // Issue 19: how much and where, live like α, and what to compare with.
+    test('posture, dynamics, parts and feet move the drawn output; export, share and the Worker follow them; markers and the real take draw', async () => {
+      const differing = (a, b) => a.reduce((n, v, i) => n + (v !== b[i]), 0);
+      await page.evaluate(() => { globalThis.stylefilterPlayer.pause(); globalThis.stylefilterPlayer.seekFrame(20); });
+      await settle(page);
+      const moves = [
+        ['posture 0', () => page.locator('#posture').fill('0'), () => page.locator('#posture').fill('1')],
+        ['dynamics 0', () => page.locator('#dynamics').fill('0'), () => page.locator('#dynamics').fill('1')],
+        ['left arm off', () => page.locator('#part-left-arm').uncheck(), () => page.locator('#part-left-arm').check()],
+        ['legs off', () => page.locator('#part-legs').uncheck(), () => page.locator('#part-legs').check()],
+      ];
+      for (const [what, move, back] of moves) {
+        const before = await dataset({ page });
+        const plain = await outputMask(page);
+        await move();
+        const moved = await dataset({ page });
+        assert.equal(Number(moved.applied), Number(before.applied) + 1, `${what}: computed on the input event`);
+        assert.notEqual(moved.outputChecksum, before.outputChecksum, `${what}: other frames`);
+        await settle(page);
+        const changed = differing(plain, await outputMask(page));
+        console.log(`# ${backend}: output pixels changed by ${what}: ${changed}`);
+        assert.ok(changed >= 50, `${what}: the drawn output moved (${changed} pixels differ)`);
+        await back();
+        assert.equal((await dataset({ page })).outputChecksum, before.outputChecksum, `${what} undone: the same frames again`);
+      }
+      // Feet kept on a run: other frames (the pinned stance feet).
+      const plainSum = (await dataset({ page })).outputChecksum;
+      await page.locator('#contacts').selectOption('keep');
+      assert.notEqual((await dataset({ page })).outputChecksum, plainSum, 'kept contacts change the output');
+
+      // Posture 0.5 and the left arm off, contacts kept: the Worker's own
+      // apply equals the page's frames, and the exports equal the CLI's.
+      await page.locator('#posture').fill('0.5');
+      await page.locator('#part-left-arm').uncheck();
+      const same = await page.evaluate(async () => {
+        const app = globalThis.stylefilterApp;
+        const $ = (id) => document.getElementById(id);
+        const shaping = { strengths: { posture: 0.5, dynamics: 1 }, parts: { legs: 1, spineHead: 1, leftArm: 0, rightArm: 1 }, contacts: 'keep' };
+        const reply = await app.pool.request(0, 'apply', { filterId: $('filter').value, clipId: $('apply-clip').value, alpha: Number($('alpha').value), speed: $('speed-mode').value, shaping });
+        const a = new Uint32Array(reply.frames.buffer), b = new Uint32Array(app.view.output.frames.buffer);
+        let diff = a.length === b.length ? 0 : -1;
+        for (let i = 0; diff >= 0 && i < a.length; i++) diff += a[i] !== b[i];
+        return diff;
+      });
+      assert.equal(same, 0, 'the page\'s shaped frames are the Worker\'s, bit for bit');
+      const [filterDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#export-filter').click()]);
+      const filterPath = join(tmp, `${backend}.shaped.filter.json`);
+      await filterDownload.saveAs(filterPath);
+      const stored = JSON.parse(readFileSync(filterPath, 'utf8'));
+      assert.deepEqual(stored.default_strengths, { posture: 0.5, dynamics: 1 }, 'Export filter stores the strengths');
+      assert.deepEqual(stored.default_parts, { legs: 1, spineHead: 1, leftArm: 0, rightArm: 1 }, 'and the parts');
+      const [bvhDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#export-bvh').click()]);
+      const browserPath = join(tmp, `${backend}.shaped.bvh`);
+      await bvhDownload.saveAs(browserPath);
+      const cliPath = join(tmp, `${backend}.shaped.cli.bvh`);
+      // The file carries posture and parts; contacts are the apply's own.
+      execFileSync(cliBinary(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime', '--contacts', 'keep']);
+      const fromBrowser = bvhNumbers(readFileSync(browserPath, 'utf8'));
+      const fromCli = bvhNumbers(readFileSync(cliPath, 'utf8'));
+      assert.equal(fromBrowser.numbers.length, fromCli.numbers.length);
+      let worst = 0;
+      for (let i = 0; i < fromCli.numbers.length; i++) worst = Math.max(worst, Math.abs(fromBrowser.numbers[i] - fromCli.numbers[i]));
+      assert.ok(worst <= TOLERANCE, `shaped export vs CLI: largest difference ${worst}`);
+      // Share encodes the same stored filter (the codec carries it: src/codec/page_tests.rs).
+      const shared = await page.evaluate(() => {
+        const filter = globalThis.stylefilterApp.filters.get(document.getElementById('filter').value);
+        return new TextDecoder().decode(filter.shareBytes());
+      });
+      assert.deepEqual(JSON.parse(shared).default_parts, stored.default_parts, 'Share gets the stored parts');
+
+      // Contact markers: the run's standing feet light up, and only with the box ticked.
+      const markerPixels = async () => {
+        let most = 0;
+        // A run stands briefly: every other frame of its first 1.2 s.
+        for (let frame = 0; frame <= 36; frame += 2) {
+          await page.evaluate((f) => globalThis.stylefilterPlayer.seekFrame(f), frame);
+          await settle(page);
+          most = Math.max(most, countColors(decodePng(await page.locator('#view').screenshot()), [CONTACT_RGB]));
+        }
+        return most;
+      };
+      assert.equal(await markerPixels(), 0, 'no markers before the box is ticked');
+      await page.locator('#contact-markers').check();
+      const lit = await markerPixels();
+      console.log(`# ${backend}: contact marker pixels (most over 19 frames): ${lit}`);
+      assert.ok(lit >= 20, `the feet light while they stand (${lit} pixels)`);
+      await page.locator('#contact-markers').uncheck();
+
+      // The real take: a styled run loaded, Apply draws it under the output.
+      const loaded = Number((await dataset({ page })).clipsLoaded);
+      await page.locator('#file-input').setInputFiles([{ name: STYLED_RUN, mimeType: 'text/plain', buffer: readFileSync(join(DATASET_DIR, STYLED_RUN)) }]);
+      await page.waitForFunction((n) => Number(document.body.dataset.clipsLoaded) === n, loaded + 1, { timeout: 20_000 });
+      const testClip = await page.evaluate((n) => [...document.getElementById('apply-clip').options].find((o) => o.textContent.startsWith(n)).value, TEST_CLIP);
+      await page.locator('#apply-clip').selectOption(testClip);
+      await page.locator('#apply').click();
+      await page.waitForFunction((n) => document.body.dataset.ghost === n, STYLED_RUN, { timeout: 20_000 });
+      await page.evaluate(() => globalThis.stylefilterPlayer.seekFrame(20));
+      await settle(page);
+      const withGhost = decodePng(await page.locator('#view').screenshot());
+      await page.locator('#ghost').uncheck();
+      await settle(page);
+      const without = decodePng(await page.locator('#view').screenshot());
+      let ghostPixels = 0;
+      for (let i = 0; i < withGhost.rgba.length; i += 4) ghostPixels += withGhost.rgba[i] !== without.rgba[i] || withGhost.rgba[i + 2] !== without.rgba[i + 2];
+      console.log(`# ${backend}: pixels the real-take ghost changes: ${ghostPixels}`);
+      assert.ok(ghostPixels >= 100, `the ghost draws (${ghostPixels} pixels)`);
+      await page.locator('#ghost').check();
+
+      // Back to the plain filter for the steps after this one.
+      await row(STYLED_RUN).locator('.clip-remove').click();
+      await page.locator('#posture').fill('1');
+      await page.locator('#part-left-arm').check();
+      await page.locator('#contacts').selectOption('off');
+      await page.evaluate(() => globalThis.stylefilterPlayer.play());
       assert.deepEqual(errors, []);
     });
 

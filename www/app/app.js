@@ -78,6 +78,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   let gpuPlayer = null;
   Promise.resolve(player).then((p) => {
     gpuPlayer = p;
+    gpuPlayer.setContactMarkers($('contact-markers').checked);
+    gpuPlayer.setGhostVisible($('ghost').checked);
     if (view.input) showInput(view.input.clip, true);
     show(view.mode);
   }, () => {}); // main.js reports a GPU that fails to open
@@ -546,6 +548,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     } catch {
       return; // the apply itself reported any problem
     }
+    // The real take, time-aligned to this output, under it in the preview.
+    if (view.input?.id === req.clip.id && gpuPlayer) {
+      if (msg.ghost && msg.frames) gpuPlayer.setGhost(msg.ghost.name, msg.ghost.skeletonJson, msg.ghost.frameTimeSecs, msg.frames);
+      else gpuPlayer.clearGhost();
+      body.dataset.ghost = gpuPlayer.ghostName;
+    }
     if (msg.rotationClosure === null || msg.rotationClosure === undefined) return;
     const sign = (v) => `${v >= 0 ? '+' : ''}${v.toFixed(2)}`;
     const text = `closure on ${req.clip.name} at α ${msg.alpha.toFixed(2)}: rotation ${sign(msg.rotationClosure)}, position ${sign(msg.positionClosure)} (vs ${msg.styled.join(', ')}; 1 = the real take, 0 = no change)`;
@@ -791,6 +799,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     });
   }
   for (const id of [...Object.values(PARTS), 'contacts']) $(id).addEventListener('change', moveAlpha);
+  $('contact-markers').addEventListener('change', (e) => gpuPlayer?.setContactMarkers(e.target.checked));
+  $('ghost').addEventListener('change', (e) => gpuPlayer?.setGhostVisible(e.target.checked));
   showShapingValues();
   $('view-mode').addEventListener('change', () => show($('view-mode').value));
   $('export-bvh').addEventListener('click', exportBvh);
