@@ -290,7 +290,8 @@ for (const backend of APP_BACKENDS) {
         const { pool } = app;
         pool.receive = globalThis.silenced.receive;
         for (const [worker, post] of globalThis.silenced.posts) worker.postMessage = post;
-        const req = { filterId: document.getElementById('filter').value, clipId: document.getElementById('apply-clip').value, alpha: 0.3, speed: document.getElementById('speed-mode').value };
+        // The page's feet control as it stands (keep, by default); strengths and parts plain.
+        const req = { filterId: document.getElementById('filter').value, clipId: document.getElementById('apply-clip').value, alpha: 0.3, speed: document.getElementById('speed-mode').value, shaping: { contacts: document.getElementById('contacts').value } };
         const reply = await pool.request(0, 'apply', req);
         const mine = app.view.output.frames;
         // The page's checksum (summed in wasm) is Σ frames[i] · (i mod 7 + 1).
@@ -358,10 +359,13 @@ for (const backend of APP_BACKENDS) {
         await back();
         assert.equal((await dataset({ page })).outputChecksum, before.outputChecksum, `${what} undone: the same frames again`);
       }
-      // Feet kept on a run: other frames (the pinned stance feet).
-      const plainSum = (await dataset({ page })).outputChecksum;
+      // Feet as filtered, then kept again (the default): the pinned stance feet differ.
+      const keptSum = (await dataset({ page })).outputChecksum;
+      assert.equal(await page.locator('#contacts').inputValue(), 'keep', 'contacts are kept by default');
+      await page.locator('#contacts').selectOption('off');
+      assert.notEqual((await dataset({ page })).outputChecksum, keptSum, 'feet as filtered: other frames');
       await page.locator('#contacts').selectOption('keep');
-      assert.notEqual((await dataset({ page })).outputChecksum, plainSum, 'kept contacts change the output');
+      assert.equal((await dataset({ page })).outputChecksum, keptSum, 'kept again: the same frames');
 
       // Posture 0.5 and the left arm off, contacts kept: the Worker's own
       // apply equals the page's frames, and the exports equal the CLI's.
@@ -445,7 +449,7 @@ for (const backend of APP_BACKENDS) {
       await row(STYLED_RUN).locator('.clip-remove').click();
       await page.locator('#posture').fill('1');
       await page.locator('#part-left-arm').check();
-      await page.locator('#contacts').selectOption('off');
+      await page.locator('#contacts').selectOption('keep');
       await page.evaluate(() => globalThis.stylefilterPlayer.play());
       assert.deepEqual(errors, []);
     });

@@ -52,7 +52,13 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
         (Some(1.5), SpeedMode::FrameTime, "frametime"),
         (None, SpeedMode::Resample, "resample"),
     ] {
-        let (name, text) = ws.export_bvh("f", "t", alpha, speed, None).unwrap();
+        // The page sends its controls; their default keeps the contacts,
+        // as the CLI's does.
+        let page = Shaping {
+            contacts: ContactMode::Keep,
+            ..Default::default()
+        };
+        let (name, text) = ws.export_bvh("f", "t", alpha, speed, Some(page)).unwrap();
         assert_eq!(name, "demo_run_neutral.elderish.bvh");
         let filter_path = dir.join("f.json");
         let input_path = dir.join("demo_run_neutral.bvh");

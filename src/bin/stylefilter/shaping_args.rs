@@ -22,10 +22,10 @@ pub struct ShapingArgs {
     /// parts not named keep the filter file's, else 1.
     #[arg(long, default_value = "")]
     pub parts: String,
-    /// keep (each standing foot slides no more than the input's, in the
-    /// filter's stride), input (pinned where the input's foot was) or off
-    /// (the default, as in the page: the same bytes as its export).
-    #[arg(long, default_value = "off")]
+    /// keep (the default, as in the page: each standing foot slides no
+    /// more than the input's, in the filter's stride), input (pinned where
+    /// the input's foot was) or off (the feet where the filter puts them).
+    #[arg(long, default_value = "keep")]
     pub contacts: String,
 }
 
