@@ -252,6 +252,45 @@ describe('share links', { skip }, () => {
       assert.deepEqual(rerrors, []);
     });
 
+    // Issue 19: a link of a filter with posture and parts set carries them,
+    // and the page that opens it shows its controls as they were set.
+    test('a link shared with posture and parts set opens with the controls as set; the output follows them', async () => {
+      const shaped = await page.evaluate(async () => {
+        const wasm = await import('/pkg/stylefilter.js');
+        const app = globalThis.stylefilterApp;
+        const filter = app.filters.get(document.getElementById('filter').value);
+        const shaping = JSON.stringify({ strengths: { posture: 0.4, dynamics: 1.3 }, parts: { legs: 1, spineHead: 1, leftArm: 1, rightArm: 0 } });
+        const bytes = wasm.filterWithShaping('f.filter.json', new Uint8Array(filter.bytes), shaping);
+        return wasm.shareFilterLink('f.filter.json', bytes, location.href).link;
+      });
+      assert.notEqual(shaped, sent.link, 'the stored strengths change the link');
+      const opened = await openPage(receiver.context, onWebgl2(shaped));
+      const p = opened.page;
+      await p.waitForFunction(() => document.body.dataset.sharedFilter, null, { timeout: 20_000 });
+      await drop(p, [{ name: TEST_CLIP, url: `${live.base}dataset/${TEST_CLIP}` }]);
+      await p.waitForFunction(() => document.body.dataset.view === 'output', null, { timeout: 20_000 });
+      assert.equal(await p.locator('#posture').inputValue(), '0.4');
+      assert.equal(await p.locator('#dynamics').inputValue(), '1.3');
+      assert.equal(await p.locator('#part-right-arm').isChecked(), false);
+      assert.equal(await p.locator('#part-left-arm').isChecked(), true);
+      const got = await outputFrames(p);
+      let worst = 0;
+      for (let i = 0; i < got.length; i++) worst = Math.max(worst, Math.abs(got[i] - sent.frames[i]));
+      assert.ok(worst > 1e-3, `the shaped filter gives other frames than the plain one (${worst})`);
+      assert.deepEqual(opened.errors, []);
+      await p.close();
+    });
+
+    test('a link from before links held strengths (the frozen v1 vector) still opens', async () => {
+      const opened = await openPage(receiver.context, `${live.base}?backend=webgl2#f=${TINY_LINK.split('#f=')[1]}`);
+      const p = opened.page;
+      await p.waitForFunction(() => document.body.dataset.sharedFilter || document.body.dataset.shareError, null, { timeout: 20_000 });
+      assert.ok(await p.evaluate(() => document.body.dataset.sharedFilter), await p.locator('#share-status').textContent());
+      assert.equal(await p.evaluate(() => document.body.dataset.shareError), undefined);
+      assert.deepEqual(opened.errors, []);
+      await p.close();
+    });
+
     test('clips with another skeleton are mapped by alias and asked in turn: Stop leaves one, Go on filters the other', async () => {
       const text = readFileSync(join(DIALECTS, DIALECT), 'utf8');
       const copy = DIALECT.replace('.bvh', '_copy.bvh');
