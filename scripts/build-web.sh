@@ -34,3 +34,6 @@ if [ "${WASM_OPT:-0}" = 1 ]; then
   mv "$wasm.opt" "$wasm"
   echo "build-web: $wasm after wasm-opt -O3 ($((SECONDS - opt_start)) s): $(sizes "$wasm")"
 fi
+# pkg/protocol.js (the message kinds, from the wasm) and index.html's
+# modulepreload list (from the import graph): generated, never kept by hand.
+node scripts/web-gen.mjs

@@ -2,7 +2,9 @@
 //! app (demo generation) runs there with no DOM.
 #![cfg(target_arch = "wasm32")]
 
-use stylefilter::web::{demo_clip, demo_names, version, AlphaOutput, WorkerSession};
+use stylefilter::web::{
+    demo_clip, demo_names, version, worker_protocol, AlphaOutput, WorkerSession,
+};
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
@@ -30,6 +32,29 @@ fn every_demo_clip_generates_in_a_worker() {
             frames.byte_length(),
             frames.buffer().byte_length(),
             "{name}"
+        );
+    }
+}
+
+/// What the build writes into pkg/protocol.js: every kind, named as
+/// itself, and the version the session checks.
+#[wasm_bindgen_test]
+fn the_worker_protocol_lists_every_kind_with_the_version() {
+    use stylefilter::app::protocol::{Kind, PROTOCOL_VERSION};
+    let protocol = worker_protocol();
+    assert_eq!(
+        get(&protocol, "version").as_f64(),
+        Some(f64::from(PROTOCOL_VERSION))
+    );
+    let kinds: js_sys::Object = get(&protocol, "kinds").dyn_into().unwrap();
+    assert_eq!(
+        js_sys::Object::keys(&kinds).length() as usize,
+        Kind::ALL.len()
+    );
+    for kind in Kind::ALL {
+        assert_eq!(
+            get(&kinds, kind.name()).as_string().as_deref(),
+            Some(kind.name())
         );
     }
 }

@@ -6,9 +6,8 @@
 // warm-up, the fastest shown: quick runs; cold=1 is the first call alone).
 // When finished, body[data-bench="done"] is set and
 // window.benchFigures holds {setupSecs, results} for tests/e2e/bench.test.mjs.
-import { message, checkEnvelope } from './protocol.js';
-import { BENCH_MSG, BENCH_LARGEST } from './bench-protocol.js';
-import { BENCH_WALKS, DEFAULT_BASE_URL, ATTRIBUTION, SOURCE_URL } from './app/dataset.js';
+import { MSG, message, checkEnvelope } from './protocol.js';
+import { BENCH_LARGEST, BENCH_WALKS, DEFAULT_BASE_URL, ATTRIBUTION, SOURCE_URL } from './app/dataset.js';
 
 const params = new URLSearchParams(location.search);
 const baseUrl = params.get('dataset') ?? DEFAULT_BASE_URL;
@@ -71,23 +70,23 @@ worker.onmessage = (event) => {
   const bad = checkEnvelope(msg);
   if (bad) return showError('protocol.envelope', bad);
   switch (msg.type) {
-    case BENCH_MSG.stage:
+    case MSG.benchStage:
       statusLine.textContent = `${msg.stage}: ${msg.detail}`;
       break;
-    case BENCH_MSG.result:
+    case MSG.benchResult:
       results.push(msg.result);
       addRow(msg.result);
       break;
-    case BENCH_MSG.done:
+    case MSG.benchDone:
       window.benchFigures = { setupSecs: msg.setupSecs, results };
       statusLine.textContent = `done: ${results.length} workloads; setup (parse + one training) ${msg.setupSecs.toFixed(2)} s`;
       body.dataset.bench = 'done';
       break;
-    case BENCH_MSG.error:
+    case MSG.error:
       showError(msg.code, msg.message);
       break;
     default:
       showError('protocol.unknown_type', `unknown message type ${msg.type}`);
   }
 };
-worker.postMessage(message(BENCH_MSG.run, 1, { baseUrl, largest: BENCH_LARGEST, walks: [...BENCH_WALKS], minSecs, cold }));
+worker.postMessage(message(MSG.benchRun, 1, { baseUrl, largest: BENCH_LARGEST, walks: [...BENCH_WALKS], minSecs, cold }));

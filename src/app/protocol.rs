@@ -8,8 +8,11 @@
 //! messages (progress, a panic report) carry the id of the request that
 //! started the work, or null.
 //!
-//! The kinds are spelled once here and once in `www/protocol.js`; a test
-//! reads that file and checks both list the same kinds. Incoming headers are
+//! Every Worker's kinds are spelled once, here ([`Kind`]): the app's
+//! session, the paper grid's run (same Worker), the study page's and the
+//! bench page's Workers. JS reads the names from the build
+//! (`pkg/protocol.js`, written by `scripts/web-gen.mjs` from
+//! `web::worker_protocol`), never spells them. Incoming headers are
 //! validated here ([`parse_request`]): a wrong version, an unknown kind or a
 //! missing field is an error value with a stable code, never a panic.
 
@@ -20,8 +23,9 @@ use serde_json::Value;
 
 /// Bumped whenever a kind or a payload changes meaning (4: `removeClip` and
 /// `clipRemoved` came; a page and a Worker of different releases now say so
-/// instead of one ignoring the other's removals).
-pub const PROTOCOL_VERSION: u32 = 5;
+/// instead of one ignoring the other's removals; 6: the bench kinds lost
+/// their dots, `bench.run` is `benchRun`, so every name is a JS key).
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// Who sends a kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,8 +34,20 @@ pub enum Direction {
     ToPage,
 }
 
+/// Which handler serves a kind: the app's session (`workspace::session`),
+/// the paper grid's run in the same Worker (`web::paper`), the study
+/// page's Worker (`web::study`) or the bench page's (`web::bench`).
+/// `error` is everyone's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Service {
+    Session,
+    Paper,
+    Study,
+    Bench,
+}
+
 macro_rules! kinds {
-    ($($variant:ident = $name:literal, $direction:ident;)*) => {
+    ($($variant:ident = $name:literal, $direction:ident, $service:ident;)*) => {
         /// Every message kind, with its name on the wire.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum Kind { $($variant),* }
@@ -46,35 +62,57 @@ macro_rules! kinds {
             pub fn direction(self) -> Direction {
                 match self { $(Kind::$variant => Direction::$direction),* }
             }
+
+            pub fn service(self) -> Service {
+                match self { $(Kind::$variant => Service::$service),* }
+            }
         }
     };
 }
 
 kinds! {
-    Hello = "hello", ToWorker;
-    DemoClip = "demoClip", ToWorker;
-    LoadClip = "loadClip", ToWorker;
-    RemoveClip = "removeClip", ToWorker;
-    Train = "train", ToWorker;
-    Cancel = "cancel", ToWorker;
-    LoadFilter = "loadFilter", ToWorker;
-    Apply = "apply", ToWorker;
-    Prepare = "prepare", ToWorker;
-    ExportBvh = "exportBvh", ToWorker;
-    Evaluate = "evaluate", ToWorker;
-    DebugPanic = "debugPanic", ToWorker;
-    Ready = "ready", ToPage;
-    ClipLoaded = "clipLoaded", ToPage;
-    ClipRemoved = "clipRemoved", ToPage;
-    Progress = "progress", ToPage;
-    Trained = "trained", ToPage;
-    FilterLoaded = "filterLoaded", ToPage;
-    Cancelled = "cancelled", ToPage;
-    Applied = "applied", ToPage;
-    Prepared = "prepared", ToPage;
-    Exported = "exported", ToPage;
-    Evaluated = "evaluated", ToPage;
-    Error = "error", ToPage;
+    Hello = "hello", ToWorker, Session;
+    DemoClip = "demoClip", ToWorker, Session;
+    LoadClip = "loadClip", ToWorker, Session;
+    RemoveClip = "removeClip", ToWorker, Session;
+    Train = "train", ToWorker, Session;
+    Cancel = "cancel", ToWorker, Session;
+    LoadFilter = "loadFilter", ToWorker, Session;
+    Apply = "apply", ToWorker, Session;
+    Prepare = "prepare", ToWorker, Session;
+    ExportBvh = "exportBvh", ToWorker, Session;
+    Evaluate = "evaluate", ToWorker, Session;
+    DebugPanic = "debugPanic", ToWorker, Session;
+    Ready = "ready", ToPage, Session;
+    ClipLoaded = "clipLoaded", ToPage, Session;
+    ClipRemoved = "clipRemoved", ToPage, Session;
+    Progress = "progress", ToPage, Session;
+    Trained = "trained", ToPage, Session;
+    FilterLoaded = "filterLoaded", ToPage, Session;
+    Cancelled = "cancelled", ToPage, Session;
+    Applied = "applied", ToPage, Session;
+    Prepared = "prepared", ToPage, Session;
+    Exported = "exported", ToPage, Session;
+    Evaluated = "evaluated", ToPage, Session;
+    Error = "error", ToPage, Session;
+    // The paper grid ("Reproduce the paper"), served beside the session.
+    PaperStart = "paperStart", ToWorker, Paper;
+    PaperCancel = "paperCancel", ToWorker, Paper;
+    PaperExport = "paperExport", ToWorker, Paper;
+    PaperFile = "paperFile", ToPage, Paper;
+    PaperProgress = "paperProgress", ToPage, Paper;
+    PaperCell = "paperCell", ToPage, Paper;
+    PaperDone = "paperDone", ToPage, Paper;
+    PaperCancelled = "paperCancelled", ToPage, Paper;
+    PaperExported = "paperExported", ToPage, Paper;
+    // The study page's stimulus Worker.
+    StudyStimulus = "studyStimulus", ToWorker, Study;
+    StudyStimulusDone = "studyStimulusDone", ToPage, Study;
+    // The bench page's Worker.
+    BenchRun = "benchRun", ToWorker, Bench;
+    BenchStage = "benchStage", ToPage, Bench;
+    BenchResult = "benchResult", ToPage, Bench;
+    BenchDone = "benchDone", ToPage, Bench;
 }
 
 impl Kind {
@@ -519,6 +557,14 @@ pub fn parse_request(json: &str) -> Result<Incoming, ProtocolError> {
             format!("unknown message type {name:?}"),
         )
     })?;
+    // Another handler's kind is unknown to the session, as before it had one.
+    if kind.service() != Service::Session {
+        return Err(protocol_error(
+            id,
+            "protocol.unknown_kind",
+            format!("unknown message type {name:?}"),
+        ));
+    }
     if kind.direction() != Direction::ToWorker {
         return Err(protocol_error(
             id,

@@ -135,22 +135,11 @@ pub(super) fn request(kind: Kind, map: &Map<String, Value>) -> Result<Request, F
             alpha: f.optional_f64("alpha")?,
         },
         Kind::DebugPanic => Request::DebugPanic,
-        // parse_request lets only kinds sent to a Worker through.
-        Kind::Ready
-        | Kind::ClipLoaded
-        | Kind::ClipRemoved
-        | Kind::Progress
-        | Kind::Trained
-        | Kind::FilterLoaded
-        | Kind::Cancelled
-        | Kind::Applied
-        | Kind::Prepared
-        | Kind::Exported
-        | Kind::Evaluated
-        | Kind::Error => {
+        // parse_request lets only the session's kinds sent to a Worker through.
+        _ => {
             return Err(FieldError::Bad(
                 "type",
-                format!("{:?} is not sent to a Worker", kind.name()),
+                format!("{:?} is not sent to the session", kind.name()),
             ))
         }
     })

@@ -4,44 +4,69 @@ fn header(kind: &str, fields: &str) -> String {
     format!(r#"{{"v":{PROTOCOL_VERSION},"id":7,"type":"{kind}"{fields}}}"#)
 }
 
-/// The `MSG` object of `www/protocol.js` as (key, value) pairs.
-fn js_kinds() -> Vec<(String, String)> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/protocol.js");
-    let text = std::fs::read_to_string(path).expect("www/protocol.js is in the repository");
-    let start = text.find("MSG = Object.freeze({").expect("MSG object") + 21;
-    let end = start + text[start..].find("})").expect("end of MSG object");
-    text[start..end]
-        .lines()
-        .map(|l| l.split("//").next().unwrap().trim())
-        .filter(|l| !l.is_empty())
-        .map(|l| {
-            let (key, value) = l
-                .trim_end_matches(',')
-                .split_once(':')
-                .expect("key: 'value'");
-            (
-                key.trim().to_string(),
-                value.trim().trim_matches('\'').to_string(),
-            )
-        })
-        .collect()
+/// Every `.js` file under `www/`, with its text.
+fn www_js_files() -> Vec<(std::path::PathBuf, String)> {
+    let mut out = Vec::new();
+    let mut dirs = vec![std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/www"
+    ))];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).expect("www/ is in the repository") {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "js") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                out.push((path, text));
+            }
+        }
+    }
+    out
 }
 
+/// The identifier at the start of `text`.
+fn ident(text: &str) -> &str {
+    let end = text
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(text.len());
+    &text[..end]
+}
+
+/// JS takes the kinds from the build (`pkg/protocol.js`, written from the
+/// wasm's `workerProtocol`, i.e. from [`Kind::ALL`]): every `MSG.x` in
+/// `www/` must be a kind here, and no file spells a kind as a literal
+/// where a message type goes (a second, hand-kept spelling).
 #[test]
-fn protocol_js_lists_exactly_the_kinds_of_protocol_rs() {
-    let js = js_kinds();
-    for (key, value) in &js {
-        assert_eq!(key, value, "MSG.{key} must be spelled as its own name");
+fn www_names_kinds_only_through_msg() {
+    let mut uses = 0;
+    for (path, text) in www_js_files() {
+        for (at, _) in text.match_indices("MSG.") {
+            let before = text[..at].chars().next_back();
+            if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_') {
+                continue; // another object's field, e.g. FOO_MSG.
+            }
+            let name = ident(&text[at + 4..]);
+            assert!(
+                Kind::from_name(name).is_some(),
+                "{}: MSG.{name} is no kind of src/app/protocol.rs",
+                path.display()
+            );
+            uses += 1;
+        }
+        for pattern in ["type: '", "type === '", "type !== '", "case '"] {
+            for (at, _) in text.match_indices(pattern) {
+                let name = ident(&text[at + pattern.len()..]);
+                assert!(
+                    Kind::from_name(name).is_none(),
+                    "{}: the kind {name:?} is spelled by hand; use MSG.{name}",
+                    path.display()
+                );
+            }
+        }
     }
-    let js_names: Vec<&str> = js.iter().map(|(_, v)| v.as_str()).collect();
-    let rust_names: Vec<&str> = Kind::ALL.iter().map(|k| k.name()).collect();
-    assert_eq!(js_names, rust_names, "same kinds, same order");
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/protocol.js");
-    let text = std::fs::read_to_string(path).unwrap();
-    assert!(
-        text.contains(&format!("PROTOCOL_VERSION = {PROTOCOL_VERSION};")),
-        "www/protocol.js has the same version"
-    );
+    // The scan itself must find the page's and the Workers' uses.
+    assert!(uses >= 40, "only {uses} MSG uses found in www/");
 }
 
 #[test]

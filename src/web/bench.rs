@@ -3,7 +3,7 @@
 //! natively) and times one workload per call with `performance.now()` as the
 //! injected clock, so the Worker can post each figure as it comes.
 
-use super::js_error;
+use super::{core_error, js_error, json_error};
 use crate::app::bench::{BenchConfig, Workload};
 use crate::app::bench_suite;
 // gloo-utils' serde bridge turns a `BenchResult` into a plain object through
@@ -25,10 +25,6 @@ fn performance() -> Result<web_sys::Performance, JsValue> {
                 "this global scope has no performance.now()",
             )
         })
-}
-
-fn error_value(e: crate::Error) -> JsValue {
-    js_error(e.code(), &e.to_string())
 }
 
 /// The workloads left to time, in suite order.
@@ -73,13 +69,12 @@ impl BenchSession {
                 .dyn_into::<Uint8Array>()
                 .map_err(|_| js_error("param.invalid", &format!("{name}: not a Uint8Array")))?
                 .to_vec();
-            let parsed = crate::motion::bvh::parse_bytes(name, &bytes)
-                .map_err(|e| error_value(crate::Error::from(e)))?;
+            let parsed = crate::motion::bvh::parse_bytes(name, &bytes).map_err(core_error)?;
             clips.push(parsed.clip);
         }
         let mut workloads =
-            bench_suite::motion_suite(largest_name, largest_bytes).map_err(error_value)?;
-        workloads.extend(bench_suite::filter_suite(clips).map_err(error_value)?);
+            bench_suite::motion_suite(largest_name, largest_bytes).map_err(core_error)?;
+        workloads.extend(bench_suite::filter_suite(clips).map_err(core_error)?);
         let min_secs = if min_secs.is_finite() {
             min_secs.max(0.0)
         } else {
@@ -115,6 +110,6 @@ impl BenchSession {
         let mut now_secs = || performance.now() / 1e3;
         let result =
             bench_suite::time_workload(workload, &self.config, self.cold_calls, &mut now_secs);
-        JsValue::from_serde(&result).map_err(|e| js_error("web.json", &e.to_string()))
+        JsValue::from_serde(&result).map_err(json_error)
     }
 }

@@ -3,7 +3,7 @@
 //! (`tests/e2e/threejs.test.mjs`): an independent implementation of the same
 //! forward kinematics.
 
-use super::{js_error, set};
+use super::{core_error, js_error, set};
 use crate::motion::kinematics::{pose_into, Pose};
 use js_sys::{Array, Float64Array, Object, Uint32Array, Uint8Array};
 use wasm_bindgen::prelude::*;
@@ -18,7 +18,7 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen(js_name = worldPositions)]
 pub fn world_positions(name: &str, bytes: &[u8]) -> Result<Object, JsValue> {
     let clip = crate::motion::bvh::parse_bytes(name, bytes)
-        .map_err(|e| js_error(e.code(), &e.to_string()))?
+        .map_err(core_error)?
         .clip;
     let joints = &clip.skeleton.joints;
     let end_site_joints: Vec<u32> = (0..joints.len() as u32)

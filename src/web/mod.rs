@@ -20,7 +20,7 @@ pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSe
 pub use player::{create_player, open_renderer, player_with_renderer, GpuRenderer, Player};
 pub use share::*;
 pub use study::*;
-pub use worker_api::{next_step_budget, WorkerSession};
+pub use worker_api::{next_step_budget, worker_protocol, WorkerSession};
 
 use crate::app::demo::{demo_clip as make_demo_clip, demo_name, find_demo, DEMO_CATALOG};
 use js_sys::{Float32Array, Object, Reflect};
@@ -32,12 +32,26 @@ fn start() {
     panic::install_hook();
 }
 
-/// A JS `Error` whose `code` property is the core's stable dotted code.
+/// A JS `Error` whose `code` property is the core's stable dotted code:
+/// the one shape every error of this door reaches JS in (the page and the
+/// Workers key behaviour on `code`, show `message`).
 pub(crate) fn js_error(code: &str, message: &str) -> JsValue {
     let error = js_sys::Error::new(message);
     // Setting a property on a fresh Error cannot fail; ignore the Result.
     let _ = Reflect::set(&error, &"code".into(), &code.into());
     error.into()
+}
+
+/// Any core error (a layer's own, e.g. `StudyError`, or the crate's) as
+/// that JS `Error`: `map_err(core_error)` everywhere in `src/web`.
+pub(crate) fn core_error(e: impl Into<crate::Error>) -> JsValue {
+    let e = e.into();
+    js_error(e.code(), &e.to_string())
+}
+
+/// A JSON or JS-value conversion of this door's own that failed (`web.json`).
+pub(crate) fn json_error(e: impl std::fmt::Display) -> JsValue {
+    js_error("web.json", &e.to_string())
 }
 
 fn set(target: &Object, key: &str, value: &JsValue) {
@@ -84,8 +98,7 @@ fn named_demo(name: &str, cycles: u32) -> Result<crate::motion::Clip, JsValue> {
 /// frameCount, frames}`, `frames` a fresh Float32Array the Worker can
 /// transfer; the page's Player loads this shape wherever it comes from.
 pub(crate) fn clip_object(clip: &crate::motion::Clip) -> Result<Object, JsValue> {
-    let skeleton_json =
-        serde_json::to_string(&clip.skeleton).map_err(|e| js_error("web.json", &e.to_string()))?;
+    let skeleton_json = serde_json::to_string(&clip.skeleton).map_err(json_error)?;
     let values = crate::motion::frames_f32(&clip.values);
     let out = Object::new();
     set(&out, "name", &clip.name.as_str().into());

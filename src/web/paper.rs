@@ -6,7 +6,7 @@
 //! thumbnail SVG text, closure numbers). Finished cells stay here at full
 //! precision so an export writes exactly what the core computed.
 
-use super::js_error;
+use super::{core_error, js_error, json_error, set};
 use crate::app::experiment::Library;
 use crate::app::experiment::PAPER_ATTRIBUTES;
 use crate::app::paper::{grid_file_names, GridCell, PaperRun, GRID_CONTENTS};
@@ -17,12 +17,8 @@ use crate::motion::Clip;
 use crate::render::scene::Layout;
 use crate::render::thumbnail::{thumbnail_svg, ThumbnailOptions};
 use crate::render::track::PoseTrack;
-use js_sys::{Array, Float32Array, Object, Reflect};
+use js_sys::{Array, Float32Array, Object};
 use wasm_bindgen::prelude::*;
-
-fn set(target: &Object, key: &str, value: &JsValue) {
-    let _ = Reflect::set(target, &key.into(), value);
-}
 
 fn rows_to_styles(rows: &[u32]) -> Vec<&'static str> {
     rows.iter()
@@ -173,8 +169,7 @@ impl PaperSession {
     /// column (the code is the parser's), and the session keeps the rest.
     #[wasm_bindgen(js_name = addClip)]
     pub fn add_clip(&mut self, file_name: &str, bytes: &[u8]) -> Result<u32, JsValue> {
-        let parsed =
-            bvh::parse_bytes(file_name, bytes).map_err(|e| js_error(e.code(), &e.to_string()))?;
+        let parsed = bvh::parse_bytes(file_name, bytes).map_err(core_error)?;
         let frames = parsed.clip.frame_count() as u32;
         if !self.library.add(parsed.clip) {
             return Err(js_error(
@@ -192,8 +187,7 @@ impl PaperSession {
         if self.run.is_none() {
             let params = LearnParams::preset(Preset::Paper);
             let library = std::mem::take(&mut self.library);
-            let run = PaperRun::new(library, params, &self.rows)
-                .map_err(|e| js_error(e.code(), &e.to_string()))?;
+            let run = PaperRun::new(library, params, &self.rows).map_err(core_error)?;
             self.run = Some(run);
         }
         let run = self
@@ -230,8 +224,8 @@ impl PaperSession {
                     set(&o, "content", &cell.content.as_str().into());
                     set(&o, "ok", &true.into());
                     set(&o, "inputName", &cell.input.name.as_str().into());
-                    let skeleton_json = serde_json::to_string(&cell.input.skeleton)
-                        .map_err(|e| js_error("web.json", &e.to_string()))?;
+                    let skeleton_json =
+                        serde_json::to_string(&cell.input.skeleton).map_err(json_error)?;
                     set(&o, "skeletonJson", &skeleton_json.into());
                     set(&o, "frameTimeSecs", &cell.input.frame_time_secs.into());
                     set(
@@ -243,8 +237,7 @@ impl PaperSession {
                     set(&o, "outputFrames", &f32_array(&cell.output.values));
                     if let Some(e) = &cell.evaluation {
                         set(&o, "closure", &e.rotation_deg.closure.into());
-                        let json = serde_json::to_string(e)
-                            .map_err(|e| js_error("web.json", &e.to_string()))?;
+                        let json = serde_json::to_string(e).map_err(json_error)?;
                         set(&o, "evaluationJson", &json.into());
                     }
                     let options = ThumbnailOptions {
@@ -289,6 +282,6 @@ impl PaperSession {
             .as_ref()
             .and_then(|r| r.filter(attribute))
             .ok_or_else(|| js_error("param.invalid", &format!("no trained {attribute} filter")))?;
-        serde_json::to_string(filter).map_err(|e| js_error("web.json", &e.to_string()))
+        serde_json::to_string(filter).map_err(json_error)
     }
 }

@@ -2,7 +2,7 @@
 //! Everything is decided there; this converts to and from JS values.
 //! Errors are JS `Error`s with the codec's stable code (`codec.*`).
 
-use super::{js_error, set};
+use super::{core_error, js_error, set};
 use crate::codec::joint_map::JointMapping;
 use crate::codec::page::{
     filter_file_expected_joints, filter_file_share, fit_clip, job_recipe, job_recipe_share,
@@ -15,14 +15,6 @@ use crate::filter::Preset;
 use js_sys::{Array, Object, Uint8Array};
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
-
-fn error(e: &crate::Error) -> JsValue {
-    js_error(e.code(), &e.to_string())
-}
-
-fn codec_error(e: &crate::codec::CodecError) -> JsValue {
-    js_error(e.code(), &e.to_string())
-}
 
 fn strings(items: impl IntoIterator<Item = impl AsRef<str>>) -> Array {
     items
@@ -50,7 +42,7 @@ fn share_object(share: &LinkShare) -> Object {
 /// the filter has a QR-sized form (within `maxRmsDeg` of the exact one).
 #[wasm_bindgen(js_name = shareFilterLink)]
 pub fn share_filter_link(file_name: &str, bytes: &[u8], page_url: &str) -> Result<Object, JsValue> {
-    let share = filter_file_share(file_name, bytes, page_url).map_err(|e| error(&e))?;
+    let share = filter_file_share(file_name, bytes, page_url).map_err(core_error)?;
     let out = share_object(&share.exact);
     if let Some(compact) = &share.compact {
         let c = share_object(compact);
@@ -108,7 +100,7 @@ pub fn share_recipe_link(job_json: &str, page_url: &str) -> Result<Object, JsVal
     job_recipe(&job.attribute, preset, job.gp_cycles, &clips)
         .and_then(|r| job_recipe_share(&r, page_url))
         .map(|s| share_object(&s))
-        .map_err(|e| codec_error(&e))
+        .map_err(core_error)
 }
 
 fn recipe_object(recipe: &Recipe) -> Object {
@@ -143,7 +135,7 @@ fn recipe_object(recipe: &Recipe) -> Object {
 /// role}]}`. Every link is hostile: a bad one is an Error with its code.
 #[wasm_bindgen(js_name = shareOpenLink)]
 pub fn share_open_link(link: &str) -> Result<Object, JsValue> {
-    match open_link(link).map_err(|e| error(&e))? {
+    match open_link(link).map_err(core_error)? {
         Opened::Recipe(recipe) => Ok(recipe_object(&recipe)),
         Opened::Filter(f) => {
             let out = Object::new();
@@ -199,7 +191,7 @@ pub fn share_map_joints(expected: Vec<String>, clip_joints: Vec<String>) -> Obje
 pub fn filter_expected_joints(file_name: &str, bytes: &[u8]) -> Result<Array, JsValue> {
     filter_file_expected_joints(file_name, bytes)
         .map(strings)
-        .map_err(|e| error(&e))
+        .map_err(core_error)
 }
 
 /// The user chose "Go on": the clip (BVH bytes) fitted to the filter's
@@ -212,7 +204,7 @@ pub fn share_fit_clip(
     expected: Vec<String>,
 ) -> Result<Object, JsValue> {
     let clip = crate::motion::bvh::parse_bytes(file_name, bytes)
-        .map_err(|e| error(&crate::Error::from(e)))?
+        .map_err(core_error)?
         .clip;
     let mapping = map_clip_joints(&expected, &clip);
     let fitted = fit_clip(&clip, &mapping);

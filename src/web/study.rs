@@ -3,7 +3,7 @@
 //! these on the main thread (cheap: designs, sessions, tables) and the
 //! stimulus exports in its Worker (BVH parsing and filter application).
 
-use super::{clip_object, js_error, set};
+use super::{clip_object, core_error, js_error, set};
 use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
@@ -14,16 +14,12 @@ use crate::study::stimulus::{
 };
 use crate::study::{
     read_result_file, url_params_from_query, write_csv, write_json, AnalysisOptions,
-    ParticipantSession, Rating, Response, StudyError,
+    ParticipantSession, Rating, Response,
 };
 use js_sys::Object;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
-
-fn study_error(e: StudyError) -> JsValue {
-    js_error(e.code(), &e.to_string())
-}
 
 fn from_json<T: DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
     serde_json::from_str(text).map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
@@ -34,7 +30,7 @@ fn to_json<T: serde::Serialize>(value: &T) -> String {
 }
 
 fn design(text: &str) -> Result<StudyDesign, JsValue> {
-    StudyDesign::from_json("study design", text).map_err(study_error)
+    StudyDesign::from_json("study design", text).map_err(core_error)
 }
 
 /// The paper's design (every input, then every input x filter) as JSON.
@@ -44,7 +40,7 @@ pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<Strin
     let filters: Vec<FilterSpec> = from_json("filters", filters_json)?;
     paper_design(&inputs, &filters)
         .map(|d| to_json(&d))
-        .map_err(study_error)
+        .map_err(core_error)
 }
 
 /// The paper's 42-stimulus study over the "Reproduce the paper" grid:
@@ -55,7 +51,7 @@ pub fn study_paper_grid_design(base_url: &str, filter_links_json: &str) -> Resul
     let links: Vec<(String, String)> = from_json("filter links", filter_links_json)?;
     crate::app::paper::grid_study_design(base_url, &links)
         .map(|d| to_json(&d))
-        .map_err(study_error)
+        .map_err(core_error)
 }
 
 /// Validates a design; returns it normalised (defaults filled in).
@@ -86,7 +82,7 @@ pub fn study_link(design_json: &str) -> Result<Object, JsValue> {
 pub fn study_from_link(fragment: &str) -> Result<String, JsValue> {
     design_from_fragment(fragment)
         .map(|d| to_json(&d))
-        .map_err(study_error)
+        .map_err(core_error)
 }
 
 /// The query string's parameters (Prolific, MTurk, ...) as a JSON object.
@@ -114,7 +110,7 @@ pub fn study_results_json(rows_json: &str) -> Result<String, JsValue> {
 pub fn study_read_results(file: &str, text: &str) -> Result<String, JsValue> {
     read_result_file(file, text)
         .map(|rows| to_json(&rows))
-        .map_err(study_error)
+        .map_err(core_error)
 }
 
 /// The analysis view's report (see `study::report::Report`) as JSON.
@@ -130,7 +126,7 @@ pub fn study_analyse(
     let options: AnalysisOptions = from_json("analysis options", options_json)?;
     analyse_texts(&d, &files, &options)
         .map(|r| to_json(&r))
-        .map_err(study_error)
+        .map_err(core_error)
 }
 
 /// The BVH text of a demo clip named by `demo:<name>` (or `<name>`).
@@ -150,7 +146,7 @@ pub fn study_filter_share_link(
     let filter = read_filter(file_name, filter_json).map_err(core_error)?;
     crate::codec::filter_link(origin, &filter)
         .map(|l| l.link)
-        .map_err(|e| js_error(e.code(), &e.to_string()))
+        .map_err(core_error)
 }
 
 /// One participant's session; the page stores every row `answer` returns.
@@ -177,7 +173,7 @@ impl StudySession {
         let stored: Vec<Response> = from_json("stored responses", stored_rows_json)?;
         ParticipantSession::resume(d, participant_id, participant_index, seed, params, &stored)
             .map(|inner| StudySession { inner })
-            .map_err(study_error)
+            .map_err(core_error)
     }
 
     /// `{"phase": "consent" | "instructions" | "trial" | "complete", ...}`.
@@ -197,12 +193,12 @@ impl StudySession {
 
     #[wasm_bindgen(js_name = acceptConsent)]
     pub fn accept_consent(&mut self) -> Result<(), JsValue> {
-        self.inner.accept_consent().map_err(study_error)
+        self.inner.accept_consent().map_err(core_error)
     }
 
     #[wasm_bindgen(js_name = startTrials)]
     pub fn start_trials(&mut self) -> Result<(), JsValue> {
-        self.inner.start_trials().map_err(study_error)
+        self.inner.start_trials().map_err(core_error)
     }
 
     /// Records `[{scaleId, levelIndex}]`; returns the rows to store (JSON).
@@ -216,12 +212,8 @@ impl StudySession {
         self.inner
             .answer(&ratings, watched_secs, response_time_ms)
             .map(|rows| to_json(&rows))
-            .map_err(study_error)
+            .map_err(core_error)
     }
-}
-
-fn core_error(e: crate::Error) -> JsValue {
-    js_error(e.code(), &e.to_string())
 }
 
 /// An input stimulus: the BVH parsed, as a Player-ready clip object.

@@ -2,6 +2,7 @@
 //! cross as JSON text, bulk data as fresh typed arrays the Worker transfers
 //! (never views of wasm memory, which cannot be transferred).
 
+use crate::app::protocol::{Kind, PROTOCOL_VERSION};
 use crate::app::workspace::session::{next_budget, Bulk, Outgoing, Session};
 use js_sys::{Float32Array, Float64Array, Object, Uint8Array};
 use wasm_bindgen::prelude::*;
@@ -73,6 +74,21 @@ impl WorkerSession {
         let out = self.session.step(job_id, budget as usize, elapsed_secs)?;
         Some(to_js(out, &mut self.session))
     }
+}
+
+/// `{version, kinds: {name: name}}`: every Worker message kind of
+/// `app::protocol::Kind`. The build writes it into `pkg/protocol.js`
+/// (scripts/web-gen.mjs), so JS never spells a kind itself.
+#[wasm_bindgen(js_name = workerProtocol)]
+pub fn worker_protocol() -> Object {
+    let kinds = Object::new();
+    for kind in Kind::ALL {
+        super::set(&kinds, kind.name(), &kind.name().into());
+    }
+    let out = Object::new();
+    super::set(&out, "version", &PROTOCOL_VERSION.into());
+    super::set(&out, "kinds", &kinds);
+    out
 }
 
 /// The next step's cycle budget for a step time of about `target_ms`.

@@ -118,6 +118,10 @@ export const PAPER_CLIP_NAMES = Object.freeze([
 ]);
 // END paper-clip-names
 
+// The largest file of the dataset (2.38 MB): the bench's parse and
+// kinematics input; `stylefilter bench --data <dataset folder>` picks the same file.
+export const BENCH_LARGEST = 'dataset-1_dance-short_normal_001.bvh';
+
 // The four walks the benchmarks train one filter on (src/app/dataset.rs BENCH_WALKS).
 export const BENCH_WALKS = Object.freeze([
   'dataset-1_walk_normal_001.bvh',

@@ -1,21 +1,15 @@
 // The Worker side of "Reproduce the paper": fetches the dataset files its
-// rows need, feeds them to a wasm PaperSession, and steps it, posting
-// progress and each finished cell (frames transferred). Between steps it
-// yields to the event loop, so a paperCancel arrives within one step
-// (a step is bounded to STEP_BUDGET_MS of work).
-import { MSG, message } from '../protocol.js';
-import { PAPER_MSG } from './paper-protocol.js';
+// rows need, feeds them to a wasm PaperSession, and has the stepper
+// (www/worker-host.js) step it, posting progress and each finished cell
+// (frames transferred). A paperCancel is read between slices.
+import { MSG } from '../protocol.js';
 import { loadDataset } from './dataset.js';
 
-// One batch of steps runs this long before posting progress and yielding.
-const STEP_BUDGET_MS = 40;
-// Optimiser cycles per core step: small, so a batch can stop on time.
+// Optimiser cycles per core step: small, so a slice can stop on time.
 const CYCLES_PER_STEP = 2;
 
 let session = null;
 let cancelled = false;
-
-const yieldToEvents = () => new Promise((resolve) => setTimeout(resolve, 0));
 
 // One file per call to the app's loader (name checks, size cap, errors
 // with URL and status): a missing file then fails only its own cells.
@@ -24,7 +18,7 @@ async function fetchFile(baseUrl, name) {
   return new Uint8Array(bytes);
 }
 
-async function run(wasm, msg, post) {
+async function run(msg, { wasm, post, run: step, fail }) {
   cancelled = false;
   session?.free();
   session = new wasm.PaperSession(Uint32Array.from(msg.rows));
@@ -42,71 +36,63 @@ async function run(wasm, msg, post) {
         fileError = e;
       }
     }
-    post(message(PAPER_MSG.paperFile, msg.id, {
+    post(MSG.paperFile, msg.id, {
       name,
       ok: !fileError,
       code: fileError?.code ?? null,
       error: fileError ? String(fileError.message ?? fileError) : null,
-    }));
+    });
   }
   const loadedMs = performance.now();
-  let progress = null;
   // Wall time split by what a step did: a step that finished a cell was
   // applying and measuring closure, any other one was training.
   let trainMs = 0, applyMs = 0, cellsBefore = 0;
-  while (!cancelled) {
-    const batchStart = performance.now();
-    do {
+  const ours = session;
+  step((budget) => {
+    if (ours !== session) return false; // a newer run replaced this one
+    if (cancelled) {
+      post(MSG.paperCancelled, msg.id);
+      return false;
+    }
+    let progress;
+    for (let i = 0; i < budget && !progress?.done; i++) {
       const t0 = performance.now();
       progress = session.step(CYCLES_PER_STEP);
       const dt = performance.now() - t0;
       if (progress.cellsDone > cellsBefore) applyMs += dt;
       else trainMs += dt;
       cellsBefore = progress.cellsDone;
-    } while (!progress.done && performance.now() - batchStart < STEP_BUDGET_MS);
-    for (const cell of session.takeCells()) {
-      const transfer = cell.ok ? [cell.inputFrames.buffer, cell.outputFrames.buffer] : [];
-      post(message(PAPER_MSG.paperCell, msg.id, { cell }), transfer);
     }
-    post(message(PAPER_MSG.paperProgress, msg.id, { progress }));
-    if (progress.done) break;
-    await yieldToEvents();
-  }
-  const endMs = performance.now();
-  if (cancelled) {
-    post(message(PAPER_MSG.paperCancelled, msg.id));
-    return;
-  }
-  post(message(PAPER_MSG.paperDone, msg.id, {
-    rows: msg.rows,
-    fetchSecs: (loadedMs - startMs) / 1000,
-    computeSecs: (endMs - loadedMs) / 1000,
-    trainSecs: trainMs / 1000,
-    applySecs: applyMs / 1000,
-  }));
+    for (const cell of session.takeCells()) post(MSG.paperCell, msg.id, { cell });
+    post(MSG.paperProgress, msg.id, { progress });
+    if (!progress.done) return true;
+    const endMs = performance.now();
+    post(MSG.paperDone, msg.id, {
+      rows: msg.rows,
+      fetchSecs: (loadedMs - startMs) / 1000,
+      computeSecs: (endMs - loadedMs) / 1000,
+      trainSecs: trainMs / 1000,
+      applySecs: applyMs / 1000,
+    });
+    return false;
+  }, (e) => fail(msg.id, e));
 }
 
-/**
- * Handles the paper* messages; returns true when `msg` was one. `post`
- * posts a message (with an optional transfer list).
- */
-export function handlePaper(wasm, msg, post) {
+/** Handles the paper* messages; returns true when `msg` was one. */
+export function handlePaper(msg, host) {
   switch (msg.type) {
-    case PAPER_MSG.paperStart:
-      run(wasm, msg, post).catch((e) => {
-        post(message(MSG.error, msg.id, { code: e?.code ?? 'worker.exception', message: String(e?.message ?? e) }));
-      });
+    case MSG.paperStart:
+      run(msg, host).catch((e) => host.fail(msg.id, e));
       return true;
-    case PAPER_MSG.paperCancel:
+    case MSG.paperCancel:
       cancelled = true;
       return true;
-    case PAPER_MSG.paperExport: {
+    case MSG.paperExport: {
       if (!session) throw Object.assign(new Error('no paper run in this worker'), { code: 'paper.state' });
       const text = msg.what === 'filter'
         ? session.filterJson(msg.attribute)
         : session.cellBvh(msg.attribute, msg.content);
-      const bytes = new TextEncoder().encode(text);
-      post(message(PAPER_MSG.paperExported, msg.id, { what: msg.what ?? 'bvh', bytes }), [bytes.buffer]);
+      host.post(MSG.paperExported, msg.id, { what: msg.what ?? 'bvh', bytes: new TextEncoder().encode(text) });
       return true;
     }
     default:

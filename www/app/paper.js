@@ -6,7 +6,6 @@
 // PaperSession); a cell opens in the main preview and exports as BVH, a
 // row's filter as JSON. Everything shown from data is set as text.
 import { MSG, message, checkEnvelope } from '../protocol.js';
-import { PAPER_MSG } from './paper-protocol.js';
 import { ATTRIBUTION, SOURCE_URL } from './dataset.js';
 import { poolSize } from './pool.js';
 
@@ -164,7 +163,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     if (!worker) return;
     button.disabled = true;
     try {
-      const reply = await request(worker, PAPER_MSG.paperExport, { what: 'filter', attribute: cell.attribute });
+      const reply = await request(worker, MSG.paperExport, { what: 'filter', attribute: cell.attribute });
       await onToApp({ attribute: cell.attribute, filterBytes: reply.bytes, clipName: cell.inputName, baseUrl: baseInput.value });
     } catch (e) {
       showError(e?.code ?? 'paper.to_app', String(e?.message ?? e));
@@ -185,7 +184,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
     const worker = workerOf.get(attribute);
     if (!worker) return;
     try {
-      const reply = await request(worker, PAPER_MSG.paperExport, { what, attribute, content });
+      const reply = await request(worker, MSG.paperExport, { what, attribute, content });
       if (what === 'filter') download(`${attribute}.stfilter.json`, reply.bytes, 'application/json');
       else download(`${content}_${attribute}.bvh`, reply.bytes, 'text/plain');
     } catch (e) {
@@ -208,7 +207,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
       for (const a of axes.attributes) {
         const worker = workerOf.get(a.attribute);
         if (!worker) throw Object.assign(new Error(`the ${a.attribute} filter is not trained yet`), { code: 'paper.study' });
-        const reply = await request(worker, PAPER_MSG.paperExport, { what: 'filter', attribute: a.attribute });
+        const reply = await request(worker, MSG.paperExport, { what: 'filter', attribute: a.attribute });
         const text = new TextDecoder().decode(reply.bytes);
         links.push([a.attribute, wasm.studyFilterShareLink(`${a.attribute}.stfilter.json`, text, appUrl)]);
       }
@@ -267,19 +266,19 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
         if (bad) return showError('protocol.envelope', bad);
         const waiter = pending.get(msg.id);
         switch (msg.type) {
-          case PAPER_MSG.paperFile:
+          case MSG.paperFile:
             if (!msg.ok && !fileErrorNames.has(msg.name)) {
               fileErrorNames.add(msg.name);
               fileErrors.append(el('li', {}, `${msg.name}: ${msg.code ?? 'error'}: ${msg.error}`));
             }
             break;
-          case PAPER_MSG.paperCell:
+          case MSG.paperCell:
             fillCell(msg.cell);
             cellsDone++;
             if (!msg.cell.ok) cellsFailed++;
             body.dataset.paperCells = String(cellsDone);
             break;
-          case PAPER_MSG.paperProgress: {
+          case MSG.paperProgress: {
             progressOf.set(index, msg.progress);
             const parts = [...progressOf.values()].filter((p) => !p.done).map((p) => {
               const learn = p.learn ? ` ${p.learn.stage} ${Math.round(100 * p.learn.fraction_done)}%` : ' applying';
@@ -288,7 +287,7 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
             setStatus(`${cellsDone} / 36 cells · ${parts.join(' · ') || 'finishing'}`);
             break;
           }
-          case PAPER_MSG.paperDone:
+          case MSG.paperDone:
             done++;
             for (const key of ['fetchSecs', 'trainSecs', 'applySecs']) {
               timing[key] = Math.max(timing[key] ?? 0, msg[key]);
@@ -316,11 +315,11 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
             }
             studyButton.disabled = axes.attributes.some((a) => !workerOf.has(a.attribute)) || done !== shares.length || cellsFailed > 0;
             break;
-          case PAPER_MSG.paperExported:
+          case MSG.paperExported:
             pending.delete(msg.id);
             waiter?.resolve(msg);
             break;
-          case PAPER_MSG.paperCancelled:
+          case MSG.paperCancelled:
             break;
           case MSG.error:
             if (waiter) {
@@ -346,14 +345,14 @@ export function attachPaper({ container, wasm, player, baseUrl, showError, onOpe
         e.preventDefault();
         showError('worker', e.message || 'paper worker failed to start');
       };
-      worker.postMessage(message(PAPER_MSG.paperStart, nextId++, { rows: share, baseUrl: baseInput.value }));
+      worker.postMessage(message(MSG.paperStart, nextId++, { rows: share, baseUrl: baseInput.value }));
     });
     setStatus(`fetching ${wasm.paperFileNames(Uint32Array.from(rows)).length} dataset files…`);
   }
 
   runButton.addEventListener('click', start);
   cancelButton.addEventListener('click', () => {
-    for (const w of workers) w.postMessage(message(PAPER_MSG.paperCancel, nextId++));
+    for (const w of workers) w.postMessage(message(MSG.paperCancel, nextId++));
     // The workers stop between steps; terminate as a backstop so a cancel
     // always frees the cores at once.
     setTimeout(stopWorkers, 200);

@@ -1,13 +1,7 @@
 // The page's side of the study Worker: asks for a stimulus's clip, keeps
 // each answer (a promise) so a trial shown twice or prepared ahead is
 // computed once, and restarts the Worker after a panic.
-import { message, checkEnvelope } from '../protocol.js';
-
-export const STUDY_MSG = Object.freeze({
-  stimulus: 'studyStimulus',
-  stimulusDone: 'studyStimulusDone',
-  error: 'error',
-});
+import { MSG, message, checkEnvelope } from '../protocol.js';
 
 export class StimulusLoader {
   constructor(design, { base = location.href, onPanic = () => {} } = {}) {
@@ -25,7 +19,7 @@ export class StimulusLoader {
     this.worker.onmessage = (event) => {
       const msg = event.data;
       if (checkEnvelope(msg)) return;
-      if (msg.type === STUDY_MSG.error && msg.code === 'panic') {
+      if (msg.type === MSG.error && msg.code === 'panic') {
         this.onPanic(msg.message);
         this.restart();
         return;
@@ -33,7 +27,7 @@ export class StimulusLoader {
       const waiter = this.pending.get(msg.id);
       this.pending.delete(msg.id);
       if (!waiter) return;
-      if (msg.type === STUDY_MSG.error) waiter.reject(Object.assign(new Error(msg.message), { code: msg.code }));
+      if (msg.type === MSG.error) waiter.reject(Object.assign(new Error(msg.message), { code: msg.code }));
       else waiter.resolve(msg);
     };
   }
@@ -56,7 +50,7 @@ export class StimulusLoader {
       const reqId = this.nextId++;
       const p = new Promise((resolve, reject) => {
         this.pending.set(reqId, { resolve, reject });
-        this.worker.postMessage(message(STUDY_MSG.stimulus, reqId, { stimulus, input, base: this.base }));
+        this.worker.postMessage(message(MSG.studyStimulus, reqId, { stimulus, input, base: this.base }));
       });
       p.catch(() => this.cache.delete(id)); // failed: the next ask tries again
       this.cache.set(id, p);

@@ -1,18 +1,11 @@
 // The study page's Worker: fetches a stimulus's BVH (and filter) files,
 // parses and filters them in the same wasm as the page, and transfers the
-// frames back. Heavy work stays off the main thread so the clip playing in
-// the canvas never stutters while the next trial is prepared.
-import init, * as wasm from '../../pkg/stylefilter.js';
-import { message, checkEnvelope } from '../protocol.js';
-import { STUDY_MSG } from './stimuli.js';
+// frames back (through www/worker-host.js). Heavy work stays off the main
+// thread so the clip playing in the canvas never stutters while the next
+// trial is prepared.
+import { serve } from '../worker-host.js';
+import { MSG } from '../protocol.js';
 
-let panicked = false;
-self.stylefilterPanic = (text) => {
-  panicked = true;
-  self.postMessage(message(STUDY_MSG.error, null, { code: 'panic', message: text }));
-};
-
-const ready = init();
 let filters = null; // wasm StimulusFilters: each filter factored once
 const adding = new Map(); // filter reference -> Promise of its addition
 const texts = new Map(); // URL -> Promise<string>: each file fetched once
@@ -29,17 +22,17 @@ function fetchText(url) {
   return texts.get(url);
 }
 
-async function clipText(clip, base) {
+async function clipText(wasm, clip, base) {
   if (clip.embeddedBvh) return clip.embeddedBvh;
   if (clip.url?.startsWith('demo:')) return wasm.studyDemoBvh(clip.url);
   if (!clip.url) throw Object.assign(new Error(`clip ${clip.name} has neither a URL nor embedded BVH`), { code: 'study.stimulus' });
   return fetchText(new URL(clip.url, base).href);
 }
 
-async function stimulusClip({ stimulus, input, base }) {
+async function stimulusClip(wasm, { stimulus, input, base }) {
   const kind = stimulus.kind;
   const clipRef = kind.type === 'input' ? kind.clip : input;
-  const bvh = await clipText(clipRef, base);
+  const bvh = await clipText(wasm, clipRef, base);
   if (kind.type === 'input') return wasm.stimulusInputClip(clipRef.name, bvh);
   if (!kind.filterLink) throw Object.assign(new Error(`stimulus ${stimulus.id}: no filter file or link`), { code: 'study.stimulus' });
   filters ??= new wasm.StimulusFilters();
@@ -61,26 +54,8 @@ async function stimulusClip({ stimulus, input, base }) {
   return filters.apply(kind.filterLink, clipRef.name, bvh, kind.alpha);
 }
 
-self.onmessage = async (event) => {
-  const msg = event.data;
-  const bad = checkEnvelope(msg);
-  if (bad) {
-    self.postMessage(message(STUDY_MSG.error, msg?.id ?? null, { code: 'protocol.envelope', message: bad }));
-    return;
-  }
-  try {
-    await ready;
-    if (msg.type !== STUDY_MSG.stimulus) throw Object.assign(new Error(`unknown message type ${msg.type}`), { code: 'protocol.unknown_type' });
-    const clip = await stimulusClip(msg);
-    self.postMessage(message(STUDY_MSG.stimulusDone, msg.id, {
-      name: clip.name,
-      skeletonJson: clip.skeletonJson,
-      frameTimeSecs: clip.frameTimeSecs,
-      frameCount: clip.frameCount,
-      frames: clip.frames,
-    }), [clip.frames.buffer]);
-  } catch (e) {
-    if (panicked) return;
-    self.postMessage(message(STUDY_MSG.error, msg.id, { code: e?.code ?? 'worker.exception', message: String(e?.message ?? e) }));
-  }
-};
+serve(async (msg, { wasm, post }) => {
+  if (msg.type !== MSG.studyStimulus) throw Object.assign(new Error(`unknown message type ${msg.type}`), { code: 'protocol.unknown_type' });
+  const { name, skeletonJson, frameTimeSecs, frameCount, frames } = await stimulusClip(wasm, msg);
+  post(MSG.studyStimulusDone, msg.id, { name, skeletonJson, frameTimeSecs, frameCount, frames });
+});
