@@ -12,16 +12,12 @@
 //! getters `frameTimeSecs`, `frameCount`, `channelCount`, `alpha`,
 //! `skeletonJson`.
 
-use super::js_error;
 use super::player::Player;
+use super::{core_error, js_error, json_error};
 use crate::app::workspace::local::LocalOutput;
 use crate::filter::{Shaping, SpeedMode};
 use js_sys::Float32Array;
 use wasm_bindgen::prelude::*;
-
-fn error(e: &crate::Error) -> JsValue {
-    js_error(e.code(), &e.to_string())
-}
 
 #[wasm_bindgen]
 pub struct AlphaOutput {
@@ -35,9 +31,8 @@ pub struct AlphaOutput {
 impl AlphaOutput {
     #[wasm_bindgen(constructor)]
     pub fn new(parts_json: &str, values: &[f64]) -> Result<AlphaOutput, JsValue> {
-        let local = LocalOutput::from_json(parts_json, values).map_err(|e| error(&e))?;
-        let skeleton_json = serde_json::to_string(local.skeleton())
-            .map_err(|e| js_error("web.json", &e.to_string()))?;
+        let local = LocalOutput::from_json(parts_json, values).map_err(core_error)?;
+        let skeleton_json = serde_json::to_string(local.skeleton()).map_err(json_error)?;
         Ok(AlphaOutput {
             local,
             skeleton_json,
@@ -67,7 +62,7 @@ impl AlphaOutput {
             .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
         self.local
             .compute(alpha, speed, shaping)
-            .map_err(|e| error(&e))
+            .map_err(core_error)
     }
 
     /// The filter's stored strengths and parts (contacts off) as JSON

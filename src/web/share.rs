@@ -48,7 +48,7 @@ pub fn filter_with_shaping(
     let shaping: crate::filter::Shaping = serde_json::from_str(shaping)
         .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
     let out = crate::app::workspace::files::filter_file_with_shaping(file_name, bytes, &shaping)
-        .map_err(|e| error(&e))?;
+        .map_err(core_error)?;
     Ok(Uint8Array::from(out.as_slice()))
 }
 
