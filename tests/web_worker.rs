@@ -122,7 +122,7 @@ fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
         "owns its buffer"
     );
     let mut local = AlphaOutput::new(header["parts"].as_str().unwrap(), &values.to_vec()).unwrap();
-    local.compute(Some(0.8), "frameTime").unwrap();
+    local.compute(Some(0.8), "frameTime", None).unwrap();
 
     let out = session.handle(
         &h(
@@ -147,7 +147,41 @@ fn a_prepared_reply_rebuilds_on_the_page_and_matches_apply() {
         header_of(&out)["frameTimeSecs"].as_f64().unwrap()
     );
     // A speed mode that is not one is an error value, not a panic.
-    assert!(local.compute(Some(0.8), "fast").is_err());
+    assert!(local.compute(Some(0.8), "fast", None).is_err());
+    // The page's shaping row: kept contacts and the legs masked give the
+    // Worker's apply with the same shaping, bit for bit, in the wasm too.
+    let shaping =
+        r#"{"parts":{"legs":0,"spineHead":1,"leftArm":1,"rightArm":0.5},"contacts":"keep"}"#;
+    local
+        .compute(Some(0.8), "frameTime", Some(shaping.to_string()))
+        .unwrap();
+    let shaped = local.frames().to_vec();
+    assert!(shaped != page, "the shaping moves the output");
+    let out = session.handle(
+        &h(
+            6,
+            "apply",
+            &format!(r#","filterId":"f","clipId":"r","alpha":0.8,"speed":"frameTime","shaping":{shaping}"#),
+        ),
+        None,
+    );
+    let frames: js_sys::Float32Array = get(&out, "frames").dyn_into().unwrap();
+    assert!(
+        frames
+            .to_vec()
+            .iter()
+            .map(|x| x.to_bits())
+            .eq(shaped.iter().map(|x| x.to_bits())),
+        "shaped: the page's frames are the Worker's"
+    );
+    // A shaping that does not read is an error value naming it.
+    assert!(local
+        .compute(
+            Some(0.8),
+            "frameTime",
+            Some("{\"contacts\":\"glue\"}".into())
+        )
+        .is_err());
 }
 
 #[wasm_bindgen_test]
