@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod bench_suite;
+pub mod clip_list;
 pub mod dataset;
 pub mod demo;
 pub mod error;

@@ -12,7 +12,6 @@ import { ATTRIBUTION, DEFAULT_BASE_URL, PAPER_CLIP_NAMES, SOURCE_URL, loadDatase
 import { offerShare } from './share.js';
 import { attachShareOpen, linkInLocation } from './share-open.js';
 import { sessionStudyLink } from './to-study.js';
-import { rolesFromNames, sameRole } from './roles.js';
 
 // The dataset button's files: every walk (neutral and styled, the training
 // set) and the neutral take of each test content.
@@ -57,16 +56,16 @@ export function firstDemo(params) {
 
 export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
-  const clips = new Map(); // id -> {id, name, source, row, summary, role, frames}
+  // Roles, training sets and the apply menu are decided in Rust
+  // (src/app/clip_list.rs); `clips` keeps each clip's row, bytes and
+  // frames, and reads its role from the list.
+  const list = new wasm.ClipList();
+  const clips = new Map(); // id -> {id, name, source, row, summary, frames, role (from the list)}
   const filters = new Map(); // id -> {id, attribute, bytes, params?, specs?}
   const jobs = new Map(); // jobId -> {attribute, specs, row}
-  let nextClip = 1;
   let nextJob = 1;
   const view = { mode: 'input', input: null, output: null };
   const apply = { inFlight: false, dirty: false };
-  // Whether the user (or the app on their behalf) picked the apply clip;
-  // until then the list's first test clip is offered (refreshSelects).
-  let clipChosen = false;
 
   // --- the player shows the input, and the filtered output beside or over it ---
   let inputShown;
@@ -118,18 +117,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   // --- clips ---
   function addClip(name, source, role) {
-    const id = source.kind === 'demo' ? source.name : `c${nextClip++}`;
-    // roleSource: 'given' (demo, dataset button, recipe), 'name' (guessed
-    // from the file name over the whole list: roles.js) or 'user' (edited).
-    const clip = { id, name, source, summary: null, role: role ?? null, roleSource: role ? 'given' : 'name', frames: null };
+    const id = list.add(name, source.kind === 'demo', role ? JSON.stringify(role) : undefined);
+    const clip = { id, name, source, summary: null, frames: null, get role() { return JSON.parse(list.role(id) ?? 'null') ?? undefined; } };
     clip.row = addClipRow($('clip-rows'), clip, (clipId, r) => {
-      const edited = clips.get(clipId);
-      edited.role = r;
-      edited.roleSource = 'user';
+      list.setRole(clipId, JSON.stringify(r));
       refreshSelects();
-    }, (clipId) => removal.removeClip(clipId), (clipId, content) => {
-      clips.get(clipId).content = content || null;
-    });
+    }, (clipId) => removal.removeClip(clipId), (clipId, content) => list.setContent(clipId, content));
     clips.set(id, clip);
     removal.listChanged();
     const loaded = pool.ensureClip(0, clip).then((msg) => {
@@ -137,9 +130,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       if (clip.removed) return null;
       clip.summary = msg.summary;
       clip.frames = msg.frames;
-      clip.role ??= msg.summary.role;
-      showSummary(clip.row, msg.summary, clip.role);
-      guessRoles();
+      const [own, ...others] = JSON.parse(list.loaded(id, JSON.stringify(msg.summary.role), msg.summary.guess?.content ?? undefined));
+      showSummary(clip.row, msg.summary, own.role);
+      showRoles(others);
       refreshSelects();
       countLoaded();
       // Dropped files show at once when nothing else is on show (no demo,
@@ -238,8 +231,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     // The apply list's pick follows the preview to the clip shown instead.
     const picked = $('apply-clip').value === clip.id;
-    if (picked) clipChosen = false;
-    guessRoles();
+    showRoles(JSON.parse(list.remove(clip.id, picked)));
     refreshSelects();
     if (picked && next && view.input?.id === next.id) chooseClip(next.id);
     countLoaded();
@@ -250,63 +242,41 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // row fits a copy to the filter (map-joints.js), as a shared link does.
   const mapJoints = attachMapJoints({ wasm, box: $('clip-mapping'), status: note, addFiles, applyTo });
 
-  /** Name-guessed roles, revised now the list has changed (roles.js). */
-  function guessRoles() {
-    for (const [c, role] of rolesFromNames(clips.values())) {
-      if (sameRole(c.role, role)) continue;
-      c.role = role;
-      setRole(c.row, role);
-    }
-    // The user's own training clips take over from the demo's: left in,
-    // the demo walker (another skeleton) joined their training set and
-    // the job failed on a skeleton mismatch. Roles the user set stay.
-    const training = (c) => c.role?.role === 'neutral' || c.role?.role === 'styled';
-    if (![...clips.values()].some((c) => c.summary && c.source.kind !== 'demo' && training(c))) return;
-    for (const c of clips.values()) {
-      if (c.source.kind !== 'demo' || c.roleSource === 'user' || !training(c)) continue;
-      c.role = { role: 'test' };
-      if (c.summary) setRole(c.row, c.role);
+  /** Roles the list revised (src/app/clip_list.rs), shown in their rows. */
+  function showRoles(changes) {
+    for (const { clipId, role } of changes) {
+      const c = clips.get(clipId);
+      if (c?.summary) setRole(c.row, role);
     }
   }
 
   /** Puts `clipId` in the apply select as the user's choice. */
   function chooseClip(clipId) {
     $('apply-clip').value = clipId;
-    clipChosen = true;
+    list.choose();
     markFilterFit();
   }
 
   function refreshSelects() {
     const select = $('apply-clip');
-    const current = select.value;
-    select.replaceChildren();
-    const ready = [...clips.values()].filter((c) => c.summary);
-    // Test clips first: they are what the user means to filter.
-    ready.sort((a, b) => Number(b.role?.role === 'test') - Number(a.role?.role === 'test'));
-    for (const c of ready) {
+    const menu = JSON.parse(list.applyMenu(select.value || undefined));
+    select.replaceChildren(...menu.options.map(({ clipId, label }) => {
       const option = document.createElement('option');
-      option.value = c.id;
-      option.textContent = `${c.name} (${c.role?.role ?? '?'})`;
-      select.append(option);
-    }
-    // A test clip is what Apply is for, until the user picks another.
-    const keep = ready.some((c) => c.id === current) && (clipChosen || clips.get(current).role?.role === 'test' || ready[0].role?.role !== 'test');
-    if (keep) select.value = current;
+      option.value = clipId;
+      option.textContent = label;
+      return option;
+    }));
+    if (menu.selected) select.value = menu.selected;
     markFilterFit();
   }
 
   // --- training ---
+  /** The list's training sets with each spec's clip record. */
   function trainingSets() {
-    const ready = [...clips.values()].filter((c) => c.summary && c.role);
-    const neutral = ready.filter((c) => c.role.role === 'neutral');
-    const byAttribute = new Map();
-    for (const c of ready.filter((c) => c.role.role === 'styled')) {
-      if (!byAttribute.has(c.role.attribute)) byAttribute.set(c.role.attribute, []);
-      byAttribute.get(c.role.attribute).push(c);
-    }
-    return [...byAttribute].map(([attribute, styled]) => ({
+    return JSON.parse(list.trainingSets()).map(({ attribute, clips: specs, key }) => ({
       attribute,
-      specs: [...neutral, ...styled].map((c) => ({ clip: c, role: c.role.role, attribute: c.role.attribute, ...(c.content ? { content: c.content } : {}) })),
+      key,
+      specs: specs.map((s) => ({ clip: clips.get(s.clipId), role: s.role, attribute: s.attribute, ...(s.content ? { content: s.content } : {}) })),
     }));
   }
 
@@ -327,17 +297,17 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // Train pressed again while a set still trains with the same settings
     // would only queue the same work twice: that set is left to its
     // running job (new preset or cycles train anew).
-    const key = (attribute, specs, params) => JSON.stringify([attribute, specs.map((s) => [s.clip.id, s.role, s.attribute ?? null, s.content ?? null]), params]);
-    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.attribute, j.specs, j.runParams)));
+    const key = (setKey, params) => `${setKey}|${JSON.stringify(params)}`;
+    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.setKey, j.runParams)));
     const params = trainParams();
     // Train again on unchanged clips, roles and settings gives the same
     // filter: its row and filter are kept, not twinned (Retrain in the
     // job's row trains it anew on purpose).
-    const trained = new Map([...jobs.entries()].filter(([, j]) => j.row.dataset.state === 'done').map(([id, j]) => [key(j.attribute, j.specs, j.runParams), id]));
-    const fresh = sets.filter(({ attribute, specs }) => !running.has(key(attribute, specs, params)) && !trained.has(key(attribute, specs, params)));
-    const same = sets.filter(({ attribute, specs }) => trained.has(key(attribute, specs, params)));
+    const trained = new Map([...jobs.entries()].filter(([, j]) => j.row.dataset.state === 'done').map(([id, j]) => [key(j.setKey, j.runParams), id]));
+    const fresh = sets.filter((set) => !running.has(key(set.key, params)) && !trained.has(key(set.key, params)));
+    const same = sets.filter((set) => trained.has(key(set.key, params)));
     if (same.length) {
-      const id = trained.get(key(same[0].attribute, same[0].specs, params));
+      const id = trained.get(key(same[0].key, params));
       if (filters.has(`f-${id}`)) $('filter').value = `f-${id}`;
       note(`Already trained: ${same.map((s) => s.attribute).join(', ')} on these clips with these settings (its filter is listed; Retrain in its row trains it anew).`, 'app.already_trained');
     } else if (fresh.length < sets.length) {
@@ -351,7 +321,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
    *  recipe's), else each run reads the preset and cycles fields. */
   function newJob(attribute, specs, params = null) {
     const jobId = `j${nextJob++}`;
-    jobs.set(jobId, { attribute, specs, params, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
+    // The set's key, as Train keys its sets: a recipe's job of the same clips is the same set.
+    const setKey = wasm.trainingSetKey(attribute, JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null }))));
+    jobs.set(jobId, { attribute, specs, params, setKey, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
     runJob(jobId);
     return jobId;
   }
@@ -779,7 +751,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   });
   // Picking a clip shows it at once (its output comes with Apply).
   $('apply-clip').addEventListener('change', () => {
-    clipChosen = true;
+    list.choose();
     markFilterFit();
     const clip = clips.get($('apply-clip').value);
     if (clip?.summary) {
