@@ -10,7 +10,8 @@ const { server, url } = await startServer();
 const browser = await launch('webgl2');
 try {
   const { page } = await openPage(browser.context, `${url}?backend=webgl2`);
-  await page.setViewportSize({ width: 1000, height: 760 });
+  // Tall enough for the α and shaping rows under the preview.
+  await page.setViewportSize({ width: 1000, height: 850 });
   await page.waitForFunction(() => document.body.dataset.demo === 'output', null, { timeout: 60_000 });
   await page.waitForTimeout(1200); // a few strides into the loop
   await page.screenshot({ path: out });
