@@ -197,6 +197,24 @@ fn aligned_distance<T>(
     total / pairs.len().max(1) as f64
 }
 
+/// The feature options every compared clip uses and the joints compared:
+/// the pose layout of `take` (the first styled take), by name.
+fn compared_joints(take: &Clip, up_axis: [f64; 3]) -> Result<(FeatureOptions, Vec<String>), Error> {
+    let options = FeatureOptions {
+        up_axis: Vector3::from(up_axis),
+        include_root_tilt: true,
+        motion_root: None,
+    };
+    let features = Features::from_clip(take, &options)?;
+    let names = features
+        .layout
+        .joints
+        .iter()
+        .map(|&j| take.skeleton.joints[j].name.clone())
+        .collect();
+    Ok((options, names))
+}
+
 /// Closure of `filtered` relative to `input`, against the styled takes.
 pub fn evaluate(
     input: &Clip,
@@ -210,18 +228,7 @@ pub fn evaluate(
         }
         .into());
     };
-    let feature_options = FeatureOptions {
-        up_axis: Vector3::from(options.up_axis),
-        include_root_tilt: true,
-        motion_root: None,
-    };
-    let reference = Features::from_clip(first, &feature_options)?;
-    let joint_names: Vec<String> = reference
-        .layout
-        .joints
-        .iter()
-        .map(|&j| first.skeleton.joints[j].name.clone())
-        .collect();
+    let (feature_options, joint_names) = compared_joints(first, options.up_axis)?;
     let p = track(input, first, &joint_names, &feature_options)?;
     let f = track(filtered, first, &joint_names, &feature_options)?;
     let takes = styled
@@ -268,18 +275,7 @@ pub fn evaluate(
 /// filter comes. Same skeleton and channels as `styled`, the reference's
 /// frame time and frame count.
 pub fn aligned_take(reference: &Clip, styled: &Clip, up_axis: [f64; 3]) -> Result<Clip, Error> {
-    let feature_options = FeatureOptions {
-        up_axis: Vector3::from(up_axis),
-        include_root_tilt: true,
-        motion_root: None,
-    };
-    let features = Features::from_clip(styled, &feature_options)?;
-    let joint_names: Vec<String> = features
-        .layout
-        .joints
-        .iter()
-        .map(|&j| styled.skeleton.joints[j].name.clone())
-        .collect();
+    let (feature_options, joint_names) = compared_joints(styled, up_axis)?;
     let r = track(reference, styled, &joint_names, &feature_options)?;
     let s = track(styled, styled, &joint_names, &feature_options)?;
     let w = r.joints;

@@ -195,6 +195,24 @@ fn clip_from_parts(
     })
 }
 
+/// A clip from the page's parts and its track (forward kinematics of
+/// every frame, once).
+fn track_from_parts(
+    name: &str,
+    skeleton_json: &str,
+    frame_time_secs: f64,
+    frames: &[f32],
+) -> Result<(Clip, PoseTrack), JsValue> {
+    let clip = clip_from_parts(
+        name,
+        parse_skeleton(skeleton_json)?,
+        frame_time_secs,
+        frames,
+    )?;
+    let track = PoseTrack::from_clip(&clip);
+    Ok((clip, track))
+}
+
 impl Player {
     /// [`Player::set_output`] for frames already in wasm memory (the
     /// page's own α output, `super::alpha`): no copy out to JS and back.
@@ -373,13 +391,7 @@ impl Player {
         frame_time_secs: f64,
         frames: &[f32],
     ) -> Result<u32, JsValue> {
-        let clip = clip_from_parts(
-            name,
-            parse_skeleton(skeleton_json)?,
-            frame_time_secs,
-            frames,
-        )?;
-        let track = PoseTrack::from_clip(&clip);
+        let (clip, track) = track_from_parts(name, skeleton_json, frame_time_secs, frames)?;
         let count = track.frame_count() as u32;
         self.playback
             .set_clip(track.frame_count(), track.frame_time_secs);
@@ -499,13 +511,7 @@ impl Player {
         frame_time_secs: f64,
         frames: &[f32],
     ) -> Result<u32, JsValue> {
-        let clip = clip_from_parts(
-            name,
-            parse_skeleton(skeleton_json)?,
-            frame_time_secs,
-            frames,
-        )?;
-        let track = PoseTrack::from_clip(&clip);
+        let (_, track) = track_from_parts(name, skeleton_json, frame_time_secs, frames)?;
         let count = track.frame_count() as u32;
         self.ghost = Some(track);
         self.ghost_name = name.to_string();

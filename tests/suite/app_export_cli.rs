@@ -16,17 +16,17 @@ fn bvh_bytes(content: DemoContent, style: DemoStyle) -> Vec<u8> {
     stylefilter::motion::bvh::write(&demo_clip(content, style, 2)).into_bytes()
 }
 
-#[test]
-fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
-    let dir = crate::common::fresh_dir("app-cli");
+/// A workspace as the page's Worker holds one: the demo walks trained
+/// into filter `f` with `params`, and `test` loaded as clip `t`; returns it
+/// with the filter file's bytes.
+fn trained_workspace(test: (&str, &[u8]), params: &TrainParams) -> (Workspace, Vec<u8>) {
     let mut ws = Workspace::new();
     let neutral = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
     let old = bvh_bytes(DemoContent::Walk, DemoStyle::Old);
-    let run = bvh_bytes(DemoContent::Run, DemoStyle::Neutral);
     ws.load_clip("n", "demo_walk_neutral.bvh", &neutral)
         .unwrap();
     ws.load_clip("o", "demo_walk_old.bvh", &old).unwrap();
-    ws.load_clip("t", "demo_run_neutral.bvh", &run).unwrap();
+    ws.load_clip("t", test.0, test.1).unwrap();
     let specs = [
         TrainClipSpec {
             clip_id: "n".into(),
@@ -41,13 +41,21 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
             content: None,
         },
     ];
+    let filter_bytes = worker_filter(&mut ws, &specs, params);
+    ws.load_filter("f", &filter_bytes).unwrap();
+    (ws, filter_bytes)
+}
+
+#[test]
+fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
+    let dir = crate::common::fresh_dir("app-cli");
+    let run = bvh_bytes(DemoContent::Run, DemoStyle::Neutral);
     let params = TrainParams {
         preset: Preset::Unified,
         gp_cycles: Some(5),
         max_gp_rows: Some(60),
     };
-    let filter_bytes = worker_filter(&mut ws, &specs, &params);
-    ws.load_filter("f", &filter_bytes).unwrap();
+    let (mut ws, filter_bytes) = trained_workspace(("demo_run_neutral.bvh", &run), &params);
     for (alpha, speed, flag) in [
         (Some(1.5), SpeedMode::FrameTime, "frametime"),
         (None, SpeedMode::Resample, "resample"),
@@ -89,35 +97,13 @@ fn exported_bvh_is_byte_identical_to_the_cli_apply_output() {
 #[test]
 fn shaped_export_is_byte_identical_to_the_cli_with_the_same_flags_or_file_defaults() {
     let dir = crate::common::fresh_dir("app-cli-shaped");
-    let mut ws = Workspace::new();
-    let neutral = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
-    let old = bvh_bytes(DemoContent::Walk, DemoStyle::Old);
     let test_clip = bvh_bytes(DemoContent::Walk, DemoStyle::Neutral);
-    ws.load_clip("n", "demo_walk_neutral.bvh", &neutral)
-        .unwrap();
-    ws.load_clip("o", "demo_walk_old.bvh", &old).unwrap();
-    ws.load_clip("t", "demo_stroll.bvh", &test_clip).unwrap();
-    let specs = [
-        TrainClipSpec {
-            clip_id: "n".into(),
-            role: Role::Neutral,
-            content: None,
-        },
-        TrainClipSpec {
-            clip_id: "o".into(),
-            role: Role::Styled {
-                attribute: "elderish".into(),
-            },
-            content: None,
-        },
-    ];
     let params = TrainParams {
         preset: Preset::Carry,
         gp_cycles: None,
         max_gp_rows: None,
     };
-    let filter_bytes = worker_filter(&mut ws, &specs, &params);
-    ws.load_filter("f", &filter_bytes).unwrap();
+    let (mut ws, filter_bytes) = trained_workspace(("demo_stroll.bvh", &test_clip), &params);
     let shaping = Shaping {
         strengths: Strengths {
             posture: 0.5,
