@@ -56,6 +56,25 @@ pub const GHOST_COLORS: SkeletonColors = SkeletonColors {
 pub const CONTACT_COLOR: [f32; 4] = [1.0, 0.93, 0.15, 1.0];
 const CONTACT_SIZE: f64 = 2.4;
 
+/// Which skeleton a pane draws: its colours and what it gets (the output
+/// anchors the ghost; the ghost gets no trail, marks or camera).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Figure {
+    Input,
+    Output,
+    Ghost,
+}
+
+impl Figure {
+    fn colors(self) -> &'static SkeletonColors {
+        match self {
+            Figure::Input => &INPUT_COLORS,
+            Figure::Output => &OUTPUT_COLORS,
+            Figure::Ghost => &GHOST_COLORS,
+        }
+    }
+}
+
 /// Trails are thinner than bones so they never read as a limb.
 const TRAIL_WIDTH_PX: f64 = 2.5;
 
@@ -187,15 +206,15 @@ pub fn scene_panes(
 ) -> Vec<Pane> {
     let bounds = scene_bounds(input.track, output.map(|o| o.track));
     let rects = pane_rects(options.layout, output.is_some(), canvas);
-    let mut groups: Vec<Vec<(Shown<'_>, &SkeletonColors)>> = vec![vec![(input, &INPUT_COLORS)]];
+    let mut groups: Vec<Vec<(Shown<'_>, Figure)>> = vec![vec![(input, Figure::Input)]];
     if let Some(out) = output {
         // The ghost goes first in the output's pane: drawn under it.
-        let ghost = options.ghost.map(|g| (g, &GHOST_COLORS));
+        let ghost = options.ghost.map(|g| (g, Figure::Ghost));
         if rects.len() == 2 {
-            groups.push(ghost.into_iter().chain([(out, &OUTPUT_COLORS)]).collect());
+            groups.push(ghost.into_iter().chain([(out, Figure::Output)]).collect());
         } else {
             groups[0].splice(0..0, ghost);
-            groups[0].push((out, &OUTPUT_COLORS));
+            groups[0].push((out, Figure::Output));
         }
     }
     rects
@@ -211,7 +230,7 @@ pub fn scene_panes(
                 // The pane's own skeleton, not the ghost under it.
                 let (first, _) = shown
                     .iter()
-                    .find(|(_, c)| **c != GHOST_COLORS)
+                    .find(|(_, f)| *f != Figure::Ghost)
                     .unwrap_or(&shown[0]);
                 camera.target_world += first.track.follow_point(first.frame).coords;
             }
@@ -224,7 +243,7 @@ pub fn scene_panes(
 }
 
 fn pane_vertices(
-    shown: &[(Shown<'_>, &SkeletonColors)],
+    shown: &[(Shown<'_>, Figure)],
     bounds: &Aabb,
     camera: &OrbitCamera,
     viewport: &Viewport,
@@ -242,26 +261,27 @@ fn pane_vertices(
         PALETTE.grid,
     );
     if options.trails && !bounds.is_empty() {
-        for (s, colors) in shown.iter().filter(|(_, c)| **c != GHOST_COLORS) {
+        for (s, figure) in shown.iter().filter(|(_, f)| *f != Figure::Ghost) {
             let trail = s.track.root_trail(bounds.min.y);
-            push_segment_quads(&mut out, &trail, &m, viewport, TRAIL_WIDTH_PX, colors.trail);
+            let color = figure.colors().trail;
+            push_segment_quads(&mut out, &trail, &m, viewport, TRAIL_WIDTH_PX, color);
         }
     }
     // The ghost stands where the output stands, frame by frame.
     let anchor = shown
         .iter()
-        .find(|(_, c)| **c == OUTPUT_COLORS)
+        .find(|(_, f)| *f == Figure::Output)
         .map(|(s, _)| s.track.follow_point(s.frame));
-    for (s, colors) in shown {
+    for &(s, figure) in shown {
         let Some(pose) = s.track.pose(s.frame) else {
             continue;
         };
-        let ghost = **colors == GHOST_COLORS;
+        let ghost = figure == Figure::Ghost;
         let shift = match (ghost, anchor) {
             (true, Some(a)) => a - s.track.follow_point(s.frame),
             _ => nalgebra::Vector3::zeros(),
         };
-        push_skeleton(&mut out, &pose, shift, &m, viewport, style, colors);
+        push_skeleton(&mut out, &pose, shift, &m, viewport, style, figure.colors());
         if !ghost && !options.marked_joints.is_empty() {
             let marks: Vec<_> = options
                 .marked_joints
