@@ -167,14 +167,15 @@ fn mean_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
     sum / a.len().max(1) as f64
 }
 
-/// Mean frame distance along the DTW path between `x` and `s`.
+/// Mean frame distance along the DTW path between `x` and `s`, and the
+/// path's frame pairs `(i in x, j in s)`.
 fn aligned_distance<T>(
     x: &[T],
     s: &[T],
     width: usize,
     subsequence: bool,
     frame_distance: impl Fn(&[T], &[T]) -> f64,
-) -> f64 {
+) -> (f64, Vec<(usize, usize)>) {
     let (nx, ns) = (x.len() / width.max(1), s.len() / width.max(1));
     let cost = |i: usize, j: usize| {
         frame_distance(
@@ -194,7 +195,7 @@ fn aligned_distance<T>(
     };
     let pairs = pairs.unwrap_or_default();
     let total: f64 = pairs.iter().map(|&(i, j)| cost(i, j)).sum();
-    total / pairs.len().max(1) as f64
+    (total / pairs.len().max(1) as f64, pairs)
 }
 
 /// The feature options every compared clip uses and the joints compared:
@@ -222,6 +223,55 @@ pub fn evaluate(
     styled: &[Clip],
     options: &EvalOptions,
 ) -> Result<Evaluation, Error> {
+    Ok(evaluate_aligned(input, filtered, styled, options)?.0)
+}
+
+/// [`evaluate`], and the first styled take retimed onto `filtered`'s
+/// frames by the rotation alignment the closure used: frame `i` of the
+/// take is the first styled frame the path pairs with filtered frame `i`.
+/// The page draws it as the "real take" ghost beside a filtered output,
+/// so a user sees pose against pose how close the filter comes. Same
+/// skeleton and channels as the take, `filtered`'s frame time and count.
+pub fn evaluate_with_take(
+    input: &Clip,
+    filtered: &Clip,
+    styled: &[Clip],
+    options: &EvalOptions,
+) -> Result<(Evaluation, Clip), Error> {
+    let (evaluation, pairs) = evaluate_aligned(input, filtered, styled, options)?;
+    let take = &styled[0];
+    let mut picked = vec![None; filtered.frame_count()];
+    for (i, j) in pairs {
+        if let Some(p) = picked.get_mut(i) {
+            p.get_or_insert(j);
+        }
+    }
+    let width = take.channel_count();
+    let mut values = Vec::with_capacity(picked.len() * width);
+    for j in picked {
+        // A path with both ends fixed visits every filtered frame; with
+        // subsequence ends a frame it skipped shows the take's first.
+        let j = j.unwrap_or(0);
+        values.extend_from_slice(&take.values[j * width..(j + 1) * width]);
+    }
+    Ok((
+        evaluation,
+        Clip {
+            name: take.name.clone(),
+            skeleton: take.skeleton.clone(),
+            frame_time_secs: filtered.frame_time_secs,
+            values,
+        },
+    ))
+}
+
+/// [`evaluate`] with the rotation path from `filtered` to the first take.
+fn evaluate_aligned(
+    input: &Clip,
+    filtered: &Clip,
+    styled: &[Clip],
+    options: &EvalOptions,
+) -> Result<(Evaluation, Vec<(usize, usize)>), Error> {
     let Some(first) = styled.first() else {
         return Err(FilterError::NotEnoughClips {
             what: "at least one styled take to compare with".into(),
@@ -246,64 +296,29 @@ pub fn evaluate(
     }
     let sub = options.subsequence;
     let mut sums = [[0.0; 2]; 4];
-    for s in &takes {
+    let mut first_path = Vec::new();
+    for (t, s) in takes.iter().enumerate() {
         for (k, x) in [&p, &f].into_iter().enumerate() {
-            sums[0][k] +=
+            let (rotation, path) =
                 aligned_distance(&x.rotations, &s.rotations, x.joints, sub, mean_angle_deg);
+            sums[0][k] += rotation;
+            if t == 0 && k == 1 {
+                first_path = path;
+            }
             sums[1][k] +=
-                aligned_distance(&x.positions, &s.positions, x.points, sub, mean_distance);
+                aligned_distance(&x.positions, &s.positions, x.points, sub, mean_distance).0;
             sums[2][k] += mean_angle_deg(&x.mean_posture, &s.mean_posture);
-            sums[3][k] += aligned_distance(&x.centred, &s.centred, x.joints, sub, mean_angle_deg);
+            sums[3][k] += aligned_distance(&x.centred, &s.centred, x.joints, sub, mean_angle_deg).0;
         }
     }
     let n = takes.len() as f64;
     let gap = |row: [f64; 2]| Gap::new(row[0] / n, row[1] / n);
-    Ok(Evaluation {
+    let evaluation = Evaluation {
         rotation_deg: gap(sums[0]),
         position: gap(sums[1]),
         posture_deg: gap(sums[2]),
         dynamics_deg: gap(sums[3]),
         styled_takes: takes.len(),
-    })
-}
-
-/// `styled` retimed onto `reference`'s frames by the alignment the closure
-/// measure uses (DTW over local joint rotations, both ends fixed): frame
-/// `i` of the result is the first styled frame the path pairs with
-/// reference frame `i`. The page draws it as the "real take" ghost beside
-/// a filtered output, so a user sees pose against pose how close the
-/// filter comes. Same skeleton and channels as `styled`, the reference's
-/// frame time and frame count.
-pub fn aligned_take(reference: &Clip, styled: &Clip, up_axis: [f64; 3]) -> Result<Clip, Error> {
-    let (feature_options, joint_names) = compared_joints(styled, up_axis)?;
-    let r = track(reference, styled, &joint_names, &feature_options)?;
-    let s = track(styled, styled, &joint_names, &feature_options)?;
-    let w = r.joints;
-    let path = dtw(r.frames, s.frames, DtwEnds::Fixed, |i, j| {
-        mean_angle_deg(
-            &r.rotations[i * w..(i + 1) * w],
-            &s.rotations[j * w..(j + 1) * w],
-        )
-    })
-    .ok_or_else(|| FilterError::BadClip {
-        clip: styled.name.clone(),
-        reason: "no alignment with the filtered clip (a clip without frames?)".into(),
-    })?;
-    let mut picked = vec![None; r.frames];
-    for (i, j) in path.pairs {
-        picked[i].get_or_insert(j);
-    }
-    let width = styled.channel_count();
-    let mut values = Vec::with_capacity(r.frames * width);
-    for j in picked {
-        // A fixed-ends path visits every reference frame.
-        let j = j.unwrap_or(0);
-        values.extend_from_slice(&styled.values[j * width..(j + 1) * width]);
-    }
-    Ok(Clip {
-        name: styled.name.clone(),
-        skeleton: styled.skeleton.clone(),
-        frame_time_secs: reference.frame_time_secs,
-        values,
-    })
+    };
+    Ok((evaluation, first_path))
 }

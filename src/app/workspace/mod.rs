@@ -12,7 +12,7 @@ pub mod local;
 pub mod session;
 
 use crate::app::protocol::{ClipSummary, GuessPayload, TrainClipSpec, TrainParams, WarningPayload};
-use crate::filter::evaluate::{aligned_take, evaluate, EvalOptions, Evaluation};
+use crate::filter::evaluate::{evaluate_with_take, EvalOptions, Evaluation};
 use crate::filter::roles::{guess_from_file_name, Role};
 use crate::filter::AppliedParts;
 use crate::filter::{Applied, FilterPredictor, LearnParams, LearnProgress, LearnStage, Learner};
@@ -368,7 +368,7 @@ pub struct PairEvaluation {
     /// None when the workspace holds no styled take of the clip's content.
     pub evaluation: Option<Evaluation>,
     /// The first styled take aligned to the output's frames
-    /// (`filter::evaluate::aligned_take`): the page's "real take" ghost.
+    /// (`filter::evaluate::evaluate_with_take`): the page's "real take" ghost.
     pub ghost: Option<Clip>,
 }
 
@@ -432,12 +432,13 @@ impl Workspace {
             up_axis,
             subsequence: false,
         };
+        // The ghost: the first take on the output's frames (the input's
+        // timing: evaluate applies with the speed kept).
+        let (evaluation, ghost) = evaluate_with_take(&input, &output, &styled, &eval)?;
         Ok(PairEvaluation {
             alpha: options.alpha,
-            evaluation: Some(evaluate(&input, &output, &styled, &eval)?),
-            // The first take, on the output's frames (the input's timing:
-            // evaluate applies with the speed kept).
-            ghost: Some(aligned_take(&output, &styled[0], up_axis)?),
+            evaluation: Some(evaluation),
+            ghost: Some(ghost),
             styled: names,
         })
     }
