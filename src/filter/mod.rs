@@ -98,11 +98,7 @@ impl StyleFilter {
     /// The shaping an apply without its own uses: the stored strengths and
     /// parts (1 where absent), contacts off (a per-apply choice).
     pub fn default_shaping(&self) -> Shaping {
-        Shaping {
-            strengths: self.default_strengths.unwrap_or_default(),
-            parts: self.default_parts.unwrap_or_default(),
-            contacts: ContactMode::Off,
-        }
+        Shaping::stored(self.default_strengths, self.default_parts)
     }
 
     /// Stores `shaping`'s strengths and parts as this filter's defaults;

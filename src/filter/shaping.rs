@@ -296,6 +296,16 @@ impl Shaping {
         self.parts.check()
     }
 
+    /// A filter's stored strengths and parts (1 where absent), contacts off
+    /// (each apply chooses its own): what an apply without a shaping uses.
+    pub fn stored(strengths: Option<Strengths>, parts: Option<PartStrengths>) -> Shaping {
+        Shaping {
+            strengths: strengths.unwrap_or_default(),
+            parts: parts.unwrap_or_default(),
+            contacts: ContactMode::Off,
+        }
+    }
+
     /// True when the output is the plain `q_in + α δ` (no strength, mask
     /// or contact changes it).
     pub fn is_plain(&self) -> bool {

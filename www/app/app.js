@@ -314,18 +314,23 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
       note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
     }
-    return fresh.map(({ attribute, specs }) => newJob(attribute, specs));
+    return fresh.map(({ attribute, specs, key }) => newJob(attribute, specs, null, key));
   }
 
   /** A job row for `specs`; `params` fixes its training parameters (a
-   *  recipe's), else each run reads the preset and cycles fields. */
-  function newJob(attribute, specs, params = null) {
+   *  recipe's), else each run reads the preset and cycles fields. `setKey`:
+   *  the list's key of the set (Train has it); a recipe's job is keyed the
+   *  same way, so Train then sees the same clips as trained. */
+  function newJob(attribute, specs, params = null, setKey = keyOf(attribute, specs)) {
     const jobId = `j${nextJob++}`;
-    // The set's key, as Train keys its sets: a recipe's job of the same clips is the same set.
-    const setKey = wasm.trainingSetKey(attribute, JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null }))));
     jobs.set(jobId, { attribute, specs, params, setKey, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
     runJob(jobId);
     return jobId;
+  }
+
+  function keyOf(attribute, specs) {
+    const clipsJson = JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null })));
+    return wasm.trainingSetKey(attribute, clipsJson);
   }
 
   /** Trains one job with fixed params; resolves with its filter or null. */

@@ -16,7 +16,7 @@
 use super::{Applied, FilterError, StyleFilter};
 use crate::features::{FeatureOptions, Features};
 use crate::filter::reference::to_relative;
-use crate::filter::{ContactMode, PartStrengths, Shaping, Strengths};
+use crate::filter::{PartStrengths, Shaping, Strengths};
 use crate::motion::skeleton::Skeleton;
 use crate::motion::Clip;
 use crate::Error;
@@ -67,11 +67,7 @@ impl OutputSpec {
     /// The shaping an apply without its own uses (contacts off), as
     /// [`StyleFilter::default_shaping`] gives it.
     pub fn default_shaping(&self) -> Shaping {
-        Shaping {
-            strengths: self.default_strengths.unwrap_or_default(),
-            parts: self.default_parts.unwrap_or_default(),
-            contacts: ContactMode::Off,
-        }
+        Shaping::stored(self.default_strengths, self.default_parts)
     }
 
     /// Pose dimensions the model maps (`StyleFilter::dim`).
