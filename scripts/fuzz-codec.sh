@@ -2,22 +2,26 @@
 # Build (default) or run the share-link decoder fuzz target.
 #   scripts/fuzz-codec.sh           build only (what CI does)
 #   scripts/fuzz-codec.sh run 600   fuzz for 600 s from tests/hostile_links
-# Needs `cargo install cargo-fuzz`; see fuzz-bvh.sh for RUSTC_BOOTSTRAP.
+# `build` needs only cargo; `run` installs cargo-fuzz when missing (see
+# fuzz-bvh.sh for RUSTC_BOOTSTRAP).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# As fuzz-bvh.sh: the sanitizer build goes to a fuzz/ folder under the
-# target dir when one is set (shared with the BVH target's warm build).
+if [[ "${1:-build}" == "build" ]]; then
+  # Its own folder under the target dir: the fuzz crate is its own
+  # workspace (its own lock file and profiles), kept apart from the
+  # sanitizer build below.
+  exec cargo build --manifest-path fuzz/Cargo.toml --bin decode_link \
+    --target-dir "${CARGO_TARGET_DIR:-fuzz/target}/fuzz-build"
+fi
+cargo fuzz --version >/dev/null 2>&1 || cargo install cargo-fuzz
+# The sanitizer build (cargo fuzz run) stays out of the main target dir, in
+# a fuzz/ folder under it when one is set, else cargo-fuzz's own fuzz/target.
 fuzz_target_args=()
 if [[ -n "${CARGO_TARGET_DIR:-}" ]]; then
   fuzz_target_args=(--target-dir "$CARGO_TARGET_DIR/fuzz")
 fi
 unset CARGO_TARGET_DIR
 export RUSTC_BOOTSTRAP=1
-if [[ "${1:-build}" == "build" ]]; then
-  # --dev as fuzz-bvh.sh's build: it only proves the target compiles, and
-  # the two targets then share one sanitizer build of the crate.
-  exec cargo fuzz build --dev "${fuzz_target_args[@]}" decode_link
-fi
 secs="${2:-600}"
 corpus=fuzz/corpus/decode_link
 mkdir -p "$corpus"

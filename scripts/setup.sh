@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what building and serving the app need, and with `--test` what
-# the tests need too (Chromium and ChromeDriver, clippy and rustfmt,
-# cargo-fuzz); safe to rerun (each step checks first). Debian/Ubuntu with
+# the tests need too (Chromium and ChromeDriver, clippy and rustfmt); safe
+# to rerun (each step checks first). Debian/Ubuntu with
 # rustup and apt; run as root or with sudo.
 #   scripts/setup.sh          for scripts/serve.sh
 #   scripts/setup.sh --test   for scripts/test.sh
@@ -48,18 +48,13 @@ want_bindgen=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""
 have_bindgen=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{print $2}')
 if [ "$have_bindgen" != "$want_bindgen" ]; then
   echo "setup: wasm-bindgen-cli $want_bindgen (found '${have_bindgen:-none}')"
-  install_crate wasm-bindgen-cli --version "$want_bindgen"
-fi
-
-# The tests build both fuzz targets (scripts/fuzz-bvh.sh, fuzz-codec.sh);
-# serving needs no cargo-fuzz.
-if $for_tests && ! cargo fuzz --version >/dev/null 2>&1; then
-  echo "setup: cargo install cargo-fuzz"
-  install_crate cargo-fuzz
+  # No default features: they add a TLS stack (rustls, ring) only for
+  # downloading a WebDriver, and the tests use the system's chromedriver.
+  install_crate wasm-bindgen-cli --version "$want_bindgen" --no-default-features
 fi
 
 # npm ci only when node_modules is missing or older than the lock file.
 if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   npm ci --no-audit --no-fund
 fi
-echo "setup: ok (wasm-bindgen $want_bindgen, node $(node --version)$($for_tests && echo ", $(chromium --version 2>/dev/null | head -1), $(cargo fuzz --version 2>/dev/null)"))"
+echo "setup: ok (wasm-bindgen $want_bindgen, node $(node --version)$($for_tests && echo ", $(chromium --version 2>/dev/null | head -1)"))"

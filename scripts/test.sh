@@ -21,40 +21,61 @@ bash scripts/setup.sh --test
 step "cargo fmt --check"
 cargo fmt --check
 
-step "clippy (native, all targets)"
-cargo clippy --all-targets -- -D warnings
+# Clippy runs inside the builds the tests need, not as builds of its own:
+# clippy-driver is rustc plus the lints, so as the workspace's compiler
+# wrapper it lints each of this crate's targets while compiling it, and
+# dependencies compile once per profile instead of once more in check mode
+# per target (measured cold: the two `cargo clippy` steps were 334 s of 1,779).
+# CLIPPY_ARGS is how `cargo clippy -- -D warnings` hands its flags to the driver.
+lint_env=(RUSTC_WORKSPACE_WRAPPER=clippy-driver CLIPPY_ARGS=-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__)
+lint() { env "${lint_env[@]}" "$@"; }
+# The lints must really be on: a snippet with a clippy finding and a file
+# read must fail under the same driver settings, or this run proves nothing.
+lint_canary() {
+  local dir
+  dir=$(mktemp -d)
+  printf 'fn main() { let v = vec![1]; let _ = v.len() == 0; let _ = std::fs::read("x"); }\n' > "$dir/canary.rs"
+  if env "${lint_env[@]}" CLIPPY_CONF_DIR=scripts/clippy_wasm clippy-driver rustc --edition 2021 --crate-type bin \
+      --out-dir "$dir" "$dir/canary.rs" > "$dir/log" 2>&1; then
+    echo "test.sh: clippy-driver accepted the canary: the lints are off" >&2; exit 1
+  fi
+  for lint_name in len_zero disallowed_methods; do
+    grep -q "clippy::$lint_name" "$dir/log" || { echo "test.sh: the canary did not trip clippy::$lint_name" >&2; cat "$dir/log" >&2; exit 1; }
+  done
+  rm -rf "$dir"
+}
 
-# The wasm run builds the library (core + web) and the browser tests with the
-# disallowed-methods list that keeps fs, threads and Instant out of the core.
-step "clippy (wasm32, disallowed methods)"
-CLIPPY_CONF_DIR=scripts/clippy_wasm cargo clippy --target wasm32-unknown-unknown \
-  --lib --test web_page --test web_worker -- -D warnings
+step "clippy canary (the lint settings below are live)"
+lint_canary
 
-# Tests skip nothing silently: the ones marked #[ignore] are counted here,
-# and a test that needs ../shared fails under CI instead of skipping.
-step "cargo test (native)"
+# Every native target (lib, its unit tests, the CLI, the suite, benches)
+# compiles once here, linted, in the test profile.
+step "cargo test (native, every target linted by clippy)"
 cargo_log=$(mktemp)
 e2e_log=$(mktemp)
 trap 'rm -f "$cargo_log" "$e2e_log"' EXIT
-cargo test 2>&1 | tee "$cargo_log"
+lint cargo test --all-targets --no-run
+# Tests skip nothing silently: the ones marked #[ignore] are counted here,
+# and a test that needs ../shared fails under CI instead of skipping.
+lint cargo test 2>&1 | tee "$cargo_log"
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^passed/) p += $i; if ($(i + 1) ~ /^ignored/) g += $i } }
      END { printf "cargo test: %d passed, %d ignored (#[ignore]: run with --ignored)\n", p, g }' "$cargo_log"
 
-step "wasm-bindgen-test (headless Chromium: page and dedicated worker)"
-cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
+# The wasm build of the library (core + web) and its browser tests, linted
+# with the disallowed-methods list that keeps fs, threads and Instant out of
+# the core.
+step "wasm-bindgen-test (headless Chromium: page and dedicated worker; linted, disallowed methods)"
+lint env CLIPPY_CONF_DIR=scripts/clippy_wasm cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
 
-# cargo-fuzz passes nightly -Z flags; fuzz-bvh.sh sets RUSTC_BOOTSTRAP=1 so
-# the stable toolchain accepts them.
+# Plain builds: they prove the targets compile and link against the current
+# API (and lint them); the sanitizer builds that fuzzing needs are the
+# scripts' `run` mode, which installs cargo-fuzz when it is missing.
 step "build the fuzz targets (BVH parser, link decoder)"
-bash scripts/fuzz-bvh.sh build
-bash scripts/fuzz-codec.sh build
+lint bash scripts/fuzz-bvh.sh build
+lint bash scripts/fuzz-codec.sh build
 
 step "build the release wasm for the browser suite"
 bash scripts/build-web.sh
-
-# tests/e2e/bench.test.mjs compares the browser's figures with this binary's.
-step "build the release CLI for the wasm/native bench ratios"
-cargo build --release --bin stylefilter
 
 step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
 log=$e2e_log

@@ -23,10 +23,16 @@ const COLD = process.env.BENCH_COLD !== '0';
 const CALLS = Math.max(1, Math.floor(Number(process.env.BENCH_CALLS ?? 3)) || 3);
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
-// The release CLI (scripts/test.sh builds it before this suite):
-// STYLEFILTER_BIN, else <CARGO_TARGET_DIR or target>/release/stylefilter.
+// The native side: STYLEFILTER_BIN, else the CLI that `cargo test` built
+// (<CARGO_TARGET_DIR or target>/debug/stylefilter, the test profile:
+// opt-level 1, dependencies 2). That proves both sides run the same
+// workloads without a release build of its own in the test run; its ratios
+// are not release ratios. scripts/bench-web.sh builds the release CLI and
+// the release wasm and runs this file with STYLEFILTER_BIN set: those are
+// the figures to quote.
 const targetDir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
-const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'release', 'stylefilter');
+const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'debug', 'stylefilter');
+const NATIVE_LABEL = process.env.STYLEFILTER_BIN ? `native CLI ${process.env.STYLEFILTER_BIN}` : 'native test-profile CLI (not release ratios: scripts/bench-web.sh gives those)';
 
 const skip = skipWithoutShared('the bench comparison', DATASET_DIR);
 // Only when the test runs: a skipped file starts no server or browser.
@@ -46,7 +52,7 @@ function checkFigures(side, results) {
 
 test('bench page and native CLI time the same workloads; prints wasm/native ratios', { skip }, async () => {
   await access(NATIVE_BIN).catch(() => {
-    throw new Error(`${NATIVE_BIN} missing: build it with cargo build --release --bin stylefilter (scripts/test.sh does)`);
+    throw new Error(`${NATIVE_BIN} missing: cargo test builds it (scripts/test.sh does); scripts/bench-web.sh builds the release one`);
   });
   const { page, errors } = await openPage(live.browser.context, `${live.base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? `&cold=${CALLS}` : ''}`);
   await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
@@ -74,7 +80,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   checkFigures('native', native);
   assert.deepEqual(wasm.map((r) => r.name), native.map((r) => r.name));
 
-  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs native release CLI, ${COLD ? `fastest of ${CALLS} calls, no warm-up (slowest in brackets)` : `warm-up then min ${MIN_SECS} s each`}:`];
+  const lines = [`wasm (Chromium Worker, setup ${state.figures.setupSecs.toFixed(2)} s) vs ${NATIVE_LABEL}, ${COLD ? `fastest of ${CALLS} calls, no warm-up (slowest in brackets)` : `warm-up then min ${MIN_SECS} s each`}:`];
   lines.push(`${'workload'.padEnd(30)} ${'wasm ms'.padStart(22)} ${'native ms'.padStart(22)} ${'wasm/native'.padStart(12)}`);
   const ms = (r) => (r.secs_per_iter * 1e3).toFixed(3) + (r.slowest_secs == null ? '' : ` (${(r.slowest_secs * 1e3).toFixed(1)})`);
   for (let i = 0; i < wasm.length; i++) {
