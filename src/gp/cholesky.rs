@@ -11,6 +11,7 @@
 //! walks nalgebra's column-major storage contiguously.
 
 use crate::motion::math::Libm;
+use crate::motion::simd::avx2_dispatch;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -110,19 +111,14 @@ pub(crate) fn factor_lower_in_place(m: &mut DMatrix<f64>) -> bool {
     if n == 0 {
         return true;
     }
-    let a = m.as_mut_slice();
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { factor_columns_avx2(a, n) };
-    }
-    factor_columns(a, n)
+    factor_columns_dispatched(m.as_mut_slice(), n)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn factor_columns_avx2(a: &mut [f64], n: usize) -> bool {
-    factor_columns(a, n)
+avx2_dispatch! {
+    fn factor_columns_dispatched(a: &mut [f64], n: usize) -> bool {
+        portable: factor_columns(a, n),
+        avx2: factor_columns(a, n),
+    }
 }
 
 /// Columns of one panel: the trailing columns are updated by a whole

@@ -24,6 +24,7 @@
 use super::cholesky::JitterReport;
 use super::sqexp::{Natural, TrainingInputs, MIN_NOISE};
 use crate::motion::math::Libm;
+use crate::motion::simd::avx2_dispatch;
 use isa::Simd;
 
 pub(crate) mod isa;
@@ -75,37 +76,23 @@ fn lane(count: usize, v: impl Fn(usize) -> f64) -> Lane {
     std::array::from_fn(|k| v(if k < count { k } else { 0 }))
 }
 
-/// Fits up to [`LANES`] GPs: `nats[k]` and `targets[k]` (length `n`) of
-/// lane `k`. Returns `None` for a lane whose plain factorisation failed or
-/// whose covariance was not finite (rerun it through `regression::fit_data`,
-/// which reports or jitters it); a non-finite `e_data` is the caller's to
-/// report, as `fit_data` does.
-pub(crate) fn fit(
-    inputs: &TrainingInputs,
-    nats: &[&Natural],
-    targets: &[&[f64]],
-    scratch: &mut LaneScratch,
-) -> Vec<Option<LaneFit>> {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { fit_avx2(inputs, nats, targets, scratch) };
+avx2_dispatch! {
+    /// Fits up to [`LANES`] GPs: `nats[k]` and `targets[k]` (length `n`) of
+    /// lane `k`. Returns `None` for a lane whose plain factorisation failed or
+    /// whose covariance was not finite (rerun it through `regression::fit_data`,
+    /// which reports or jitters it); a non-finite `e_data` is the caller's to
+    /// report, as `fit_data` does.
+    ///
+    /// Under AVX2 a lane is one 256-bit register.
+    pub(crate) fn fit(
+        inputs: &TrainingInputs,
+        nats: &[&Natural],
+        targets: &[&[f64]],
+        scratch: &mut LaneScratch,
+    ) -> Vec<Option<LaneFit>> {
+        portable: fit_lanes::<isa::Native>(inputs, nats, targets, scratch),
+        avx2: fit_lanes::<isa::Avx>(inputs, nats, targets, scratch),
     }
-    fit_lanes::<isa::Native>(inputs, nats, targets, scratch)
-}
-
-/// [`fit`] compiled for AVX2: a lane is one 256-bit register. Plain AVX2
-/// (no FMA), so every lane still rounds each multiply and add on its own
-/// and the results are the same bits as the SSE2 / scalar code's.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn fit_avx2(
-    inputs: &TrainingInputs,
-    nats: &[&Natural],
-    targets: &[&[f64]],
-    scratch: &mut LaneScratch,
-) -> Vec<Option<LaneFit>> {
-    fit_lanes::<isa::Avx>(inputs, nats, targets, scratch)
 }
 
 /// `Σ_l d_l s_l` as `cholesky::dot` sums it (four partial sums over
@@ -300,33 +287,18 @@ fn lane_dot<S: Simd>(a: &[Lane], b: &[Lane]) -> S::V {
     S::add(S::add(S::add(acc[0], acc[1]), S::add(acc[2], acc[3])), tail)
 }
 
-/// `∂E_data/∂w` (packing order) of up to [`LANES`] fitted GPs into
-/// `out[k]`, as `DataFit::data_gradient` computes it for one output.
-pub(crate) fn gradient(
-    inputs: &TrainingInputs,
-    fits: &[&LaneFit],
-    out: &mut [&mut [f64]],
-    scratch: &mut LaneScratch,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { gradient_avx2(inputs, fits, out, scratch) };
-        return;
+avx2_dispatch! {
+    /// `∂E_data/∂w` (packing order) of up to [`LANES`] fitted GPs into
+    /// `out[k]`, as `DataFit::data_gradient` computes it for one output.
+    pub(crate) fn gradient(
+        inputs: &TrainingInputs,
+        fits: &[&LaneFit],
+        out: &mut [&mut [f64]],
+        scratch: &mut LaneScratch,
+    ) {
+        portable: gradient_lanes::<isa::Native>(inputs, fits, out, scratch),
+        avx2: gradient_lanes::<isa::Avx>(inputs, fits, out, scratch),
     }
-    gradient_lanes::<isa::Native>(inputs, fits, out, scratch);
-}
-
-/// [`gradient`] compiled for AVX2 (no FMA: the same bits, see [`fit_avx2`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn gradient_avx2(
-    inputs: &TrainingInputs,
-    fits: &[&LaneFit],
-    out: &mut [&mut [f64]],
-    scratch: &mut LaneScratch,
-) {
-    gradient_lanes::<isa::Avx>(inputs, fits, out, scratch);
 }
 
 #[inline(always)]

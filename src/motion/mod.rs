@@ -2,7 +2,8 @@
 //! clips (this module's [`Clip`]: a skeleton plus a dense table of channel
 //! values, one row a frame), forward kinematics, rotations (Euler, exp-map,
 //! quaternion), retiming, clip metadata and inspection, and the math
-//! helpers every layer above shares ([`math`], [`trig`], [`fastexp`]).
+//! helpers every layer above shares ([`math`], [`trig`], [`fastexp`], and
+//! `simd`: the one AVX2 dispatch).
 //!
 //! The lowest layer: it may use nothing else of the crate.
 
@@ -14,6 +15,7 @@ pub mod math;
 pub mod metadata;
 pub mod retime;
 pub mod rotation;
+pub(crate) mod simd;
 pub mod skeleton;
 pub mod trig;
 

@@ -20,6 +20,7 @@
 //! near every multiple of `π/4`; the requirement is 1e-12).
 
 use crate::motion::math::Libm;
+use crate::motion::simd::avx2_dispatch;
 pub(crate) mod atan2;
 pub use atan2::atan2_rad;
 
@@ -99,27 +100,18 @@ fn sin_cos_reduced(x: f64) -> (f64, f64) {
     (sin, cos)
 }
 
-/// [`sin_cos`] over slices (`sines[i], cosines[i]` of `xs[i]`; the
-/// shortest length wins), written without branches so the loop
-/// vectorises (SSE2 or AVX2 natively, wasm simd128): the same operations
-/// as `sin_cos`, so the same bits, with huge and non-finite arguments fixed
-/// up by libm after.
-pub fn sin_cos_slice(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { sin_cos_slice_avx2(xs, sines, cosines) };
-        return;
+avx2_dispatch! {
+    /// [`sin_cos`] over slices (`sines[i], cosines[i]` of `xs[i]`; the
+    /// shortest length wins), written without branches so the loop
+    /// vectorises (SSE2 or AVX2 natively, wasm simd128): the same operations
+    /// as `sin_cos`, so the same bits, with huge and non-finite arguments fixed
+    /// up by libm after.
+    ///
+    /// Under AVX2, four lanes per operation.
+    pub fn sin_cos_slice(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
+        portable: sin_cos_slice_body(xs, sines, cosines),
+        avx2: sin_cos_slice_body(xs, sines, cosines),
     }
-    sin_cos_slice_body(xs, sines, cosines);
-}
-
-/// [`sin_cos_slice`] with four lanes per operation. Plain AVX2, no FMA:
-/// every operation rounds as in the scalar code, so the same bits.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn sin_cos_slice_avx2(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
-    sin_cos_slice_body(xs, sines, cosines);
 }
 
 #[inline(always)]
@@ -134,26 +126,16 @@ fn sin_cos_slice_body(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
     }
 }
 
-/// [`atan2_rad`] over slices (`angles[i] = atan2(ys[i], xs[i])`; the
-/// shortest length wins), every branch computed and selected so the loop
-/// vectorises (AVX2 natively when the CPU has it, as [`sin_cos_slice`]):
-/// the same operations as `atan2_rad`, so the same bits, with `(±0, ±0)`
-/// and non-finite inputs fixed up by libm after.
-pub fn atan2_slice(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { atan2_slice_avx2(ys, xs, angles) };
-        return;
+avx2_dispatch! {
+    /// [`atan2_rad`] over slices (`angles[i] = atan2(ys[i], xs[i])`; the
+    /// shortest length wins), every branch computed and selected so the loop
+    /// vectorises (AVX2 natively when the CPU has it, as [`sin_cos_slice`]):
+    /// the same operations as `atan2_rad`, so the same bits, with `(±0, ±0)`
+    /// and non-finite inputs fixed up by libm after.
+    pub fn atan2_slice(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
+        portable: atan2_slice_body(ys, xs, angles),
+        avx2: atan2_slice_body(ys, xs, angles),
     }
-    atan2_slice_body(ys, xs, angles);
-}
-
-/// [`atan2_slice`] compiled for AVX2 (no FMA: the same bits).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn atan2_slice_avx2(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
-    atan2_slice_body(ys, xs, angles);
 }
 
 #[inline(always)]

@@ -18,6 +18,7 @@
 //! sums in that order. The results are the same bits; the unit tests
 //! compare them with that plain loop.
 
+use crate::motion::simd::avx2_dispatch;
 use nalgebra::DMatrix;
 
 /// Runs of consecutive rows of one motion, in row order.
@@ -55,39 +56,23 @@ pub(crate) struct Phases<'a> {
     pub gamma: f64,
 }
 
-/// Fills the lower triangles (diagonal included) of `r` with
-/// R_ij = exp(−γ(1 − cos(φ_i − φ_j))) and of `k` with
-/// K_ij = ξ_m(i)ᵀ ξ_m(j) R_ij + β⁻¹[i = j]; both N × N column-major.
-/// Entries above the diagonal are not touched.
-pub(crate) fn build_kernel(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    inv_beta: f64,
-    gram: &DMatrix<f64>,
-    r: &mut [f64],
-    k: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { build_kernel_avx2(runs, motion_of_row, phases, inv_beta, gram, r, k) };
+avx2_dispatch! {
+    /// Fills the lower triangles (diagonal included) of `r` with
+    /// R_ij = exp(−γ(1 − cos(φ_i − φ_j))) and of `k` with
+    /// K_ij = ξ_m(i)ᵀ ξ_m(j) R_ij + β⁻¹[i = j]; both N × N column-major.
+    /// Entries above the diagonal are not touched.
+    pub(crate) fn build_kernel(
+        runs: &MotionRuns,
+        motion_of_row: &[usize],
+        phases: &Phases,
+        inv_beta: f64,
+        gram: &DMatrix<f64>,
+        r: &mut [f64],
+        k: &mut [f64],
+    ) {
+        portable: build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k),
+        avx2: build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k),
     }
-    build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn build_kernel_avx2(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    inv_beta: f64,
-    gram: &DMatrix<f64>,
-    r: &mut [f64],
-    k: &mut [f64],
-) {
-    build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k)
 }
 
 #[inline(always)]
@@ -134,38 +119,22 @@ pub(crate) struct PairSums<'a> {
     pub d_phi: &'a mut [f64],
 }
 
-/// Adds the pair sums over the lower triangles of `g` (∂L/∂K) and `r`
-/// (N × N column-major) to `out`, whose `p` and `d_phi` start at zero.
-/// Each off-diagonal pair stands for itself and its mirror image.
-pub(crate) fn pair_sums(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    gram: &DMatrix<f64>,
-    g: &[f64],
-    r: &[f64],
-    out: &mut PairSums,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { pair_sums_avx2(runs, motion_of_row, phases, gram, g, r, out) };
+avx2_dispatch! {
+    /// Adds the pair sums over the lower triangles of `g` (∂L/∂K) and `r`
+    /// (N × N column-major) to `out`, whose `p` and `d_phi` start at zero.
+    /// Each off-diagonal pair stands for itself and its mirror image.
+    pub(crate) fn pair_sums(
+        runs: &MotionRuns,
+        motion_of_row: &[usize],
+        phases: &Phases,
+        gram: &DMatrix<f64>,
+        g: &[f64],
+        r: &[f64],
+        out: &mut PairSums,
+    ) {
+        portable: pair_sums_body(runs, motion_of_row, phases, gram, g, r, out),
+        avx2: pair_sums_body(runs, motion_of_row, phases, gram, g, r, out),
     }
-    pair_sums_body(runs, motion_of_row, phases, gram, g, r, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn pair_sums_avx2(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    gram: &DMatrix<f64>,
-    g: &[f64],
-    r: &[f64],
-    out: &mut PairSums,
-) {
-    pair_sums_body(runs, motion_of_row, phases, gram, g, r, out)
 }
 
 #[inline(always)]

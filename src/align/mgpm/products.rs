@@ -15,6 +15,7 @@
 use crate::gp::cholesky::dot;
 use crate::gp::lanes::isa::Native;
 use crate::motion::math::Libm;
+use crate::motion::simd::avx2_dispatch;
 use nalgebra::DMatrix;
 pub(crate) use tiled::TileScratch;
 
@@ -99,40 +100,24 @@ pub(crate) fn ensure_shape(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
     }
 }
 
-/// Fills `scratch.g` and `scratch.b` (see [`ProductScratch`]) given K's
-/// factor `l`, `l_inv_yhat` = L⁻¹ Ŷ and `yhat` = Ŷ. The `Gemm` form makes
-/// the same nalgebra/matrixmultiply calls as products formed with `*`, so
-/// its bits do not depend on the buffers being reused.
-pub(crate) fn g_and_b_into(
-    l: &DMatrix<f64>,
-    l_inv_yhat: &DMatrix<f64>,
-    yhat: &DMatrix<f64>,
-    dims: f64,
-    form: ProductForm,
-    scratch: &mut ProductScratch,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { g_and_b_avx2(l, l_inv_yhat, yhat, dims, form, scratch) };
+avx2_dispatch! {
+    /// Fills `scratch.g` and `scratch.b` (see [`ProductScratch`]) given K's
+    /// factor `l`, `l_inv_yhat` = L⁻¹ Ŷ and `yhat` = Ŷ. The `Gemm` form makes
+    /// the same nalgebra/matrixmultiply calls as products formed with `*`, so
+    /// its bits do not depend on the buffers being reused.
+    ///
+    /// Under AVX2 only its own loops change (matrixmultiply picks its own kernel).
+    pub(crate) fn g_and_b_into(
+        l: &DMatrix<f64>,
+        l_inv_yhat: &DMatrix<f64>,
+        yhat: &DMatrix<f64>,
+        dims: f64,
+        form: ProductForm,
+        scratch: &mut ProductScratch,
+    ) {
+        portable: g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch),
+        avx2: g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch),
     }
-    g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch)
-}
-
-/// [`g_and_b_into`] with its own loops compiled for AVX2 (no FMA, so the
-/// same bits: elementwise updates and four-sum dots round lane by lane
-/// as the SSE2 code does; matrixmultiply picks its own kernel).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn g_and_b_avx2(
-    l: &DMatrix<f64>,
-    l_inv_yhat: &DMatrix<f64>,
-    yhat: &DMatrix<f64>,
-    dims: f64,
-    form: ProductForm,
-    scratch: &mut ProductScratch,
-) {
-    g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch)
 }
 
 #[inline(always)]
@@ -274,23 +259,15 @@ pub(crate) fn solve_lower_for_target(
     }
 }
 
-/// Solves L X = B in place by column-wise forward substitution on the
-/// raw column-major slices (contiguous axpy updates, no bounds checks in the
-/// inner loop; reads only the lower triangle). About 3x faster here than
-/// nalgebra's generic triangular solve.
-pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { solve_lower_avx2(l, rhs) };
+avx2_dispatch! {
+    /// Solves L X = B in place by column-wise forward substitution on the
+    /// raw column-major slices (contiguous axpy updates, no bounds checks in the
+    /// inner loop; reads only the lower triangle). About 3x faster here than
+    /// nalgebra's generic triangular solve.
+    pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
+        portable: solve_lower_body(l, rhs),
+        avx2: solve_lower_body(l, rhs),
     }
-    solve_lower_body(l, rhs)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn solve_lower_avx2(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-    solve_lower_body(l, rhs)
 }
 
 #[inline(always)]

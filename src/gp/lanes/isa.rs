@@ -16,7 +16,8 @@ use super::{Lane, LANES};
 
 /// One lane-wise operation set. Implementations are zero-sized; the
 /// kernels are generic over it and inlined into a function compiled for
-/// the instruction set (`fit_avx2`), so each operation is one instruction.
+/// the instruction set (the `avx2:` arm of `fit` and `gradient`, see
+/// `crate::motion::simd`), so each operation is one instruction.
 pub(crate) trait Simd {
     type V: Copy;
     fn splat(x: f64) -> Self::V;

@@ -1,0 +1,53 @@
+//! The one way the crate runs a hot loop compiled for AVX2: natively on
+//! x86-64 when the CPU has it (checked at run time), else the portable
+//! code (SSE2 natively, simd128 on wasm). Part of the lowest layer: it
+//! uses nothing of the crate.
+//!
+//! Every AVX2 path is plain AVX2, no FMA: each lane still rounds every
+//! multiply and add on its own, so both paths give the same bits, and a
+//! filter trained on a machine without AVX2 (or in wasm) is the same
+//! bytes. The portable body is
+//! `#[inline(always)]` at each use, so the AVX2 copy is its own code, not a
+//! call back into SSE2 code.
+
+/// Defines `fn NAME(ARGS) -> RET` that evaluates the `avx2:` expression
+/// inside a `#[target_feature(enable = "avx2")]` function when the CPU
+/// supports AVX2, and the `portable:` expression otherwise (always on
+/// other targets). Both expressions see the arguments by name.
+///
+/// ```ignore
+/// avx2_dispatch! {
+///     /// Docs of the function.
+///     pub(crate) fn solve(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
+///         portable: solve_body(l, rhs),
+///         avx2: solve_body(l, rhs),
+///     }
+/// }
+/// ```
+macro_rules! avx2_dispatch {
+    (
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? {
+            portable: $portable:expr,
+            avx2: $avx2:expr $(,)?
+        }
+    ) => {
+        $(#[$attr])*
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn compiled_for_avx2($($arg: $ty),*) $(-> $ret)? {
+                    $avx2
+                }
+                if std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { compiled_for_avx2($($arg),*) };
+                }
+            }
+            $portable
+        }
+    };
+}
+
+pub(crate) use avx2_dispatch;
