@@ -15,13 +15,9 @@ use stylefilter::{Channel, Clip, Joint, Skeleton};
 const FRAMES: usize = 1000;
 const JOINTS: usize = 22;
 
-/// SplitMix64, so the bench needs no RNG crate.
-fn next(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+/// The crate's seeded generator, in [0, 1).
+fn next(rng: &mut stylefilter::motion::rng::SplitMix64) -> f64 {
+    rng.uniform()
 }
 
 fn clip() -> Clip {
@@ -48,7 +44,7 @@ fn clip() -> Clip {
         })
         .collect();
     let skeleton = Skeleton { joints };
-    let mut state = 42;
+    let mut state = stylefilter::motion::rng::SplitMix64::new(42);
     let values = (0..FRAMES * 6 * JOINTS)
         .map(|i| {
             if i % 6 < 3 {

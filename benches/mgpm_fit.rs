@@ -7,14 +7,10 @@ use std::f64::consts::PI;
 use std::time::Instant;
 use stylefilter::align::mgpm::{synthesize, MgpmFitter, MgpmObjective, MgpmOptions, Priors};
 
-struct Lcg(u64);
+struct Lcg(stylefilter::motion::rng::SplitMix64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        self.0.symmetric()
     }
 }
 
@@ -28,7 +24,7 @@ fn clip(
     dims: usize,
     seed: u64,
 ) -> DMatrix<f64> {
-    let mut rng = Lcg(seed);
+    let mut rng = Lcg(stylefilter::motion::rng::SplitMix64::new(seed));
     DMatrix::from_fn(frames, dims, |t, d| {
         let phi = phase0 + 2.0 * PI * t as f64 / period;
         let amp = 0.3 + 0.2 * ((d * 7) % 5) as f64 / 5.0;

@@ -273,13 +273,8 @@ fn calibrate_sizes(clips: &[TrainingClip], clock: &Clock) {
     for (widths, inputs) in [(Widths::Tied, 63), (Widths::Ard, 63), (Widths::Ard, 20)] {
         for rows in [32, 64, 128, 200] {
             let (runs, cycles) = (8, 20);
-            let mut seed = 12345_u64;
-            let mut uniform = move || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (seed >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rng = stylefilter::motion::rng::SplitMix64::new(12345);
+            let mut uniform = move || rng.uniform();
             let x = DMatrix::from_fn(rows, inputs, |_, _| uniform());
             let t = DMatrix::from_fn(rows, runs, |r, c| {
                 (x.row(r).sum() * (1.0 + c as f64 * 0.1)).sin() + 0.05 * uniform()

@@ -282,13 +282,8 @@ fn gait_like_training_set(
     outputs: usize,
     seed: u64,
 ) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
-    let mut state = seed;
-    let mut uniform = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = crate::motion::rng::SplitMix64::new(seed);
+    let mut uniform = move || rng.uniform();
     let tau = std::f64::consts::TAU;
     let phases: Vec<(f64, f64)> = (0..dims.max(outputs))
         .map(|_| (tau * uniform(), tau * uniform()))

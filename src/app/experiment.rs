@@ -314,19 +314,10 @@ fn held_out_takes(
 /// seeded pseudo-random amount in `[-max_deg, max_deg]` degrees (the
 /// stability checks of the paper preset: capture-noise-sized changes of
 /// the training data must move a filter's outputs by far less). The
-/// generator is a 64-bit LCG (Knuth's MMIX constants), so the copy is the
-/// same on every platform.
+/// generator is the crate's seeded SplitMix64, so the copy is the same on
+/// every platform.
 pub fn perturb_rotations(clip: &Clip, max_deg: f64, seed: u64) -> Clip {
-    let mut state = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    let mut next = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        // 53 high bits to [0, 1), then to [-1, 1].
-        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut next = crate::motion::rng::symmetric_draws(seed);
     let width = clip.channel_count();
     let rotation: Vec<bool> = (0..width)
         .map(|c| {

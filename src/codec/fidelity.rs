@@ -150,16 +150,12 @@ fn gaps_between(
 /// the weights re-solved from the same targets and hyperparameters.
 pub fn perturbed_training_poses(filter: &StyleFilter, eps_rad: f64) -> Result<StyleFilter, Error> {
     let mut out = filter.clone();
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut rng = crate::motion::rng::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
     for part in &mut out.model.parts {
         let gp = &part.gp;
         let x = gp.x_train().map(|v| {
-            // SplitMix64 step: a sign per value, the same on every platform.
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            let sign = if (z ^ (z >> 31)) & 1 == 0 { 1.0 } else { -1.0 };
+            // A seeded sign per value, the same on every platform.
+            let sign = if rng.next_u64() & 1 == 0 { 1.0 } else { -1.0 };
             v + sign * eps_rad
         });
         part.gp = crate::gp::MultiGpModel::new(

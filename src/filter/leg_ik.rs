@@ -409,15 +409,11 @@ impl FootPlan {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (xorshift64*), seeded: the same
-    /// targets on every run.
-    struct Rng(u64);
+    /// Seeded draws (the crate's SplitMix64): the same targets on every run.
+    struct Rng(crate::motion::rng::SplitMix64);
     impl Rng {
         fn next(&mut self) -> f64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+            self.0.uniform()
         }
         fn unit(&mut self) -> Vector3<f64> {
             loop {
@@ -432,7 +428,7 @@ mod tests {
 
     #[test]
     fn reachable_targets_are_met_within_a_micrometre() {
-        let mut rng = Rng(0x5eed_f00d);
+        let mut rng = Rng(crate::motion::rng::SplitMix64::new(0x5eed_f00d));
         for _ in 0..2000 {
             let a = Point3::from(rng.unit() * 50.0 * rng.next());
             let (l1, l2) = (20.0 + 30.0 * rng.next(), 20.0 + 30.0 * rng.next());
@@ -458,7 +454,7 @@ mod tests {
 
     #[test]
     fn unreachable_targets_straighten_toward_them_without_nan() {
-        let mut rng = Rng(42);
+        let mut rng = Rng(crate::motion::rng::SplitMix64::new(42));
         let a = Point3::origin();
         for _ in 0..500 {
             let b = a + rng.unit() * 40.0;

@@ -270,8 +270,8 @@ pub(crate) use crate::motion::fastexp::exp as exp_vectorisable;
 mod tests {
     use super::*;
     use crate::gp::multi::{MultiGpConfig, MultiGpTrainer, OutputCoupling};
-    use crate::gp::regression::tests::lcg;
     use crate::gp::sqexp::Widths;
+    use crate::motion::rng::symmetric_draws as lcg;
 
     fn trained(widths: Widths, coupling: OutputCoupling) -> MultiGpPredictor {
         let mut r = lcg(11);

@@ -355,15 +355,10 @@ impl Cholesky {
 mod tests {
     use super::*;
 
-    /// A deterministic SPD matrix: B Bᵀ + n I with B from a fixed LCG.
+    /// A deterministic SPD matrix: B Bᵀ + n I with B from a seeded draw.
     fn spd(n: usize, seed: u64) -> DMatrix<f64> {
-        let mut state = seed;
-        let b = DMatrix::from_fn(n, n, |_, _| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        });
+        let mut rng = crate::motion::rng::SplitMix64::new(seed);
+        let b = DMatrix::from_fn(n, n, |_, _| rng.uniform() - 0.5);
         &b * b.transpose() + DMatrix::identity(n, n) * (n as f64)
     }
 

@@ -418,8 +418,8 @@ fn gradient_lanes<S: Simd>(
 mod tests {
     use super::*;
     use crate::gp::fit::fit_data;
-    use crate::gp::regression::tests::lcg;
     use crate::gp::sqexp::{GpParams, Widths};
+    use crate::motion::rng::symmetric_draws as lcg;
     use nalgebra::DMatrix;
 
     /// `n × nin` inputs, `outputs` target columns and one parameter point

@@ -109,7 +109,7 @@ fn product_with<S: Simd>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gp::regression::tests::lcg;
+    use crate::motion::rng::symmetric_draws as lcg;
     use nalgebra::DMatrix;
 
     /// The tile equals nalgebra's product to rounding (1e-13 relative to

@@ -247,16 +247,7 @@ pub(crate) mod tests {
     use crate::gp::scg::Objective;
     use crate::gp::sqexp::Widths;
 
-    /// Seeded uniform numbers in [-1, 1), shared by the gp test modules.
-    pub(crate) fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-        }
-    }
+    use crate::motion::rng::symmetric_draws as lcg;
 
     fn data(n: usize, nin: usize, seed: u64) -> (DMatrix<f64>, DVector<f64>) {
         let mut r = lcg(seed);

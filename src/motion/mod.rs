@@ -3,7 +3,7 @@
 //! values, one row a frame), forward kinematics, rotations (Euler, exp-map,
 //! quaternion), retiming, clip metadata and inspection, and the math
 //! helpers every layer above shares ([`math`], [`trig`], [`fastexp`], and
-//! `simd`: the one AVX2 dispatch).
+//! `simd`: the one AVX2 dispatch), and the one seeded generator ([`rng`]).
 //!
 //! The lowest layer: it may use nothing else of the crate.
 
@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod math;
 pub mod metadata;
 pub mod retime;
+pub mod rng;
 pub mod rotation;
 pub(crate) mod simd;
 pub mod skeleton;

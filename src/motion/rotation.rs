@@ -400,7 +400,7 @@ mod tests {
 
     #[test]
     fn fast_exp_matches_the_libm_exp_within_1e_15() {
-        let mut r = crate::gp::regression::tests::lcg(0xe4b);
+        let mut r = crate::motion::rng::symmetric_draws(0xe4b);
         for i in 0..50_000 {
             // Angles from the series branch up to several turns.
             let scale = 10f64.powf_libm(-5.0 + 6.3 * (i as f64 / 50_000.0));

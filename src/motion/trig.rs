@@ -185,7 +185,7 @@ pub fn cos(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gp::regression::tests::lcg;
+    use crate::motion::rng::symmetric_draws as lcg;
     use std::f64::consts::{FRAC_PI_4, PI};
 
     const TOLERANCE: f64 = 1e-15;

@@ -166,15 +166,10 @@ mod tests {
     /// A stand-in for a `#f=` link: incompressible text of `len` characters,
     /// as real links (base64 of deflated bytes) are.
     fn noisy_link(seed: u64, len: usize) -> String {
-        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut rng = crate::motion::rng::SplitMix64::new(seed);
         let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
         let body: String = (0..len)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                alphabet[(x % 64) as usize] as char
-            })
+            .map(|_| alphabet[rng.below(64) as usize] as char)
             .collect();
         format!("http://127.0.0.1/#f={body}")
     }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
-use stylefilter::study::order::SplitMix64;
+use stylefilter::motion::rng::SplitMix64;
 use stylefilter::study::{write_csv, Response, StudyDesign};
 
 fn scratch(name: &str) -> PathBuf {

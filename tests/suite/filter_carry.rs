@@ -66,16 +66,12 @@ fn rotation_axis(c: Channel) -> Option<usize> {
     }
 }
 
-/// xorshift64*: a seeded stream in [-1, 1].
-struct Noise(u64);
+/// A seeded stream in [-1, 1) (the crate's SplitMix64).
+struct Noise(stylefilter::motion::rng::SplitMix64);
 
 impl Noise {
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
-        2.0 * (v as f64 / (1u64 << 53) as f64) - 1.0
+        self.0.symmetric()
     }
 }
 
@@ -140,7 +136,9 @@ fn carry_output_on_a_run_barely_moves_when_the_training_walks_move_by_1e_4_degre
     .iter()
     .map(|n| common::read_clip(&dir, n))
     .collect();
-    let mut noise = Noise(0x5eed_cafe_f00d_0017);
+    let mut noise = Noise(stylefilter::motion::rng::SplitMix64::new(
+        0x5eed_cafe_f00d_0017,
+    ));
     let moved: Vec<Clip> = walks
         .iter()
         .map(|c| jittered(c, &mut noise, 1e-4))

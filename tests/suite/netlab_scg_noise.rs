@@ -16,6 +16,7 @@ use crate::netlab_fixtures;
 
 use netlab_fixtures::*;
 use stylefilter::gp::{Objective, Scg};
+use stylefilter::motion::rng::SplitMix64;
 
 /// An objective whose gradients are moved by −`ulps`, 0 or +`ulps` ulps.
 struct UlpNoise<O: Objective> {
@@ -34,11 +35,8 @@ impl<O: Objective> Objective for UlpNoise<O> {
         self.inner.gradient(x, grad);
         self.calls += 1;
         for (i, g) in grad.iter_mut().enumerate() {
-            // splitmix64 of (seed, call, component): reproducible noise.
-            let mut h = (self.seed ^ (self.calls << 20) ^ i as u64)
-                .wrapping_add(0x9E37_79B9_7F4A_7C15)
-                .wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            h ^= h >> 31;
+            // One draw seeded by (seed, call, component): reproducible noise.
+            let h = SplitMix64::new(self.seed ^ (self.calls << 20) ^ i as u64).next_u64();
             for _ in 0..self.ulps {
                 *g = match h % 3 {
                     0 => ulp_step(*g, false),

@@ -82,13 +82,10 @@ fn noisy_root(clip: &Clip, seed: u64) -> Clip {
     let root = &clip.skeleton.joints[0];
     assert_eq!(root.name, "joint_Root");
     let width = clip.channel_count();
-    let mut state = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut rng = stylefilter::motion::rng::SplitMix64::new(seed);
     for f in 0..clip.frame_count() {
         for (i, c) in root.channels.iter().enumerate() {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let u = ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+            let u = rng.symmetric();
             let amount = if c.is_rotation() {
                 1e-4_f64.to_radians()
             } else {

@@ -4,8 +4,8 @@
 //! output reported as undefined, CSV tables and well-formed SVG plots.
 
 use std::collections::BTreeMap;
+use stylefilter::motion::rng::SplitMix64;
 use stylefilter::study::design::AttentionCheck;
-use stylefilter::study::order::SplitMix64;
 use stylefilter::study::stats::{
     student_t_cdf, student_t_sf, student_t_two_sided, Alternative, TestResult,
 };

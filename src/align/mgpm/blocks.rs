@@ -198,7 +198,7 @@ fn pair_sums_body(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::align::mgpm::cycle::tests::Lcg;
+    use crate::motion::rng::SplitMix64;
 
     /// The plain pair loop (as model.rs had it) the blocked pass must
     /// reproduce bit for bit.
@@ -240,14 +240,14 @@ mod tests {
 
     #[test]
     fn blocked_passes_match_the_plain_loops_bit_for_bit() {
-        let mut rng = Lcg(17);
+        let mut rng = SplitMix64::new(17);
         // Runs of several lengths; motion 1 appears twice (a run split).
         let motion_of_row: Vec<usize> = [(0usize, 13usize), (1, 7), (2, 1), (1, 9), (3, 22)]
             .iter()
             .flat_map(|&(m, len)| std::iter::repeat_n(m, len))
             .collect();
         let n = motion_of_row.len();
-        let phi: Vec<f64> = (0..n).map(|_| 3.0 * rng.next()).collect();
+        let phi: Vec<f64> = (0..n).map(|_| 3.0 * rng.symmetric()).collect();
         let cos_phi: Vec<f64> = phi.iter().map(|p| p.cos()).collect();
         let sin_phi: Vec<f64> = phi.iter().map(|p| p.sin()).collect();
         let phases = Phases {
@@ -255,7 +255,7 @@ mod tests {
             sin_phi: &sin_phi,
             gamma: 1.7,
         };
-        let xi = DMatrix::from_fn(4, 2, |_, _| rng.next());
+        let xi = DMatrix::from_fn(4, 2, |_, _| rng.symmetric());
         let gram = &xi * xi.transpose();
         let runs = MotionRuns::of(&motion_of_row);
         let (mut r, mut k) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
@@ -282,7 +282,7 @@ mod tests {
                 assert_eq!(k[(i, j)].to_bits(), want_k.to_bits(), "K ({i}, {j})");
             }
         }
-        let g = DMatrix::from_fn(n, n, |_, _| rng.next());
+        let g = DMatrix::from_fn(n, n, |_, _| rng.symmetric());
         let (want_gamma, want_p, want_phi) = plain(&motion_of_row, &phases, &gram, &g, &r);
         let mut p = DMatrix::zeros(4, 4);
         let mut d_phi = vec![0.0; n];

@@ -320,20 +320,20 @@ pub(crate) fn regauge(layout: Layout, full: &mut [f64], gauge: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::align::mgpm::cycle::tests::Lcg;
     use crate::align::mgpm::model::Priors;
+    use crate::motion::rng::SplitMix64;
     use nalgebra::DMatrix;
     use std::f64::consts::PI;
 
     fn objective() -> MgpmObjective {
-        let mut rng = Lcg(5);
+        let mut rng = SplitMix64::new(5);
         let specs = [(40usize, 0usize, 13.0), (25, 0, 12.0), (33, 1, 15.0)];
         let motions: Vec<DMatrix<f64>> = specs
             .iter()
             .map(|&(frames, group, period)| {
                 DMatrix::from_fn(frames, 3, |t, d| {
                     let phi = 2.0 * PI * t as f64 / period;
-                    (phi + d as f64).sin_libm() + 0.2 * group as f64 + 0.05 * rng.next()
+                    (phi + d as f64).sin_libm() + 0.2 * group as f64 + 0.05 * rng.symmetric()
                 })
             })
             .collect();

@@ -282,17 +282,7 @@ pub fn cycle_lengths_frames(motions: &[DMatrix<f64>]) -> Result<Vec<f64>, MgpmEr
 pub(crate) mod tests {
     use super::*;
 
-    /// Deterministic noise in [−1, 1] (a 64-bit LCG), so tests are seeded.
-    pub(crate) struct Lcg(pub(crate) u64);
-    impl Lcg {
-        pub(crate) fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    use crate::motion::rng::SplitMix64;
 
     /// A walk-like sequence: per-dimension phases, a second harmonic and
     /// noise, starting at phase `phase0_rad`.
@@ -303,12 +293,12 @@ pub(crate) mod tests {
         noise: f64,
         seed: u64,
     ) -> DMatrix<f64> {
-        let mut rng = Lcg(seed);
+        let mut rng = SplitMix64::new(seed);
         DMatrix::from_fn(frames, 6, |t, d| {
             let phi = phase0_rad + 2.0 * PI * t as f64 / period;
             let base = (phi + 0.9 * d as f64).sin() * (1.0 + 0.2 * d as f64)
                 + 0.3 * (2.0 * phi + 0.4 * d as f64).cos();
-            base + 0.1 * d as f64 + noise * rng.next()
+            base + 0.1 * d as f64 + noise * rng.symmetric()
         })
     }
 

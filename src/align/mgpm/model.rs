@@ -513,11 +513,11 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    use crate::align::mgpm::cycle::tests::Lcg;
+    use crate::motion::rng::SplitMix64;
 
     /// Three noisy periodic motions in two groups, D = 4.
     fn toy_data(stride: usize) -> MgpmData {
-        let mut rng = Lcg(11);
+        let mut rng = SplitMix64::new(11);
         let specs = [(17usize, 0, 0.0), (15, 0, 0.6), (19, 1, -0.5)];
         let motions: Vec<DMatrix<f64>> = specs
             .iter()
@@ -526,7 +526,7 @@ mod tests {
                     let phi = phase0 + 2.0 * PI * t as f64 / frames as f64;
                     (phi + d as f64).sin_libm()
                         + 0.3 * group as f64 * (d as f64)
-                        + 0.05 * rng.next()
+                        + 0.05 * rng.symmetric()
                 })
             })
             .collect();
@@ -535,19 +535,19 @@ mod tests {
     }
 
     fn generic_params(layout: &Layout, seed: u64) -> Vec<f64> {
-        let mut rng = Lcg(seed);
+        let mut rng = SplitMix64::new(seed);
         let mut p = vec![0.0; layout.len()];
         for m in 0..layout.motions {
             for k in 0..layout.style_dim {
-                p[layout.xi(m, k)] = if k == 0 { 1.0 } else { 0.0 } + 0.3 * rng.next();
+                p[layout.xi(m, k)] = if k == 0 { 1.0 } else { 0.0 } + 0.3 * rng.symmetric();
             }
-            p[layout.theta0(m)] = 0.5 * rng.next();
-            p[layout.dtheta(m)] = 0.35 + 0.05 * rng.next();
+            p[layout.theta0(m)] = 0.5 * rng.symmetric();
+            p[layout.dtheta(m)] = 0.35 + 0.05 * rng.symmetric();
         }
-        p[layout.ln_gamma()] = 0.2 * rng.next();
-        p[layout.ln_beta()] = 2.0 + 0.2 * rng.next();
+        p[layout.ln_gamma()] = 0.2 * rng.symmetric();
+        p[layout.ln_beta()] = 2.0 + 0.2 * rng.symmetric();
         for d in 0..layout.dims {
-            p[layout.ln_w(d)] = 0.3 * rng.next();
+            p[layout.ln_w(d)] = 0.3 * rng.symmetric();
         }
         p
     }

@@ -1,9 +1,9 @@
 //! Tests of the per-dimension and shared-hyperparameter GP trainers.
 use super::*;
-use crate::gp::regression::tests::lcg;
 use crate::gp::regression::GpModel;
 use crate::gp::scg::Objective;
 use crate::motion::math::Libm;
+use crate::motion::rng::symmetric_draws as lcg;
 use nalgebra::DVector;
 
 /// `n × nin` inputs and `n × outputs` smooth targets with a little noise.

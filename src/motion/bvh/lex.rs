@@ -413,12 +413,10 @@ mod tests {
 
     #[test]
     fn plain_decimal_fast_path_matches_str_parse_bit_for_bit() {
-        // A deterministic spread of mantissas and decimal counts (LCG seed 1).
-        let mut state: u64 = 1;
+        // A deterministic spread of mantissas and decimal counts (seed 1).
+        let mut rng = crate::motion::rng::SplitMix64::new(1);
         for _ in 0..20_000 {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            let state = rng.next_u64();
             let digits = 1 + (state >> 60) as usize % 15;
             let mantissa = (state >> 8) % 10u64.pow(digits as u32);
             let decimals = (state >> 4) as usize % (digits + 3);

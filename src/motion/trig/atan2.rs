@@ -74,7 +74,7 @@ pub fn atan2_rad(y: f64, x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gp::regression::tests::lcg;
+    use crate::motion::rng::symmetric_draws as lcg;
 
     fn assert_close(y: f64, x: f64) {
         let (ours, libm) = (atan2_rad(y, x), y.atan2_libm(x));

@@ -3,10 +3,10 @@
 use super::*;
 use crate::align::mgpm::model::factor_spd;
 
-use crate::align::mgpm::cycle::tests::Lcg;
+use crate::motion::rng::SplitMix64;
 
-fn spd(n: usize, rng: &mut Lcg) -> DMatrix<f64> {
-    let m = DMatrix::from_fn(n, n, |_, _| rng.next());
+fn spd(n: usize, rng: &mut SplitMix64) -> DMatrix<f64> {
+    let m = DMatrix::from_fn(n, n, |_, _| rng.symmetric());
     &m * m.transpose() + DMatrix::identity(n, n) * n as f64
 }
 
@@ -14,7 +14,7 @@ fn spd(n: usize, rng: &mut Lcg) -> DMatrix<f64> {
 /// nalgebra's dense forms within 1e-12 (relative to the largest entry).
 #[test]
 fn lower_inverse_and_transposed_solve_match_dense_forms() {
-    let mut rng = Lcg(21);
+    let mut rng = SplitMix64::new(21);
     let n = 23;
     let k = spd(n, &mut rng);
     let chol = factor_spd(&k).unwrap();
@@ -30,7 +30,7 @@ fn lower_inverse_and_transposed_solve_match_dense_forms() {
             assert!((lower[(i, j)] - want).abs() <= 1e-12 * scale, "({i}, {j})");
         }
     }
-    let rhs = DMatrix::from_fn(n, 5, |_, _| rng.next());
+    let rhs = DMatrix::from_fn(n, 5, |_, _| rng.symmetric());
     let mut x = rhs.clone();
     solve_lower_in_place(chol.l(), &mut x);
     solve_upper_transposed_in_place(chol.l(), &mut x);
@@ -43,13 +43,13 @@ fn lower_inverse_and_transposed_solve_match_dense_forms() {
 /// zero start exercise it).
 #[test]
 fn panel_forward_substitution_matches_the_plain_loop_bit_for_bit() {
-    let mut rng = Lcg(29);
+    let mut rng = SplitMix64::new(29);
     for n in [1, 2, 3, 4, 5, 8, 11, 33] {
         let k = spd(n, &mut rng);
         let chol = factor_spd(&k).unwrap();
         let ls = chol.l().as_slice();
         for start in [0, n / 2, n - 1] {
-            let mut rhs: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+            let mut rhs: Vec<f64> = (0..n).map(|_| rng.symmetric()).collect();
             for (i, v) in rhs.iter_mut().enumerate() {
                 if i % 3 == 1 || i < start + 2 {
                     *v = 0.0;
@@ -109,7 +109,7 @@ fn panel_forward_substitution_matches_the_plain_loop_bit_for_bit() {
 
 #[test]
 fn lower_inverse_by_four_columns_matches_one_by_one_bit_for_bit() {
-    let mut rng = Lcg(31);
+    let mut rng = SplitMix64::new(31);
     for n in [1, 3, 4, 6, 9, 17] {
         let chol = factor_spd(&spd(n, &mut rng)).unwrap();
         let ls = chol.l().as_slice();
@@ -130,11 +130,11 @@ fn lower_inverse_by_four_columns_matches_one_by_one_bit_for_bit() {
 
 #[test]
 fn dots4_gives_dot_bits_for_every_length() {
-    let mut rng = Lcg(8);
+    let mut rng = SplitMix64::new(8);
     for len in 0..23 {
-        let a: Vec<f64> = (0..len).map(|_| rng.next()).collect();
+        let a: Vec<f64> = (0..len).map(|_| rng.symmetric()).collect();
         let bs: Vec<Vec<f64>> = (0..4)
-            .map(|_| (0..len).map(|_| rng.next()).collect())
+            .map(|_| (0..len).map(|_| rng.symmetric()).collect())
             .collect();
         let got = dots4(&a, [&bs[0], &bs[1], &bs[2], &bs[3]]);
         for k in 0..4 {
@@ -147,11 +147,11 @@ fn dots4_gives_dot_bits_for_every_length() {
 /// dot per entry, as the wasm build had them).
 #[test]
 fn blocked_triangular_products_match_the_plain_loops_bit_for_bit() {
-    let mut rng = Lcg(13);
+    let mut rng = SplitMix64::new(13);
     for (n, d) in [(1, 1), (3, 2), (4, 5), (9, 7), (17, 4), (30, 11)] {
         let k = spd(n, &mut rng);
         let chol = factor_spd(&k).unwrap();
-        let yhat = DMatrix::from_fn(n, d, |_, _| rng.next());
+        let yhat = DMatrix::from_fn(n, d, |_, _| rng.symmetric());
         let mut l_inv_yhat = yhat.clone();
         solve_lower_in_place(chol.l(), &mut l_inv_yhat);
         let mut tri = ProductScratch::default();
@@ -187,11 +187,11 @@ fn blocked_triangular_products_match_the_plain_loops_bit_for_bit() {
 /// native gradient tests vouch for both.
 #[test]
 fn triangular_and_gemm_forms_agree() {
-    let mut rng = Lcg(5);
+    let mut rng = SplitMix64::new(5);
     let (n, d) = (31, 7);
     let k = spd(n, &mut rng);
     let chol = factor_spd(&k).unwrap();
-    let yhat = DMatrix::from_fn(n, d, |_, _| rng.next());
+    let yhat = DMatrix::from_fn(n, d, |_, _| rng.symmetric());
     let mut l_inv_yhat = yhat.clone();
     solve_lower_in_place(chol.l(), &mut l_inv_yhat);
     let mut gemm = ProductScratch::default();

@@ -386,12 +386,12 @@ mod tests {
         g_and_b_into, lower_inverse_into, solve_lower_in_place, ProductForm, ProductScratch,
     };
     use super::*;
-    use crate::align::mgpm::cycle::tests::Lcg;
     use crate::align::mgpm::model::factor_spd;
     use crate::gp::lanes::isa::Portable;
+    use crate::motion::rng::SplitMix64;
 
-    fn spd(n: usize, rng: &mut Lcg) -> DMatrix<f64> {
-        let m = DMatrix::from_fn(n, n, |_, _| rng.next());
+    fn spd(n: usize, rng: &mut SplitMix64) -> DMatrix<f64> {
+        let m = DMatrix::from_fn(n, n, |_, _| rng.symmetric());
         &m * m.transpose() + DMatrix::identity(n, n) * n as f64
     }
 
@@ -405,11 +405,11 @@ mod tests {
     /// are not multiples of the tile.
     #[test]
     fn tiled_forward_substitution_gives_the_plain_loops_bits() {
-        let mut rng = Lcg(41);
+        let mut rng = SplitMix64::new(41);
         for n in [1, 2, 3, 4, 5, 7, 8, 9, 17, 33] {
             let chol = factor_spd(&spd(n, &mut rng)).unwrap();
             for d in [1, 3, 4, 6] {
-                let rhs = DMatrix::from_fn(n, d, |_, _| 0.5 + rng.next());
+                let rhs = DMatrix::from_fn(n, d, |_, _| 0.5 + rng.symmetric());
                 let mut plain = rhs.clone();
                 solve_lower_in_place(chol.l(), &mut plain);
                 let mut tiled = rhs.clone();
@@ -445,7 +445,7 @@ mod tests {
     #[test]
     fn tiled_cholesky_gives_the_plain_factor_bits() {
         use crate::gp::cholesky::factor_lower_in_place;
-        let mut rng = Lcg(47);
+        let mut rng = SplitMix64::new(47);
         let mut scratch = TileScratch::default();
         for n in [1, 2, 3, 4, 5, 7, 8, 9, 13, 33, 50] {
             let a = spd(n, &mut rng);
@@ -469,15 +469,15 @@ mod tests {
     /// bits as a fresh one.
     #[test]
     fn tiled_products_agree_with_the_other_forms() {
-        let mut rng = Lcg(43);
+        let mut rng = SplitMix64::new(43);
         let mut reused = ProductScratch::default();
         let mut warm = ProductScratch::default();
         let chol = factor_spd(&spd(45, &mut rng)).unwrap();
-        let z = DMatrix::from_fn(45, 9, |_, _| rng.next());
+        let z = DMatrix::from_fn(45, 9, |_, _| rng.symmetric());
         g_and_b_into(chol.l(), &z, &z, 9.0, ProductForm::Tiled, &mut warm);
         for (n, d) in [(1, 1), (3, 2), (4, 4), (6, 5), (9, 7), (31, 8), (37, 63)] {
             let chol = factor_spd(&spd(n, &mut rng)).unwrap();
-            let yhat = DMatrix::from_fn(n, d, |_, _| rng.next() - 0.5);
+            let yhat = DMatrix::from_fn(n, d, |_, _| rng.symmetric() - 0.5);
             let mut z = yhat.clone();
             solve_lower_in_place(chol.l(), &mut z);
             let run = |form, s: &mut ProductScratch| {
