@@ -7,7 +7,7 @@
 // still leaves) as a test clip `NAME.mapped.bvh` and applies the filter to
 // it; the original clip and its row stay as they were.
 
-import { el } from './dom.js';
+import { el } from '../dom.js';
 
 /** The clip's joint names from its summary's skeleton JSON. */
 export function jointNames(clip) {
@@ -26,16 +26,16 @@ export function askMapping(box, clip, mapping, against) {
   box.replaceChildren();
   box.dataset.clipId = clip.id;
   const mappedBy = mapping.pairs.filter(([f, c]) => f !== c);
-  box.append(el('p', 'mapping-head', `${clip.name} has another skeleton than ${against} expects.`));
-  box.append(el('p', 'mapping-pairs', mappedBy.length
+  box.append(el('p', { class: 'mapping-head' }, `${clip.name} has another skeleton than ${against} expects.`));
+  box.append(el('p', { class: 'mapping-pairs' }, mappedBy.length
     ? `Mapped by name: ${mappedBy.map(([f, c]) => `${f} ← ${c}`).join(', ')}`
     : 'No joint needed another name.'));
-  const unmapped = el('p', 'mapping-unmapped', mapping.unmapped.length
+  const unmapped = el('p', { class: 'mapping-unmapped' }, mapping.unmapped.length
     ? `Unmapped (held still at their rest pose): ${mapping.unmapped.join(', ')}`
     : 'Every joint the filter needs was found.');
   unmapped.dataset.count = String(mapping.unmapped.length);
-  const go = el('button', 'mapping-go', 'Go on');
-  const stop = el('button', 'mapping-stop', 'Stop');
+  const go = el('button', { class: 'mapping-go' }, 'Go on');
+  const stop = el('button', { class: 'mapping-stop' }, 'Stop');
   box.append(unmapped, go, stop);
   box.hidden = false;
   go.focus();
@@ -130,7 +130,7 @@ export function attachMapJoints({ wasm, box, status, addFiles, applyTo }) {
   function offer(clip, filter) {
     if (!filter || !(clip.source?.bytes || clip.source?.kind === 'demo')) return;
     const cell = clip.row.querySelector('.status');
-    const button = el('button', 'clip-map', 'Map joints…');
+    const button = el('button', { class: 'clip-map' }, 'Map joints…');
     button.title = `Fit ${clip.name} to the ${filter.attribute} filter's joints by name`;
     button.addEventListener('click', () => {
       map(clip, filter).catch((e) => status(e.message, e.code ?? 'app.map'));

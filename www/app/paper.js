@@ -9,22 +9,7 @@ import { MSG, message, checkEnvelope } from '../protocol.js';
 import { ATTRIBUTION, SOURCE_URL } from './dataset.js';
 import { poolSize } from './pool.js';
 
-
-function el(tag, attrs = {}, text = '') {
-  const node = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
-  if (text) node.textContent = text;
-  return node;
-}
-
-function download(name, bytes, type) {
-  const url = URL.createObjectURL(new Blob([bytes], { type }));
-  const a = el('a', { href: url, download: name });
-  document.body.append(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 10_000);
-}
+import { el, download } from '../dom.js';
 
 /** Rows to each of `n` workers, round robin: the rows cost about the same. */
 function shareRows(rows, n) {

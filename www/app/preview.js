@@ -8,14 +8,9 @@
 // Usage: const preview = attachPreview(player, canvas, controlsElement);
 //        each animation frame: player.tick(now / 1000); preview.update();
 
-const SPEEDS = [0.1, 0.25, 0.5, 1, 1.5, 2, 4];
+import { el } from '../dom.js';
 
-function el(tag, attrs = {}, text = '') {
-  const node = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, v);
-  if (text) node.textContent = text;
-  return node;
-}
+const SPEEDS = [0.1, 0.25, 0.5, 1, 1.5, 2, 4];
 
 /** Builds the controls inside `container` and wires `canvas` to `player`. */
 export function attachPreview(player, canvas, container) {

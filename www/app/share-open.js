@@ -4,7 +4,7 @@
 // the unmapped joints and chooses "Go on" or "Stop". `#r=` downloads the
 // recipe's clips and retrains in a Worker. A broken link shows its message
 // as text; the caller then carries on as if there were no link.
-import { el } from './dom.js';
+import { el } from '../dom.js';
 import { fetchFile } from './dataset.js';
 import { askMapping, clearMapping, jointNames } from './map-joints.js';
 
@@ -44,14 +44,14 @@ export function attachShareOpen({ wasm, app }) {
     const box = $('shared-filter');
     box.replaceChildren();
     box.dataset.filterId = filterId;
-    box.append(el('h2', 'shared-title', `Shared filter: ${opened.attribute}`));
-    const provenance = el('p', 'shared-provenance', `preset ${opened.preset}; trained on ${opened.clips.length} clips:`);
-    const list = el('ul', 'shared-clips');
-    for (const c of opened.clips) list.append(el('li', '', `${c.name} (${c.role})`));
+    box.append(el('h2', { class: 'shared-title' }, `Shared filter: ${opened.attribute}`));
+    const provenance = el('p', { class: 'shared-provenance' }, `preset ${opened.preset}; trained on ${opened.clips.length} clips:`);
+    const list = el('ul', { class: 'shared-clips' });
+    for (const c of opened.clips) list.append(el('li', {}, `${c.name} (${c.role})`));
     const root = opened.expectedJoints[0];
-    const skeleton = el('p', 'shared-skeleton',
+    const skeleton = el('p', { class: 'shared-skeleton' },
       `expects a skeleton with motion root ${root} and ${opened.expectedJoints.length - 1} joints: ${opened.expectedJoints.slice(1).join(', ')}`);
-    const hint = el('p', 'shared-hint', 'Drop or choose a BVH clip to filter it.');
+    const hint = el('p', { class: 'shared-hint' }, 'Drop or choose a BVH clip to filter it.');
     box.append(provenance, list, skeleton, hint);
     box.hidden = false;
   }

@@ -9,7 +9,7 @@
 // its #r= recipe link. Links and labels are set as text; the SVG is shown
 // as an <img> from a Blob URL, never parsed into the page.
 
-import { el } from './dom.js';
+import { el } from '../dom.js';
 
 /** The recipe job of a filter whose every training clip came from a URL. */
 export function recipeJob(filter) {
@@ -50,29 +50,29 @@ const TITLES = {
  * `compactAbove` says a compact link with a QR code is offered above.
  */
 function linkBlock(kind, share, { onDownload, title = kind, compactAbove = false } = {}) {
-  const block = el('div', `share-link-block share-${kind}`);
+  const block = el('div', { class: `share-link-block share-${kind}` });
   block.dataset.kind = kind;
   block.dataset.bytes = String(share.bytes);
   const heading = TITLES[title];
-  const head = el('p', 'share-head', `${heading}: ${share.bytes.toLocaleString('en')} bytes`);
+  const head = el('p', { class: 'share-head' }, `${heading}: ${share.bytes.toLocaleString('en')} bytes`);
   block.append(head);
   if (share.maxRmsDeg !== undefined) {
     block.dataset.maxRmsDeg = String(share.maxRmsDeg);
-    block.append(el('p', 'share-fidelity',
+    block.append(el('p', { class: 'share-fidelity' },
       `compact: within ${share.maxRmsDeg}° RMS joint rotation of this filter (a QR-sized form; the exact link below is bit for bit)`));
   }
-  const field = el('textarea', 'share-text');
+  const field = el('textarea', { class: 'share-text' });
   field.readOnly = true;
   field.rows = 3;
   field.value = share.link;
   field.setAttribute('aria-label', heading);
-  const copyButton = el('button', 'share-copy', 'Copy');
+  const copyButton = el('button', { class: 'share-copy' }, 'Copy');
   copyButton.type = 'button';
-  const copied = el('span', 'share-copied');
+  const copied = el('span', { class: 'share-copied' });
   copyButton.addEventListener('click', () => copy(share.link, field, copied));
   block.append(field, copyButton, copied);
   if (share.qrSvg) {
-    const img = el('img', 'share-qr');
+    const img = el('img', { class: 'share-qr' });
     img.alt = `QR code of the ${kind} link`;
     const url = URL.createObjectURL(new Blob([share.qrSvg], { type: 'image/svg+xml' }));
     img.src = url;
@@ -83,9 +83,9 @@ function linkBlock(kind, share, { onDownload, title = kind, compactAbove = false
     const text = compactAbove
       ? `Too long for a QR code (at most ${max} bytes): the compact link above has one; share this link${onDownload ? ' or the filter file' : ''} for the exact filter.`
       : `Too long for a QR code (at most ${max} bytes): share the link itself${onDownload ? ' or the filter file' : ''}.`;
-    block.append(el('p', 'share-too-long', text));
+    block.append(el('p', { class: 'share-too-long' }, text));
     if (onDownload) {
-      const file = el('button', 'share-download', 'Download filter file');
+      const file = el('button', { class: 'share-download' }, 'Download filter file');
       file.type = 'button';
       file.addEventListener('click', onDownload);
       block.append(file);
@@ -106,10 +106,10 @@ function release(panel) {
  * from the page's URL `pageUrl`; errors are shown in it as text.
  */
 export function sharePanel(wasm, filter, pageUrl, download) {
-  const panel = el('div', 'share-panel');
+  const panel = el('div', { class: 'share-panel' });
   panel.dataset.filterId = filter.id;
   const fail = (what, e) => {
-    const p = el('p', 'share-error', `${what}: ${e.message}`);
+    const p = el('p', { class: 'share-error' }, `${what}: ${e.message}`);
     p.dataset.code = e.code ?? '';
     panel.append(p);
   };
@@ -128,7 +128,7 @@ export function sharePanel(wasm, filter, pageUrl, download) {
     panel.append(linkBlock('filter', share, { onDownload, title, compactAbove: Boolean(share.compact) }));
   } catch (e) {
     fail('This filter cannot be shared as a link', e);
-    const file = el('button', 'share-download', 'Download filter file');
+    const file = el('button', { class: 'share-download' }, 'Download filter file');
     file.addEventListener('click', onDownload);
     panel.append(file);
   }
@@ -147,7 +147,7 @@ export function sharePanel(wasm, filter, pageUrl, download) {
 export function offerShare(row, wasm, filter, download) {
   let button = row.querySelector(':scope > .share-open');
   if (!button) {
-    button = el('button', 'share-open', 'Share');
+    button = el('button', { class: 'share-open' }, 'Share');
     button.type = 'button';
     row.append(button);
   }

@@ -5,7 +5,7 @@
 // against its input towards the filter's attribute, side effects on the
 // other scales, exclusions by attention checks, Fig. 8 / Fig. 9 as SVG and
 // the tables as CSV. Numbers come from Rust; this file only lays them out.
-import { el, download, showError, clearError, describe, svgElement } from './dom.js';
+import { el, download, showError, clearError, describe, svgElement } from '../dom.js';
 
 const fmt = (v, digits = 3) => (v === null || v === undefined ? '' : Number(v).toFixed(digits));
 const fmtP = (p) => (p === null || p === undefined ? '' : p < 0.001 ? p.toExponential(2) : p.toFixed(4));

@@ -2,7 +2,7 @@
 // shape) from a form, checks it with the core, and shares it as a study
 // link (the core's `sfs2.` fragment). One click gives the paper's design:
 // every input and every input x filter output (6 x 6 = 42 stimuli).
-import { el, download, showError, clearError, describe } from './dom.js';
+import { el, download, showError, clearError, describe } from '../dom.js';
 
 const DATASET_INPUTS = [
   ['walk', 'dataset-1_walk_normal_002.bvh'],

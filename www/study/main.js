@@ -8,7 +8,7 @@
 // (participant index, for Latin-square order); seed=N (for pilots); any
 // recruitment-platform parameters (PROLIFIC_PID, workerId, …) are recorded.
 import init, * as wasm from '../../pkg/stylefilter.js';
-import { el, showError, describe } from './dom.js';
+import { el, showError, describe } from '../dom.js';
 import { runDesigner } from './designer.js';
 import { runParticipant } from './participant.js';
 import { runAnalysis } from './analysis.js';

@@ -5,7 +5,7 @@
 // the clock and storage. Every answer is in IndexedDB (and queued for the
 // endpoint) before the next trial shows; the completion code appears only
 // once everything is saved and, with an endpoint or JATOS, acknowledged.
-import { el, download, showError, describe } from './dom.js';
+import { el, download, showError, describe } from '../dom.js';
 import { openStore } from './store.js';
 import { collectorClient, createSender, jatosReady } from './sink.js';
 import { StimulusLoader } from './stimuli.js';

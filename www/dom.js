@@ -1,6 +1,7 @@
-// Small DOM helpers for the study pages. Text always goes in through
-// textContent (never innerHTML): designs and result files come from
-// strangers, so nothing in them may become markup.
+// The DOM helpers every page shares (the app, the paper grid, the study
+// pages). Text always goes in as text (never innerHTML): clip names,
+// designs, links and result files come from strangers, so nothing in them
+// may become markup.
 
 /** `el('button', {class: 'x', onclick}, 'text', child)`. */
 export function el(tag, attrs = {}, ...children) {
@@ -41,14 +42,15 @@ export function describe(e) {
   return { code: e?.code ?? 'exception', message: String(e?.message ?? e) };
 }
 
-/** Offers `text` as a file download. */
-export function download(fileName, text, type = 'text/plain') {
-  const url = URL.createObjectURL(new Blob([text], { type }));
+/** Offers `data` (text or bytes) as a file download. */
+export function download(fileName, data, type = 'text/plain') {
+  const url = URL.createObjectURL(new Blob([data], { type }));
   const a = el('a', { href: url, download: fileName });
   document.body.append(a);
   a.click();
   a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 1000);
+  // Long enough for the browser to start the download of a large file.
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
 
 /**
