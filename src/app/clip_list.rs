@@ -216,6 +216,10 @@ impl ClipList {
         self.clips.iter().find(|c| c.id == clip_id)?.role.as_ref()
     }
 
+    pub fn name(&self, clip_id: &str) -> Option<&str> {
+        Some(&self.clips.iter().find(|c| c.id == clip_id)?.name)
+    }
+
     pub fn role_source(&self, clip_id: &str) -> Option<RoleSource> {
         Some(self.clips.iter().find(|c| c.id == clip_id)?.source)
     }

@@ -13,6 +13,7 @@ pub mod dataset;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod page_model;
 pub mod paper;
 pub mod protocol;
 pub mod workspace;

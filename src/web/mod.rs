@@ -5,8 +5,8 @@
 
 mod alpha;
 mod bench;
-mod clip_list;
 mod kinematics;
+mod page_model;
 mod panic;
 mod paper;
 mod player;
@@ -16,8 +16,8 @@ mod worker_api;
 
 pub use alpha::AlphaOutput;
 pub use bench::BenchSession;
-pub use clip_list::{training_set_key, ClipList};
 pub use kinematics::world_positions;
+pub use page_model::PageModel;
 pub use paper::{paper_file_names, paper_grid_axes, thumbnail_svg_export, PaperSession};
 pub use player::{create_player, open_renderer, player_with_renderer, GpuRenderer, Player};
 pub use share::*;

@@ -56,14 +56,13 @@ export function firstDemo(params) {
 
 export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
-  // Roles, training sets and the apply menu are decided in Rust
-  // (src/app/clip_list.rs); `clips` keeps each clip's row, bytes and
-  // frames, and reads its role from the list.
-  const list = new wasm.ClipList();
+  // Roles, training sets, the apply menu and the training jobs are
+  // decided in Rust (src/app/page_model.rs); `clips` keeps each clip's
+  // row, bytes and frames, and reads its role from the model.
+  const model = new wasm.PageModel();
   const clips = new Map(); // id -> {id, name, source, row, summary, frames, role (from the list)}
   const filters = new Map(); // id -> {id, attribute, bytes, params?, specs?}
-  const jobs = new Map(); // jobId -> {attribute, specs, row}
-  let nextJob = 1;
+  const jobRows = new Map(); // jobId -> its row
   const view = { mode: 'input', input: null, output: null };
   const apply = { inFlight: false, dirty: false };
 
@@ -117,12 +116,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   // --- clips ---
   function addClip(name, source, role) {
-    const id = list.add(name, source.kind === 'demo', role ? JSON.stringify(role) : undefined);
-    const clip = { id, name, source, summary: null, frames: null, get role() { return JSON.parse(list.role(id) ?? 'null') ?? undefined; } };
+    const id = model.add(name, source.kind === 'demo', role ? JSON.stringify(role) : undefined);
+    const clip = { id, name, source, summary: null, frames: null, get role() { return JSON.parse(model.role(id) ?? 'null') ?? undefined; } };
     clip.row = addClipRow($('clip-rows'), clip, (clipId, r) => {
-      list.setRole(clipId, JSON.stringify(r));
+      model.setRole(clipId, JSON.stringify(r));
       refreshSelects();
-    }, (clipId) => removal.removeClip(clipId), (clipId, content) => list.setContent(clipId, content));
+    }, (clipId) => removal.removeClip(clipId), (clipId, content) => model.setContent(clipId, content));
     clips.set(id, clip);
     removal.listChanged();
     const loaded = pool.ensureClip(0, clip).then((msg) => {
@@ -130,7 +129,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       if (clip.removed) return null;
       clip.summary = msg.summary;
       clip.frames = msg.frames;
-      const [own, ...others] = JSON.parse(list.loaded(id, JSON.stringify(msg.summary.role), msg.summary.guess?.content ?? undefined));
+      const [own, ...others] = JSON.parse(model.loaded(id, JSON.stringify(msg.summary.role), msg.summary.guess?.content ?? undefined));
       showSummary(clip.row, msg.summary, own.role);
       showRoles(others);
       refreshSelects();
@@ -181,11 +180,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const shown = demoSet.clips.filter((c) => c && clips.get(c.id) === c);
     if (!shown.length && !demoSet.filter) return;
     demoSet.retired = true;
-    if (demoSet.jobId && jobs.get(demoSet.jobId)?.row.dataset.state === 'running') pool.cancel(`${demoSet.jobId}.1`);
+    const run = demoSet.jobId && model.runningRun(demoSet.jobId);
+    if (run) pool.cancel(run);
     if (demoSet.filter && filters.has(demoSet.filter.id)) removeFilterEntry(demoSet.filter.id);
     if (demoSet.jobId) {
-      jobs.get(demoSet.jobId)?.row.remove();
-      jobs.delete(demoSet.jobId);
+      jobRows.get(demoSet.jobId)?.remove();
+      jobRows.delete(demoSet.jobId);
+      model.removeJob(demoSet.jobId);
     }
     await removal.retire(shown);
     demoAgain.hidden = false;
@@ -231,7 +232,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     // The apply list's pick follows the preview to the clip shown instead.
     const picked = $('apply-clip').value === clip.id;
-    showRoles(JSON.parse(list.remove(clip.id, picked)));
+    showRoles(JSON.parse(model.remove(clip.id, picked)));
     refreshSelects();
     if (picked && next && view.input?.id === next.id) chooseClip(next.id);
     countLoaded();
@@ -253,13 +254,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   /** Puts `clipId` in the apply select as the user's choice. */
   function chooseClip(clipId) {
     $('apply-clip').value = clipId;
-    list.choose();
+    model.choose();
     markFilterFit();
   }
 
   function refreshSelects() {
     const select = $('apply-clip');
-    const menu = JSON.parse(list.applyMenu(select.value || undefined));
+    const menu = JSON.parse(model.applyMenu(select.value || undefined));
     select.replaceChildren(...menu.options.map(({ clipId, label }) => {
       const option = document.createElement('option');
       option.value = clipId;
@@ -270,16 +271,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     markFilterFit();
   }
 
-  // --- training ---
-  /** The list's training sets with each spec's clip record. */
-  function trainingSets() {
-    return JSON.parse(list.trainingSets()).map(({ attribute, clips: specs, key }) => ({
-      attribute,
-      key,
-      specs: specs.map((s) => ({ clip: clips.get(s.clipId), role: s.role, attribute: s.attribute, ...(s.content ? { content: s.content } : {}) })),
-    }));
-  }
-
+  // --- training: the jobs and their runs are the model's (src/app/page_model.rs) ---
   function trainParams() {
     const params = { preset: $('preset').value };
     // Empty: the preset's GP optimiser cycles; a number caps them (quick runs).
@@ -288,96 +280,68 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return params;
   }
 
+  /** A job's clip as the pool sends it: the listed clip, or (removed
+   *  since) a stand-in the pool refuses with the clip's name. */
+  const clipOf = (spec) => clips.get(spec.clipId) ?? { id: spec.clipId, name: spec.name, removed: true };
+
+  /** Train: a job for each of the list's sets that is not training or
+   *  trained with these settings; returns [{jobId, done}]. */
   function startTraining() {
-    const sets = trainingSets();
-    if (!sets.length) {
-      note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
-      return [];
-    }
-    // Train pressed again while a set still trains with the same settings
-    // would only queue the same work twice: that set is left to its
-    // running job (new preset or cycles train anew).
-    const key = (setKey, params) => `${setKey}|${JSON.stringify(params)}`;
-    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.setKey, j.runParams)));
-    const params = trainParams();
-    // Train again on unchanged clips, roles and settings gives the same
-    // filter: its row and filter are kept, not twinned (Retrain in the
-    // job's row trains it anew on purpose).
-    const trained = new Map([...jobs.entries()].filter(([, j]) => j.row.dataset.state === 'done').map(([id, j]) => [key(j.setKey, j.runParams), id]));
-    const fresh = sets.filter((set) => !running.has(key(set.key, params)) && !trained.has(key(set.key, params)));
-    const same = sets.filter((set) => trained.has(key(set.key, params)));
-    if (same.length) {
-      const id = trained.get(key(same[0].key, params));
-      if (filters.has(`f-${id}`)) $('filter').value = `f-${id}`;
-      note(`Already trained: ${same.map((s) => s.attribute).join(', ')} on these clips with these settings (its filter is listed; Retrain in its row trains it anew).`, 'app.already_trained');
-    } else if (fresh.length < sets.length) {
-      const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
-      note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
-    }
-    return fresh.map(({ attribute, specs, key }) => newJob(attribute, specs, null, key));
+    const plan = JSON.parse(model.train(JSON.stringify(trainParams())));
+    if (plan.selectFilter && filters.has(plan.selectFilter)) $('filter').value = plan.selectFilter;
+    if (plan.note) note(plan.note.text, plan.note.code);
+    return plan.jobs.map(newJob);
   }
 
-  /** A job row for `specs`; `params` fixes its training parameters (a
-   *  recipe's), else each run reads the preset and cycles fields. `setKey`:
-   *  the list's key of the set (Train has it); a recipe's job is keyed the
-   *  same way, so Train then sees the same clips as trained. */
-  function newJob(attribute, specs, params = null, setKey = keyOf(attribute, specs)) {
-    const jobId = `j${nextJob++}`;
-    jobs.set(jobId, { attribute, specs, params, setKey, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
-    runJob(jobId);
-    return jobId;
+  /** The job's row and first run; `done` resolves with its filter or null. */
+  function newJob(jobId) {
+    const { attribute } = JSON.parse(model.jobs()).find((j) => j.id === jobId);
+    jobRows.set(jobId, addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }));
+    return { jobId, done: runJob(jobId) };
   }
 
-  function keyOf(attribute, specs) {
-    const clipsJson = JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null })));
-    return wasm.trainingSetKey(attribute, clipsJson);
-  }
-
-  /** Trains one job with fixed params; resolves with its filter or null. */
+  /** Trains one job with fixed params (a recipe's, `specs` [{clip, role,
+   *  attribute?, content?}]); resolves with its filter or null. */
   function trainJob(attribute, specs, params) {
-    return jobs.get(newJob(attribute, specs, params)).done;
+    const clipsJson = JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null })));
+    return newJob(model.addJob(attribute, clipsJson, JSON.stringify(params))).done;
   }
 
-  /** Runs (or reruns) a job under a fresh run id, so a late message from a
-   *  cancelled run cannot touch the new one. */
+  /** Shows what the model says of a job in its row. */
+  function showJobState(row, job) {
+    Object.assign(row.dataset, { runs: String(job.runs), runId: job.runId, state: job.state, slot: String(job.slot) });
+    row.querySelector('.job-text').textContent = job.text;
+  }
+
+  /** Runs (or reruns) a job; resolves with its filter or null. */
   function runJob(jobId) {
-    const job = jobs.get(jobId);
-    const runId = `${jobId}.${Number(job.row.dataset.runs ?? 0) + 1}`;
-    job.row.dataset.runs = runId.split('.')[1];
-    job.row.dataset.runId = runId;
-    job.row.dataset.state = 'running';
-    job.row.querySelector('progress').value = 0;
-    job.row.querySelector('.job-text').textContent = 'starting…';
+    const row = jobRows.get(jobId);
+    const job = JSON.parse(model.startRun(jobId, JSON.stringify(trainParams()), Int32Array.from(pool.slotLoads())) ?? 'null');
+    if (!job) return Promise.resolve(null);
+    showJobState(row, job);
+    row.querySelector('progress').value = 0;
     const startedMs = performance.now();
-    const params = job.params ?? trainParams();
-    job.runParams = params;
-    const done = pool.train(runId, job.specs, params, (p) => {
-      if (job.row.dataset.runId === runId) showProgress(job.row, p);
+    const specs = job.specs.map((s) => ({ ...s, clip: clipOf(s) }));
+    const done = pool.train(job.runId, job.slot, specs, job.runParams, (p) => {
+      if (model.isCurrent(job.runId)) showProgress(row, p);
     });
-    job.row.dataset.slot = String(pool.jobSlot(runId) ?? '');
-    const result = done.then((msg) => {
-      if (job.row.dataset.runId !== runId) return null;
-      showProgress(job.row, msg.progress);
+    return done.then((msg) => {
       const secs = (performance.now() - startedMs) / 1000;
-      job.row.dataset.state = 'done';
-      job.row.dataset.trainSecs = secs.toFixed(3);
-      job.row.querySelector('.job-text').textContent = `trained in ${secs.toFixed(2)} s · step ratio ${msg.stepRatio.toFixed(3)}${msg.notes.length ? ` · ${msg.notes.join('; ')}` : ''}`;
-      const filter = addFilterEntry(`f-${jobId}`, msg.attribute, msg.bytes, `${msg.attribute} (${jobId})`, { params, specs: job.specs });
-      offerShare(job.row, wasm, filter, download);
+      const now = JSON.parse(model.trained(job.runId, secs, msg.stepRatio, JSON.stringify(msg.notes)) ?? 'null');
+      if (!now) return null;
+      showProgress(row, msg.progress);
+      showJobState(row, now);
+      row.dataset.trainSecs = secs.toFixed(3);
+      const filter = addFilterEntry(now.filterId, msg.attribute, msg.bytes, now.label, { params: now.runParams, specs });
+      offerShare(row, wasm, filter, download);
       return filter;
     }, (e) => {
-      if (job.row.dataset.runId !== runId) return null;
-      job.row.dataset.state = e.code === 'filter.cancelled' ? 'cancelled' : 'failed';
-      job.row.dataset.code = e.code ?? '';
-      // A retrain of a set one of whose clips was removed (pool.js refuses
-      // to send it again): Train trains the list as it is now.
-      const hint = e.code === 'app.clip_removed' ? '; Train trains on the list as it is now' : '';
-      job.row.querySelector('.job-text').textContent = e.code === 'filter.cancelled' ? 'cancelled' : `failed: ${e.message}${hint}`;
+      const now = JSON.parse(model.failed(job.runId, e.code ?? '', e.message) ?? 'null');
+      if (!now) return null;
+      showJobState(row, now);
+      row.dataset.code = e.code ?? '';
       return null;
     });
-    // The demo waits on the first run of its job.
-    job.done ??= result;
-    return result;
   }
 
   /** Lists a filter (trained, or opened from a share link) under `id`. */
@@ -534,7 +498,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (msg.rotationClosure === null || msg.rotationClosure === undefined) return;
     const sign = (v) => `${v >= 0 ? '+' : ''}${v.toFixed(2)}`;
     const text = `closure on ${req.clip.name} at α ${msg.alpha.toFixed(2)}: rotation ${sign(msg.rotationClosure)}, position ${sign(msg.positionClosure)} (vs ${msg.styled.join(', ')}; 1 = the real take, 0 = no change)`;
-    const row = jobs.get(req.filter.id.replace(/^f-/, ''))?.row;
+    const row = jobRows.get(req.filter.id.replace(/^f-/, ''));
     if (!row) {
       note(text, '');
       return;
@@ -756,7 +720,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   });
   // Picking a clip shows it at once (its output comes with Apply).
   $('apply-clip').addEventListener('change', () => {
-    list.choose();
+    model.choose();
     markFilterFit();
     const clip = clips.get($('apply-clip').value);
     if (clip?.summary) {
@@ -807,10 +771,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (demoSet.retired) return retireDemo();
     refreshSelects();
     chooseClip(first.name);
-    const [jobId] = startTraining();
-    if (!jobId) return;
-    demoSet.jobId = jobId;
-    const filter = await jobs.get(jobId).done;
+    const [job] = startTraining();
+    if (!job) return;
+    demoSet.jobId = job.jobId;
+    const filter = await job.done;
     if (filter) demoSet.filter = { ...filter, label: `${filter.attribute} (demo)` };
     if (demoSet.retired) return retireDemo();
     if (filter && clips.has(first.name)) {
@@ -883,5 +847,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return applyTo(id, clip.id);
   }
 
-  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, fromGrid, inputShown: inputPromise };
+  return {
+    pool, addFiles, clips, filters, view, startTraining, applyNow, show, gridShown, fromGrid, inputShown: inputPromise,
+    /** The model's jobs with each spec's clip (the tests read them). */
+    get jobs() { return new Map(JSON.parse(model.jobs()).map((j) => [j.id, { ...j, specs: j.specs.map((s) => ({ ...s, clip: clipOf(s) })) }])); },
+  };
 }

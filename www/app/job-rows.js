@@ -1,6 +1,6 @@
 // The training jobs' list: one row per job with its progress bar, text,
-// Cancel (while it runs) and Retrain (after). Moved out of app.js, which
-// keeps the jobs themselves; like clips.js for the clip rows.
+// Cancel (while it runs) and Retrain (after); the jobs themselves are the
+// page's model (src/app/page_model.rs). Like clips.js for the clip rows.
 
 /** A new job row in `list`; Cancel cancels the row's current run on
  *  `pool`, Retrain calls `onRetrain`. */

@@ -1,7 +1,8 @@
 // A pool of module Workers, each running the wasm with its own session.
 // Slot 0 serves the page (parsing, applying, exporting); training jobs go
-// to the least busy slot, preferring the others, so several filters train
-// at once. Workers start on first use, up to the pool size.
+// to the slot the page's model picks (the least busy, preferring the
+// others: src/app/page_model.rs), so several filters train at once.
+// Workers start on first use, up to the pool size.
 //
 // The page owns everything a Worker holds (clip bytes, filter bytes): a
 // Worker that panics is restarted with empty caches, and `ensureClip` /
@@ -197,25 +198,19 @@ export class WorkerPool {
     return loaded;
   }
 
-  /** The slot a new training job goes to. */
-  pickTrainingSlot() {
-    const candidates = [];
-    for (let i = 0; i < this.size; i++) {
-      const busy = this.slots[i] ? this.slots[i].jobs.size : 0;
-      // Slot 0 also serves the page: count it as half busy.
-      candidates.push({ i, load: busy + (i === 0 ? 0.5 : 0) + (this.slots[i] ? 0 : 0.25) });
-    }
-    candidates.sort((a, b) => a.load - b.load || a.i - b.i);
-    return candidates[0].i;
+  /** Each slot's running jobs, -1 for a Worker not started: what
+   *  src/app/page_model.rs `training_slot` picks a job's slot from. */
+  slotLoads() {
+    return Array.from({ length: this.size }, (_, i) => (this.slots[i] ? this.slots[i].jobs.size : -1));
   }
 
   /**
-   * Trains one filter. `clips`: [{clip, role, attribute?}] with `clip` as
-   * for ensureClip. Resolves with the `trained` message (bytes: the filter
-   * file); rejects on error, cancel or a Worker restart.
+   * Trains one filter on slot `i`. `clips`: [{clip, clipId, role,
+   * attribute?, content?}] with `clip` as for ensureClip. Resolves with the
+   * `trained` message (bytes: the filter file); rejects on error, cancel
+   * or a Worker restart.
    */
-  async train(jobId, clips, params, onProgress) {
-    const i = this.pickTrainingSlot();
+  async train(jobId, i, clips, params, onProgress) {
     const slot = this.slot(i);
     slot.jobs.add(jobId);
     const done = new Promise((resolve, reject) => {
@@ -231,13 +226,8 @@ export class WorkerPool {
       return done;
     }
     if (!this.jobs.has(jobId)) return done; // cancelled while loading
-    const specs = clips.map((c) => ({
-      clipId: c.clip.id,
-      role: c.role,
-      ...(c.attribute ? { attribute: c.attribute } : {}),
-      // A share recipe names each clip's content; else the Worker guesses it.
-      ...(c.content ? { content: c.content } : {}),
-    }));
+    // A share recipe names each clip's content; else the Worker guesses it.
+    const specs = clips.map(({ clip, name, ...spec }) => spec);
     slot.worker.postMessage(message(MSG.train, this.nextId++, { jobId, clips: specs, params }));
     return done;
   }
@@ -254,10 +244,5 @@ export class WorkerPool {
     const ack = this.request(job.slot, MSG.cancel, { jobId }).then(() => performance.now() - startedMs);
     this.endJob(jobId, { type: MSG.cancelled });
     return ack;
-  }
-
-  /** Which slot runs a job (tests check that jobs spread out). */
-  jobSlot(jobId) {
-    return this.jobs.get(jobId)?.slot;
   }
 }

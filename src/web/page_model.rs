@@ -1,0 +1,201 @@
+//! The door to [`crate::app::page_model::PageModel`]: the page's model
+//! (the clip list's roles, training sets and apply menu; the training jobs
+//! and their runs). Everything crosses as JSON text (the page parses it):
+//! roles as the Worker's summaries write them (`{role, attribute?}`).
+//! (serde-wasm-bindgen values were measured 22 kB gzip larger: a second
+//! set of serde instantiations.)
+
+use super::{js_error, json_error};
+use crate::app::page_model;
+use crate::app::protocol::{TrainClipSpec, TrainParams};
+use crate::filter::roles::Role;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_json::Value;
+use wasm_bindgen::prelude::*;
+
+fn to_json(value: &impl Serialize) -> Result<String, JsValue> {
+    serde_json::to_string(value).map_err(json_error)
+}
+
+/// Read through a `Value`, as the Worker reads its requests: the same
+/// serde instantiations, not a second set for text (wasm size).
+fn parsed<T: DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
+    serde_json::from_str::<Value>(text)
+        .and_then(|v| T::deserialize(&v))
+        .map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
+}
+
+fn role_of(text: &str) -> Result<Role, JsValue> {
+    parsed("a role is {role, attribute?}", text)
+}
+
+#[wasm_bindgen]
+pub struct PageModel {
+    model: page_model::PageModel,
+}
+
+#[wasm_bindgen]
+impl PageModel {
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> PageModel {
+        PageModel {
+            model: page_model::PageModel::new(),
+        }
+    }
+
+    /// Lists a loading clip; returns its id. `given`: its source's role
+    /// (undefined: guessed from its name once loaded).
+    pub fn add(
+        &mut self,
+        name: &str,
+        demo: bool,
+        given: Option<String>,
+    ) -> Result<String, JsValue> {
+        let given = given.as_deref().map(role_of).transpose()?;
+        Ok(self.model.clips.add(name, demo, given))
+    }
+
+    /// The clip loaded with its summary's `role` and guessed `content`;
+    /// returns `[{clipId, role}]` (JSON), the roles that changed (its own first).
+    pub fn loaded(
+        &mut self,
+        clip_id: &str,
+        role: &str,
+        content: Option<String>,
+    ) -> Result<String, JsValue> {
+        let changes = self.model.clips.loaded(clip_id, role_of(role)?, content);
+        to_json(&changes)
+    }
+
+    #[wasm_bindgen(js_name = setRole)]
+    pub fn set_role(&mut self, clip_id: &str, role: &str) -> Result<(), JsValue> {
+        self.model.clips.set_role(clip_id, role_of(role)?);
+        Ok(())
+    }
+
+    #[wasm_bindgen(js_name = setContent)]
+    pub fn set_content(&mut self, clip_id: &str, content: &str) {
+        self.model.clips.set_content(clip_id, content);
+    }
+
+    /// The clip left the list; returns the roles that changed.
+    pub fn remove(&mut self, clip_id: &str, was_picked: bool) -> Result<String, JsValue> {
+        to_json(&self.model.clips.remove(clip_id, was_picked))
+    }
+
+    pub fn choose(&mut self) {
+        self.model.clips.choose();
+    }
+
+    /// `{role, attribute?}`, or undefined while a clip without a given
+    /// role loads.
+    pub fn role(&self, clip_id: &str) -> Result<Option<String>, JsValue> {
+        self.model.clips.role(clip_id).map(to_json).transpose()
+    }
+
+    /// `{options: [{clipId, label}], selected}` with `current` selected now.
+    #[wasm_bindgen(js_name = applyMenu)]
+    pub fn apply_menu(&self, current: Option<String>) -> Result<String, JsValue> {
+        to_json(&self.model.clips.apply_menu(current.as_deref()))
+    }
+
+    /// Train pressed with the settings `params` (`{preset, gpCycles?}`):
+    /// `{jobs: [jobId], note: {text, code}?, selectFilter?}`.
+    pub fn train(&mut self, params: &str) -> Result<String, JsValue> {
+        let params: TrainParams = parsed("training settings", params)?;
+        to_json(&self.model.train(&params))
+    }
+
+    /// A job for `specs` (`[{clipId, role, attribute?, content?}]`, listed clips)
+    /// with its own settings `params` (a recipe's; undefined: the page's
+    /// at each run); returns its id.
+    #[wasm_bindgen(js_name = addJob)]
+    pub fn add_job(
+        &mut self,
+        attribute: &str,
+        specs: &str,
+        params: Option<String>,
+    ) -> Result<String, JsValue> {
+        let specs: Vec<TrainClipSpec> = parsed("job clips", specs)?;
+        let fixed = params
+            .map(|p| parsed::<TrainParams>("training settings", &p))
+            .transpose()?;
+        Ok(self.model.add_job(attribute, specs, fixed))
+    }
+
+    /// A new run of `jobId` with the page's settings `params`; `loads`:
+    /// each Worker slot's running runs, -1 when not started. Returns the
+    /// job (as `jobs` lists it), undefined for no such job.
+    #[wasm_bindgen(js_name = startRun)]
+    pub fn start_run(
+        &mut self,
+        job_id: &str,
+        params: &str,
+        loads: &[i32],
+    ) -> Result<Option<String>, JsValue> {
+        let params: TrainParams = parsed("training settings", params)?;
+        self.model
+            .start_run(job_id, params, loads)
+            .map(to_json)
+            .transpose()
+    }
+
+    #[wasm_bindgen(js_name = isCurrent)]
+    pub fn is_current(&self, run_id: &str) -> bool {
+        self.model.is_current(run_id)
+    }
+
+    #[wasm_bindgen(js_name = runningRun)]
+    pub fn running_run(&self, job_id: &str) -> Option<String> {
+        self.model.running_run(job_id)
+    }
+
+    /// Run `runId` trained (`notes`: JSON text of strings): the job,
+    /// undefined when a later run replaced it.
+    pub fn trained(
+        &mut self,
+        run_id: &str,
+        secs: f64,
+        step_ratio: f64,
+        notes: &str,
+    ) -> Result<Option<String>, JsValue> {
+        let notes: Vec<String> = parsed("notes", notes)?;
+        self.model
+            .trained(run_id, secs, step_ratio, &notes)
+            .map(to_json)
+            .transpose()
+    }
+
+    /// Run `runId` ended with an error (or cancelled): the job, undefined
+    /// when a later run replaced it.
+    pub fn failed(
+        &mut self,
+        run_id: &str,
+        code: &str,
+        message: &str,
+    ) -> Result<Option<String>, JsValue> {
+        self.model
+            .failed(run_id, code, message)
+            .map(to_json)
+            .transpose()
+    }
+
+    #[wasm_bindgen(js_name = removeJob)]
+    pub fn remove_job(&mut self, job_id: &str) {
+        self.model.remove_job(job_id);
+    }
+
+    /// Every job: `[{id, attribute, specs: [{clipId, name, role,
+    /// attribute?, content}], runs, runId, slot, runParams, state, text,
+    /// filterId, label}]`.
+    pub fn jobs(&self) -> Result<String, JsValue> {
+        to_json(&self.model.jobs())
+    }
+}
+
+impl Default for PageModel {
+    fn default() -> Self {
+        PageModel::new()
+    }
+}
