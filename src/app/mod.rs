@@ -6,6 +6,7 @@
 //! The top of the core: it may use every layer below; only `web` and
 //! `bin` (the doors) use it.
 
+pub mod alpha_path;
 pub mod bench;
 pub mod bench_suite;
 pub mod clip_list;

@@ -1,17 +1,20 @@
-//! The page's model (issue 18): the clip list ([`ClipList`]) and the
-//! training jobs run over it: the job and run ids, each job's state, the
+//! The page's model (issue 18): the clip list ([`ClipList`]), the
+//! training jobs run over it (the job and run ids, each job's state, the
 //! set and settings it trains, whether Train queues a set again, which
-//! Worker slot a run goes to, and what a job's row says when a run ends.
+//! Worker slot a run goes to, and what a job's row says when a run ends),
+//! and the α path's bookkeeping ([`AlphaPath`]).
 //!
 //! The page's JS draws the rows, reads the settings fields, measures time
 //! and posts the Worker messages; every decision is here, in code the
-//! native tests run. Pure Rust over `app::clip_list` and the protocol's
-//! types: no clock (the page passes the seconds it measured), no Worker.
+//! native tests run. Pure Rust over `app::clip_list`, `app::alpha_path`
+//! and the protocol's types: no clock (the page passes the seconds it
+//! measured), no Worker.
 //!
 //! A job is one set trained again and again: Retrain starts a new run of
 //! the same job, under a new run id (`j3.2`), so a late message of an
 //! earlier, cancelled run is told apart and cannot touch the new one.
 
+use crate::app::alpha_path::AlphaPath;
 use crate::app::clip_list::{set_key, ClipList};
 use crate::app::protocol::{TrainClipSpec, TrainParams};
 use crate::filter::roles::Role;
@@ -97,6 +100,7 @@ pub struct TrainPlan {
 #[derive(Clone, Debug, Default)]
 pub struct PageModel {
     pub clips: ClipList,
+    pub alpha: AlphaPath,
     jobs: Vec<Job>,
     next_job: u32,
 }

@@ -1,11 +1,13 @@
 //! The door to [`crate::app::page_model::PageModel`]: the page's model
 //! (the clip list's roles, training sets and apply menu; the training jobs
-//! and their runs). Everything crosses as JSON text (the page parses it):
+//! and their runs; the α path's prepared pair). Everything crosses as
+//! JSON text (the page parses it) or plain values:
 //! roles as the Worker's summaries write them (`{role, attribute?}`).
 //! (serde-wasm-bindgen values were measured 22 kB gzip larger: a second
 //! set of serde instantiations.)
 
 use super::{js_error, json_error};
+use crate::app::alpha_path::Dropped;
 use crate::app::page_model;
 use crate::app::protocol::{TrainClipSpec, TrainParams};
 use crate::filter::roles::Role;
@@ -192,10 +194,98 @@ impl PageModel {
     pub fn jobs(&self) -> Result<String, JsValue> {
         to_json(&self.model.jobs())
     }
+
+    // --- the α path (app::alpha_path): ids of the filter and clip ---
+
+    #[wasm_bindgen(js_name = isPrepared)]
+    pub fn is_prepared(&self, filter_id: &str, clip_id: &str) -> bool {
+        self.model.alpha.is_prepared(filter_id, clip_id)
+    }
+
+    #[wasm_bindgen(js_name = preparedFilterIs)]
+    pub fn prepared_filter_is(&self, filter_id: &str) -> bool {
+        self.model.alpha.prepared_filter_is(filter_id)
+    }
+
+    #[wasm_bindgen(js_name = preparedClip)]
+    pub fn prepared_clip(&self) -> Option<String> {
+        self.model.alpha.prepared_clip().map(String::from)
+    }
+
+    #[wasm_bindgen(js_name = outputShown)]
+    pub fn output_shown(&self) -> bool {
+        self.model.alpha.output_shown()
+    }
+
+    #[wasm_bindgen(js_name = applyInFlight)]
+    pub fn apply_in_flight(&self) -> bool {
+        self.model.alpha.in_flight()
+    }
+
+    #[wasm_bindgen(js_name = applyBegin)]
+    pub fn apply_begin(&mut self) -> bool {
+        self.model.alpha.begin()
+    }
+
+    #[wasm_bindgen(js_name = applyEnd)]
+    pub fn apply_end(&mut self) -> bool {
+        self.model.alpha.end()
+    }
+
+    pub fn preparing(&mut self, filter_id: &str, clip_id: &str) {
+        self.model.alpha.preparing(filter_id, clip_id);
+    }
+
+    pub fn came(&mut self, filter_id: &str, clip_id: &str) -> bool {
+        self.model.alpha.came(filter_id, clip_id)
+    }
+
+    /// `nowFilter`/`nowClip`: the pair the controls choose now (undefined: none).
+    pub fn settle(
+        &mut self,
+        filter_id: &str,
+        clip_id: &str,
+        now_filter: Option<String>,
+        now_clip: Option<String>,
+    ) -> bool {
+        let now = now_filter.as_deref().zip(now_clip.as_deref());
+        self.model.alpha.settle(filter_id, clip_id, now)
+    }
+
+    #[wasm_bindgen(js_name = showOutput)]
+    pub fn show_output(&mut self) {
+        self.model.alpha.show();
+    }
+
+    #[wasm_bindgen(js_name = hideOutput)]
+    pub fn hide_output(&mut self) {
+        self.model.alpha.hide();
+    }
+
+    /// `''` (nothing held of it), `'hidden'` or `'shown'` (free the held
+    /// output; off the player too).
+    #[wasm_bindgen(js_name = dropFilter)]
+    pub fn drop_filter(&mut self, filter_id: &str) -> String {
+        dropped(self.model.alpha.drop_filter(filter_id))
+    }
+
+    #[wasm_bindgen(js_name = dropClip)]
+    pub fn drop_clip(&mut self, clip_id: &str) -> String {
+        dropped(self.model.alpha.drop_clip(clip_id))
+    }
 }
 
 impl Default for PageModel {
     fn default() -> Self {
         PageModel::new()
     }
+}
+
+fn dropped(d: Dropped) -> String {
+    match d {
+        Dropped::Nothing => "",
+        Dropped::Hidden => "hidden",
+        Dropped::Shown => "shown",
+    }
+    .into()
 }

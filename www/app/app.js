@@ -63,8 +63,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   const clips = new Map(); // id -> {id, name, source, row, summary, frames, role (from the list)}
   const filters = new Map(); // id -> {id, attribute, bytes, params?, specs?}
   const jobRows = new Map(); // jobId -> its row
-  const view = { mode: 'input', input: null, output: null };
-  const apply = { inFlight: false, dirty: false };
+  // The output on show is the model's (src/app/alpha_path.rs); `output`
+  // here is what the tests read of it.
+  const view = { mode: 'input', input: null, get output() { return model.outputShown() ? outputView() : null; } };
 
   // --- the player shows the input, and the filtered output beside or over it ---
   let inputShown;
@@ -85,10 +86,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function show(mode) {
     view.mode = mode;
     $('view-mode').value = mode;
-    const output = mode === 'output' && view.output;
+    const output = mode === 'output' && model.outputShown();
     body.dataset.view = output ? 'output' : 'input';
     if (!gpuPlayer) return;
-    if (output) view.output.local.showIn(gpuPlayer);
+    if (output) prepared.showIn(gpuPlayer);
     else gpuPlayer.clearOutput();
   }
 
@@ -98,7 +99,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (!opened && view.input?.id === clip.id && (!gpuPlayer || gpuPlayer.inputName === clip.name)) return;
     if (!opened) {
       view.input = { id: clip.id, name: clip.name, clip };
-      view.output = null;
+      model.hideOutput();
       body.dataset.clip = clip.name;
       body.dataset.view = 'input';
     }
@@ -213,18 +214,14 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function clipGone(clip, next) {
     // A joint-mapping prompt about it closes; queued ones go on.
     for (const id of ['clip-mapping', 'share-mapping']) cancelMapping($(id), clip.id);
-    if (local.clip === clip) {
-      if (view.output?.local === local.output) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-    }
+    if (model.dropClip(clip.id)) freePrepared(false);
     if (view.input?.id === clip.id) {
       if (next) {
         showInput(next);
         show('input');
       } else {
         view.input = null;
-        view.output = null;
+        model.hideOutput();
         delete body.dataset.clip;
         show('input');
         gpuPlayer?.clearInput();
@@ -350,13 +347,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     for (const slot of pool.slots) slot?.filters.delete(id);
     // The page's own output of the replaced filter goes with it, so the
     // player never shows frames of a filter no longer listed.
-    if (local.filter?.id === id) {
-      const shown = view.output?.local === local.output;
-      if (shown) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-      if (shown) show(view.mode);
-    }
+    const dropped = model.dropFilter(id);
+    if (dropped) freePrepared(dropped === 'shown');
     filters.set(id, { id, attribute, bytes, label, ...meta, shareBytes: () => shapedBytes(filters.get(id)) });
     const select = $('filter');
     let option = [...select.options].find((o) => o.value === id);
@@ -395,12 +387,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   /** Takes filter `id` out of the menu (the demo's, making way). */
   function removeFilterEntry(id) {
-    if (local.filter?.id === id) {
-      if (view.output?.local === local.output) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-      show(view.mode);
-    }
+    if (model.dropFilter(id)) freePrepared(true);
     filters.delete(id);
     for (const slot of pool.slots) slot?.filters.delete(id);
     [...$('filter').options].find((o) => o.value === id)?.remove();
@@ -455,27 +442,33 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // prepared output from them (wasm.AlphaOutput, src/app/workspace/local.rs),
   // and each α or speed change computes the output here and hands it to
   // the player, with no Worker round trip: the next animation frame draws
-  // it. The frames equal the Worker's `apply` reply at the same α.
-  const local = { filter: null, clip: null, output: null };
+  // it. The frames equal the Worker's `apply` reply at the same α. Which
+  // pair `prepared` is, and whether it is on show, is the model's.
+  let prepared = null; // the prepared pair's wasm.AlphaOutput
 
-  /** The pair's AlphaOutput, asking the Worker only for a new pair. */
+  /** The model dropped the prepared output; `shown`: it leaves the player. */
+  function freePrepared(shown) {
+    if (shown) show(view.mode);
+    prepared?.free();
+    prepared = null;
+  }
+
+  /** The pair's AlphaOutput, asking the Worker only for a new pair; null
+   *  when its filter was listed again or its clip left meanwhile. */
   async function localOutput(req) {
-    if (local.output && local.filter === req.filter && local.clip === req.clip) return local.output;
+    const [f, c] = [req.filter.id, req.clip.id];
+    if (model.isPrepared(f, c)) return prepared;
+    model.preparing(f, c);
     await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
-    const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
+    const msg = await pool.request(0, MSG.prepare, { filterId: f, clipId: c });
     const output = new wasm.AlphaOutput(msg.parts, msg.values);
-    if (local.filter !== req.filter) showShaping(JSON.parse(output.defaultShaping));
-    // The old one goes, and leaves the player too: the new pair is shown
-    // next unless it was replaced or its clip removed meanwhile, and then
-    // a freed pair's output must not stay drawn with nothing behind it.
-    const old = local.output;
-    Object.assign(local, { filter: req.filter, clip: req.clip, output });
-    if (old && view.output?.local === old) {
-      view.output = null;
-      show(view.mode);
-    }
-    old?.free();
-    return output;
+    if (!model.preparedFilterIs(f)) showShaping(JSON.parse(output.defaultShaping));
+    const wasShown = model.outputShown();
+    const held = model.came(f, c);
+    freePrepared(wasShown);
+    if (held) prepared = output;
+    else output.free();
+    return prepared;
   }
 
   /** How close the applied filter comes to a real styled take of the
@@ -514,11 +507,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     line.dataset.position = String(msg.positionClosure);
   }
 
-  /** What `show` puts in the player; `frames` (a copy) for the tests. */
-  function outputView(output, req) {
+  /** The output on show as the tests read it; `frames`: a copy. */
+  function outputView() {
+    const output = prepared;
     return {
-      local: output,
-      skeletonJson: req.clip.summary.skeletonJson,
+      skeletonJson: clips.get(model.preparedClip())?.summary.skeletonJson,
       frameTimeSecs: output.frameTimeSecs,
       get frames() { return output.frames(); },
     };
@@ -531,7 +524,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // may have put another in the player meanwhile.
     showInput(req.clip);
     output.compute(req.alpha, req.speed, JSON.stringify(req.shaping));
-    view.output = outputView(output, req);
+    model.showOutput();
     show('output');
     body.dataset.outputAlpha = String(output.alpha);
     body.dataset.outputFrames = String(output.frameCount);
@@ -549,15 +542,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note('Apply needs a trained filter and a loaded clip.', 'app.nothing_to_apply');
       return null;
     }
-    if (apply.inFlight) {
-      apply.dirty = true;
-      return null;
-    }
-    apply.inFlight = true;
+    // One at a time: another asked for meanwhile runs after (finally).
+    if (!model.applyBegin()) return null;
     try {
       // A new pair needs a Worker round trip (seconds while that Worker
       // also trains): said meanwhile, replaced by the result's line.
-      if (!(local.output && local.filter === req.filter && local.clip === req.clip)) {
+      if (!model.isPrepared(req.filter.id, req.clip.id)) {
         // (No code: a code marks a failure, and tests wait on that.)
         note(`Preparing ${req.clip.name} for ${req.filter.attribute}…`);
       }
@@ -570,15 +560,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       clearClipNote(req.clip.row);
       // The slider may have moved while the parts came: its value now.
       const now = applyRequest();
-      const same = now && now.filter === req.filter && now.clip === req.clip;
       // This pair's output is not drawn once another pair is chosen. A
       // filter retrained for the same clip is applied next (in finally); a
       // clip picked meanwhile stays on show as the input and waits for
-      // Apply (or an α move), which set `dirty` themselves.
-      if (!same) {
-        if (now && now.clip === req.clip) apply.dirty = true;
-        return null;
-      }
+      // Apply (or an α move).
+      if (!model.settle(req.filter.id, req.clip.id, now?.filter.id, now?.clip.id)) return null;
       const shown = showAlpha(now, output);
       showClosure(now);
       return shown;
@@ -590,29 +576,25 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note(e.message, e.code ?? '');
       return null;
     } finally {
-      apply.inFlight = false;
-      if (apply.dirty) {
-        apply.dirty = false;
-        applyNow();
-      }
+      if (model.applyEnd()) applyNow();
     }
   }
 
   /** An α or speed change: at once on this thread when the pair on show
    *  is prepared, else through applyNow. */
   function moveAlpha() {
-    if (!view.output) {
+    if (!model.outputShown()) {
       // Said, not silent: the slider sits under the preview, whatever shows.
       note('α and speed act on a filtered clip: choose a filter and a clip, then Apply.', 'app.alpha_no_output');
       return;
     }
     const req = applyRequest();
-    if (!req || apply.inFlight || !(local.output && local.filter === req.filter && local.clip === req.clip)) {
+    if (!req || model.applyInFlight() || !model.isPrepared(req.filter.id, req.clip.id)) {
       applyNow();
       return;
     }
     try {
-      showAlpha(req, local.output);
+      showAlpha(req, prepared);
     } catch (e) {
       note(e.message, e.code ?? '');
     }
@@ -823,7 +805,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // The player now holds the grid's clips: what this app had on show is
     // no longer there (α and show start again from the app's own Apply).
     view.input = null;
-    view.output = null;
+    model.hideOutput();
     view.mode = 'output';
     body.dataset.view = 'output';
     $('view-mode').value = 'output';
