@@ -14,6 +14,7 @@ pub mod dataset;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod filter_menu;
 pub mod page_model;
 pub mod paper;
 pub mod protocol;

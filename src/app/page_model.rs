@@ -2,12 +2,13 @@
 //! training jobs run over it (the job and run ids, each job's state, the
 //! set and settings it trains, whether Train queues a set again, which
 //! Worker slot a run goes to, and what a job's row says when a run ends),
-//! and the α path's bookkeeping ([`AlphaPath`]).
+//! the filter menu ([`FilterMenu`]) and the α path's bookkeeping
+//! ([`AlphaPath`]).
 //!
 //! The page's JS draws the rows, reads the settings fields, measures time
 //! and posts the Worker messages; every decision is here, in code the
-//! native tests run. Pure Rust over `app::clip_list`, `app::alpha_path`
-//! and the protocol's types: no clock (the page passes the seconds it
+//! native tests run. Pure Rust over `app::clip_list`, `app::filter_menu`,
+//! `app::alpha_path` and the protocol's types: no clock (the page passes the seconds it
 //! measured), no Worker.
 //!
 //! A job is one set trained again and again: Retrain starts a new run of
@@ -16,6 +17,7 @@
 
 use crate::app::alpha_path::AlphaPath;
 use crate::app::clip_list::{set_key, ClipList};
+use crate::app::filter_menu::FilterMenu;
 use crate::app::protocol::{TrainClipSpec, TrainParams};
 use crate::filter::roles::Role;
 use serde::Serialize;
@@ -100,6 +102,7 @@ pub struct TrainPlan {
 #[derive(Clone, Debug, Default)]
 pub struct PageModel {
     pub clips: ClipList,
+    pub filters: FilterMenu,
     pub alpha: AlphaPath,
     jobs: Vec<Job>,
     next_job: u32,

@@ -1,6 +1,7 @@
 //! The door to [`crate::app::page_model::PageModel`]: the page's model
 //! (the clip list's roles, training sets and apply menu; the training jobs
-//! and their runs; the α path's prepared pair). Everything crosses as
+//! and their runs; the filter menu; the α path's prepared pair).
+//! Everything crosses as
 //! JSON text (the page parses it) or plain values:
 //! roles as the Worker's summaries write them (`{role, attribute?}`).
 //! (serde-wasm-bindgen values were measured 22 kB gzip larger: a second
@@ -8,8 +9,10 @@
 
 use super::{js_error, json_error};
 use crate::app::alpha_path::Dropped;
+use crate::app::filter_menu::ChosenClip;
 use crate::app::page_model;
 use crate::app::protocol::{TrainClipSpec, TrainParams};
+use crate::codec::page::filter_file_expected_joints;
 use crate::filter::roles::Role;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -193,6 +196,39 @@ impl PageModel {
     /// filterId, label}]`.
     pub fn jobs(&self) -> Result<String, JsValue> {
         to_json(&self.model.jobs())
+    }
+
+    // --- the filter menu (app::filter_menu) ---
+
+    /// Lists filter `id` under `label`, with the joints its file
+    /// (`fileName`, `bytes`) expects; a file that gives none fits any clip.
+    #[wasm_bindgen(js_name = listFilter)]
+    pub fn list_filter(&mut self, id: &str, label: &str, file_name: &str, bytes: &[u8]) {
+        let expected = filter_file_expected_joints(file_name, bytes).unwrap_or_default();
+        self.model.filters.list(id, label, expected);
+    }
+
+    #[wasm_bindgen(js_name = removeFilter)]
+    pub fn remove_filter(&mut self, id: &str) {
+        self.model.filters.remove(id);
+    }
+
+    /// `{options: [{filterId, label, fits}], selected}` for the loaded
+    /// clip `clipName` with joint names `joints` (JSON text; undefined:
+    /// no clip chosen) and `current` selected now.
+    #[wasm_bindgen(js_name = filterMenu)]
+    pub fn filter_menu(
+        &self,
+        clip_name: Option<String>,
+        joints: Option<String>,
+        current: Option<String>,
+    ) -> Result<String, JsValue> {
+        let joints: Option<Vec<String>> = joints.map(|j| parsed("joint names", &j)).transpose()?;
+        let clip = clip_name
+            .as_deref()
+            .zip(joints.as_deref())
+            .map(|(name, joints)| ChosenClip { name, joints });
+        to_json(&self.model.filters.menu(clip, current.as_deref()))
     }
 
     // --- the α path (app::alpha_path): ids of the filter and clip ---

@@ -252,7 +252,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function chooseClip(clipId) {
     $('apply-clip').value = clipId;
     model.choose();
-    markFilterFit();
+    showFilters();
   }
 
   function refreshSelects() {
@@ -265,7 +265,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       return option;
     }));
     if (menu.selected) select.value = menu.selected;
-    markFilterFit();
+    showFilters();
   }
 
   // --- training: the jobs and their runs are the model's (src/app/page_model.rs) ---
@@ -350,48 +350,36 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const dropped = model.dropFilter(id);
     if (dropped) freePrepared(dropped === 'shown');
     filters.set(id, { id, attribute, bytes, label, ...meta, shareBytes: () => shapedBytes(filters.get(id)) });
-    const select = $('filter');
-    let option = [...select.options].find((o) => o.value === id);
-    if (!option) {
-      option = document.createElement('option');
-      option.value = id;
-      select.append(option);
-    }
-    option.textContent = label;
-    select.value = id;
-    body.dataset.filters = String(filters.size);
-    markFilterFit();
+    model.listFilter(id, label, `${attribute}.filter.json`, new Uint8Array(bytes));
+    showFilters(id);
     return filters.get(id);
   }
 
-  /** Marks each listed filter the chosen clip's skeleton does not fit
-   *  ("needs Map joints…"): offered, but not as if it would just apply. */
-  function markFilterFit() {
+  /** The filter menu as the model has it (src/app/filter_menu.rs), with
+   *  `selected` selected: a filter the chosen clip's skeleton does not fit
+   *  says "needs Map joints…" (offered, but not as if it would just apply). */
+  function showFilters(selected = $('filter').value) {
     const clip = clips.get($('apply-clip').value);
-    const names = clip?.summary ? new Set(jointNames(clip)) : null;
-    for (const option of $('filter').options) {
-      const f = filters.get(option.value);
-      if (!f) continue;
-      if (!f.expectedJoints) {
-        try {
-          f.expectedJoints = wasm.filterExpectedJoints(`${f.attribute}.filter.json`, new Uint8Array(f.bytes));
-        } catch {
-          f.expectedJoints = [];
-        }
-      }
-      const fits = !names || f.expectedJoints.every((j) => names.has(j));
-      option.textContent = fits ? f.label : `${f.label}: needs Map joints… for ${clip.name}`;
+    const loaded = clip?.summary ? clip : null;
+    const menu = JSON.parse(model.filterMenu(loaded?.name, loaded ? JSON.stringify(jointNames(loaded)) : undefined, selected || undefined));
+    $('filter').replaceChildren(...menu.options.map(({ filterId, label, fits }) => {
+      const option = document.createElement('option');
+      option.value = filterId;
+      option.textContent = label;
       option.dataset.fits = String(fits);
-    }
+      return option;
+    }));
+    if (menu.selected) $('filter').value = menu.selected;
+    body.dataset.filters = String(menu.options.length);
   }
 
   /** Takes filter `id` out of the menu (the demo's, making way). */
   function removeFilterEntry(id) {
     if (model.dropFilter(id)) freePrepared(true);
     filters.delete(id);
+    model.removeFilter(id);
     for (const slot of pool.slots) slot?.filters.delete(id);
-    [...$('filter').options].find((o) => o.value === id)?.remove();
-    body.dataset.filters = String(filters.size);
+    showFilters();
   }
 
   // --- apply, live α ---
@@ -703,7 +691,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // Picking a clip shows it at once (its output comes with Apply).
   $('apply-clip').addEventListener('change', () => {
     model.choose();
-    markFilterFit();
+    showFilters();
     const clip = clips.get($('apply-clip').value);
     if (clip?.summary) {
       showInput(clip);
