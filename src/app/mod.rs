@@ -6,6 +6,7 @@
 //! The top of the core: it may use every layer below; only `web` and
 //! `bin` (the doors) use it.
 
+pub mod alpha_path;
 pub mod bench;
 pub mod bench_suite;
 pub mod clip_list;
@@ -13,6 +14,8 @@ pub mod dataset;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod filter_menu;
+pub mod page_model;
 pub mod paper;
 pub mod protocol;
 pub mod workspace;

@@ -56,16 +56,16 @@ export function firstDemo(params) {
 
 export function startApp({ pool, player, params, setStatus, wasm }) {
   const body = document.body;
-  // Roles, training sets and the apply menu are decided in Rust
-  // (src/app/clip_list.rs); `clips` keeps each clip's row, bytes and
-  // frames, and reads its role from the list.
-  const list = new wasm.ClipList();
+  // Roles, training sets, the apply menu and the training jobs are
+  // decided in Rust (src/app/page_model.rs); `clips` keeps each clip's
+  // row, bytes and frames, and reads its role from the model.
+  const model = new wasm.PageModel();
   const clips = new Map(); // id -> {id, name, source, row, summary, frames, role (from the list)}
   const filters = new Map(); // id -> {id, attribute, bytes, params?, specs?}
-  const jobs = new Map(); // jobId -> {attribute, specs, row}
-  let nextJob = 1;
-  const view = { mode: 'input', input: null, output: null };
-  const apply = { inFlight: false, dirty: false };
+  const jobRows = new Map(); // jobId -> its row
+  // The output on show is the model's (src/app/alpha_path.rs); `output`
+  // here is what the tests read of it.
+  const view = { mode: 'input', input: null, get output() { return model.outputShown() ? outputView() : null; } };
 
   // --- the player shows the input, and the filtered output beside or over it ---
   let inputShown;
@@ -86,10 +86,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function show(mode) {
     view.mode = mode;
     $('view-mode').value = mode;
-    const output = mode === 'output' && view.output;
+    const output = mode === 'output' && model.outputShown();
     body.dataset.view = output ? 'output' : 'input';
     if (!gpuPlayer) return;
-    if (output) view.output.local.showIn(gpuPlayer);
+    if (output) prepared.showIn(gpuPlayer);
     else gpuPlayer.clearOutput();
   }
 
@@ -99,7 +99,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (!opened && view.input?.id === clip.id && (!gpuPlayer || gpuPlayer.inputName === clip.name)) return;
     if (!opened) {
       view.input = { id: clip.id, name: clip.name, clip };
-      view.output = null;
+      model.hideOutput();
       body.dataset.clip = clip.name;
       body.dataset.view = 'input';
     }
@@ -117,12 +117,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
 
   // --- clips ---
   function addClip(name, source, role) {
-    const id = list.add(name, source.kind === 'demo', role ? JSON.stringify(role) : undefined);
-    const clip = { id, name, source, summary: null, frames: null, get role() { return JSON.parse(list.role(id) ?? 'null') ?? undefined; } };
+    const id = model.add(name, source.kind === 'demo', role ? JSON.stringify(role) : undefined);
+    const clip = { id, name, source, summary: null, frames: null, get role() { return JSON.parse(model.role(id) ?? 'null') ?? undefined; } };
     clip.row = addClipRow($('clip-rows'), clip, (clipId, r) => {
-      list.setRole(clipId, JSON.stringify(r));
+      model.setRole(clipId, JSON.stringify(r));
       refreshSelects();
-    }, (clipId) => removal.removeClip(clipId), (clipId, content) => list.setContent(clipId, content));
+    }, (clipId) => removal.removeClip(clipId), (clipId, content) => model.setContent(clipId, content));
     clips.set(id, clip);
     removal.listChanged();
     const loaded = pool.ensureClip(0, clip).then((msg) => {
@@ -130,7 +130,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       if (clip.removed) return null;
       clip.summary = msg.summary;
       clip.frames = msg.frames;
-      const [own, ...others] = JSON.parse(list.loaded(id, JSON.stringify(msg.summary.role), msg.summary.guess?.content ?? undefined));
+      const [own, ...others] = JSON.parse(model.loaded(id, JSON.stringify(msg.summary.role), msg.summary.guess?.content ?? undefined));
       showSummary(clip.row, msg.summary, own.role);
       showRoles(others);
       refreshSelects();
@@ -181,11 +181,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const shown = demoSet.clips.filter((c) => c && clips.get(c.id) === c);
     if (!shown.length && !demoSet.filter) return;
     demoSet.retired = true;
-    if (demoSet.jobId && jobs.get(demoSet.jobId)?.row.dataset.state === 'running') pool.cancel(`${demoSet.jobId}.1`);
+    const run = demoSet.jobId && model.runningRun(demoSet.jobId);
+    if (run) pool.cancel(run);
     if (demoSet.filter && filters.has(demoSet.filter.id)) removeFilterEntry(demoSet.filter.id);
     if (demoSet.jobId) {
-      jobs.get(demoSet.jobId)?.row.remove();
-      jobs.delete(demoSet.jobId);
+      jobRows.get(demoSet.jobId)?.remove();
+      jobRows.delete(demoSet.jobId);
+      model.removeJob(demoSet.jobId);
     }
     await removal.retire(shown);
     demoAgain.hidden = false;
@@ -212,18 +214,14 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   function clipGone(clip, next) {
     // A joint-mapping prompt about it closes; queued ones go on.
     for (const id of ['clip-mapping', 'share-mapping']) cancelMapping($(id), clip.id);
-    if (local.clip === clip) {
-      if (view.output?.local === local.output) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-    }
+    if (model.dropClip(clip.id)) freePrepared(false);
     if (view.input?.id === clip.id) {
       if (next) {
         showInput(next);
         show('input');
       } else {
         view.input = null;
-        view.output = null;
+        model.hideOutput();
         delete body.dataset.clip;
         show('input');
         gpuPlayer?.clearInput();
@@ -231,7 +229,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
     // The apply list's pick follows the preview to the clip shown instead.
     const picked = $('apply-clip').value === clip.id;
-    showRoles(JSON.parse(list.remove(clip.id, picked)));
+    showRoles(JSON.parse(model.remove(clip.id, picked)));
     refreshSelects();
     if (picked && next && view.input?.id === next.id) chooseClip(next.id);
     countLoaded();
@@ -253,13 +251,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   /** Puts `clipId` in the apply select as the user's choice. */
   function chooseClip(clipId) {
     $('apply-clip').value = clipId;
-    list.choose();
-    markFilterFit();
+    model.choose();
+    showFilters();
   }
 
   function refreshSelects() {
     const select = $('apply-clip');
-    const menu = JSON.parse(list.applyMenu(select.value || undefined));
+    const menu = JSON.parse(model.applyMenu(select.value || undefined));
     select.replaceChildren(...menu.options.map(({ clipId, label }) => {
       const option = document.createElement('option');
       option.value = clipId;
@@ -267,19 +265,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       return option;
     }));
     if (menu.selected) select.value = menu.selected;
-    markFilterFit();
+    showFilters();
   }
 
-  // --- training ---
-  /** The list's training sets with each spec's clip record. */
-  function trainingSets() {
-    return JSON.parse(list.trainingSets()).map(({ attribute, clips: specs, key }) => ({
-      attribute,
-      key,
-      specs: specs.map((s) => ({ clip: clips.get(s.clipId), role: s.role, attribute: s.attribute, ...(s.content ? { content: s.content } : {}) })),
-    }));
-  }
-
+  // --- training: the jobs and their runs are the model's (src/app/page_model.rs) ---
   function trainParams() {
     const params = { preset: $('preset').value };
     // Empty: the preset's GP optimiser cycles; a number caps them (quick runs).
@@ -288,96 +277,68 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return params;
   }
 
+  /** A job's clip as the pool sends it: the listed clip, or (removed
+   *  since) a stand-in the pool refuses with the clip's name. */
+  const clipOf = (spec) => clips.get(spec.clipId) ?? { id: spec.clipId, name: spec.name, removed: true };
+
+  /** Train: a job for each of the list's sets that is not training or
+   *  trained with these settings; returns [{jobId, done}]. */
   function startTraining() {
-    const sets = trainingSets();
-    if (!sets.length) {
-      note('Training needs neutral clips and styled clips (set their roles in the list).', 'app.no_training_set');
-      return [];
-    }
-    // Train pressed again while a set still trains with the same settings
-    // would only queue the same work twice: that set is left to its
-    // running job (new preset or cycles train anew).
-    const key = (setKey, params) => `${setKey}|${JSON.stringify(params)}`;
-    const running = new Set([...jobs.values()].filter((j) => j.row.dataset.state === 'running').map((j) => key(j.setKey, j.runParams)));
-    const params = trainParams();
-    // Train again on unchanged clips, roles and settings gives the same
-    // filter: its row and filter are kept, not twinned (Retrain in the
-    // job's row trains it anew on purpose).
-    const trained = new Map([...jobs.entries()].filter(([, j]) => j.row.dataset.state === 'done').map(([id, j]) => [key(j.setKey, j.runParams), id]));
-    const fresh = sets.filter((set) => !running.has(key(set.key, params)) && !trained.has(key(set.key, params)));
-    const same = sets.filter((set) => trained.has(key(set.key, params)));
-    if (same.length) {
-      const id = trained.get(key(same[0].key, params));
-      if (filters.has(`f-${id}`)) $('filter').value = `f-${id}`;
-      note(`Already trained: ${same.map((s) => s.attribute).join(', ')} on these clips with these settings (its filter is listed; Retrain in its row trains it anew).`, 'app.already_trained');
-    } else if (fresh.length < sets.length) {
-      const busy = sets.filter((s) => !fresh.includes(s)).map((s) => s.attribute).join(', ');
-      note(`Already training: ${busy} (cancel it or wait to retrain).`, 'app.already_training');
-    }
-    return fresh.map(({ attribute, specs, key }) => newJob(attribute, specs, null, key));
+    const plan = JSON.parse(model.train(JSON.stringify(trainParams())));
+    if (plan.selectFilter && filters.has(plan.selectFilter)) $('filter').value = plan.selectFilter;
+    if (plan.note) note(plan.note.text, plan.note.code);
+    return plan.jobs.map(newJob);
   }
 
-  /** A job row for `specs`; `params` fixes its training parameters (a
-   *  recipe's), else each run reads the preset and cycles fields. `setKey`:
-   *  the list's key of the set (Train has it); a recipe's job is keyed the
-   *  same way, so Train then sees the same clips as trained. */
-  function newJob(attribute, specs, params = null, setKey = keyOf(attribute, specs)) {
-    const jobId = `j${nextJob++}`;
-    jobs.set(jobId, { attribute, specs, params, setKey, row: addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }) });
-    runJob(jobId);
-    return jobId;
+  /** The job's row and first run; `done` resolves with its filter or null. */
+  function newJob(jobId) {
+    const { attribute } = JSON.parse(model.jobs()).find((j) => j.id === jobId);
+    jobRows.set(jobId, addJobRow($('jobs'), jobId, attribute, { pool, onRetrain: () => runJob(jobId) }));
+    return { jobId, done: runJob(jobId) };
   }
 
-  function keyOf(attribute, specs) {
-    const clipsJson = JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null })));
-    return wasm.trainingSetKey(attribute, clipsJson);
-  }
-
-  /** Trains one job with fixed params; resolves with its filter or null. */
+  /** Trains one job with fixed params (a recipe's, `specs` [{clip, role,
+   *  attribute?, content?}]); resolves with its filter or null. */
   function trainJob(attribute, specs, params) {
-    return jobs.get(newJob(attribute, specs, params)).done;
+    const clipsJson = JSON.stringify(specs.map((s) => ({ clipId: s.clip.id, role: s.role, ...(s.role === 'styled' ? { attribute: s.attribute } : {}), content: s.content ?? null })));
+    return newJob(model.addJob(attribute, clipsJson, JSON.stringify(params))).done;
   }
 
-  /** Runs (or reruns) a job under a fresh run id, so a late message from a
-   *  cancelled run cannot touch the new one. */
+  /** Shows what the model says of a job in its row. */
+  function showJobState(row, job) {
+    Object.assign(row.dataset, { runs: String(job.runs), runId: job.runId, state: job.state, slot: String(job.slot) });
+    row.querySelector('.job-text').textContent = job.text;
+  }
+
+  /** Runs (or reruns) a job; resolves with its filter or null. */
   function runJob(jobId) {
-    const job = jobs.get(jobId);
-    const runId = `${jobId}.${Number(job.row.dataset.runs ?? 0) + 1}`;
-    job.row.dataset.runs = runId.split('.')[1];
-    job.row.dataset.runId = runId;
-    job.row.dataset.state = 'running';
-    job.row.querySelector('progress').value = 0;
-    job.row.querySelector('.job-text').textContent = 'starting…';
+    const row = jobRows.get(jobId);
+    const job = JSON.parse(model.startRun(jobId, JSON.stringify(trainParams()), Int32Array.from(pool.slotLoads())) ?? 'null');
+    if (!job) return Promise.resolve(null);
+    showJobState(row, job);
+    row.querySelector('progress').value = 0;
     const startedMs = performance.now();
-    const params = job.params ?? trainParams();
-    job.runParams = params;
-    const done = pool.train(runId, job.specs, params, (p) => {
-      if (job.row.dataset.runId === runId) showProgress(job.row, p);
+    const specs = job.specs.map((s) => ({ ...s, clip: clipOf(s) }));
+    const done = pool.train(job.runId, job.slot, specs, job.runParams, (p) => {
+      if (model.isCurrent(job.runId)) showProgress(row, p);
     });
-    job.row.dataset.slot = String(pool.jobSlot(runId) ?? '');
-    const result = done.then((msg) => {
-      if (job.row.dataset.runId !== runId) return null;
-      showProgress(job.row, msg.progress);
+    return done.then((msg) => {
       const secs = (performance.now() - startedMs) / 1000;
-      job.row.dataset.state = 'done';
-      job.row.dataset.trainSecs = secs.toFixed(3);
-      job.row.querySelector('.job-text').textContent = `trained in ${secs.toFixed(2)} s · step ratio ${msg.stepRatio.toFixed(3)}${msg.notes.length ? ` · ${msg.notes.join('; ')}` : ''}`;
-      const filter = addFilterEntry(`f-${jobId}`, msg.attribute, msg.bytes, `${msg.attribute} (${jobId})`, { params, specs: job.specs });
-      offerShare(job.row, wasm, filter, download);
+      const now = JSON.parse(model.trained(job.runId, secs, msg.stepRatio, JSON.stringify(msg.notes)) ?? 'null');
+      if (!now) return null;
+      showProgress(row, msg.progress);
+      showJobState(row, now);
+      row.dataset.trainSecs = secs.toFixed(3);
+      const filter = addFilterEntry(now.filterId, msg.attribute, msg.bytes, now.label, { params: now.runParams, specs });
+      offerShare(row, wasm, filter, download);
       return filter;
     }, (e) => {
-      if (job.row.dataset.runId !== runId) return null;
-      job.row.dataset.state = e.code === 'filter.cancelled' ? 'cancelled' : 'failed';
-      job.row.dataset.code = e.code ?? '';
-      // A retrain of a set one of whose clips was removed (pool.js refuses
-      // to send it again): Train trains the list as it is now.
-      const hint = e.code === 'app.clip_removed' ? '; Train trains on the list as it is now' : '';
-      job.row.querySelector('.job-text').textContent = e.code === 'filter.cancelled' ? 'cancelled' : `failed: ${e.message}${hint}`;
+      const now = JSON.parse(model.failed(job.runId, e.code ?? '', e.message) ?? 'null');
+      if (!now) return null;
+      showJobState(row, now);
+      row.dataset.code = e.code ?? '';
       return null;
     });
-    // The demo waits on the first run of its job.
-    job.done ??= result;
-    return result;
   }
 
   /** Lists a filter (trained, or opened from a share link) under `id`. */
@@ -386,61 +347,39 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     for (const slot of pool.slots) slot?.filters.delete(id);
     // The page's own output of the replaced filter goes with it, so the
     // player never shows frames of a filter no longer listed.
-    if (local.filter?.id === id) {
-      const shown = view.output?.local === local.output;
-      if (shown) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-      if (shown) show(view.mode);
-    }
+    const dropped = model.dropFilter(id);
+    if (dropped) freePrepared(dropped === 'shown');
     filters.set(id, { id, attribute, bytes, label, ...meta, shareBytes: () => shapedBytes(filters.get(id)) });
-    const select = $('filter');
-    let option = [...select.options].find((o) => o.value === id);
-    if (!option) {
-      option = document.createElement('option');
-      option.value = id;
-      select.append(option);
-    }
-    option.textContent = label;
-    select.value = id;
-    body.dataset.filters = String(filters.size);
-    markFilterFit();
+    model.listFilter(id, label, `${attribute}.filter.json`, new Uint8Array(bytes));
+    showFilters(id);
     return filters.get(id);
   }
 
-  /** Marks each listed filter the chosen clip's skeleton does not fit
-   *  ("needs Map joints…"): offered, but not as if it would just apply. */
-  function markFilterFit() {
+  /** The filter menu as the model has it (src/app/filter_menu.rs), with
+   *  `selected` selected: a filter the chosen clip's skeleton does not fit
+   *  says "needs Map joints…" (offered, but not as if it would just apply). */
+  function showFilters(selected = $('filter').value) {
     const clip = clips.get($('apply-clip').value);
-    const names = clip?.summary ? new Set(jointNames(clip)) : null;
-    for (const option of $('filter').options) {
-      const f = filters.get(option.value);
-      if (!f) continue;
-      if (!f.expectedJoints) {
-        try {
-          f.expectedJoints = wasm.filterExpectedJoints(`${f.attribute}.filter.json`, new Uint8Array(f.bytes));
-        } catch {
-          f.expectedJoints = [];
-        }
-      }
-      const fits = !names || f.expectedJoints.every((j) => names.has(j));
-      option.textContent = fits ? f.label : `${f.label}: needs Map joints… for ${clip.name}`;
+    const loaded = clip?.summary ? clip : null;
+    const menu = JSON.parse(model.filterMenu(loaded?.name, loaded ? JSON.stringify(jointNames(loaded)) : undefined, selected || undefined));
+    $('filter').replaceChildren(...menu.options.map(({ filterId, label, fits }) => {
+      const option = document.createElement('option');
+      option.value = filterId;
+      option.textContent = label;
       option.dataset.fits = String(fits);
-    }
+      return option;
+    }));
+    if (menu.selected) $('filter').value = menu.selected;
+    body.dataset.filters = String(menu.options.length);
   }
 
   /** Takes filter `id` out of the menu (the demo's, making way). */
   function removeFilterEntry(id) {
-    if (local.filter?.id === id) {
-      if (view.output?.local === local.output) view.output = null;
-      local.output?.free();
-      Object.assign(local, { filter: null, clip: null, output: null });
-      show(view.mode);
-    }
+    if (model.dropFilter(id)) freePrepared(true);
     filters.delete(id);
+    model.removeFilter(id);
     for (const slot of pool.slots) slot?.filters.delete(id);
-    [...$('filter').options].find((o) => o.value === id)?.remove();
-    body.dataset.filters = String(filters.size);
+    showFilters();
   }
 
   // --- apply, live α ---
@@ -491,27 +430,33 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // prepared output from them (wasm.AlphaOutput, src/app/workspace/local.rs),
   // and each α or speed change computes the output here and hands it to
   // the player, with no Worker round trip: the next animation frame draws
-  // it. The frames equal the Worker's `apply` reply at the same α.
-  const local = { filter: null, clip: null, output: null };
+  // it. The frames equal the Worker's `apply` reply at the same α. Which
+  // pair `prepared` is, and whether it is on show, is the model's.
+  let prepared = null; // the prepared pair's wasm.AlphaOutput
 
-  /** The pair's AlphaOutput, asking the Worker only for a new pair. */
+  /** The model dropped the prepared output; `shown`: it leaves the player. */
+  function freePrepared(shown) {
+    if (shown) show(view.mode);
+    prepared?.free();
+    prepared = null;
+  }
+
+  /** The pair's AlphaOutput, asking the Worker only for a new pair; null
+   *  when its filter was listed again or its clip left meanwhile. */
   async function localOutput(req) {
-    if (local.output && local.filter === req.filter && local.clip === req.clip) return local.output;
+    const [f, c] = [req.filter.id, req.clip.id];
+    if (model.isPrepared(f, c)) return prepared;
+    model.preparing(f, c);
     await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
-    const msg = await pool.request(0, MSG.prepare, { filterId: req.filter.id, clipId: req.clip.id });
+    const msg = await pool.request(0, MSG.prepare, { filterId: f, clipId: c });
     const output = new wasm.AlphaOutput(msg.parts, msg.values);
-    if (local.filter !== req.filter) showShaping(JSON.parse(output.defaultShaping));
-    // The old one goes, and leaves the player too: the new pair is shown
-    // next unless it was replaced or its clip removed meanwhile, and then
-    // a freed pair's output must not stay drawn with nothing behind it.
-    const old = local.output;
-    Object.assign(local, { filter: req.filter, clip: req.clip, output });
-    if (old && view.output?.local === old) {
-      view.output = null;
-      show(view.mode);
-    }
-    old?.free();
-    return output;
+    if (!model.preparedFilterIs(f)) showShaping(JSON.parse(output.defaultShaping));
+    const wasShown = model.outputShown();
+    const held = model.came(f, c);
+    freePrepared(wasShown);
+    if (held) prepared = output;
+    else output.free();
+    return prepared;
   }
 
   /** How close the applied filter comes to a real styled take of the
@@ -534,7 +479,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (msg.rotationClosure === null || msg.rotationClosure === undefined) return;
     const sign = (v) => `${v >= 0 ? '+' : ''}${v.toFixed(2)}`;
     const text = `closure on ${req.clip.name} at α ${msg.alpha.toFixed(2)}: rotation ${sign(msg.rotationClosure)}, position ${sign(msg.positionClosure)} (vs ${msg.styled.join(', ')}; 1 = the real take, 0 = no change)`;
-    const row = jobs.get(req.filter.id.replace(/^f-/, ''))?.row;
+    const row = jobRows.get(req.filter.id.replace(/^f-/, ''));
     if (!row) {
       note(text, '');
       return;
@@ -550,11 +495,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     line.dataset.position = String(msg.positionClosure);
   }
 
-  /** What `show` puts in the player; `frames` (a copy) for the tests. */
-  function outputView(output, req) {
+  /** The output on show as the tests read it; `frames`: a copy. */
+  function outputView() {
+    const output = prepared;
     return {
-      local: output,
-      skeletonJson: req.clip.summary.skeletonJson,
+      skeletonJson: clips.get(model.preparedClip())?.summary.skeletonJson,
       frameTimeSecs: output.frameTimeSecs,
       get frames() { return output.frames(); },
     };
@@ -567,7 +512,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // may have put another in the player meanwhile.
     showInput(req.clip);
     output.compute(req.alpha, req.speed, JSON.stringify(req.shaping));
-    view.output = outputView(output, req);
+    model.showOutput();
     show('output');
     body.dataset.outputAlpha = String(output.alpha);
     body.dataset.outputFrames = String(output.frameCount);
@@ -585,15 +530,12 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note('Apply needs a trained filter and a loaded clip.', 'app.nothing_to_apply');
       return null;
     }
-    if (apply.inFlight) {
-      apply.dirty = true;
-      return null;
-    }
-    apply.inFlight = true;
+    // One at a time: another asked for meanwhile runs after (finally).
+    if (!model.applyBegin()) return null;
     try {
       // A new pair needs a Worker round trip (seconds while that Worker
       // also trains): said meanwhile, replaced by the result's line.
-      if (!(local.output && local.filter === req.filter && local.clip === req.clip)) {
+      if (!model.isPrepared(req.filter.id, req.clip.id)) {
         // (No code: a code marks a failure, and tests wait on that.)
         note(`Preparing ${req.clip.name} for ${req.filter.attribute}…`);
       }
@@ -606,15 +548,11 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       clearClipNote(req.clip.row);
       // The slider may have moved while the parts came: its value now.
       const now = applyRequest();
-      const same = now && now.filter === req.filter && now.clip === req.clip;
       // This pair's output is not drawn once another pair is chosen. A
       // filter retrained for the same clip is applied next (in finally); a
       // clip picked meanwhile stays on show as the input and waits for
-      // Apply (or an α move), which set `dirty` themselves.
-      if (!same) {
-        if (now && now.clip === req.clip) apply.dirty = true;
-        return null;
-      }
+      // Apply (or an α move).
+      if (!model.settle(req.filter.id, req.clip.id, now?.filter.id, now?.clip.id)) return null;
       const shown = showAlpha(now, output);
       showClosure(now);
       return shown;
@@ -626,29 +564,25 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       note(e.message, e.code ?? '');
       return null;
     } finally {
-      apply.inFlight = false;
-      if (apply.dirty) {
-        apply.dirty = false;
-        applyNow();
-      }
+      if (model.applyEnd()) applyNow();
     }
   }
 
   /** An α or speed change: at once on this thread when the pair on show
    *  is prepared, else through applyNow. */
   function moveAlpha() {
-    if (!view.output) {
+    if (!model.outputShown()) {
       // Said, not silent: the slider sits under the preview, whatever shows.
       note('α and speed act on a filtered clip: choose a filter and a clip, then Apply.', 'app.alpha_no_output');
       return;
     }
     const req = applyRequest();
-    if (!req || apply.inFlight || !(local.output && local.filter === req.filter && local.clip === req.clip)) {
+    if (!req || model.applyInFlight() || !model.isPrepared(req.filter.id, req.clip.id)) {
       applyNow();
       return;
     }
     try {
-      showAlpha(req, local.output);
+      showAlpha(req, prepared);
     } catch (e) {
       note(e.message, e.code ?? '');
     }
@@ -756,8 +690,8 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   });
   // Picking a clip shows it at once (its output comes with Apply).
   $('apply-clip').addEventListener('change', () => {
-    list.choose();
-    markFilterFit();
+    model.choose();
+    showFilters();
     const clip = clips.get($('apply-clip').value);
     if (clip?.summary) {
       showInput(clip);
@@ -807,10 +741,10 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     if (demoSet.retired) return retireDemo();
     refreshSelects();
     chooseClip(first.name);
-    const [jobId] = startTraining();
-    if (!jobId) return;
-    demoSet.jobId = jobId;
-    const filter = await jobs.get(jobId).done;
+    const [job] = startTraining();
+    if (!job) return;
+    demoSet.jobId = job.jobId;
+    const filter = await job.done;
     if (filter) demoSet.filter = { ...filter, label: `${filter.attribute} (demo)` };
     if (demoSet.retired) return retireDemo();
     if (filter && clips.has(first.name)) {
@@ -859,7 +793,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     // The player now holds the grid's clips: what this app had on show is
     // no longer there (α and show start again from the app's own Apply).
     view.input = null;
-    view.output = null;
+    model.hideOutput();
     view.mode = 'output';
     body.dataset.view = 'output';
     $('view-mode').value = 'output';
@@ -883,5 +817,9 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     return applyTo(id, clip.id);
   }
 
-  return { pool, addFiles, clips, filters, jobs, view, startTraining, applyNow, show, gridShown, fromGrid, inputShown: inputPromise };
+  return {
+    pool, addFiles, clips, filters, view, startTraining, applyNow, show, gridShown, fromGrid, inputShown: inputPromise,
+    /** The model's jobs with each spec's clip (the tests read them). */
+    get jobs() { return new Map(JSON.parse(model.jobs()).map((j) => [j.id, { ...j, specs: j.specs.map((s) => ({ ...s, clip: clipOf(s) })) }])); },
+  };
 }
