@@ -15,8 +15,11 @@
 # Assumes scripts/setup.sh has run (serve.sh and test.sh run it first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-target_dir="${CARGO_TARGET_DIR:-target}"
-cargo build --release --lib --target wasm32-unknown-unknown
+# Its own target dir (web/ under the usual one): scripts/test.sh builds it
+# beside the native and wasm tests, and one target dir would make the two
+# cargo runs take turns on its lock.
+target_dir="${CARGO_TARGET_DIR:-target}/web"
+cargo build --release --lib --target wasm32-unknown-unknown --target-dir "$target_dir"
 wasm-bindgen --target web --out-dir pkg --no-typescript --remove-name-section \
   "$target_dir/wasm32-unknown-unknown/release/stylefilter.wasm"
 wasm=pkg/stylefilter_bg.wasm

@@ -5,10 +5,51 @@
 # rustup and apt; run as root or with sudo.
 #   scripts/setup.sh          for scripts/serve.sh
 #   scripts/setup.sh --test   for scripts/test.sh
+# scripts/test.sh splits it: `--test --no-bindgen` first, then
+# `--bindgen-only` (minutes of compiling) beside the native tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 for_tests=false
-[ "${1:-}" = --test ] && for_tests=true
+bindgen=true
+others=true
+for arg in "$@"; do
+  case "$arg" in
+    --test) for_tests=true ;;
+    --no-bindgen) bindgen=false ;;
+    --bindgen-only) others=false ;;
+    *) echo "setup: unknown option $arg" >&2; exit 2 ;;
+  esac
+done
+
+# The CLI must match the wasm-bindgen crate exactly; Cargo.lock is the truth.
+want_bindgen=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+
+# `--locked` first (reproducible); when the registry no longer holds a locked
+# dependency (wasm-bindgen-cli 0.2.130's webpki-roots 1.0.11 went), resolve
+# afresh rather than leave the machine without the tool. Never in the
+# project's target dir: a build there would wait on the lock of the tests
+# compiling beside it.
+install_crate() {
+  env -u CARGO_TARGET_DIR cargo install --locked "$@" \
+    || { echo "setup: --locked failed; resolving $1 afresh"; env -u CARGO_TARGET_DIR cargo install "$@"; }
+}
+
+install_bindgen() {
+  local have
+  have=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{print $2}')
+  if [ "$have" != "$want_bindgen" ]; then
+    echo "setup: wasm-bindgen-cli $want_bindgen (found '${have:-none}')"
+    # No default features: they add a TLS stack (rustls, ring) only for
+    # downloading a WebDriver, and the tests use the system's chromedriver.
+    install_crate wasm-bindgen-cli --version "$want_bindgen" --no-default-features
+  fi
+}
+
+if ! $others; then
+  install_bindgen
+  echo "setup: ok (wasm-bindgen $want_bindgen)"
+  exit 0
+fi
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
 
@@ -36,25 +77,10 @@ if $for_tests; then
   done
 fi
 
-# `--locked` first (reproducible); when the registry no longer holds a locked
-# dependency (wasm-bindgen-cli 0.2.130's webpki-roots 1.0.11 went), resolve
-# afresh rather than leave the machine without the tool.
-install_crate() {
-  cargo install --locked "$@" || { echo "setup: --locked failed; resolving $1 afresh"; cargo install "$@"; }
-}
-
-# The CLI must match the wasm-bindgen crate exactly; Cargo.lock is the truth.
-want_bindgen=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
-have_bindgen=$( (wasm-bindgen --version 2>/dev/null || true) | awk '{print $2}')
-if [ "$have_bindgen" != "$want_bindgen" ]; then
-  echo "setup: wasm-bindgen-cli $want_bindgen (found '${have_bindgen:-none}')"
-  # No default features: they add a TLS stack (rustls, ring) only for
-  # downloading a WebDriver, and the tests use the system's chromedriver.
-  install_crate wasm-bindgen-cli --version "$want_bindgen" --no-default-features
-fi
+$bindgen && install_bindgen
 
 # npm ci only when node_modules is missing or older than the lock file.
 if [ ! -f node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   npm ci --no-audit --no-fund
 fi
-echo "setup: ok (wasm-bindgen $want_bindgen, node $(node --version)$($for_tests && echo ", $(chromium --version 2>/dev/null | head -1)"))"
+echo "setup: ok ($($bindgen && echo "wasm-bindgen $want_bindgen, ")node $(node --version)$($for_tests && echo ", $(chromium --version 2>/dev/null | head -1)"))"

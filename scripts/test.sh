@@ -15,8 +15,8 @@ fi
 # Each step header shows the seconds the whole run has taken so far.
 step() { printf '\n== [%4ds] %s\n' "$SECONDS" "$*"; }
 
-step setup
-bash scripts/setup.sh --test
+step "setup (system packages, toolchain parts, npm)"
+bash scripts/setup.sh --test --no-bindgen
 
 step "cargo fmt --check"
 cargo fmt --check
@@ -48,12 +48,46 @@ lint_canary() {
 step "clippy canary (the lint settings below are live)"
 lint_canary
 
+# Two lanes share the two cores: compiling one crate at a time leaves a core
+# idle for long stretches (the release wasm's single codegen unit and LTO,
+# each test binary's link), so the web lane (wasm-bindgen-cli, then the
+# release wasm the browser suite loads) builds beside the test lane, in its
+# own target dirs (one dir would make the two take turns on its lock). Its
+# log is printed when it is waited for.
+marks=$(mktemp -d)
+web_log="$marks/web.log"
+(
+  step "[web lane] wasm-bindgen-cli"
+  bash scripts/setup.sh --bindgen-only
+  touch "$marks/bindgen"
+  step "[web lane] release wasm for the browser suite"
+  bash scripts/build-web.sh
+  step "[web lane] done"
+) > "$web_log" 2>&1 &
+web_pid=$!
+# On any exit the lane stops too, with the compilers it started.
+kill_tree() {
+  local child
+  for child in $(pgrep -P "$1" || true); do kill_tree "$child"; done
+  kill "$1" 2>/dev/null || true
+}
+trap 'kill_tree "$web_pid"; rm -rf "$marks"' EXIT
+# Waits for the web lane's mark $1 (or its end), failing when it failed.
+web_lane() {
+  while [ ! -e "$marks/$1" ] && kill -0 "$web_pid" 2>/dev/null; do sleep 2; done
+  if [ ! -e "$marks/$1" ] || [ "$1" = end ]; then
+    local status=0
+    wait "$web_pid" || status=$?
+    cat "$web_log"
+    if [ "$status" -ne 0 ]; then echo "test.sh: the web lane failed ($status)" >&2; exit "$status"; fi
+  fi
+}
+
 # Every native target (lib, its unit tests, the CLI, the suite, benches)
 # compiles once here, linted, in the test profile.
 step "cargo test (native, every target linted by clippy)"
-cargo_log=$(mktemp)
-e2e_log=$(mktemp)
-trap 'rm -f "$cargo_log" "$e2e_log"' EXIT
+cargo_log="$marks/cargo.log"
+e2e_log="$marks/e2e.log"
 lint cargo test --all-targets --no-run
 # Tests skip nothing silently: the ones marked #[ignore] are counted here,
 # and a test that needs ../shared fails under CI instead of skipping.
@@ -65,6 +99,7 @@ awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^passed/) p +
 # with the disallowed-methods list that keeps fs, threads and Instant out of
 # the core.
 step "wasm-bindgen-test (headless Chromium: page and dedicated worker; linted, disallowed methods)"
+web_lane bindgen
 lint env CLIPPY_CONF_DIR=scripts/clippy_wasm cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
 
 # Plain builds: they prove the targets compile and link against the current
@@ -74,8 +109,8 @@ step "build the fuzz targets (BVH parser, link decoder)"
 lint bash scripts/fuzz-bvh.sh build
 lint bash scripts/fuzz-codec.sh build
 
-step "build the release wasm for the browser suite"
-bash scripts/build-web.sh
+step "wait for the web lane (release wasm)"
+web_lane end
 
 step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
 log=$e2e_log

@@ -8,7 +8,8 @@
 //
 //   node scripts/wasm-breakdown.mjs [file.wasm] [--depth N] [--top N] [--grep TEXT]
 //
-// Default file: $CARGO_TARGET_DIR (or target)/wasm32-unknown-unknown/release/stylefilter.wasm.
+// Default file: $CARGO_TARGET_DIR (or target)/web/wasm32-unknown-unknown/release/stylefilter.wasm
+// (where scripts/build-web.sh builds it).
 // --depth 2 groups `naga::front::wgsl::…` as `naga::front`; --grep lists the
 // biggest functions whose name contains TEXT; --top sets how many rows print.
 import { readFileSync } from 'node:fs';
@@ -21,7 +22,7 @@ const depth = Number(option('--depth', '1'));
 const top = Number(option('--top', '40'));
 const grep = option('--grep', null);
 const file = args[0] ??
-  `${process.env.CARGO_TARGET_DIR ?? 'target'}/wasm32-unknown-unknown/release/stylefilter.wasm`;
+  `${process.env.CARGO_TARGET_DIR ?? 'target'}/web/wasm32-unknown-unknown/release/stylefilter.wasm`;
 const bytes = readFileSync(file);
 
 let pos = 0;

@@ -1,4 +1,4 @@
-//! The page's model (issue 18): the clip list ([`ClipList`]), the
+//! The page's model: the clip list ([`ClipList`]), the
 //! training jobs run over it (the job and run ids, each job's state, the
 //! set and settings it trains, whether Train queues a set again, which
 //! Worker slot a run goes to, and what a job's row says when a run ends),

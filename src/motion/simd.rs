@@ -15,7 +15,7 @@
 /// supports AVX2, and the `portable:` expression otherwise (always on
 /// other targets). Both expressions see the arguments by name.
 ///
-/// ```ignore
+/// ```text
 /// avx2_dispatch! {
 ///     /// Docs of the function.
 ///     pub(crate) fn solve(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {

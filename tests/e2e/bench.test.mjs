@@ -8,9 +8,8 @@ import assert from 'node:assert/strict';
 import { access } from 'node:fs/promises';
 import { execFile } from 'node:child_process';
 import { promisify } from 'node:util';
-import { join } from 'node:path';
-import { openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
-import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
+import { NATIVE_BIN, openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
+import { DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
 // CI default: each workload timed as three separate calls on both sides,
@@ -23,15 +22,11 @@ const COLD = process.env.BENCH_COLD !== '0';
 const CALLS = Math.max(1, Math.floor(Number(process.env.BENCH_CALLS ?? 3)) || 3);
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
-// The native side: STYLEFILTER_BIN, else the CLI that `cargo test` built
-// (<CARGO_TARGET_DIR or target>/debug/stylefilter, the test profile:
-// opt-level 1, dependencies 2). That proves both sides run the same
-// workloads without a release build of its own in the test run; its ratios
-// are not release ratios. scripts/bench-web.sh builds the release CLI and
-// the release wasm and runs this file with STYLEFILTER_BIN set: those are
-// the figures to quote.
-const targetDir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
-const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(targetDir, 'debug', 'stylefilter');
+// The native side is the harness's NATIVE_BIN: in scripts/test.sh the
+// test-profile CLI `cargo test` built, which proves both sides run the same
+// workloads; its ratios are not release ratios. scripts/bench-web.sh
+// builds the release CLI and the release wasm and runs this file with
+// STYLEFILTER_BIN set: those are the figures to quote.
 const NATIVE_LABEL = process.env.STYLEFILTER_BIN ? `native CLI ${process.env.STYLEFILTER_BIN}` : 'native test-profile CLI (not release ratios: scripts/bench-web.sh gives those)';
 
 const skip = skipWithoutShared('the bench comparison', DATASET_DIR);

@@ -73,6 +73,16 @@ const WEBGPU_FLAGS = [
 
 export const BACKENDS = ['webgl2', 'webgpu'];
 
+/**
+ * The native CLI the suite runs (bench ratios, collect, evaluate):
+ * STYLEFILTER_BIN, else the one `cargo test` built just before this suite
+ * in scripts/test.sh (<CARGO_TARGET_DIR or target>/debug/stylefilter, the
+ * test profile). Never a release binary found lying in the target dir: a
+ * warm cache can hold one from an older tree.
+ */
+export const NATIVE_BIN = process.env.STYLEFILTER_BIN
+  ?? join(process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target'), 'debug', 'stylefilter');
+
 /** A persistent context on a fresh profile; close() also deletes it. */
 export async function launch(backend) {
   const profiles = join(REPO_ROOT, 'tests', 'e2e', '.profiles');

@@ -8,17 +8,14 @@ import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
-import { checkSkeletonPixels, countColors, decodePng, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
+import { DATASET_DIR } from '../../scripts/serve.mjs';
+import { checkSkeletonPixels, countColors, decodePng, NATIVE_BIN, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // The run is the paper's method in full (six filters, 36 cells). Measured
 // on this 2-core machine while five other builds ran (load average 15-20):
 // 91 s to 204 s; the timeout leaves room for such a loaded machine.
 const RUN_TIMEOUT_MS = 420_000;
 
-// The release CLI (scripts/test.sh builds it before this suite), as in
-// bench.test.mjs: STYLEFILTER_BIN, else <CARGO_TARGET_DIR or target>/release.
-const NATIVE_BIN = process.env.STYLEFILTER_BIN ?? join(process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target'), 'release', 'stylefilter');
 
 describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper grid run', DATASET_DIR) }, () => {
   const live = useServedBrowser('webgl2');
