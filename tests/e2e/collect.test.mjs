@@ -111,8 +111,7 @@ describe('stylefilter collect', () => {
   test('a closed study turns a new participant away before consent', async () => {
     await collector.stop();
     const { execFileSync } = await import('node:child_process');
-    const { collectorBin } = await import('../../scripts/collect-load.mjs');
-    execFileSync(collectorBin(), ['collect', 'close', '--db', join(dir, 'answers.sqlite'), '--study', 'e2e-collect']);
+    execFileSync(NATIVE_BIN, ['collect', 'close', '--db', join(dir, 'answers.sqlite'), '--study', 'e2e-collect']);
     collector = await start();
     const { page } = await openPage(browser.context, collector.links[0].replace('#', '?backend=webgl2&PROLIFIC_PID=latecomer#'));
     await page.waitForFunction(() => document.body.dataset.phase === 'refused');
