@@ -57,6 +57,10 @@ apt_missing=()
 if $for_tests; then
   command -v chromium >/dev/null 2>&1 || apt_missing+=(chromium)
   command -v chromedriver >/dev/null 2>&1 || apt_missing+=(chromium-driver)
+  # The CLI's answer store links the system SQLite (compiling the bundled
+  # amalgamation was the slowest build step of a cold test run: 54 s).
+  [ -e /usr/include/sqlite3.h ] || apt_missing+=(libsqlite3-dev)
+  command -v pkg-config >/dev/null 2>&1 || apt_missing+=(pkg-config)
 fi
 command -v node >/dev/null 2>&1 || apt_missing+=(nodejs)
 command -v npm >/dev/null 2>&1 || apt_missing+=(npm)

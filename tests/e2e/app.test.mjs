@@ -6,10 +6,10 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { BACKENDS, checkSkeletonPixels, countColors, decodePng, openPage, outputMask, outputPixels, skipWithoutShared, stylefilterMarks, useServedBrowser } from './harness.mjs';
+import { BACKENDS, checkSkeletonPixels, countColors, decodePng, nativeBin, openPage, outputMask, outputPixels, skipWithoutShared, stylefilterMarks, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR, REPO_ROOT } from '../../scripts/serve.mjs';
 
 const SHARED = join(REPO_ROOT, '..', 'shared');
@@ -25,14 +25,6 @@ const BROKEN = { name: 'broken.bvh', text: 'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 
 const QUERY = '&nodemo=1&gpCycles=15';
 const TOLERANCE = 1e-6;
 const MIN_OUTPUT_PIXELS = 150;
-
-/** The CLI binary `cargo test` / `cargo build` leaves in the target dir. */
-function cliBinary() {
-  const dir = process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target');
-  const bin = join(dir, 'debug', 'stylefilter');
-  if (!existsSync(bin)) execFileSync('cargo', ['build', '--bin', 'stylefilter'], { cwd: REPO_ROOT, stdio: 'inherit' });
-  return bin;
-}
 
 /** Every number in a BVH file, in order, with the non-numeric text. */
 function bvhNumbers(text) {
@@ -323,7 +315,7 @@ for (const backend of APP_BACKENDS) {
       await bvhDownload.saveAs(browserPath);
 
       const cliPath = join(tmp, `${backend}.cli.bvh`);
-      execFileSync(cliBinary(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime']);
+      execFileSync(nativeBin(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime']);
       const fromBrowser = bvhNumbers(readFileSync(browserPath, 'utf8'));
       const fromCli = bvhNumbers(readFileSync(cliPath, 'utf8'));
       assert.deepEqual(fromBrowser.words, fromCli.words, 'same hierarchy and layout');
@@ -393,7 +385,7 @@ for (const backend of APP_BACKENDS) {
       await bvhDownload.saveAs(browserPath);
       const cliPath = join(tmp, `${backend}.shaped.cli.bvh`);
       // The file carries posture and parts; contacts are the apply's own.
-      execFileSync(cliBinary(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime', '--contacts', 'keep']);
+      execFileSync(nativeBin(), ['apply', filterPath, join(DATASET_DIR, TEST_CLIP), '-o', cliPath, '--alpha', '2', '--speed', 'frametime', '--contacts', 'keep']);
       const fromBrowser = bvhNumbers(readFileSync(browserPath, 'utf8'));
       const fromCli = bvhNumbers(readFileSync(cliPath, 'utf8'));
       assert.equal(fromBrowser.numbers.length, fromCli.numbers.length);

@@ -83,6 +83,14 @@ export const BACKENDS = ['webgl2', 'webgpu'];
 export const NATIVE_BIN = process.env.STYLEFILTER_BIN
   ?? join(process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target'), 'debug', 'stylefilter');
 
+/** NATIVE_BIN, or an error that says how to build it (never a silent build). */
+export function nativeBin() {
+  if (!existsSync(NATIVE_BIN)) {
+    throw new Error(`${NATIVE_BIN} is missing: cargo test builds it (scripts/test.sh does), or set STYLEFILTER_BIN`);
+  }
+  return NATIVE_BIN;
+}
+
 /** A persistent context on a fresh profile; close() also deletes it. */
 export async function launch(backend) {
   const profiles = join(REPO_ROOT, 'tests', 'e2e', '.profiles');

@@ -100,8 +100,12 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
 
     // α… takes the cell's filter and input clip into the app panel, where
     // α moves the output and Export writes it.
+    // The grid's Open above already left view, clip and an α on the body:
+    // only a new apply (the `applied` count) is the app panel's own.
+    const appliedBefore = await page.evaluate(() => Number(document.body.dataset.applied ?? 0));
     await cell.locator('button.to-app').click();
-    await page.waitForFunction(() => document.body.dataset.view === 'output' && document.body.dataset.clip === 'dataset-1_run_normal_001.bvh' && document.body.dataset.outputAlpha, null, { timeout: 30_000 });
+    await page.waitForFunction((before) => Number(document.body.dataset.applied ?? 0) > before
+      && document.body.dataset.view === 'output' && document.body.dataset.clip === 'dataset-1_run_normal_001.bvh', appliedBefore, { timeout: 30_000 });
     assert.equal(await page.locator('#filter option:checked').textContent(), 'elderish (paper grid)');
     assert.equal(await page.locator('#apply-clip option:checked').textContent(), 'dataset-1_run_normal_001.bvh (test)');
     const atOne = await page.evaluate(() => document.body.dataset.outputChecksum);

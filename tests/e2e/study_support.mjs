@@ -5,8 +5,9 @@ import { createServer } from 'node:http';
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
-import { REPO_ROOT, DATASET_DIR } from '../../scripts/serve.mjs';
+import { join } from 'node:path';
+import { DATASET_DIR } from '../../scripts/serve.mjs';
+import { nativeBin } from './harness.mjs';
 
 /** The paper's six attributes as the dataset names them (file style names). */
 export const PAPER_STYLES = ['masculinity', 'feminine', 'old', 'childish', 'sad', 'happy'];
@@ -17,11 +18,7 @@ export const PAPER_STYLES = ['masculinity', 'feminine', 'old', 'childish', 'sad'
  * temp dir per binary build. Returns {style: path}.
  */
 export function trainedFilters() {
-  const targetDir = resolve(REPO_ROOT, process.env.CARGO_TARGET_DIR ?? 'target');
-  const exe = join(targetDir, 'debug', 'stylefilter');
-  if (!existsSync(exe)) {
-    throw new Error(`${exe} is missing: build the CLI first (cargo build --bin stylefilter; scripts/test.sh does it in cargo test)`);
-  }
+  const exe = nativeBin();
   const dir = join(tmpdir(), `stylefilter-e2e-filters-${Math.round(statSync(exe).mtimeMs)}`);
   mkdirSync(dir, { recursive: true });
   const out = {};
