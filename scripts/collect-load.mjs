@@ -35,7 +35,11 @@ export function startCollector({ bin = collectorBin(), db, designs = [], port = 
   let stderr = '';
   child.stderr.on('data', (c) => { stderr += c; });
   return new Promise((ok, fail) => {
-    const info = { child, links: [], stop: () => new Promise((r) => { if (child.exitCode !== null) r(); else { child.once('exit', r); child.kill('SIGKILL'); } }) };
+    // A killed child has a signalCode and no exitCode: stopping it again
+    // (a test's `after` hook after a mid-test stop) must not wait for an
+    // exit that already happened.
+    const exited = () => child.exitCode !== null || child.signalCode !== null;
+    const info = { child, links: [], stop: () => new Promise((r) => { if (exited()) r(); else { child.once('exit', r); child.kill('SIGKILL'); } }) };
     child.once('error', fail);
     child.once('exit', (code) => fail(new Error(`collector exited (${code}) before serving: ${stderr}`)));
     createInterface({ input: child.stdout }).on('line', (line) => {

@@ -62,6 +62,7 @@ web_log="$marks/web.log"
   touch "$marks/bindgen"
   step "[web lane] release wasm for the browser suite"
   bash scripts/build-web.sh
+  touch "$marks/web"
   step "[web lane] done"
 ) > "$web_log" 2>&1 &
 web_pid=$!
@@ -95,12 +96,27 @@ lint cargo test 2>&1 | tee "$cargo_log"
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^passed/) p += $i; if ($(i + 1) ~ /^ignored/) g += $i } }
      END { printf "cargo test: %d passed, %d ignored (#[ignore]: run with --ignored)\n", p, g }' "$cargo_log"
 
-# The wasm build of the library (core + web) and its browser tests, linted
-# with the disallowed-methods list that keeps fs, threads and Instant out of
-# the core.
-step "wasm-bindgen-test (headless Chromium: page and dedicated worker; linted, disallowed methods)"
-web_lane bindgen
-lint env CLIPPY_CONF_DIR=scripts/clippy_wasm cargo test --target wasm32-unknown-unknown --test web_page --test web_worker
+# The browser suite starts as soon as what it loads exists (the release
+# wasm from the web lane, the CLI this step built) and runs beside the
+# remaining builds and the wasm tests: it spends much of its time waiting on
+# pages, Workers and animation frames (about a quarter of two cores idle,
+# measured), so the builds fill those gaps instead of running after it. Its
+# log is printed when it is waited for, at the end.
+e2e_status="$marks/e2e.status"
+(
+  # (Not a child of this subshell: the web lane is waited for by its mark.)
+  while [ ! -e "$marks/web" ] && kill -0 "$web_pid" 2>/dev/null; do sleep 2; done
+  if [ ! -e "$marks/web" ]; then echo "the web lane failed: no browser suite" > "$e2e_log"; echo 1 > "$e2e_status"; exit 0; fi
+  step "[e2e lane] end-to-end browser suite (node --test, WebGL2 and WebGPU)"
+  status=0
+  # The test files by name: node's directory scan would also walk a
+  # crashed run's leftover browser profiles in tests/e2e/.profiles.
+  node --test --test-concurrency=1 tests/e2e/*.test.mjs > "$e2e_log" 2>&1 || status=$?
+  echo "$status" > "$e2e_status"
+  step "[e2e lane] done"
+) > "$marks/e2e-lane.log" 2>&1 &
+e2e_pid=$!
+trap 'kill_tree "$web_pid"; kill_tree "$e2e_pid"; rm -rf "$marks"' EXIT
 
 # Plain builds: they prove the targets compile and link against the current
 # API (and lint them); the sanitizer builds that fuzzing needs are the
@@ -109,17 +125,22 @@ step "build the fuzz targets (BVH parser, link decoder)"
 lint bash scripts/fuzz-bvh.sh build
 lint bash scripts/fuzz-codec.sh build
 
-step "wait for the web lane (release wasm)"
-web_lane end
+# The wasm build of the library (core + web) and its browser tests, linted
+# with the disallowed-methods list that keeps fs, threads and Instant out of
+# the core. It compiles before it needs the web lane's test runner.
+step "wasm-bindgen-test (headless Chromium: page and dedicated worker; linted, disallowed methods)"
+wasm_test=(lint env CLIPPY_CONF_DIR=scripts/clippy_wasm cargo test --target wasm32-unknown-unknown --test web_page --test web_worker)
+"${wasm_test[@]}" --no-run
+web_lane bindgen
+"${wasm_test[@]}"
 
-step "end-to-end browser suite (node --test, WebGL2 and WebGPU)"
-log=$e2e_log
-status=0
-# The test files by name: node's directory scan would also walk a
-# crashed run's leftover browser profiles in tests/e2e/.profiles.
-node --test --test-concurrency=1 tests/e2e/*.test.mjs 2>&1 | tee "$log" || status=$?
-passed=$(awk '/^# pass / { print $3 }' "$log")
-failed=$(awk '/^# fail / { print $3 }' "$log")
-skipped=$(awk '/^# skipped / { print $3 }' "$log")
+step "wait for the web lane and the end-to-end browser suite"
+web_lane end
+wait "$e2e_pid" || true
+cat "$marks/e2e-lane.log" "$e2e_log"
+status=$(cat "$e2e_status" 2>/dev/null || echo 1)
+passed=$(awk '/^# pass / { print $3 }' "$e2e_log")
+failed=$(awk '/^# fail / { print $3 }' "$e2e_log")
+skipped=$(awk '/^# skipped / { print $3 }' "$e2e_log")
 echo "e2e: ${passed:-0} passed, ${failed:-?} failed, ${skipped:-?} skipped (total ${SECONDS}s)"
 exit "$status"

@@ -109,19 +109,13 @@ avx2_dispatch! {
     ///
     /// Under AVX2, four lanes per operation.
     pub fn sin_cos_slice(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
-        portable: sin_cos_slice_body(xs, sines, cosines),
-        avx2: sin_cos_slice_body(xs, sines, cosines),
-    }
-}
-
-#[inline(always)]
-fn sin_cos_slice_body(xs: &[f64], sines: &mut [f64], cosines: &mut [f64]) {
-    for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
-        (*s_out, *c_out) = sin_cos_reduced(x);
-    }
-    for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
-        if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
-            (*s_out, *c_out) = x.sin_cos_libm();
+        for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
+            (*s_out, *c_out) = sin_cos_reduced(x);
+        }
+        for ((&x, s_out), c_out) in xs.iter().zip(sines.iter_mut()).zip(cosines.iter_mut()) {
+            if x.abs() >= REDUCTION_LIMIT || x.is_nan() {
+                (*s_out, *c_out) = x.sin_cos_libm();
+            }
         }
     }
 }
@@ -133,39 +127,33 @@ avx2_dispatch! {
     /// the same operations as `atan2_rad`, so the same bits, with `(±0, ±0)`
     /// and non-finite inputs fixed up by libm after.
     pub fn atan2_slice(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
-        portable: atan2_slice_body(ys, xs, angles),
-        avx2: atan2_slice_body(ys, xs, angles),
-    }
-}
-
-#[inline(always)]
-fn atan2_slice_body(ys: &[f64], xs: &[f64], angles: &mut [f64]) {
-    use crate::motion::trig::atan2::{atan_small, SQRT_3, TAN_PI_12};
-    use std::f64::consts::{FRAC_PI_6, PI};
-    for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
-        let (ay, ax) = (y.abs(), x.abs());
-        let swap = ay > ax;
-        let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
-        let r = num / den;
-        let far = r > TAN_PI_12;
-        let reduced = (SQRT_3 * r - 1.0) / (SQRT_3 + r);
-        let unit = if far {
-            FRAC_PI_6 + atan_small(reduced)
-        } else {
-            atan_small(r)
-        };
-        let first_octant = if swap { FRAC_PI_2 - unit } else { unit };
-        let upper = if x.is_sign_negative() {
-            PI - first_octant
-        } else {
-            first_octant
-        };
-        *out = if y.is_sign_negative() { -upper } else { upper };
-    }
-    for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
-        let (ay, ax) = (y.abs(), x.abs());
-        if !(ay.is_finite() && ax.is_finite()) || (ay == 0.0 && ax == 0.0) {
-            *out = y.atan2_libm(x);
+        use crate::motion::trig::atan2::{atan_small, SQRT_3, TAN_PI_12};
+        use std::f64::consts::{FRAC_PI_6, PI};
+        for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
+            let (ay, ax) = (y.abs(), x.abs());
+            let swap = ay > ax;
+            let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
+            let r = num / den;
+            let far = r > TAN_PI_12;
+            let reduced = (SQRT_3 * r - 1.0) / (SQRT_3 + r);
+            let unit = if far {
+                FRAC_PI_6 + atan_small(reduced)
+            } else {
+                atan_small(r)
+            };
+            let first_octant = if swap { FRAC_PI_2 - unit } else { unit };
+            let upper = if x.is_sign_negative() {
+                PI - first_octant
+            } else {
+                first_octant
+            };
+            *out = if y.is_sign_negative() { -upper } else { upper };
+        }
+        for ((&y, &x), out) in ys.iter().zip(xs).zip(angles.iter_mut()) {
+            let (ay, ax) = (y.abs(), x.abs());
+            if !(ay.is_finite() && ax.is_finite()) || (ay == 0.0 && ax == 0.0) {
+                *out = y.atan2_libm(x);
+            }
         }
     }
 }

@@ -13,7 +13,7 @@
 //! `skeletonJson`.
 
 use super::player::Player;
-use super::{core_error, js_error, json_error};
+use super::{core_error, from_json, js_error, to_json};
 use crate::app::workspace::local::LocalOutput;
 use crate::filter::{Shaping, SpeedMode};
 use js_sys::Float32Array;
@@ -32,7 +32,7 @@ impl AlphaOutput {
     #[wasm_bindgen(constructor)]
     pub fn new(parts_json: &str, values: &[f64]) -> Result<AlphaOutput, JsValue> {
         let local = LocalOutput::from_json(parts_json, values).map_err(core_error)?;
-        let skeleton_json = serde_json::to_string(local.skeleton()).map_err(json_error)?;
+        let skeleton_json = to_json(local.skeleton())?;
         Ok(AlphaOutput {
             local,
             skeleton_json,
@@ -57,9 +57,8 @@ impl AlphaOutput {
             )
         })?;
         let shaping: Option<Shaping> = shaping
-            .map(|text| serde_json::from_str(&text))
-            .transpose()
-            .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
+            .map(|text| from_json("shaping", &text))
+            .transpose()?;
         self.local
             .compute(alpha, speed, shaping)
             .map_err(core_error)
@@ -68,8 +67,8 @@ impl AlphaOutput {
     /// The filter's stored strengths and parts (contacts off) as JSON
     /// text: what the page's controls show for a newly chosen filter.
     #[wasm_bindgen(getter, js_name = defaultShaping)]
-    pub fn default_shaping(&self) -> String {
-        serde_json::to_string(self.local.default_shaping()).unwrap_or_default()
+    pub fn default_shaping(&self) -> Result<String, JsValue> {
+        to_json(self.local.default_shaping())
     }
 
     /// Puts the last output in `player` (its `setOutput` without the copy

@@ -56,6 +56,24 @@ pub(crate) fn json_error(e: impl std::fmt::Display) -> JsValue {
     js_error("web.json", &e.to_string())
 }
 
+/// A reply for the page as JSON text (the page parses it).
+pub(crate) fn to_json(value: &impl serde::Serialize) -> Result<String, JsValue> {
+    serde_json::to_string(value).map_err(json_error)
+}
+
+/// JSON text from the page read as `T`; `what` names it in the error
+/// (`param.invalid`). Read through a `Value`, as the Worker reads its
+/// requests: the same serde instantiations, not a second set for text
+/// (wasm size).
+pub(crate) fn from_json<T: serde::de::DeserializeOwned>(
+    what: &str,
+    text: &str,
+) -> Result<T, JsValue> {
+    serde_json::from_str::<serde_json::Value>(text)
+        .and_then(|v| T::deserialize(&v))
+        .map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
+}
+
 fn set(target: &Object, key: &str, value: &JsValue) {
     let _ = Reflect::set(target, &key.into(), value);
 }
@@ -100,7 +118,7 @@ fn named_demo(name: &str, cycles: u32) -> Result<crate::motion::Clip, JsValue> {
 /// frameCount, frames}`, `frames` a fresh Float32Array the Worker can
 /// transfer; the page's Player loads this shape wherever it comes from.
 pub(crate) fn clip_object(clip: &crate::motion::Clip) -> Result<Object, JsValue> {
-    let skeleton_json = serde_json::to_string(&clip.skeleton).map_err(json_error)?;
+    let skeleton_json = to_json(&clip.skeleton)?;
     let values = crate::motion::frames_f32(&clip.values);
     let out = Object::new();
     set(&out, "name", &clip.name.as_str().into());

@@ -7,32 +7,17 @@
 //! (serde-wasm-bindgen values were measured 22 kB gzip larger: a second
 //! set of serde instantiations.)
 
-use super::{js_error, json_error};
+use super::{from_json, to_json};
 use crate::app::alpha_path::Dropped;
 use crate::app::filter_menu::ChosenClip;
 use crate::app::page_model;
 use crate::app::protocol::{TrainClipSpec, TrainParams};
 use crate::codec::page::filter_file_expected_joints;
 use crate::filter::roles::Role;
-use serde::de::DeserializeOwned;
-use serde::Serialize;
-use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
-fn to_json(value: &impl Serialize) -> Result<String, JsValue> {
-    serde_json::to_string(value).map_err(json_error)
-}
-
-/// Read through a `Value`, as the Worker reads its requests: the same
-/// serde instantiations, not a second set for text (wasm size).
-fn parsed<T: DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
-    serde_json::from_str::<Value>(text)
-        .and_then(|v| T::deserialize(&v))
-        .map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
-}
-
 fn role_of(text: &str) -> Result<Role, JsValue> {
-    parsed("a role is {role, attribute?}", text)
+    from_json("a role is {role, attribute?}", text)
 }
 
 #[wasm_bindgen]
@@ -108,7 +93,7 @@ impl PageModel {
     /// Train pressed with the settings `params` (`{preset, gpCycles?}`):
     /// `{jobs: [jobId], note: {text, code}?, selectFilter?}`.
     pub fn train(&mut self, params: &str) -> Result<String, JsValue> {
-        let params: TrainParams = parsed("training settings", params)?;
+        let params: TrainParams = from_json("training settings", params)?;
         to_json(&self.model.train(&params))
     }
 
@@ -122,9 +107,9 @@ impl PageModel {
         specs: &str,
         params: Option<String>,
     ) -> Result<String, JsValue> {
-        let specs: Vec<TrainClipSpec> = parsed("job clips", specs)?;
+        let specs: Vec<TrainClipSpec> = from_json("job clips", specs)?;
         let fixed = params
-            .map(|p| parsed::<TrainParams>("training settings", &p))
+            .map(|p| from_json::<TrainParams>("training settings", &p))
             .transpose()?;
         Ok(self.model.add_job(attribute, specs, fixed))
     }
@@ -139,7 +124,7 @@ impl PageModel {
         params: &str,
         loads: &[i32],
     ) -> Result<Option<String>, JsValue> {
-        let params: TrainParams = parsed("training settings", params)?;
+        let params: TrainParams = from_json("training settings", params)?;
         self.model
             .start_run(job_id, params, loads)
             .map(to_json)
@@ -165,7 +150,7 @@ impl PageModel {
         step_ratio: f64,
         notes: &str,
     ) -> Result<Option<String>, JsValue> {
-        let notes: Vec<String> = parsed("notes", notes)?;
+        let notes: Vec<String> = from_json("notes", notes)?;
         self.model
             .trained(run_id, secs, step_ratio, &notes)
             .map(to_json)
@@ -223,7 +208,8 @@ impl PageModel {
         joints: Option<String>,
         current: Option<String>,
     ) -> Result<String, JsValue> {
-        let joints: Option<Vec<String>> = joints.map(|j| parsed("joint names", &j)).transpose()?;
+        let joints: Option<Vec<String>> =
+            joints.map(|j| from_json("joint names", &j)).transpose()?;
         let clip = clip_name
             .as_deref()
             .zip(joints.as_deref())

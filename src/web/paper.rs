@@ -6,7 +6,7 @@
 //! thumbnail SVG text, closure numbers). Finished cells stay here at full
 //! precision so an export writes exactly what the core computed.
 
-use super::{core_error, js_error, json_error, set};
+use super::{core_error, from_json, js_error, set, to_json};
 use crate::app::experiment::Library;
 use crate::app::experiment::PAPER_ATTRIBUTES;
 use crate::app::paper::{grid_file_names, GridCell, PaperRun, GRID_CONTENTS};
@@ -63,8 +63,7 @@ fn clip_from_f32(
     frame_time_secs: f64,
     frames: &[f32],
 ) -> Result<Clip, JsValue> {
-    let skeleton: Skeleton = serde_json::from_str(skeleton_json)
-        .map_err(|e| js_error("param.invalid", &format!("skeleton JSON: {e}")))?;
+    let skeleton: Skeleton = from_json("skeleton JSON", skeleton_json)?;
     let width = skeleton.channel_count();
     if width == 0 || frames.len() % width != 0 {
         return Err(js_error(
@@ -224,8 +223,7 @@ impl PaperSession {
                     set(&o, "content", &cell.content.as_str().into());
                     set(&o, "ok", &true.into());
                     set(&o, "inputName", &cell.input.name.as_str().into());
-                    let skeleton_json =
-                        serde_json::to_string(&cell.input.skeleton).map_err(json_error)?;
+                    let skeleton_json = to_json(&cell.input.skeleton)?;
                     set(&o, "skeletonJson", &skeleton_json.into());
                     set(&o, "frameTimeSecs", &cell.input.frame_time_secs.into());
                     set(
@@ -237,7 +235,7 @@ impl PaperSession {
                     set(&o, "outputFrames", &f32_array(&cell.output.values));
                     if let Some(e) = &cell.evaluation {
                         set(&o, "closure", &e.rotation_deg.closure.into());
-                        let json = serde_json::to_string(e).map_err(json_error)?;
+                        let json = to_json(e)?;
                         set(&o, "evaluationJson", &json.into());
                     }
                     let options = ThumbnailOptions {
@@ -282,6 +280,6 @@ impl PaperSession {
             .as_ref()
             .and_then(|r| r.filter(attribute))
             .ok_or_else(|| js_error("param.invalid", &format!("no trained {attribute} filter")))?;
-        serde_json::to_string(filter).map_err(json_error)
+        to_json(filter)
     }
 }

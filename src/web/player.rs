@@ -16,7 +16,7 @@
 //! `setGhostVisible(bool)`, `tick(nowSecs)`,
 //! `play()`, `pause()`, `stepFrames(n)`, `seekFrame(i)`, `setSpeed(x)`,
 //! `setLoop(bool)`, getters `frame`, `frameCount`, `playing`, `speed`,
-//! `looping`, `layout`, `hasOutput`, `framesDrawn`; pointer input
+//! `looping`, `layout`, `hasOutput`, `framesDrawn`, `draws`; pointer input
 //! `pointerDown(id, x, y, button, shift)`, `pointerMove(id, x, y)`,
 //! `pointerUp(id)`, `wheel(deltaY)`, `resetCamera()` (positions in device
 //! pixels relative to the canvas's top left).
@@ -31,7 +31,7 @@ use crate::render::geometry::{Viewport, LINE_STYLE};
 use crate::render::gpu::{BackendChoice, Renderer};
 use crate::render::playback::Playback;
 use crate::render::scene::{
-    figure_bounds, framing_aspect, output_frame_for, scene_bounds, scene_panes, Layout,
+    figure_bounds, framing_aspect, output_frame_for, scene_bounds, scene_panes, Layout, Pane,
     SceneOptions, Shown,
 };
 use crate::render::track::PoseTrack;
@@ -63,7 +63,14 @@ pub struct Player {
     layout: Layout,
     trails: bool,
     draw_skeleton: bool,
-    frames_drawn: u32,
+    /// Animation frames whose picture is on screen: drawn, or the same as
+    /// the last drawn one (`framesDrawn`, what tests wait on).
+    frames_shown: u32,
+    /// Frames actually drawn on the GPU (`draws`).
+    draws: u32,
+    /// What the last drawn frame drew; None when the surface may no longer
+    /// hold it (a new renderer, a skipped or lost frame).
+    last_drawn: Option<Vec<Pane>>,
     /// The input clip as given, for its foot contacts (found on the first
     /// draw with markers on).
     input_clip: Option<Clip>,
@@ -133,7 +140,9 @@ pub fn player_with_renderer(renderer: GpuRenderer) -> Player {
         layout: Layout::Overlay,
         trails: false,
         draw_skeleton: true,
-        frames_drawn: 0,
+        frames_shown: 0,
+        draws: 0,
+        last_drawn: None,
         input_clip: None,
         contacts: None,
         markers: false,
@@ -157,8 +166,7 @@ struct OutputBuffers {
 }
 
 fn parse_skeleton(skeleton_json: &str) -> Result<Skeleton, JsValue> {
-    serde_json::from_str(skeleton_json)
-        .map_err(|e| js_error("param.invalid", &format!("skeleton JSON: {e}")))
+    super::from_json("skeleton JSON", skeleton_json)
 }
 
 /// Rejects frames that do not fill whole rows of `skeleton`, or a frame
@@ -354,9 +362,23 @@ impl Player {
             }
             _ => Vec::new(),
         };
+        // A picture the canvas already shows is not drawn again: both
+        // canvas kinds keep showing their last presented frame, and most
+        // animation frames change nothing (a 30 fps clip on a 60 or 120 Hz
+        // display, a paused or empty view). Measured on the demo page under
+        // swiftshader: redrawing every frame kept 70 % (WebGL2) to 93 %
+        // (WebGPU) of two cores busy.
+        if self.last_drawn.as_ref() == Some(&panes) {
+            self.frames_shown += 1;
+            return true;
+        }
         let drawn = self.renderer.draw_panes(&panes);
         if drawn {
-            self.frames_drawn += 1;
+            self.frames_shown += 1;
+            self.draws += 1;
+            self.last_drawn = Some(panes);
+        } else {
+            self.last_drawn = None;
         }
         drawn
     }
@@ -376,6 +398,7 @@ impl Player {
     #[wasm_bindgen(js_name = setRenderer)]
     pub fn set_renderer(&mut self, renderer: GpuRenderer) {
         self.renderer = renderer.renderer;
+        self.last_drawn = None;
     }
 
     /// Shows a new input clip (FK of every frame, once); drops any output
@@ -685,9 +708,18 @@ impl Player {
         self.follow
     }
 
-    /// Frames presented so far (tests wait on it).
+    /// Animation frames whose picture is on screen so far, drawn or
+    /// unchanged since the last drawn one (tests wait on it: a frame after
+    /// a change shows the change).
     #[wasm_bindgen(getter, js_name = framesDrawn)]
     pub fn frames_drawn(&self) -> u32 {
-        self.frames_drawn
+        self.frames_shown
+    }
+
+    /// Frames actually drawn on the GPU so far: an unchanged picture is
+    /// not drawn again.
+    #[wasm_bindgen(getter)]
+    pub fn draws(&self) -> u32 {
+        self.draws
     }
 }

@@ -45,8 +45,7 @@ pub fn filter_with_shaping(
     bytes: &[u8],
     shaping: &str,
 ) -> Result<Uint8Array, JsValue> {
-    let shaping: crate::filter::Shaping = serde_json::from_str(shaping)
-        .map_err(|e| js_error("param.invalid", &format!("shaping: {e}")))?;
+    let shaping: crate::filter::Shaping = super::from_json("shaping", shaping)?;
     let out = crate::app::workspace::files::filter_file_with_shaping(file_name, bytes, &shaping)
         .map_err(core_error)?;
     Ok(Uint8Array::from(out.as_slice()))
@@ -94,7 +93,7 @@ struct JobClipJson {
 #[wasm_bindgen(js_name = shareRecipeLink)]
 pub fn share_recipe_link(job_json: &str, page_url: &str) -> Result<Object, JsValue> {
     let bad = |reason: String| js_error("param.invalid", &format!("recipe job: {reason}"));
-    let job: JobJson = serde_json::from_str(job_json).map_err(|e| bad(e.to_string()))?;
+    let job: JobJson = super::from_json("recipe job", job_json)?;
     let preset =
         Preset::from_name(&job.preset).ok_or_else(|| bad(format!("preset {:?}", job.preset)))?;
     let clips = job

@@ -3,7 +3,7 @@
 //! these on the main thread (cheap: designs, sessions, tables) and the
 //! stimulus exports in its Worker (BVH parsing and filter application).
 
-use super::{clip_object, core_error, js_error, set};
+use super::{clip_object, core_error, from_json, js_error, set, to_json};
 use crate::filter::FilterPredictor;
 use crate::study::design::{paper_design, FilterSpec, InputSpec, StudyDesign};
 use crate::study::report::{analyse_texts, ResultText};
@@ -17,17 +17,8 @@ use crate::study::{
     ParticipantSession, Rating, Response,
 };
 use js_sys::Object;
-use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
-
-fn from_json<T: DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
-    serde_json::from_str(text).map_err(|e| js_error("param.invalid", &format!("{what}: {e}")))
-}
-
-fn to_json<T: serde::Serialize>(value: &T) -> String {
-    serde_json::to_string(value).expect("study types hold only strings, numbers and lists")
-}
 
 fn design(text: &str) -> Result<StudyDesign, JsValue> {
     StudyDesign::from_json("study design", text).map_err(core_error)
@@ -39,8 +30,8 @@ pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<Strin
     let inputs: Vec<InputSpec> = from_json("inputs", inputs_json)?;
     let filters: Vec<FilterSpec> = from_json("filters", filters_json)?;
     paper_design(&inputs, &filters)
-        .map(|d| to_json(&d))
         .map_err(core_error)
+        .and_then(|d| to_json(&d))
 }
 
 /// The paper's 42-stimulus study over the "Reproduce the paper" grid:
@@ -50,14 +41,14 @@ pub fn study_paper_design(inputs_json: &str, filters_json: &str) -> Result<Strin
 pub fn study_paper_grid_design(base_url: &str, filter_links_json: &str) -> Result<String, JsValue> {
     let links: Vec<(String, String)> = from_json("filter links", filter_links_json)?;
     crate::app::paper::grid_study_design(base_url, &links)
-        .map(|d| to_json(&d))
         .map_err(core_error)
+        .and_then(|d| to_json(&d))
 }
 
 /// Validates a design; returns it normalised (defaults filled in).
 #[wasm_bindgen(js_name = studyCheckDesign)]
 pub fn study_check_design(design_json: &str) -> Result<String, JsValue> {
-    design(design_json).map(|d| to_json(&d))
+    design(design_json).and_then(|d| to_json(&d))
 }
 
 /// `{fragment, length, recommendedMax}`: the link fragment (`sfs2.…`).
@@ -81,13 +72,13 @@ pub fn study_link(design_json: &str) -> Result<Object, JsValue> {
 #[wasm_bindgen(js_name = studyFromLink)]
 pub fn study_from_link(fragment: &str) -> Result<String, JsValue> {
     design_from_fragment(fragment)
-        .map(|d| to_json(&d))
         .map_err(core_error)
+        .and_then(|d| to_json(&d))
 }
 
 /// The query string's parameters (Prolific, MTurk, ...) as a JSON object.
 #[wasm_bindgen(js_name = studyUrlParams)]
-pub fn study_url_params(query: &str) -> String {
+pub fn study_url_params(query: &str) -> Result<String, JsValue> {
     to_json(&url_params_from_query(query))
 }
 
@@ -109,8 +100,8 @@ pub fn study_results_json(rows_json: &str) -> Result<String, JsValue> {
 #[wasm_bindgen(js_name = studyReadResults)]
 pub fn study_read_results(file: &str, text: &str) -> Result<String, JsValue> {
     read_result_file(file, text)
-        .map(|rows| to_json(&rows))
         .map_err(core_error)
+        .and_then(|rows| to_json(&rows))
 }
 
 /// The analysis view's report (see `study::report::Report`) as JSON.
@@ -125,8 +116,8 @@ pub fn study_analyse(
     let files: Vec<ResultText> = from_json("result files", files_json)?;
     let options: AnalysisOptions = from_json("analysis options", options_json)?;
     analyse_texts(&d, &files, &options)
-        .map(|r| to_json(&r))
         .map_err(core_error)
+        .and_then(|r| to_json(&r))
 }
 
 /// The BVH text of a demo clip named by `demo:<name>` (or `<name>`).
@@ -177,13 +168,13 @@ impl StudySession {
     }
 
     /// `{"phase": "consent" | "instructions" | "trial" | "complete", ...}`.
-    pub fn phase(&self) -> String {
+    pub fn phase(&self) -> Result<String, JsValue> {
         to_json(&self.inner.phase())
     }
 
     /// The current trial (`TrialView`) as JSON, or `undefined`.
-    pub fn trial(&self) -> Option<String> {
-        self.inner.current_trial().map(|t| to_json(&t))
+    pub fn trial(&self) -> Result<Option<String>, JsValue> {
+        self.inner.current_trial().map(|t| to_json(&t)).transpose()
     }
 
     /// Stimulus indices in this participant's order.
@@ -211,8 +202,8 @@ impl StudySession {
         let ratings: Vec<Rating> = from_json("ratings", ratings_json)?;
         self.inner
             .answer(&ratings, watched_secs, response_time_ms)
-            .map(|rows| to_json(&rows))
             .map_err(core_error)
+            .and_then(|rows| to_json(&rows))
     }
 }
 

@@ -203,16 +203,21 @@ for (const backend of BACKENDS) {
       await pause(page);
       const frame = await page.locator('#frame-counter').getAttribute('data-frame');
       const still = await shot(page);
+      const drawsPaused = await page.evaluate(() => globalThis.stylefilterPlayer.draws);
       await page.waitForTimeout(400);
       await settle(page, 5);
       assert.equal(await page.locator('#frame-counter').getAttribute('data-frame'), frame);
       assert.equal(differingPixels(still, await shot(page)), 0, 'a paused picture stays put');
+      // ... and is not drawn again: the frames shown went on, the GPU drew none.
+      assert.equal(await page.evaluate(() => globalThis.stylefilterPlayer.draws), drawsPaused, 'a paused picture is not redrawn');
       await page.locator('#play').click();
       await page.waitForFunction(
         (f) => document.getElementById('frame-counter').dataset.frame !== f,
         frame,
         { timeout: 10_000 },
       );
+      await settle(page, 5);
+      assert.ok(await page.evaluate(() => globalThis.stylefilterPlayer.draws) > drawsPaused, 'playing draws again');
       assert.deepEqual(errors, []);
     });
   });

@@ -70,43 +70,29 @@ avx2_dispatch! {
         r: &mut [f64],
         k: &mut [f64],
     ) {
-        portable: build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k),
-        avx2: build_kernel_body(runs, motion_of_row, phases, inv_beta, gram, r, k),
-    }
-}
-
-#[inline(always)]
-fn build_kernel_body(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    inv_beta: f64,
-    gram: &DMatrix<f64>,
-    r: &mut [f64],
-    k: &mut [f64],
-) {
-    let n = motion_of_row.len();
-    let (cos_phi, sin_phi, gamma) = (phases.cos_phi, phases.sin_phi, phases.gamma);
-    for j in 0..n {
-        let mj = motion_of_row[j];
-        let (cj, sj) = (cos_phi[j], sin_phi[j]);
-        let r_col = &mut r[j * n + j..(j + 1) * n];
-        // cos(φ_i − φ_j) from per-row cos and sin: N² products, N trig
-        // calls. Then one exp pass over the column (`kernel_exp_in_place`:
-        // fastexp in wasm, libm natively).
-        for ((r_ij, c), s) in r_col.iter_mut().zip(&cos_phi[j..]).zip(&sin_phi[j..]) {
-            *r_ij = -gamma * (1.0 - (c * cj + s * sj));
-        }
-        super::products::kernel_exp_in_place(r_col);
-        let r_col = &r[j * n..(j + 1) * n];
-        let k_col = &mut k[j * n..(j + 1) * n];
-        for (first, end, mi) in runs.from(j) {
-            let style = gram[(mi, mj)];
-            for (k_ij, r_ij) in k_col[first..end].iter_mut().zip(&r_col[first..end]) {
-                *k_ij = style * r_ij;
+        let n = motion_of_row.len();
+        let (cos_phi, sin_phi, gamma) = (phases.cos_phi, phases.sin_phi, phases.gamma);
+        for j in 0..n {
+            let mj = motion_of_row[j];
+            let (cj, sj) = (cos_phi[j], sin_phi[j]);
+            let r_col = &mut r[j * n + j..(j + 1) * n];
+            // cos(φ_i − φ_j) from per-row cos and sin: N² products, N trig
+            // calls. Then one exp pass over the column (`kernel_exp_in_place`:
+            // fastexp in wasm, libm natively).
+            for ((r_ij, c), s) in r_col.iter_mut().zip(&cos_phi[j..]).zip(&sin_phi[j..]) {
+                *r_ij = -gamma * (1.0 - (c * cj + s * sj));
             }
+            super::products::kernel_exp_in_place(r_col);
+            let r_col = &r[j * n..(j + 1) * n];
+            let k_col = &mut k[j * n..(j + 1) * n];
+            for (first, end, mi) in runs.from(j) {
+                let style = gram[(mi, mj)];
+                for (k_ij, r_ij) in k_col[first..end].iter_mut().zip(&r_col[first..end]) {
+                    *k_ij = style * r_ij;
+                }
+            }
+            k_col[j] += inv_beta;
         }
-        k_col[j] += inv_beta;
     }
 }
 
@@ -132,67 +118,53 @@ avx2_dispatch! {
         r: &[f64],
         out: &mut PairSums,
     ) {
-        portable: pair_sums_body(runs, motion_of_row, phases, gram, g, r, out),
-        avx2: pair_sums_body(runs, motion_of_row, phases, gram, g, r, out),
-    }
-}
-
-#[inline(always)]
-fn pair_sums_body(
-    runs: &MotionRuns,
-    motion_of_row: &[usize],
-    phases: &Phases,
-    gram: &DMatrix<f64>,
-    g: &[f64],
-    r: &[f64],
-    out: &mut PairSums,
-) {
-    let n = motion_of_row.len();
-    let (cos_phi, sin_phi, gamma) = (phases.cos_phi, phases.sin_phi, phases.gamma);
-    let mut d_ln_gamma = out.d_ln_gamma;
-    for j in 0..n {
-        let mj = motion_of_row[j];
-        out.p[(mj, mj)] += g[j * n + j] * r[j * n + j];
-        let (cj, sj) = (cos_phi[j], sin_phi[j]);
-        let (head, tail) = out.d_phi.split_at_mut(j + 1);
-        let mut d_phi_j = head[j];
-        let g_col = &g[j * n..(j + 1) * n];
-        let r_col = &r[j * n..(j + 1) * n];
-        for (first, end, mi) in runs.from(j + 1) {
-            let style = gram[(mi, mj)];
-            // P_ab and P_ba take the same terms in the same order, so one
-            // running sum serves both; a diagonal block takes each term
-            // twice (pair and mirror).
-            let mut p_acc = out.p[(mi, mj)];
-            let same = mi == mj;
-            let rows = first..end;
-            let pairs = g_col[rows.clone()]
-                .iter()
-                .zip(&r_col[rows.clone()])
-                .zip(cos_phi[rows.clone()].iter().zip(&sin_phi[rows.clone()]))
-                .zip(&mut tail[first - j - 1..end - j - 1]);
-            for (((&g_ij, &r_ij), (&ci, &si)), d_phi_i) in pairs {
-                let kf = style * r_ij;
-                let cos_diff = ci * cj + si * sj;
-                let sin_diff = si * cj - ci * sj;
-                d_ln_gamma += 2.0 * g_ij * kf * (-gamma * (1.0 - cos_diff));
-                let gr = g_ij * r_ij;
-                p_acc += gr;
-                if same {
+        let n = motion_of_row.len();
+        let (cos_phi, sin_phi, gamma) = (phases.cos_phi, phases.sin_phi, phases.gamma);
+        let mut d_ln_gamma = out.d_ln_gamma;
+        for j in 0..n {
+            let mj = motion_of_row[j];
+            out.p[(mj, mj)] += g[j * n + j] * r[j * n + j];
+            let (cj, sj) = (cos_phi[j], sin_phi[j]);
+            let (head, tail) = out.d_phi.split_at_mut(j + 1);
+            let mut d_phi_j = head[j];
+            let g_col = &g[j * n..(j + 1) * n];
+            let r_col = &r[j * n..(j + 1) * n];
+            for (first, end, mi) in runs.from(j + 1) {
+                let style = gram[(mi, mj)];
+                // P_ab and P_ba take the same terms in the same order, so one
+                // running sum serves both; a diagonal block takes each term
+                // twice (pair and mirror).
+                let mut p_acc = out.p[(mi, mj)];
+                let same = mi == mj;
+                let rows = first..end;
+                let pairs = g_col[rows.clone()]
+                    .iter()
+                    .zip(&r_col[rows.clone()])
+                    .zip(cos_phi[rows.clone()].iter().zip(&sin_phi[rows.clone()]))
+                    .zip(&mut tail[first - j - 1..end - j - 1]);
+                for (((&g_ij, &r_ij), (&ci, &si)), d_phi_i) in pairs {
+                    let kf = style * r_ij;
+                    let cos_diff = ci * cj + si * sj;
+                    let sin_diff = si * cj - ci * sj;
+                    d_ln_gamma += 2.0 * g_ij * kf * (-gamma * (1.0 - cos_diff));
+                    let gr = g_ij * r_ij;
                     p_acc += gr;
+                    if same {
+                        p_acc += gr;
+                    }
+                    let dphi = 2.0 * g_ij * kf * (-gamma * sin_diff);
+                    *d_phi_i += dphi;
+                    d_phi_j -= dphi;
                 }
-                let dphi = 2.0 * g_ij * kf * (-gamma * sin_diff);
-                *d_phi_i += dphi;
-                d_phi_j -= dphi;
+                out.p[(mi, mj)] = p_acc;
+                if !same {
+                    out.p[(mj, mi)] = p_acc;
+                }
             }
-            out.p[(mi, mj)] = p_acc;
-            if !same {
-                out.p[(mj, mi)] = p_acc;
-            }
+            head[j] = d_phi_j;
         }
-        head[j] = d_phi_j;
+        out.d_ln_gamma = d_ln_gamma;
     }
-    out.d_ln_gamma = d_ln_gamma;
 }
 
 #[cfg(test)]

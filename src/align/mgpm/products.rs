@@ -115,83 +115,70 @@ avx2_dispatch! {
         form: ProductForm,
         scratch: &mut ProductScratch,
     ) {
-        portable: g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch),
-        avx2: g_and_b_body(l, l_inv_yhat, yhat, dims, form, scratch),
-    }
-}
-
-#[inline(always)]
-fn g_and_b_body(
-    l: &DMatrix<f64>,
-    l_inv_yhat: &DMatrix<f64>,
-    yhat: &DMatrix<f64>,
-    dims: f64,
-    form: ProductForm,
-    scratch: &mut ProductScratch,
-) {
-    let n = l.nrows();
-    let d = yhat.ncols();
-    let s = scratch;
-    if n == 0 {
-        // No rows (the fitter never builds such data): empty products, and
-        // no kernel below has to handle a zero-sized panel.
-        ensure_shape(&mut s.g, 0, 0);
-        ensure_shape(&mut s.b, 0, d);
-        return;
-    }
-    if form == ProductForm::Tiled {
-        // Its own padded buffers; g and b shaped there.
-        tiled::g_and_b::<Native>(l, l_inv_yhat, dims, &mut s.g, &mut s.b, &mut s.tiles);
-        return;
-    }
-    ensure_shape(&mut s.g, n, n);
-    ensure_shape(&mut s.b, n, d);
-    ensure_shape(&mut s.l_inv, n, n);
-    ensure_shape(&mut s.b_t, d, n);
-    match form {
-        ProductForm::Gemm => {
-            ensure_shape(&mut s.l_inv_t, n, n);
-            ensure_shape(&mut s.a, n, n);
-            lower_inverse_into(l, s.l_inv.as_mut_slice());
-            s.l_inv.transpose_to(&mut s.l_inv_t);
-            s.a.gemm(1.0, &s.l_inv_t, &s.l_inv, 0.0);
-            s.b.gemm(1.0, &s.a, yhat, 0.0);
-            let half_dims = 0.5 * dims;
-            for (g, a) in s.g.as_mut_slice().iter_mut().zip(s.a.as_slice()) {
-                *g = a * half_dims;
-            }
-            s.b.transpose_to(&mut s.b_t);
-            s.g.gemm(-0.5, &s.b, &s.b_t, 1.0);
+        let n = l.nrows();
+        let d = yhat.ncols();
+        let s = scratch;
+        if n == 0 {
+            // No rows (the fitter never builds such data): empty products, and
+            // no kernel below has to handle a zero-sized panel.
+            ensure_shape(&mut s.g, 0, 0);
+            ensure_shape(&mut s.b, 0, d);
+            return;
         }
-        ProductForm::Triangular => {
-            s.b.copy_from(l_inv_yhat);
-            solve_upper_transposed_in_place(l, &mut s.b);
-            lower_inverse_into(l, s.l_inv.as_mut_slice());
-            inverse_lower_into(s.l_inv.as_slice(), n, s.g.as_mut_slice());
-            // Rows of B contiguous, so each (B Bᵀ)_ij is one dot; four
-            // rows i at a time share the loads of row j.
-            s.b.transpose_to(&mut s.b_t);
-            let br = s.b_t.as_slice();
-            let half_dims = 0.5 * dims;
-            let gs = s.g.as_mut_slice();
-            let row = |i: usize| &br[i * d..(i + 1) * d];
-            for j in 0..n {
-                let bj = row(j);
-                let g_col = &mut gs[j * n..(j + 1) * n];
-                let mut i = j;
-                while i + 4 <= n {
-                    let sums = dots4(bj, [row(i), row(i + 1), row(i + 2), row(i + 3)]);
-                    for (v, s) in g_col[i..i + 4].iter_mut().zip(sums) {
-                        *v = half_dims * *v - 0.5 * s;
+        if form == ProductForm::Tiled {
+            // Its own padded buffers; g and b shaped there.
+            tiled::g_and_b::<Native>(l, l_inv_yhat, dims, &mut s.g, &mut s.b, &mut s.tiles);
+            return;
+        }
+        ensure_shape(&mut s.g, n, n);
+        ensure_shape(&mut s.b, n, d);
+        ensure_shape(&mut s.l_inv, n, n);
+        ensure_shape(&mut s.b_t, d, n);
+        match form {
+            ProductForm::Gemm => {
+                ensure_shape(&mut s.l_inv_t, n, n);
+                ensure_shape(&mut s.a, n, n);
+                lower_inverse_into(l, s.l_inv.as_mut_slice());
+                s.l_inv.transpose_to(&mut s.l_inv_t);
+                s.a.gemm(1.0, &s.l_inv_t, &s.l_inv, 0.0);
+                s.b.gemm(1.0, &s.a, yhat, 0.0);
+                let half_dims = 0.5 * dims;
+                for (g, a) in s.g.as_mut_slice().iter_mut().zip(s.a.as_slice()) {
+                    *g = a * half_dims;
+                }
+                s.b.transpose_to(&mut s.b_t);
+                s.g.gemm(-0.5, &s.b, &s.b_t, 1.0);
+            }
+            ProductForm::Triangular => {
+                s.b.copy_from(l_inv_yhat);
+                solve_upper_transposed_in_place(l, &mut s.b);
+                lower_inverse_into(l, s.l_inv.as_mut_slice());
+                inverse_lower_into(s.l_inv.as_slice(), n, s.g.as_mut_slice());
+                // Rows of B contiguous, so each (B Bᵀ)_ij is one dot; four
+                // rows i at a time share the loads of row j.
+                s.b.transpose_to(&mut s.b_t);
+                let br = s.b_t.as_slice();
+                let half_dims = 0.5 * dims;
+                let gs = s.g.as_mut_slice();
+                let row = |i: usize| &br[i * d..(i + 1) * d];
+                for j in 0..n {
+                    let bj = row(j);
+                    let g_col = &mut gs[j * n..(j + 1) * n];
+                    let mut i = j;
+                    while i + 4 <= n {
+                        let sums = dots4(bj, [row(i), row(i + 1), row(i + 2), row(i + 3)]);
+                        for (v, s) in g_col[i..i + 4].iter_mut().zip(sums) {
+                            *v = half_dims * *v - 0.5 * s;
+                        }
+                        i += 4;
                     }
-                    i += 4;
-                }
-                for (i, v) in g_col.iter_mut().enumerate().skip(i) {
-                    *v = half_dims * *v - 0.5 * dot(row(i), bj);
+                    for (i, v) in g_col.iter_mut().enumerate().skip(i) {
+                        *v = half_dims * *v - 0.5 * dot(row(i), bj);
+                    }
                 }
             }
+            ProductForm::Tiled => {}
         }
-        ProductForm::Tiled => {}
     }
 }
 
@@ -265,24 +252,18 @@ avx2_dispatch! {
     /// inner loop; reads only the lower triangle). About 3x faster here than
     /// nalgebra's generic triangular solve.
     pub(crate) fn solve_lower_in_place(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-        portable: solve_lower_body(l, rhs),
-        avx2: solve_lower_body(l, rhs),
-    }
-}
-
-#[inline(always)]
-fn solve_lower_body(l: &DMatrix<f64>, rhs: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let ls = l.as_slice();
-    if n == 0 {
-        return;
-    }
-    let mut groups = rhs.as_mut_slice().chunks_exact_mut(4 * n);
-    for four in &mut groups {
-        forward_substitute4::<true>(ls, n, four, 0);
-    }
-    for column in groups.into_remainder().chunks_exact_mut(n) {
-        forward_substitute::<true>(ls, n, column, 0);
+        let n = l.nrows();
+        let ls = l.as_slice();
+        if n == 0 {
+            return;
+        }
+        let mut groups = rhs.as_mut_slice().chunks_exact_mut(4 * n);
+        for four in &mut groups {
+            forward_substitute4::<true>(ls, n, four, 0);
+        }
+        for column in groups.into_remainder().chunks_exact_mut(n) {
+            forward_substitute::<true>(ls, n, column, 0);
+        }
     }
 }
 
