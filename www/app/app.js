@@ -3,6 +3,7 @@
 // live strength slider (computed on this thread: see localOutput), and
 // exports. The page holds the clip bytes and the filter bytes; Workers
 // only cache parsed forms (see pool.js).
+import { download } from '../dom.js';
 import { MSG } from '../protocol.js';
 import { addClipRow, clearClipNote, setRole, showClipError, showSummary } from './clips.js';
 import { addJobRow, showProgress } from './job-rows.js';
@@ -330,7 +331,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
       showJobState(row, now);
       row.dataset.trainSecs = secs.toFixed(3);
       const filter = addFilterEntry(now.filterId, msg.attribute, msg.bytes, now.label, { params: now.runParams, specs });
-      offerShare(row, wasm, filter, download);
+      offerShare(row, wasm, filter);
       return filter;
     }, (e) => {
       const now = JSON.parse(model.failed(job.runId, e.code ?? '', e.message) ?? 'null');
@@ -588,24 +589,13 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     }
   }
 
-  function download(bytes, fileName, type) {
-    const url = URL.createObjectURL(new Blob([bytes], { type }));
-    const a = document.createElement('a');
-    a.href = url;
-    a.download = fileName;
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(url), 10_000);
-  }
-
   async function exportBvh() {
     const req = applyRequest();
     if (!req) return note('Export needs a trained filter and a loaded clip.', 'app.nothing_to_export');
     try {
       await Promise.all([pool.ensureClip(0, req.clip), pool.ensureFilter(0, req.filter)]);
       const msg = await pool.request(0, MSG.exportBvh, { filterId: req.filter.id, clipId: req.clip.id, alpha: req.alpha, speed: req.speed, shaping: req.shaping });
-      download(msg.bytes, msg.fileName, 'text/plain');
+      download(msg.fileName, msg.bytes, 'text/plain');
     } catch (e) {
       showClipError(req.clip.row, e);
       note(e.message, e.code ?? '');
@@ -616,7 +606,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
     const filter = filters.get($('filter').value);
     if (!filter) return note('No filter trained yet.', 'app.nothing_to_export');
     try {
-      download(shapedBytes(filter), `${filter.attribute}.filter.json`, 'application/json');
+      download(`${filter.attribute}.filter.json`, shapedBytes(filter), 'application/json');
     } catch (e) {
       note(e.message, e.code ?? 'app.export');
     }
@@ -762,7 +752,7 @@ export function startApp({ pool, player, params, setStatus, wasm }) {
   // --- share links: #f= / #r= in the URL replace the demo ---
   const shareOpen = attachShareOpen({
     wasm,
-    app: { addFiles, addFilterEntry, applyTo, trainJob, filters, offerShareOn: (row, f) => offerShare(row, wasm, f, download) },
+    app: { addFiles, addFilterEntry, applyTo, trainJob, filters, offerShareOn: (row, f) => offerShare(row, wasm, f) },
   });
   const startDefault = () => {
     if (params.get('nodemo') !== '1') startDemo().catch((e) => note(e.message, e.code ?? 'app.demo'));

@@ -9,7 +9,7 @@
 // its #r= recipe link. Links and labels are set as text; the SVG is shown
 // as an <img> from a Blob URL, never parsed into the page.
 
-import { el } from '../dom.js';
+import { download, el } from '../dom.js';
 
 /** The recipe job of a filter whose every training clip came from a URL. */
 export function recipeJob(filter) {
@@ -105,7 +105,7 @@ function release(panel) {
  * The panel for `filter` ({id, attribute, bytes, params?, specs?}), built
  * from the page's URL `pageUrl`; errors are shown in it as text.
  */
-export function sharePanel(wasm, filter, pageUrl, download) {
+export function sharePanel(wasm, filter, pageUrl) {
   const panel = el('div', { class: 'share-panel' });
   panel.dataset.filterId = filter.id;
   const fail = (what, e) => {
@@ -120,7 +120,7 @@ export function sharePanel(wasm, filter, pageUrl, download) {
   } catch (e) {
     fail('Shared as trained, without the strengths set here', e);
   }
-  const onDownload = () => download(bytes, `${filter.attribute}.filter.json`, 'application/json');
+  const onDownload = () => download(`${filter.attribute}.filter.json`, bytes, 'application/json');
   try {
     const share = wasm.shareFilterLink(`${filter.attribute}.filter.json`, new Uint8Array(bytes), pageUrl);
     if (share.compact) panel.append(linkBlock('compact', share.compact));
@@ -144,7 +144,7 @@ export function sharePanel(wasm, filter, pageUrl, download) {
 }
 
 /** Adds a "Share" button to `row` that opens (or closes) the panel. */
-export function offerShare(row, wasm, filter, download) {
+export function offerShare(row, wasm, filter) {
   let button = row.querySelector(':scope > .share-open');
   if (!button) {
     button = el('button', { class: 'share-open' }, 'Share');
@@ -162,6 +162,6 @@ export function offerShare(row, wasm, filter, download) {
       open.remove();
       return;
     }
-    row.append(sharePanel(wasm, filter, location.href, download));
+    row.append(sharePanel(wasm, filter, location.href));
   };
 }
