@@ -72,11 +72,17 @@ kill_tree() {
   for child in $(pgrep -P "$1" || true); do kill_tree "$child"; done
   kill "$1" 2>/dev/null || true
 }
-trap 'kill_tree "$web_pid"; rm -rf "$marks"' EXIT
+e2e_pid=
+trap 'kill_tree "$web_pid"; [ -z "$e2e_pid" ] || kill_tree "$e2e_pid"; rm -rf "$marks"' EXIT
+# Waits until the web lane left mark $1 or ended; false when it ended
+# without it. (kill -0 rather than wait: callable from a subshell too.)
+web_mark() {
+  while [ ! -e "$marks/$1" ] && kill -0 "$web_pid" 2>/dev/null; do sleep 2; done
+  [ -e "$marks/$1" ]
+}
 # Waits for the web lane's mark $1 (or its end), failing when it failed.
 web_lane() {
-  while [ ! -e "$marks/$1" ] && kill -0 "$web_pid" 2>/dev/null; do sleep 2; done
-  if [ ! -e "$marks/$1" ] || [ "$1" = end ]; then
+  if ! web_mark "$1" || [ "$1" = end ]; then
     local status=0
     wait "$web_pid" || status=$?
     cat "$web_log"
@@ -104,9 +110,8 @@ awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i + 1) ~ /^passed/) p +
 # log is printed when it is waited for, at the end.
 e2e_status="$marks/e2e.status"
 (
-  # (Not a child of this subshell: the web lane is waited for by its mark.)
-  while [ ! -e "$marks/web" ] && kill -0 "$web_pid" 2>/dev/null; do sleep 2; done
-  if [ ! -e "$marks/web" ]; then echo "the web lane failed: no browser suite" > "$e2e_log"; echo 1 > "$e2e_status"; exit 0; fi
+  # The web lane is not this subshell's child: waited for by its mark.
+  if ! web_mark web; then echo "the web lane failed: no browser suite" > "$e2e_log"; echo 1 > "$e2e_status"; exit 0; fi
   step "[e2e lane] end-to-end browser suite (node --test, WebGL2 and WebGPU)"
   status=0
   # The test files by name: node's directory scan would also walk a
@@ -116,7 +121,6 @@ e2e_status="$marks/e2e.status"
   step "[e2e lane] done"
 ) > "$marks/e2e-lane.log" 2>&1 &
 e2e_pid=$!
-trap 'kill_tree "$web_pid"; kill_tree "$e2e_pid"; rm -rf "$marks"' EXIT
 
 # Plain builds: they prove the targets compile and link against the current
 # API (and lint them); the sanitizer builds that fuzzing needs are the

@@ -5,10 +5,9 @@
 // finite positive number and both sides ran the same workloads.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { access } from 'node:fs/promises';
 import { execFile } from 'node:child_process';
 import { promisify } from 'node:util';
-import { NATIVE_BIN, openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
+import { nativeBin, openPage, skipWithoutShared, useServedBrowser } from './harness.mjs';
 import { DATASET_DIR } from '../../scripts/serve.mjs';
 
 const run = promisify(execFile);
@@ -22,7 +21,7 @@ const COLD = process.env.BENCH_COLD !== '0';
 const CALLS = Math.max(1, Math.floor(Number(process.env.BENCH_CALLS ?? 3)) || 3);
 const MIN_SECS = Number(process.env.BENCH_MIN_SECS ?? 0.3);
 
-// The native side is the harness's NATIVE_BIN: in scripts/test.sh the
+// The native side is the harness's nativeBin(): in scripts/test.sh the
 // test-profile CLI `cargo test` built, which proves both sides run the same
 // workloads; its ratios are not release ratios. scripts/bench-web.sh
 // builds the release CLI and the release wasm and runs this file with
@@ -46,9 +45,7 @@ function checkFigures(side, results) {
 }
 
 test('bench page and native CLI time the same workloads; prints wasm/native ratios', { skip }, async () => {
-  await access(NATIVE_BIN).catch(() => {
-    throw new Error(`${NATIVE_BIN} missing: cargo test builds it (scripts/test.sh does); scripts/bench-web.sh builds the release one`);
-  });
+  const bin = nativeBin();
   const { page, errors } = await openPage(live.browser.context, `${live.base}www/bench.html?dataset=/dataset/&min_secs=${MIN_SECS}${COLD ? `&cold=${CALLS}` : ''}`);
   await page.waitForFunction(() => document.body.dataset.bench === 'done' || document.body.dataset.error, null, {
     timeout: 240_000,
@@ -66,7 +63,7 @@ test('bench page and native CLI time the same workloads; prints wasm/native rati
   assert.ok(state.figures.setupSecs > 0);
 
   // Same folder as the page's /dataset/ route: same largest file, same walks.
-  const { stdout } = await run(NATIVE_BIN, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS), ...(COLD ? ['--cold', String(CALLS)] : [])], {
+  const { stdout } = await run(bin, ['bench', '--json', '--data', DATASET_DIR, '--min-secs', String(MIN_SECS), ...(COLD ? ['--cold', String(CALLS)] : [])], {
     maxBuffer: 1 << 20,
   });
   const nativeReport = JSON.parse(stdout);

@@ -1,5 +1,5 @@
 // `stylefilter collect` with the real server process (the harness's
-// NATIVE_BIN: the CLI `cargo test` built) and the participant page in
+// nativeBin(): the CLI `cargo test` built) and the participant page in
 // Chromium: the server is SIGKILLed twice mid-study and restarted on the
 // same port and database; the participant goes on, reloads once, and the
 // completion code waits while the server is down. At the end the database
@@ -12,7 +12,7 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { NATIVE_BIN, launch, openPage } from './harness.mjs';
+import { launch, nativeBin, openPage } from './harness.mjs';
 import { baseDesign, inputStimulus, rateTrial, parseCsv, downloadText } from './study_support.mjs';
 import { runLoad, startCollector } from '../../scripts/collect-load.mjs';
 
@@ -36,7 +36,7 @@ describe('stylefilter collect', () => {
     await browser?.close();
     rmSync(dir, { recursive: true, force: true });
   });
-  const start = (port = 0) => startCollector({ bin: NATIVE_BIN, db: join(dir, 'answers.sqlite'), designs: [join(dir, 'design.json')], port });
+  const start = (port = 0) => startCollector({ bin: nativeBin(), db: join(dir, 'answers.sqlite'), designs: [join(dir, 'design.json')], port });
 
   test('a participant finishes across two SIGKILLs and a reload; every answer is stored once and the export is theirs', async () => {
     collector = await start();
@@ -111,7 +111,7 @@ describe('stylefilter collect', () => {
   test('a closed study turns a new participant away before consent', async () => {
     await collector.stop();
     const { execFileSync } = await import('node:child_process');
-    execFileSync(NATIVE_BIN, ['collect', 'close', '--db', join(dir, 'answers.sqlite'), '--study', 'e2e-collect']);
+    execFileSync(nativeBin(), ['collect', 'close', '--db', join(dir, 'answers.sqlite'), '--study', 'e2e-collect']);
     collector = await start();
     const { page } = await openPage(browser.context, collector.links[0].replace('#', '?backend=webgl2&PROLIFIC_PID=latecomer#'));
     await page.waitForFunction(() => document.body.dataset.phase === 'refused');
@@ -122,7 +122,7 @@ describe('stylefilter collect', () => {
   });
 
   test('20 simulated participants answering at once: nothing lost, nothing duplicated', async () => {
-    const result = await runLoad({ participants: 20, bin: NATIVE_BIN });
+    const result = await runLoad({ participants: 20, bin: nativeBin() });
     assert.equal(result.answers, 20 * 42 * 3);
     assert.equal(result.stored, result.answers);
     assert.equal(result.lost, 0);

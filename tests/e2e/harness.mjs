@@ -80,7 +80,7 @@ export const BACKENDS = ['webgl2', 'webgpu'];
  * test profile). Never a release binary found lying in the target dir: a
  * warm cache can hold one from an older tree.
  */
-export const NATIVE_BIN = process.env.STYLEFILTER_BIN
+const NATIVE_BIN = process.env.STYLEFILTER_BIN
   ?? join(process.env.CARGO_TARGET_DIR ?? join(REPO_ROOT, 'target'), 'debug', 'stylefilter');
 
 /** NATIVE_BIN, or an error that says how to build it (never a silent build). */

@@ -9,13 +9,12 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { DATASET_DIR } from '../../scripts/serve.mjs';
-import { checkSkeletonPixels, countColors, decodePng, NATIVE_BIN, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
+import { checkSkeletonPixels, countColors, decodePng, nativeBin, OUTPUT_COLORS, openPage, skipWithoutShared, useServedBrowser, waitForFrames } from './harness.mjs';
 
 // The run is the paper's method in full (six filters, 36 cells). Measured
 // on this 2-core machine while five other builds ran (load average 15-20):
 // 91 s to 204 s; the timeout leaves room for such a loaded machine.
 const RUN_TIMEOUT_MS = 420_000;
-
 
 describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper grid run', DATASET_DIR) }, () => {
   const live = useServedBrowser('webgl2');
@@ -89,7 +88,7 @@ describe('paper grid on webgl2 (full run)', { skip: skipWithoutShared('the paper
     try {
       const exported = join(tmp, 'run_elderish.bvh');
       writeFileSync(exported, text);
-      const json = JSON.parse(execFileSync(NATIVE_BIN, ['evaluate', '--input', join(DATASET_DIR, 'dataset-1_run_normal_001.bvh'),
+      const json = JSON.parse(execFileSync(nativeBin(), ['evaluate', '--input', join(DATASET_DIR, 'dataset-1_run_normal_001.bvh'),
         '--filtered', exported, '--styled', join(DATASET_DIR, 'dataset-1_run_old_001.bvh'), '--json'], { encoding: 'utf8' }));
       const cli = json.rotation_deg?.closure;
       assert.ok(Number.isFinite(cli), `CLI evaluate gave ${JSON.stringify(json).slice(0, 200)}`);
